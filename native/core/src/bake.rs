@@ -1,0 +1,271 @@
+//! The bake: every matcap pixel is the average of k×k stratified sub-samples (conventions §2),
+//! each a view normal whose sphere-space twin looks the texture up (§3) and is lit (§4).
+
+use rayon::prelude::*;
+
+use crate::error::Result;
+use crate::geometry::{equirect_uv, matcap_normal, Rotation};
+use crate::real::{Real, V3};
+use crate::recipe::{Recipe, TextureSource};
+use crate::shading::Lighting;
+use crate::texture::Texture;
+
+/// A baked matcap: three `size`×`size` linear RGB float images, rows from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Matcap {
+    pub size: usize,
+    /// T ⊙ (ambient + diffuse).
+    pub diffuse: Vec<f32>,
+    /// The untinted specular pass.
+    pub specular: Vec<f32>,
+    /// diffuse + specular, for single-image outputs.
+    pub combined: Vec<f32>,
+}
+
+/// Everything a pixel needs, at precision `T`.
+pub(crate) struct Setup<'a, T> {
+    pub size: usize,
+    pub flip: bool,
+    pub rotation: Rotation<T>,
+    pub lighting: Lighting<T>,
+    pub texture: Option<&'a Texture>,
+}
+
+impl<'a, T: Real> Setup<'a, T> {
+    pub fn new(recipe: &Recipe, texture: Option<&'a Texture>) -> Self {
+        Setup {
+            size: recipe.size as usize,
+            flip: recipe.flip,
+            rotation: Rotation::from_euler_xyz_degrees(recipe.rotation),
+            lighting: Lighting::new(recipe),
+            texture,
+        }
+    }
+
+    /// The diffuse and specular passes at matcap position (`x`, `y`) in pixels.
+    #[inline(always)]
+    pub fn sample(&self, x: T, y: T) -> (V3<T>, V3<T>) {
+        let n = matcap_normal(x, y, T::of(self.size as f64), self.flip);
+        let shade = self.lighting.shade(n);
+        let diffuse = match self.texture {
+            Some(texture) => {
+                let (u, v) = equirect_uv(self.rotation.apply_transpose(n));
+                texture.sample(u, v).hadamard(shade.diffuse)
+            }
+            None => shade.diffuse,
+        };
+        (diffuse, shade.specular)
+    }
+
+    /// Pixel (`c`, `r`) averaged over `k`×`k` stratified sub-samples, one at the centre of each
+    /// stratum, (i + ½)/k (conventions §2). The 32×32 reference uses the same pattern.
+    #[inline(always)]
+    pub fn pixel(&self, c: usize, r: usize, k: usize) -> (V3<T>, V3<T>) {
+        let mut d = V3::splat(T::ZERO);
+        let mut s = V3::splat(T::ZERO);
+        let inv_k = T::ONE / T::of(k as f64);
+        let half = T::of(0.5);
+        for j in 0..k {
+            let y = T::of(r as f64) + (T::of(j as f64) + half) * inv_k;
+            for i in 0..k {
+                let x = T::of(c as f64) + (T::of(i as f64) + half) * inv_k;
+                let (sd, ss) = self.sample(x, y);
+                d = d + sd;
+                s = s + ss;
+            }
+        }
+        let w = inv_k * inv_k;
+        (d.scale(w), s.scale(w))
+    }
+}
+
+/// Validate `recipe`, load its texture and bake it.
+pub fn bake(recipe: &Recipe) -> Result<Matcap> {
+    recipe.validate()?;
+    let texture = load_texture(recipe)?;
+    Ok(bake_with_texture(recipe, texture.as_ref()))
+}
+
+/// The recipe's texture, decoded to linear light once.
+pub fn load_texture(recipe: &Recipe) -> Result<Option<Texture>> {
+    match &recipe.texture {
+        None => Ok(None),
+        Some(TextureSource::Image(path)) => Texture::load(path).map(Some),
+    }
+}
+
+/// Bake a validated recipe with an already decoded texture (which replaces the recipe's own).
+pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
+    let setup = Setup::<f32>::new(recipe, texture);
+    let size = setup.size;
+    let k = recipe.samples as usize;
+    let row = size * 3;
+    let mut diffuse = vec![0.0f32; size * row];
+    let mut specular = vec![0.0f32; size * row];
+    let mut combined = vec![0.0f32; size * row];
+    diffuse
+        .par_chunks_mut(row)
+        .zip(specular.par_chunks_mut(row))
+        .zip(combined.par_chunks_mut(row))
+        .enumerate()
+        .for_each(|(r, ((d_row, s_row), c_row))| {
+            for c in 0..size {
+                let (d, s) = setup.pixel(c, r, k);
+                let at = c * 3;
+                d_row[at..at + 3].copy_from_slice(&[d.x, d.y, d.z]);
+                s_row[at..at + 3].copy_from_slice(&[s.x, s.y, s.z]);
+                c_row[at..at + 3].copy_from_slice(&[d.x + s.x, d.y + s.y, d.z + s.z]);
+            }
+        });
+    Matcap { size, diffuse, specular, combined }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::pixel_centre_in_disk;
+    use crate::recipe::{Light, Material};
+
+    fn luminance(m: &Matcap, c: usize, r: usize) -> f32 {
+        let i = (r * m.size + c) * 3;
+        m.combined[i] + m.combined[i + 1] + m.combined[i + 2]
+    }
+
+    fn assert_finite_and_bounded(m: &Matcap, bound: f32) {
+        for buf in [&m.diffuse, &m.specular, &m.combined] {
+            assert_eq!(buf.len(), m.size * m.size * 3);
+            assert!(buf.iter().all(|v| v.is_finite() && *v >= 0.0 && *v <= bound), "out of [0, {bound}]");
+        }
+    }
+
+    fn one_light(light: Light, shininess: f64) -> Recipe {
+        Recipe {
+            size: 64,
+            samples: 2,
+            material: Material { shininess, ..Material::default() },
+            lights: vec![light],
+            ..Recipe::default()
+        }
+    }
+
+    #[test]
+    fn upper_left_light_makes_the_upper_left_brightest() {
+        let m = bake(&one_light(Light::directional([-1.0, 1.0, 1.0], [1.0; 3], 1.0), 30.0)).unwrap();
+        assert!(luminance(&m, 16, 16) > luminance(&m, 48, 16));
+        assert!(luminance(&m, 16, 16) > luminance(&m, 16, 48));
+        assert!(luminance(&m, 16, 16) > luminance(&m, 48, 48));
+    }
+
+    #[test]
+    fn combined_is_diffuse_plus_specular() {
+        let m = bake(&Recipe { size: 32, ..Recipe::default() }).unwrap();
+        for i in 0..m.combined.len() {
+            assert_eq!(m.combined[i], m.diffuse[i] + m.specular[i]);
+        }
+    }
+
+    #[test]
+    fn the_rim_fill_reaches_the_corners() {
+        // Light from the right: the right corners show the lit rim, not black.
+        let m = bake(&one_light(Light::directional([1.0, 0.0, 0.0], [1.0; 3], 1.0), 10.0)).unwrap();
+        assert!(luminance(&m, 63, 0) > 0.5 && luminance(&m, 63, 63) > 0.5);
+        assert!(!pixel_centre_in_disk(63, 0, 64));
+    }
+
+    #[test]
+    fn light_straight_behind_leaves_only_ambient() {
+        let r = one_light(Light::directional([0.0, 0.0, -1.0], [1.0; 3], 5.0), 0.0);
+        let m = bake(&r).unwrap();
+        assert_finite_and_bounded(&m, 1.0);
+        let ambient = (r.material.ka * r.material.ambient[0] * r.ambient_light[0]) as f32;
+        let centre = (32 * 64 + 32) * 3;
+        assert!((m.combined[centre] - ambient).abs() < 1e-6);
+        assert!(m.specular.iter().all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn hard_cases_stay_finite() {
+        let cases = [
+            one_light(Light::directional([0.3, 0.2, 1.0], [1.0; 3], 1.0), 0.0),
+            one_light(Light::directional([0.3, 0.2, 1.0], [1.0; 3], 1.0), 1e4),
+            one_light(Light::directional([0.3, 0.2, 1.0], [1.0; 3], 1.0), 1e6),
+            one_light(Light::point([0.0, 0.0, 1.0], [1.0; 3], 1.0), 20.0),
+            one_light(Light::point([0.6, 0.0, 0.8], [1.0; 3], 1.0), 20.0),
+            one_light(Light::point([0.0, 0.0, 0.0], [1.0; 3], 1.0), 20.0),
+            one_light(Light::directional([0.0, 1.0, 0.0], [1e4; 3], 1e4), 5.0),
+        ];
+        for r in &cases {
+            assert_finite_and_bounded(&bake(r).unwrap(), 1e4 * 1e4 * 2.0);
+        }
+    }
+
+    #[test]
+    fn hdr_values_are_kept() {
+        let m = bake(&one_light(Light::directional([0.0, 0.0, 1.0], [1.0; 3], 150.0), 50.0)).unwrap();
+        let peak = m.specular.iter().cloned().fold(0.0f32, f32::max);
+        assert!(peak > 50.0, "ks 0.5 × intensity 150: {peak}");
+    }
+
+    #[test]
+    fn one_by_one() {
+        let m = bake(&Recipe { size: 1, samples: 16, ..Recipe::default() }).unwrap();
+        assert_finite_and_bounded(&m, 10.0);
+        assert!(m.combined[0] > 0.0);
+    }
+
+    #[test]
+    fn largest_size() {
+        let m = bake(&Recipe { size: 8192, samples: 1, ..Recipe::default() }).unwrap();
+        assert_finite_and_bounded(&m, 10.0);
+    }
+
+    #[test]
+    fn poles_and_seam_are_finite_and_continuous() {
+        // Rotated so the north pole faces the viewer (x = −90°) or the seam does (y = 180°).
+        let texture = Texture::new(
+            8,
+            4,
+            (0..32).map(|i| [(i % 8) as f32 / 8.0, (i / 8) as f32 / 4.0, 0.5]).collect(),
+        )
+        .unwrap();
+        for rotation in [[-90.0, 0.0, 0.0], [90.0, 0.0, 0.0], [0.0, 180.0, 0.0]] {
+            let r = Recipe { size: 65, rotation, ..one_light(Light::directional([0.0, 0.0, 1.0], [1.0; 3], 1.0), 1.0) };
+            let m = bake_with_texture(&r, Some(&texture));
+            assert_finite_and_bounded(&m, 10.0);
+            // Across the centre column the colour changes smoothly (no jump at pole or seam).
+            let g = |c: usize| m.diffuse[(32 * 65 + c) * 3 + 1];
+            let b = |c: usize| m.diffuse[(32 * 65 + c) * 3 + 2];
+            for c in 28..36 {
+                assert!((g(c + 1) - g(c)).abs() < 0.05, "{rotation:?} green jumps at {c}");
+                assert!((b(c + 1) - b(c)).abs() < 0.05, "{rotation:?} blue jumps at {c}");
+            }
+        }
+    }
+
+    #[test]
+    fn texture_left_half_shows_on_the_left() {
+        // Left half of the front (u in 0.25..0.5) red, right half (0.5..0.75) blue.
+        let w = 16;
+        let texels = (0..w * 8)
+            .map(|i| if (i % w) * 2 < w { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] })
+            .collect();
+        let texture = Texture::new(w, 8, texels).unwrap();
+        let r = one_light(Light::directional([0.0, 0.0, 1.0], [1.0; 3], 1.0), 10.0);
+        let m = bake_with_texture(&r, Some(&texture));
+        let at = |c: usize| (32 * 64 + c) * 3;
+        assert!(m.diffuse[at(16)] > 0.3 && m.diffuse[at(16) + 2] == 0.0, "left is red");
+        assert!(m.diffuse[at(48) + 2] > 0.3 && m.diffuse[at(48)] == 0.0, "right is blue");
+        // Flip mirrors it.
+        let flipped = bake_with_texture(&Recipe { flip: true, ..r }, Some(&texture));
+        assert!(flipped.diffuse[at(16) + 2] > 0.3 && flipped.diffuse[at(48)] > 0.3);
+    }
+
+    #[test]
+    fn same_output_at_every_thread_count() {
+        let r = Recipe { size: 48, ..Recipe::default() };
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let a = one.install(|| bake(&r).unwrap());
+        let b = bake(&r).unwrap();
+        assert_eq!(a, b);
+    }
+}

@@ -1,0 +1,18 @@
+//! MatCap Creator's core: the recipe, the bake and its files. No Python here: the PyO3 module
+//! in `native/python` only converts types and errors.
+
+pub mod bake;
+pub mod colour;
+pub mod error;
+pub mod files;
+pub mod geometry;
+pub mod real;
+pub mod recipe;
+#[cfg(any(test, feature = "reference"))]
+pub mod reference;
+pub mod shading;
+pub mod texture;
+
+pub use bake::{bake, bake_with_texture, Matcap};
+pub use error::{Error, Result};
+pub use recipe::Recipe;

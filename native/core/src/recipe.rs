@@ -1,0 +1,362 @@
+//! The recipe: one versioned data type that describes a matcap (docs/recipe.md). JSON on disk,
+//! the same fields in the add-on, the batch command and the Python API. Parsing rejects unknown
+//! fields; `validate` checks every value's domain and names the field it rejects.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+pub const RECIPE_VERSION: u32 = 1;
+pub const MAX_SIZE: u32 = 8192;
+pub const MAX_SAMPLES: u32 = 16;
+pub const MAX_LIGHTS: usize = 16;
+/// Upper bound of colours, intensities and coefficients: far into HDR (Blender's brightest
+/// bundled matcap peaks near 158) while products of them stay finite in f32.
+pub const MAX_LEVEL: f64 = 1.0e4;
+pub const MAX_SHININESS: f64 = 1.0e6;
+/// Bound on angles (degrees) and point-light coordinates, so f32 stays exact enough.
+pub const MAX_COORDINATE: f64 = 1.0e6;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Recipe {
+    pub version: u32,
+    /// Side of the square matcap in pixels, 1..=8192.
+    pub size: u32,
+    /// Stratified sub-samples per axis and pixel (4 → 16 a pixel), 1..=16.
+    pub samples: u32,
+    /// Sphere rotation, Euler degrees in Blender's 'XYZ' order (conventions §1).
+    pub rotation: [f64; 3],
+    /// Mirror the matcap left/right, as Blender's flip does.
+    pub flip: bool,
+    pub texture: Option<TextureSource>,
+    pub material: Material,
+    /// Linear RGB ambient light.
+    pub ambient_light: [f64; 3],
+    /// View-space lights, at most 16.
+    pub lights: Vec<Light>,
+}
+
+/// Where the sphere's texture comes from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase")]
+pub enum TextureSource {
+    /// An image file (PNG, JPEG: sRGB; EXR, HDR: linear). Relative paths are taken from the
+    /// recipe file's folder (see `Recipe::from_file`), else from the working directory.
+    Image(PathBuf),
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Material {
+    pub ka: f64,
+    pub kd: f64,
+    pub ks: f64,
+    pub shininess: f64,
+    pub ambient: [f64; 3],
+    pub diffuse: [f64; 3],
+    pub specular: [f64; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightKind {
+    Directional,
+    Point,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Light {
+    #[serde(rename = "type", default = "default_light_kind")]
+    pub kind: LightKind,
+    /// Directional lights: the view-space direction *towards* the light (any non-zero length).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f64; 3]>,
+    /// Point lights: the view-space position (the sphere has radius 1 at the origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<[f64; 3]>,
+    #[serde(default = "white")]
+    pub color: [f64; 3],
+    #[serde(default = "one")]
+    pub intensity: f64,
+}
+
+fn default_light_kind() -> LightKind {
+    LightKind::Directional
+}
+fn white() -> [f64; 3] {
+    [1.0; 3]
+}
+fn one() -> f64 {
+    1.0
+}
+
+/// A directional light without a direction is a headlight, from the viewer.
+pub const DEFAULT_DIRECTION: [f64; 3] = [0.0, 0.0, 1.0];
+/// A point light without a position sits in front of the sphere, on the view axis.
+pub const DEFAULT_POSITION: [f64; 3] = [0.0, 0.0, 3.0];
+
+impl Light {
+    pub fn directional(direction: [f64; 3], color: [f64; 3], intensity: f64) -> Self {
+        Light { kind: LightKind::Directional, direction: Some(direction), position: None, color, intensity }
+    }
+
+    pub fn point(position: [f64; 3], color: [f64; 3], intensity: f64) -> Self {
+        Light { kind: LightKind::Point, direction: None, position: Some(position), color, intensity }
+    }
+}
+
+impl Default for Material {
+    /// A warm light grey with a moderate, white highlight.
+    fn default() -> Self {
+        Material {
+            ka: 1.0,
+            kd: 1.0,
+            ks: 0.5,
+            shininess: 40.0,
+            ambient: [0.8, 0.8, 0.8],
+            diffuse: [0.8, 0.78, 0.75],
+            specular: [1.0, 1.0, 1.0],
+        }
+    }
+}
+
+impl Default for Recipe {
+    /// A studio look: a key light from the upper left, a cool fill from the lower right.
+    fn default() -> Self {
+        Recipe {
+            version: RECIPE_VERSION,
+            size: 512,
+            samples: 4,
+            rotation: [0.0; 3],
+            flip: false,
+            texture: None,
+            material: Material::default(),
+            ambient_light: [0.05, 0.05, 0.06],
+            lights: vec![
+                Light::directional([-0.55, 0.65, 0.55], [1.0, 0.98, 0.95], 1.0),
+                Light::directional([0.7, -0.3, 0.35], [0.6, 0.7, 1.0], 0.3),
+            ],
+        }
+    }
+}
+
+impl Recipe {
+    /// Parse and validate a JSON recipe.
+    pub fn from_json(text: &str) -> Result<Recipe> {
+        let mut de = serde_json::Deserializer::from_str(text);
+        let recipe: Recipe = serde_path_to_error::deserialize(&mut de).map_err(parse_error)?;
+        de.end().map_err(|e| Error::invalid("recipe", e.to_string()))?;
+        recipe.validate()?;
+        Ok(recipe)
+    }
+
+    /// Parse and validate a recipe given as a JSON value (what the Python binding builds).
+    pub fn from_value(value: serde_json::Value) -> Result<Recipe> {
+        let recipe: Recipe = serde_path_to_error::deserialize(value).map_err(parse_error)?;
+        recipe.validate()?;
+        Ok(recipe)
+    }
+
+    /// Read a recipe file; a relative texture path is taken from the file's folder.
+    pub fn from_file(path: &Path) -> Result<Recipe> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, e))?;
+        let mut recipe = Recipe::from_json(&text)?;
+        if let Some(TextureSource::Image(image)) = &mut recipe.texture {
+            if image.is_relative() {
+                *image = path.parent().unwrap_or(Path::new("")).join(&*image);
+            }
+        }
+        Ok(recipe)
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a recipe always serialises")
+    }
+
+    /// Check every value's domain (docs/recipe.md); the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        if self.version != RECIPE_VERSION {
+            return Err(Error::invalid(
+                "version",
+                format!("unsupported recipe version {} (this build reads version {RECIPE_VERSION})", self.version),
+            ));
+        }
+        check_int("size", self.size, 1, MAX_SIZE)?;
+        check_int("samples", self.samples, 1, MAX_SAMPLES)?;
+        for (i, a) in self.rotation.iter().enumerate() {
+            check_range(&format!("rotation[{i}]"), *a, -MAX_COORDINATE, MAX_COORDINATE)?;
+        }
+        if let Some(TextureSource::Image(path)) = &self.texture {
+            if path.as_os_str().is_empty() {
+                return Err(Error::invalid("texture.image", "must be a file path, not empty"));
+            }
+        }
+        let m = &self.material;
+        for (name, v) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)] {
+            check_range(&format!("material.{name}"), v, 0.0, MAX_LEVEL)?;
+        }
+        check_range("material.shininess", m.shininess, 0.0, MAX_SHININESS)?;
+        check_colour("material.ambient", m.ambient)?;
+        check_colour("material.diffuse", m.diffuse)?;
+        check_colour("material.specular", m.specular)?;
+        check_colour("ambient_light", self.ambient_light)?;
+        if self.lights.len() > MAX_LIGHTS {
+            return Err(Error::invalid(
+                "lights",
+                format!("at most {MAX_LIGHTS} lights (got {})", self.lights.len()),
+            ));
+        }
+        for (i, light) in self.lights.iter().enumerate() {
+            light.validate(&format!("lights[{i}]"))?;
+        }
+        Ok(())
+    }
+}
+
+impl Light {
+    fn validate(&self, at: &str) -> Result<()> {
+        match self.kind {
+            LightKind::Directional => {
+                if self.position.is_some() {
+                    return Err(Error::invalid(
+                        format!("{at}.position"),
+                        "only point lights have a position (a directional light has a direction)",
+                    ));
+                }
+                let d = self.direction.unwrap_or(DEFAULT_DIRECTION);
+                for (j, c) in d.iter().enumerate() {
+                    check_finite(&format!("{at}.direction[{j}]"), *c)?;
+                }
+                if d.iter().all(|c| *c == 0.0) {
+                    return Err(Error::invalid(format!("{at}.direction"), "must be non-zero"));
+                }
+            }
+            LightKind::Point => {
+                if self.direction.is_some() {
+                    return Err(Error::invalid(
+                        format!("{at}.direction"),
+                        "only directional lights have a direction (a point light has a position)",
+                    ));
+                }
+                let p = self.position.unwrap_or(DEFAULT_POSITION);
+                for (j, c) in p.iter().enumerate() {
+                    check_range(&format!("{at}.position[{j}]"), *c, -MAX_COORDINATE, MAX_COORDINATE)?;
+                }
+            }
+        }
+        check_colour(&format!("{at}.color"), self.color)?;
+        check_range(&format!("{at}.intensity"), self.intensity, 0.0, MAX_LEVEL)
+    }
+}
+
+fn parse_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {
+    let path = e.path().to_string();
+    // An error before any field (bad syntax, not an object) has the path "." or "?".
+    let field = if path == "." || path == "?" { "recipe".to_string() } else { path };
+    Error::invalid(field, e.into_inner().to_string())
+}
+
+fn check_int(field: &str, v: u32, lo: u32, hi: u32) -> Result<()> {
+    if v < lo || v > hi {
+        return Err(Error::invalid(field, format!("must be between {lo} and {hi} (got {v})")));
+    }
+    Ok(())
+}
+
+fn check_finite(field: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::invalid(field, format!("must be a finite number (got {v})")));
+    }
+    Ok(())
+}
+
+fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    check_finite(field, v)?;
+    if v < lo || v > hi {
+        return Err(Error::invalid(field, format!("must be between {lo} and {hi} (got {v})")));
+    }
+    Ok(())
+}
+
+fn check_colour(field: &str, c: [f64; 3]) -> Result<()> {
+    for (i, v) in c.iter().enumerate() {
+        check_range(&format!("{field}[{i}]"), *v, 0.0, MAX_LEVEL)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(json: &str) -> String {
+        Recipe::from_json(json).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn empty_object_is_the_default_recipe() {
+        assert_eq!(Recipe::from_json("{}").unwrap(), Recipe::default());
+    }
+
+    #[test]
+    fn round_trips_through_json() {
+        let mut r = Recipe::default();
+        r.texture = Some(TextureSource::Image("checker.png".into()));
+        r.lights.push(Light::point([0.0, 2.0, 2.0], [1.0, 0.5, 0.0], 3.0));
+        assert_eq!(Recipe::from_json(&r.to_json()).unwrap(), r);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        assert!(err(r#"{"size": 0}"#).starts_with("size: must be between 1 and 8192"));
+        assert!(err(r#"{"size": 9000}"#).starts_with("size: "));
+        assert!(err(r#"{"size": -3}"#).starts_with("size: "));
+        assert!(err(r#"{"samples": 17}"#).starts_with("samples: "));
+        assert!(err(r#"{"material": {"shininess": -1}}"#).starts_with("material.shininess: "));
+        assert!(err(r#"{"material": {"ks": 1e400}}"#).starts_with("material.ks: "));
+        assert!(err(r#"{"wat": 1}"#).contains("unknown field `wat`"));
+        let unknown = err(r#"{"material": {"colour": [1,1,1]}}"#);
+        assert!(unknown.starts_with("material.colour: unknown field `colour`"), "{unknown}");
+        let zero = r#"{"lights": [{}, {}, {"type": "directional", "direction": [0, 0, 0]}]}"#;
+        assert_eq!(err(zero), "lights[2].direction: must be non-zero");
+        let bad_type = r#"{"lights": [{"type": "spot"}]}"#;
+        assert!(err(bad_type).starts_with("lights[0].type: unknown variant `spot`"), "{}", err(bad_type));
+        let mixed = r#"{"lights": [{"type": "directional", "position": [0, 0, 1]}]}"#;
+        assert!(err(mixed).starts_with("lights[0].position: only point lights"));
+        assert!(err(r#"{"lights": [{"color": [1, -1, 1]}]}"#).starts_with("lights[0].color[1]: "));
+        assert!(err(r#"{"version": 2}"#).starts_with("version: unsupported"));
+        assert!(err(r#"{"texture": {"image": ""}}"#).starts_with("texture.image: "));
+        assert!(err(r#"{"texture": {"video": "a.mp4"}}"#).starts_with("texture: unknown variant"));
+        assert!(err("{").starts_with("recipe: "), "{}", err("{"));
+        assert!(err("{} {}").starts_with("recipe: trailing characters"));
+    }
+
+    #[test]
+    fn too_many_lights() {
+        let r = Recipe { lights: vec![Light::directional([0.0, 0.0, 1.0], [1.0; 3], 1.0); 17], ..Default::default() };
+        assert!(r.validate().unwrap_err().to_string().starts_with("lights: at most 16"));
+    }
+
+    #[test]
+    fn non_finite_values_from_rust_callers_are_rejected() {
+        let mut r = Recipe::default();
+        r.material.shininess = f64::NAN;
+        assert!(r.validate().unwrap_err().to_string().starts_with("material.shininess: must be a finite"));
+        let mut r = Recipe::default();
+        r.lights[1].direction = Some([0.0, f64::INFINITY, 0.0]);
+        assert!(r.validate().unwrap_err().to_string().starts_with("lights[1].direction[1]: "));
+    }
+
+    #[test]
+    fn relative_texture_paths_follow_the_recipe_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.json");
+        std::fs::write(&path, r#"{"texture": {"image": "tex/a.png"}}"#).unwrap();
+        let r = Recipe::from_file(&path).unwrap();
+        assert_eq!(r.texture, Some(TextureSource::Image(dir.path().join("tex/a.png"))));
+    }
+}

@@ -1,0 +1,181 @@
+//! The accuracy reference and metrics of conventions §6, for tests and benchmarks only
+//! (feature `reference`): the same model in f64 with 32×32 stratified sub-samples per pixel.
+
+use rayon::prelude::*;
+
+use crate::bake::Setup;
+use crate::colour::linear_to_srgb;
+use crate::geometry::pixel_centre_in_disk;
+use crate::recipe::Recipe;
+use crate::texture::Texture;
+
+pub const REFERENCE_SAMPLES: usize = 32;
+
+/// The reference passes, linear f64 RGB, rows from the top.
+pub struct Reference {
+    pub size: usize,
+    pub diffuse: Vec<f64>,
+    pub specular: Vec<f64>,
+    pub combined: Vec<f64>,
+}
+
+pub fn bake_reference(recipe: &Recipe, texture: Option<&Texture>) -> Reference {
+    let setup = Setup::<f64>::new(recipe, texture);
+    let size = setup.size;
+    let pixels: Vec<_> = (0..size * size)
+        .into_par_iter()
+        .map(|i| setup.pixel(i % size, i / size, REFERENCE_SAMPLES))
+        .collect();
+    let flat = |f: &dyn Fn(usize) -> [f64; 3]| (0..pixels.len()).flat_map(f).collect::<Vec<f64>>();
+    Reference {
+        size,
+        diffuse: flat(&|i| [pixels[i].0.x, pixels[i].0.y, pixels[i].0.z]),
+        specular: flat(&|i| [pixels[i].1.x, pixels[i].1.y, pixels[i].1.z]),
+        combined: flat(&|i| {
+            let (d, s) = pixels[i];
+            [d.x + s.x, d.y + s.y, d.z + s.z]
+        }),
+    }
+}
+
+/// Error statistics over the channels of the pixels whose centre is inside the disk.
+#[derive(Clone, Copy, Debug)]
+pub struct ErrorStats {
+    pub rmse: f64,
+    pub max: f64,
+    pub p99: f64,
+}
+
+/// Error of a combined image in 8-bit sRGB code values (1 = one step of 255), both sides
+/// encoded without quantisation so that the bake is measured, not the file's rounding.
+pub fn srgb8_error(image: &[f32], reference: &[f64], size: usize) -> ErrorStats {
+    let code = |v: f64| linear_to_srgb(v as f32) as f64 * 255.0;
+    stats(image, reference, size, code)
+}
+
+/// Error of a pass in linear light.
+pub fn linear_error(image: &[f32], reference: &[f64], size: usize) -> ErrorStats {
+    stats(image, reference, size, |v| v)
+}
+
+fn stats(image: &[f32], reference: &[f64], size: usize, map: impl Fn(f64) -> f64) -> ErrorStats {
+    let mut diffs = Vec::with_capacity(image.len());
+    for r in 0..size {
+        for c in 0..size {
+            if !pixel_centre_in_disk(c, r, size) {
+                continue;
+            }
+            for ch in 0..3 {
+                let i = (r * size + c) * 3 + ch;
+                diffs.push((map(image[i] as f64) - map(reference[i])).abs());
+            }
+        }
+    }
+    if diffs.is_empty() {
+        return ErrorStats { rmse: 0.0, max: 0.0, p99: 0.0 };
+    }
+    let rmse = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt();
+    diffs.sort_by(f64::total_cmp);
+    let p99 = diffs[((diffs.len() - 1) as f64 * 0.99).round() as usize];
+    ErrorStats { rmse, max: *diffs.last().unwrap(), p99 }
+}
+
+/// The fixed recipes every mode is reported on (conventions §6).
+pub mod recipes {
+    use crate::recipe::{Light, Material, Recipe};
+    use crate::texture::Texture;
+
+    pub fn plain() -> Recipe {
+        Recipe::default()
+    }
+
+    /// The default recipe on a 16×8-square black-and-white checker (sRGB 0.1 / 0.9).
+    pub fn checker_texture() -> Texture {
+        let (w, h) = (1024, 512);
+        let texels = (0..w * h)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let on = ((x / 64) + (y / 64)) % 2 == 0;
+                let e: f32 = if on { 0.9 } else { 0.1 };
+                [crate::colour::srgb_to_linear(e); 3]
+            })
+            .collect();
+        Texture::new(w, h, texels).unwrap()
+    }
+
+    pub fn high_shininess() -> Recipe {
+        Recipe {
+            material: Material { shininess: 800.0, ks: 1.0, ..Material::default() },
+            ..Recipe::default()
+        }
+    }
+
+    /// Three coloured lights at shininess 200.
+    pub fn three_lights() -> Recipe {
+        Recipe {
+            material: Material { shininess: 200.0, ..Material::default() },
+            lights: vec![
+                Light::directional([-0.6, 0.6, 0.5], [1.0, 0.9, 0.8], 1.0),
+                Light::directional([0.8, 0.1, 0.3], [0.3, 0.5, 1.0], 0.7),
+                Light::point([0.2, -1.5, 1.5], [1.0, 0.4, 0.2], 0.8),
+            ],
+            ..Recipe::default()
+        }
+    }
+
+    /// Intensities far above 1, as HDR studio matcaps have.
+    pub fn hdr() -> Recipe {
+        Recipe {
+            material: Material { shininess: 120.0, ..Material::default() },
+            lights: vec![
+                Light::directional([-0.4, 0.7, 0.6], [1.0, 1.0, 1.0], 20.0),
+                Light::directional([0.9, -0.2, 0.2], [1.0, 0.6, 0.3], 4.0),
+            ],
+            ..Recipe::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bake_with_texture;
+
+    /// The default CPU mode (f32, 512², samples 4) against the reference (RMSE ≤ 0.5,
+    /// p99 ≤ 2 in 8-bit sRGB steps). The checker's worst pixels are at the rim, where the
+    /// texture is squeezed past what 4×4 samples resolve; they show in `max`, not in p99.
+    #[test]
+    fn default_mode_is_within_tolerance_of_the_reference() {
+        let checker = recipes::checker_texture();
+        let cases: [(&str, Recipe, Option<&Texture>); 3] = [
+            ("plain", recipes::plain(), None),
+            ("checker", recipes::plain(), Some(&checker)),
+            ("three lights", recipes::three_lights(), None),
+        ];
+        for (name, recipe, texture) in cases {
+            
+            
+            assert_eq!((recipe.size, recipe.samples), (512, 4), "the default mode");
+            let m = bake_with_texture(&recipe, texture);
+            let r = bake_reference(&recipe, texture);
+            let e = srgb8_error(&m.combined, &r.combined, recipe.size as usize);
+            eprintln!("{name}: rmse {:.3} p99 {:.3} max {:.3}", e.rmse, e.p99, e.max);
+            assert!(e.rmse <= 0.5, "{name}: rmse {}", e.rmse);
+            assert!(e.p99 <= 2.0, "{name}: p99 {}", e.p99);
+        }
+    }
+
+    #[test]
+    fn metrics_count_only_the_disk() {
+        let size = 8;
+        let reference = vec![0.5f64; size * size * 3];
+        let mut image = vec![0.5f32; size * size * 3];
+        image[0] = 1.0; // a corner pixel, outside the disk
+        let e = linear_error(&image, &reference, size);
+        assert_eq!((e.rmse, e.max), (0.0, 0.0));
+        image[(4 * size + 4) * 3] = 0.75;
+        let e = linear_error(&image, &reference, size);
+        assert_eq!(e.max, 0.25);
+        assert!(e.rmse > 0.0 && e.rmse < 0.25);
+    }
+}

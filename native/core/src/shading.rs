@@ -1,0 +1,194 @@
+//! The lighting conventions (docs/conventions.md §4): Phong per normal, in linear light, with
+//! the viewer at infinity (V = +z) and the sphere of radius 1 at the origin (P = N).
+
+use crate::real::{Real, V3};
+use crate::recipe::{LightKind, Recipe, DEFAULT_DIRECTION, DEFAULT_POSITION};
+
+/// Below this length L + V (the light straight behind) or position − P (a point light on the
+/// surface) are degenerate.
+const DEGENERATE: f64 = 1e-6;
+
+#[derive(Clone, Copy, Debug)]
+enum Source<T> {
+    /// Unit vector towards the light.
+    Towards(V3<T>),
+    Position(V3<T>),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct PreparedLight<T> {
+    source: Source<T>,
+    /// kd · material.diffuse ⊙ colour · intensity.
+    diffuse: V3<T>,
+    /// ks · material.specular ⊙ colour · intensity.
+    specular: V3<T>,
+}
+
+/// A recipe's lighting with every per-light constant folded in.
+#[derive(Clone, Debug)]
+pub struct Lighting<T> {
+    /// ka · material.ambient ⊙ ambient_light.
+    ambient: V3<T>,
+    shininess: T,
+    lights: Vec<PreparedLight<T>>,
+}
+
+/// The two light terms at one normal: what the texture tints and what it does not.
+#[derive(Clone, Copy, Debug)]
+pub struct Shade<T> {
+    /// ambient + diffuse (the diffuse pass is the texture ⊙ this).
+    pub diffuse: V3<T>,
+    /// The specular pass.
+    pub specular: V3<T>,
+}
+
+/// Unit vector along `v` (non-zero, finite); scaled first so huge or tiny inputs stay finite.
+fn normalize_f64(v: [f64; 3]) -> [f64; 3] {
+    let m = v.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let s = v.map(|c| c / m);
+    let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    s.map(|c| c / len)
+}
+
+fn hadamard3(a: [f64; 3], b: [f64; 3], k: f64) -> [f64; 3] {
+    [a[0] * b[0] * k, a[1] * b[1] * k, a[2] * b[2] * k]
+}
+
+impl<T: Real> Lighting<T> {
+    /// Fold a validated recipe's material and lights into per-light constants.
+    pub fn new(recipe: &Recipe) -> Self {
+        let m = &recipe.material;
+        let lights = recipe
+            .lights
+            .iter()
+            .map(|l| {
+                let source = match l.kind {
+                    LightKind::Directional => {
+                        Source::Towards(V3::of(normalize_f64(l.direction.unwrap_or(DEFAULT_DIRECTION))))
+                    }
+                    LightKind::Point => Source::Position(V3::of(l.position.unwrap_or(DEFAULT_POSITION))),
+                };
+                PreparedLight {
+                    source,
+                    diffuse: V3::of(hadamard3(m.diffuse, l.color, m.kd * l.intensity)),
+                    specular: V3::of(hadamard3(m.specular, l.color, m.ks * l.intensity)),
+                }
+            })
+            .collect();
+        Lighting {
+            ambient: V3::of(hadamard3(m.ambient, recipe.ambient_light, m.ka)),
+            shininess: T::of(m.shininess),
+            lights,
+        }
+    }
+
+    /// Phong at view-space unit normal `n` (which is also the surface point).
+    #[inline(always)]
+    pub fn shade(&self, n: V3<T>) -> Shade<T> {
+        let mut diffuse = self.ambient;
+        let mut specular = V3::splat(T::ZERO);
+        let eps = T::of(DEGENERATE);
+        for light in &self.lights {
+            let l = match light.source {
+                Source::Towards(l) => l,
+                Source::Position(p) => {
+                    let d = p - n;
+                    let len = d.length();
+                    if len < eps {
+                        n
+                    } else {
+                        d.scale(T::ONE / len)
+                    }
+                }
+            };
+            let n_dot_l = n.dot(l);
+            if n_dot_l <= T::ZERO {
+                continue;
+            }
+            diffuse = diffuse + light.diffuse.scale(n_dot_l);
+            let h = V3::new(l.x, l.y, l.z + T::ONE);
+            let h_len = h.length();
+            if h_len < eps {
+                continue;
+            }
+            let n_dot_h = (n.dot(h) / h_len).max(T::ZERO);
+            specular = specular + light.specular.scale(n_dot_h.powf(self.shininess));
+        }
+        Shade { diffuse, specular }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::recipe::{Light, Material};
+
+    fn recipe(lights: Vec<Light>, shininess: f64) -> Recipe {
+        Recipe {
+            material: Material {
+                ka: 0.0,
+                kd: 1.0,
+                ks: 1.0,
+                shininess,
+                ambient: [1.0; 3],
+                diffuse: [1.0; 3],
+                specular: [1.0; 3],
+            },
+            lights,
+            ..Recipe::default()
+        }
+    }
+
+    fn finite(s: &Shade<f64>) -> bool {
+        [s.diffuse, s.specular].iter().all(|v| v.x.is_finite() && v.y.is_finite() && v.z.is_finite())
+    }
+
+    #[test]
+    fn headlight_on_the_centre() {
+        let l = Lighting::<f64>::new(&recipe(vec![Light::directional([0.0, 0.0, 5.0], [1.0; 3], 2.0)], 10.0));
+        let s = l.shade(V3::new(0.0, 0.0, 1.0));
+        assert!((s.diffuse.x - 2.0).abs() < 1e-12 && (s.specular.x - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn light_straight_behind_gives_nothing() {
+        let l = Lighting::<f64>::new(&recipe(vec![Light::directional([0.0, 0.0, -1.0], [1.0; 3], 1.0)], 0.0));
+        for n in [V3::new(0.0, 0.0, 1.0), V3::new(1.0, 0.0, 0.0), V3::new(0.6, 0.0, 0.8)] {
+            let s = l.shade(n);
+            assert!(finite(&s));
+            assert_eq!((s.diffuse.x, s.specular.x), (0.0, 0.0));
+        }
+    }
+
+    #[test]
+    fn shininess_zero_and_huge() {
+        let dir = Light::directional([0.0, 0.6, 0.8], [1.0; 3], 1.0);
+        let lit = V3::new(0.0, 0.0, 1.0);
+        let s0 = Lighting::<f64>::new(&recipe(vec![dir.clone()], 0.0)).shade(lit);
+        assert_eq!(s0.specular.x, 1.0, "shininess 0: a flat highlight wherever N·L > 0");
+        let unlit = V3::new(0.0, -0.8, -0.6);
+        assert_eq!(Lighting::<f64>::new(&recipe(vec![dir.clone()], 0.0)).shade(unlit).specular.x, 0.0);
+        let huge = Lighting::<f32>::new(&recipe(vec![dir], 1e4));
+        // At the half vector itself the highlight survives even shininess 10⁴.
+        let h = V3::new(0.0f32, 0.6, 1.8);
+        let s = huge.shade(h.scale(1.0 / h.length()));
+        assert!(s.specular.x.is_finite() && s.specular.x > 0.9, "{:?}", s.specular);
+        assert_eq!(huge.shade(V3::new(0.0, 0.0, 1.0)).specular.x, 0.0);
+    }
+
+    #[test]
+    fn point_light_on_the_surface_is_finite() {
+        let l = Lighting::<f32>::new(&recipe(vec![Light::point([0.0, 0.0, 1.0], [1.0; 3], 1.0)], 50.0));
+        let s = l.shade(V3::new(0.0, 0.0, 1.0));
+        assert!(s.diffuse.x.is_finite() && s.specular.x.is_finite());
+        assert_eq!(s.diffuse.x, 1.0, "on the surface L = N");
+    }
+
+    #[test]
+    fn huge_and_tiny_directions_normalise() {
+        for d in [[1e300, 1e300, 0.0], [1e-300, 0.0, 1e-300]] {
+            let l = Lighting::<f64>::new(&recipe(vec![Light::directional(d, [1.0; 3], 1.0)], 1.0));
+            assert!(finite(&l.shade(V3::new(0.6, 0.0, 0.8))));
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! The sphere's texture: linear-light RGB texels and the bilinear lookup of conventions §3
+//! (texel centres at i + 0.5, u wraps, v clamps).
+
+use std::path::Path;
+
+use crate::colour::srgb_to_linear;
+use crate::error::{Error, Result};
+use crate::real::{Real, V3};
+
+/// Largest texture side accepted from a file.
+pub const MAX_TEXTURE_SIDE: u32 = 16384;
+/// Largest decoder allocation for a texture file.
+pub const MAX_TEXTURE_ALLOC: u64 = 1 << 30;
+
+/// An equirectangular texture in linear light, row 0 = the north pole.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texture {
+    pub width: usize,
+    pub height: usize,
+    /// `width·height` linear RGB texels, rows from the top.
+    pub texels: Vec<[f32; 3]>,
+}
+
+impl Texture {
+    pub fn new(width: usize, height: usize, texels: Vec<[f32; 3]>) -> Result<Texture> {
+        if width == 0 || height == 0 {
+            return Err(Error::invalid("texture", format!("must not be empty (got {width}×{height})")));
+        }
+        if texels.len() != width * height {
+            return Err(Error::invalid(
+                "texture",
+                format!("{width}×{height} needs {} texels (got {})", width * height, texels.len()),
+            ));
+        }
+        if let Some(i) = texels.iter().position(|t| t.iter().any(|c| !c.is_finite() || *c < 0.0)) {
+            return Err(Error::invalid("texture", format!("texel {i} is negative or not finite")));
+        }
+        Ok(Texture { width, height, texels })
+    }
+
+    /// Decode an image file: 8/16-bit files are taken as sRGB and linearised, float files
+    /// (EXR, HDR) as linear; alpha is ignored, as Blender ignores it.
+    pub fn load(path: &Path) -> Result<Texture> {
+        let mut reader = image::ImageReader::open(path)
+            .map_err(|e| Error::file(path, format!("cannot open the texture: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| Error::file(path, format!("cannot read the texture: {e}")))?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+        limits.max_alloc = Some(MAX_TEXTURE_ALLOC);
+        reader.limits(limits);
+        let decoded = reader.decode().map_err(|e| Error::file(path, format!("not a readable texture: {e}")))?;
+        let is_float = matches!(decoded.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
+        let (width, height) = (decoded.width() as usize, decoded.height() as usize);
+        let rgb = decoded.into_rgb32f();
+        let decode = |v: f32| if is_float { v.max(0.0) } else { srgb_to_linear(v) };
+        let texels: Vec<[f32; 3]> = rgb.pixels().map(|p| p.0.map(decode)).collect();
+        if texels.iter().any(|t| t.iter().any(|c| !c.is_finite())) {
+            return Err(Error::file(path, "the texture holds NaN or infinite values"));
+        }
+        Texture::new(width, height, texels)
+    }
+
+    /// Bilinear lookup at texture coordinate (`u`, `v`) in [0, 1]: u wraps, v clamps.
+    #[inline(always)]
+    pub fn sample<T: Real>(&self, u: T, v: T) -> V3<T> {
+        let half = T::of(0.5);
+        let fx = u * T::of(self.width as f64) - half;
+        let fy = v * T::of(self.height as f64) - half;
+        let x0f = fx.floor();
+        let y0f = fy.floor();
+        let tx = fx - x0f;
+        let ty = fy - y0f;
+        let w = self.width as i64;
+        let h = self.height as i64;
+        let x0 = (x0f.to_f64() as i64).rem_euclid(w) as usize;
+        let x1 = (x0 + 1) % self.width;
+        let y0 = (y0f.to_f64() as i64).clamp(0, h - 1) as usize;
+        let y1 = (y0f.to_f64() as i64 + 1).clamp(0, h - 1) as usize;
+        let t = |x: usize, y: usize| {
+            let c = self.texels[y * self.width + x];
+            V3::new(T::of(c[0] as f64), T::of(c[1] as f64), T::of(c[2] as f64))
+        };
+        let top = t(x0, y0).scale(T::ONE - tx) + t(x1, y0).scale(tx);
+        let bottom = t(x0, y1).scale(T::ONE - tx) + t(x1, y1).scale(tx);
+        top.scale(T::ONE - ty) + bottom.scale(ty)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp() -> Texture {
+        // 4×2: column index in red, row index in green.
+        let texels = (0..8).map(|i| [(i % 4) as f32, (i / 4) as f32, 1.0]).collect();
+        Texture::new(4, 2, texels).unwrap()
+    }
+
+    #[test]
+    fn texel_centres_are_exact() {
+        let t = ramp();
+        let c = t.sample(2.5f64 / 4.0, 0.5 / 2.0);
+        assert_eq!((c.x, c.y, c.z), (2.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn u_wraps_across_the_seam() {
+        let t = ramp();
+        // u = 0 lies halfway between the last column (3) and the first (0).
+        let c = t.sample(0.0f64, 0.25);
+        assert!((c.x - 1.5).abs() < 1e-12);
+        let c1 = t.sample(1.0f64, 0.25);
+        assert!((c1.x - c.x).abs() < 1e-12);
+    }
+
+    #[test]
+    fn v_clamps_at_the_poles() {
+        let t = ramp();
+        assert_eq!(t.sample(0.375f64, 0.0).y, 0.0);
+        assert_eq!(t.sample(0.375f64, 1.0).y, 1.0);
+    }
+
+    #[test]
+    fn bad_texel_data_is_rejected() {
+        assert!(Texture::new(0, 4, vec![]).is_err());
+        assert!(Texture::new(2, 2, vec![[0.0; 3]; 3]).is_err());
+        assert!(Texture::new(1, 1, vec![[f32::NAN, 0.0, 0.0]]).is_err());
+    }
+}
