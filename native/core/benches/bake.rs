@@ -1,1 +1,68 @@
-fn main(){}
+//! Bake speed against error (conventions §6). First prints each mode's error against the f64
+//! reference, then times it with criterion.
+//!
+//!     cargo bench -p matcap_core --features reference --bench bake
+
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use matcap_core::reference::{bake_reference, recipes, srgb8_error};
+use matcap_core::texture::Texture;
+use matcap_core::{bake_with_texture, Recipe};
+
+const SIZES: [u32; 3] = [256, 512, 1024];
+const SAMPLES: [u32; 3] = [1, 2, 4];
+
+fn cases() -> Vec<(&'static str, Recipe, Option<Texture>)> {
+    vec![
+        ("plain", recipes::plain(), None),
+        ("checker", recipes::plain(), Some(recipes::checker_texture())),
+        ("shininess 800", recipes::high_shininess(), None),
+        ("three lights", recipes::three_lights(), None),
+        ("hdr", recipes::hdr(), None),
+    ]
+}
+
+fn print_errors() {
+    println!("\nerror against the f64 reference (8-bit sRGB steps, pixels inside the disk)");
+    println!("{:<14} {:>5} {:>7} {:>8} {:>8} {:>8}", "recipe", "size", "samples", "rmse", "p99", "max");
+    for (name, recipe, texture) in cases() {
+        let sizes: &[u32] = if name == "plain" { &SIZES } else { &[512] };
+        for &size in sizes {
+            let base = Recipe { size, ..recipe.clone() };
+            let reference = bake_reference(&base, texture.as_ref());
+            for samples in SAMPLES {
+                let m = bake_with_texture(&Recipe { samples, ..base.clone() }, texture.as_ref());
+                let e = srgb8_error(&m.combined, &reference.combined, size as usize);
+                println!("{name:<14} {size:>5} {samples:>7} {:>8.3} {:>8.3} {:>8.3}", e.rmse, e.p99, e.max);
+            }
+        }
+    }
+    println!();
+}
+
+fn bench(c: &mut Criterion) {
+    print_errors();
+    let mut group = c.benchmark_group("bake");
+    group.sample_size(20).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_secs(1));
+    for size in SIZES {
+        for samples in SAMPLES {
+            let recipe = Recipe { size, samples, ..recipes::plain() };
+            group.bench_with_input(BenchmarkId::new(format!("plain/{size}"), samples), &recipe, |b, r| {
+                b.iter(|| bake_with_texture(r, None))
+            });
+        }
+    }
+    let checker = recipes::checker_texture();
+    for (name, recipe, texture) in cases() {
+        let recipe = Recipe { size: 512, samples: 4, ..recipe };
+        let texture = if name == "checker" { Some(&checker) } else { texture.as_ref().map(|_| &checker) };
+        group.bench_with_input(BenchmarkId::new(format!("512x4/{name}"), 4), &recipe, |b, r| {
+            b.iter(|| bake_with_texture(r, texture))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

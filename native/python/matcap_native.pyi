@@ -1,0 +1,51 @@
+"""MatCap Creator's native bake (Rust core, PyO3 bindings).
+
+Recipes are dicts (or JSON text) as documented in docs/recipe.md. Validation errors raise
+ValueError whose message starts with the field path (``lights[2].direction: must be
+non-zero``); file errors raise OSError (FileExistsError when a file would be replaced
+without ``overwrite=True``).
+"""
+
+from os import PathLike
+from typing import Any, Final, Literal, Mapping
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: Final[str]
+FORMATS: Final[tuple[str, str, str, str]]
+MAX_SIZE: Final[int]
+
+Format = Literal["png", "png16", "exr", "exr2"]
+
+class BakeResult:
+    """A baked matcap: float32 arrays of shape (size, size, 3), linear light, row 0 = top,
+    read-only."""
+
+    @property
+    def size(self) -> int: ...
+    @property
+    def diffuse(self) -> npt.NDArray[np.float32]:
+        """Texture ⊙ (ambient + diffuse light)."""
+    @property
+    def specular(self) -> npt.NDArray[np.float32]:
+        """The untinted specular pass."""
+    @property
+    def combined(self) -> npt.NDArray[np.float32]:
+        """diffuse + specular."""
+    def save(self, path: str | PathLike[str], format: Format = "png", overwrite: bool = False) -> None:
+        """Write atomically as "png" (8-bit sRGB), "png16", "exr" (linear combined) or "exr2"
+        (Blender's two-pass diffuse + specular, half float)."""
+
+def bake(recipe: Mapping[str, Any] | str) -> BakeResult:
+    """Validate and bake a recipe; the GIL is released while baking."""
+
+def default_recipe() -> str:
+    """The default recipe (what ``{}`` means) as JSON text."""
+
+def normalize_recipe(recipe: Mapping[str, Any] | str) -> str:
+    """Validate a recipe and return it as JSON text with every default filled in."""
+
+def read_recipe(path: str | PathLike[str]) -> str:
+    """Read and validate a recipe file, resolving relative texture paths against its folder;
+    returns JSON text."""

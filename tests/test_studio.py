@@ -1,0 +1,90 @@
+"""Studio-light registration: persistence, versions, selection, register/unregister."""
+
+import addon_utils
+import bpy
+import matcap_native
+import pytest
+from conftest import ADDON_MODULE, raise_error
+
+
+def matcap_names():
+    return [light.name for light in bpy.context.preferences.studio_lights if light.type == "MATCAP"]
+
+
+def test_bake_and_apply_installs_a_persistent_selected_matcap(scene, user_matcaps):
+    scene.matcap_creator.name = "Persist Me"
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    name = scene.matcap_creator.installed_name
+    assert name.startswith("mcc_persist_me_v") and name.endswith(".exr")
+    assert (user_matcaps / name).is_file()
+    assert scene.display.shading.light == "MATCAP"
+    assert scene.display.shading.studio_light == name
+    views = [s for screen in bpy.data.screens for a in screen.areas for s in a.spaces if s.type == "VIEW_3D"]
+    assert views, "the home file has 3D views"
+    for view in views:
+        assert (view.shading.type, view.shading.light, view.shading.studio_light) == ("SOLID", "MATCAP", name)
+    bpy.context.preferences.studio_lights.refresh()
+    assert matcap_names().count(name) == 1, "survives refresh(), once"
+
+
+def test_rebake_makes_a_new_version_and_removes_the_old(scene, user_matcaps, addon):
+    scene.matcap_creator.name = "versions"
+    bpy.ops.matcap.bake_and_apply()
+    first = scene.matcap_creator.installed_name
+    scene.matcap_creator.recipe_json = '{"material": {"shininess": 5}}'
+    bpy.ops.matcap.bake_and_apply()
+    second = scene.matcap_creator.installed_name
+    assert addon.naming.parse(second)[1] == addon.naming.parse(first)[1] + 1
+    assert first not in matcap_names() and not (user_matcaps / first).exists()
+    assert matcap_names().count(second) == 1
+    assert scene.display.shading.studio_light == second
+    bpy.context.preferences.studio_lights.refresh()
+    assert addon.naming.versions_of("versions", matcap_names()) == [second]
+
+
+def test_a_removed_version_number_is_not_reused_in_the_session(scene, addon):
+    scene.matcap_creator.name = "reuse"
+    bpy.ops.matcap.bake_and_apply()
+    first = scene.matcap_creator.installed_name
+    addon.studio.remove_versions("reuse")
+    assert "reuse" not in " ".join(matcap_names())
+    bpy.ops.matcap.bake_and_apply()
+    assert scene.matcap_creator.installed_name != first
+
+
+def test_other_scenes_showing_an_old_version_follow_the_new_one(scene):
+    scene.matcap_creator.name = "shared"
+    bpy.ops.matcap.bake_and_apply()
+    other = bpy.data.scenes.new("other")
+    other.display.shading.light = "MATCAP"
+    other.display.shading.studio_light = scene.matcap_creator.installed_name
+    bpy.ops.matcap.bake_and_apply()
+    assert other.display.shading.studio_light == scene.matcap_creator.installed_name
+
+
+def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_path):
+    before_files = sorted(p.name for p in user_matcaps.iterdir())
+    before_lights = matcap_names()
+    scene.matcap_creator.recipe_json = '{"lights": [{"direction": [0, 0, 0]}]}'
+    # In background mode an operator's error report is raised as RuntimeError.
+    with pytest.raises(RuntimeError, match=r"lights\[0\]\.direction: must be non-zero"):
+        bpy.ops.matcap.bake_and_apply()
+    broken = tmp_path / "broken.png"
+    broken.write_bytes(b"\x89PNG\r\n\x1a\nbroken")
+    scene.matcap_creator.recipe_json = '{"texture": {"image": "%s"}}' % broken
+    with pytest.raises(RuntimeError, match="broken.png: not a readable texture"):
+        bpy.ops.matcap.bake_and_apply()
+    assert sorted(p.name for p in user_matcaps.iterdir()) == before_files
+    assert matcap_names() == before_lights
+    assert scene.matcap_creator.installed_name == ""
+
+
+def test_register_and_unregister_repeatedly(scene):
+    for _ in range(10):
+        addon_utils.disable(ADDON_MODULE, default_set=True, handle_error=raise_error)
+        assert not hasattr(bpy.types, "MATCAP_OT_bake_and_apply")
+        assert not hasattr(bpy.types.Scene, "matcap_creator")
+        addon_utils.enable(ADDON_MODULE, default_set=True, handle_error=raise_error)
+        assert hasattr(bpy.types.Scene, "matcap_creator")
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    assert matcap_native.__version__
