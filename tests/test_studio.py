@@ -4,7 +4,7 @@ import addon_utils
 import bpy
 import matcap_native
 import pytest
-from conftest import ADDON_MODULE, raise_error
+from blender_dev import ADDON_MODULE, raise_error
 
 
 def matcap_names():

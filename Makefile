@@ -1,0 +1,42 @@
+# The two commands (README): `make demo` and `make test`. Each sets up what it needs.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+VPY := $(VENV)/bin/python
+WHEEL_DIR := addon/wheels
+NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi')
+
+.PHONY: demo test wheel bench system-deps clean
+
+demo: $(VENV)/.wheel system-deps
+	$(VPY) scripts/demo.py
+
+test: $(VENV)/.wheel system-deps
+	cargo test --workspace
+	$(VPY) -m pytest tests
+
+bench:
+	cargo bench -p matcap_core --features reference --bench bake
+
+wheel: $(VENV)/.wheel
+
+system-deps:
+	scripts/system-deps.sh
+
+$(VENV)/.installed: requirements-dev.txt
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11) and "bpy 5.0 needs Python 3.11, found " + sys.version)'
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --upgrade pip
+	$(VPY) -m pip install --quiet -r requirements-dev.txt
+	touch $@
+
+# The native wheel, built for the add-on (the manifest names it) and installed in the venv.
+$(VENV)/.wheel: $(VENV)/.installed $(NATIVE_SOURCES) addon/blender_manifest.toml
+	rm -rf $(WHEEL_DIR) && mkdir -p $(WHEEL_DIR)
+	$(VENV)/bin/maturin build --release --quiet -m native/python/Cargo.toml -o $(WHEEL_DIR)
+	@wheel=$$(sed -n 's|^wheels = \["\./wheels/\(.*\)"\]|\1|p' addon/blender_manifest.toml); \
+	  test -f "$(WHEEL_DIR)/$$wheel" || { echo "addon/blender_manifest.toml names wheels/$$wheel but the build made: $$(ls $(WHEEL_DIR))"; exit 1; }
+	$(VPY) -m pip install --quiet --force-reinstall --no-deps $(WHEEL_DIR)/*.whl
+	touch $@
+
+clean:
+	rm -rf $(VENV) $(WHEEL_DIR) out target

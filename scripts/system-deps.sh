@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The system libraries that the bpy module loads and that its headless Workbench renders
+# need (EGL on Mesa's software OpenGL). Installs only what is missing; a no-op otherwise.
+set -euo pipefail
+packages="libx11-6 libxrender1 libxfixes3 libxi6 libxkbcommon0 libsm6 libxext6 libxxf86vm1
+libgl1 libegl1 libegl-mesa0 libgl1-mesa-dri libglx-mesa0"
+missing=""
+for p in $packages; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+echo "installing system packages:$missing"
+sudo=""
+[ "$(id -u)" -ne 0 ] && sudo="sudo"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends $missing
