@@ -91,6 +91,7 @@ pub fn load_texture(recipe: &Recipe) -> Result<Option<Texture>> {
     match &recipe.texture {
         None => Ok(None),
         Some(TextureSource::Image(path)) => Texture::load(path).map(Some),
+        Some(TextureSource::Paint(spec)) => Ok(Some(crate::paint::paint(spec)?.to_texture())),
     }
 }
 

@@ -13,7 +13,13 @@ pub fn srgb_to_linear(e: f32) -> f32 {
 /// Linear light → sRGB-encoded value, clamped to [0, 1] first (PNG outputs, conventions §5).
 #[inline]
 pub fn linear_to_srgb(l: f32) -> f32 {
-    let l = if l.is_nan() { 0.0 } else { l.clamp(0.0, 1.0) };
+    encode_srgb(if l.is_nan() { 0.0 } else { l.clamp(0.0, 1.0) })
+}
+
+/// The sRGB curve without clamping: values above 1 (HDR colours painted in sRGB space) follow
+/// the same power law, so `srgb_to_linear(encode_srgb(l)) == l` for every l ≥ 0.
+#[inline]
+pub fn encode_srgb(l: f32) -> f32 {
     if l <= 0.0031308 {
         l * 12.92
     } else {
@@ -46,6 +52,13 @@ mod tests {
     fn every_8_bit_code_round_trips() {
         for code in 0..=255u8 {
             assert_eq!(linear_to_srgb8(srgb_to_linear(code as f32 / 255.0)), code);
+        }
+    }
+
+    #[test]
+    fn unclamped_curve_round_trips_hdr() {
+        for l in [0.0, 0.002, 0.5, 1.0, 4.0, 150.0f32] {
+            assert!((srgb_to_linear(encode_srgb(l)) - l).abs() <= l * 1e-5 + 1e-7, "{l}");
         }
     }
 

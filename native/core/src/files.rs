@@ -60,8 +60,17 @@ impl Matcap {
     }
 }
 
+/// A linear float image, borrowed: RGB or RGBA (straight alpha), rows from the top.
+#[derive(Clone, Copy, Debug)]
+pub struct ImageRef<'a> {
+    pub width: usize,
+    pub height: usize,
+    pub channels: usize,
+    pub data: &'a [f32],
+}
+
 /// Write `passes` to `path` as `format`, atomically; an existing file is replaced only when
-/// `overwrite` is set.
+/// `overwrite` is set. PNG and single-layer EXR hold the combined image.
 pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) -> Result<()> {
     let n = passes.size * passes.size * 3;
     for (name, buf) in [("diffuse", passes.diffuse), ("specular", passes.specular), ("combined", passes.combined)] {
@@ -70,51 +79,85 @@ pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) ->
         }
     }
     let size = passes.size;
-    write_atomic(path, overwrite, |out| match format {
-        Format::Png8 => {
-            let bytes: Vec<u8> = passes.combined.iter().map(|v| linear_to_srgb8(*v)).collect();
-            write_png(out, size, &bytes, image::ExtendedColorType::Rgb8)
-        }
-        Format::Png16 => {
-            let bytes: Vec<u8> =
-                passes.combined.iter().flat_map(|v| linear_to_srgb16(*v).to_ne_bytes()).collect();
-            write_png(out, size, &bytes, image::ExtendedColorType::Rgb16)
-        }
-        Format::Exr => {
-            let rgb = passes.combined;
-            let channels = SpecificChannels::rgb(|p: exr::math::Vec2<usize>| {
-                let i = (p.y() * size + p.x()) * 3;
-                (rgb[i], rgb[i + 1], rgb[i + 2])
-            });
-            let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
-            Image::from_layer(layer).write().to_buffered(out).map_err(|e| e.to_string())
-        }
-        Format::BlenderExr => {
-            let channel = |name: &str, buf: &[f32], c: usize| {
-                let half = buf.iter().skip(c).step_by(3).map(|v| f16::from_f32(v.clamp(0.0, HALF_MAX))).collect();
-                AnyChannel::new(name, FlatSamples::F16(half))
-            };
-            let channels = AnyChannels::sort(
-                ["R", "G", "B"]
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(c, rgb)| {
-                        [
-                            channel(&format!("diffuse.{rgb}"), passes.diffuse, c),
-                            channel(&format!("specular.{rgb}"), passes.specular, c),
-                        ]
-                    })
-                    .collect(),
-            );
-            let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
-            Image::from_layer(layer).write().to_buffered(out).map_err(|e| e.to_string())
-        }
+    if format != Format::BlenderExr {
+        let combined = ImageRef { width: size, height: size, channels: 3, data: passes.combined };
+        return save_image(combined, path, format, overwrite);
+    }
+    write_atomic(path, overwrite, |out| {
+        let channel = |name: &str, buf: &[f32], c: usize| {
+            let half = buf.iter().skip(c).step_by(3).map(|v| f16::from_f32(v.clamp(0.0, HALF_MAX))).collect();
+            AnyChannel::new(name, FlatSamples::F16(half))
+        };
+        let channels = AnyChannels::sort(
+            ["R", "G", "B"]
+                .iter()
+                .enumerate()
+                .flat_map(|(c, rgb)| {
+                    [
+                        channel(&format!("diffuse.{rgb}"), passes.diffuse, c),
+                        channel(&format!("specular.{rgb}"), passes.specular, c),
+                    ]
+                })
+                .collect(),
+        );
+        let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
+        Image::from_layer(layer).write().to_buffered(out).map_err(|e| e.to_string())
     })
 }
 
-fn write_png(out: &mut BufWriter<File>, size: usize, bytes: &[u8], colour: image::ExtendedColorType) -> std::result::Result<(), String> {
+/// Write a linear image as PNG (sRGB-encoded colour, linear alpha) or single-layer float EXR.
+pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: bool) -> Result<()> {
+    let ImageRef { width, height, channels, data } = image;
+    if channels != 3 && channels != 4 {
+        return Err(Error::invalid("image", format!("must have 3 (RGB) or 4 (RGBA) channels (got {channels})")));
+    }
+    if width == 0 || height == 0 || data.len() != width * height * channels {
+        return Err(Error::invalid("image", format!("a {width}×{height}×{channels} image needs {} floats (got {})", width * height * channels, data.len())));
+    }
+    if format == Format::BlenderExr {
+        return Err(Error::invalid("format", "exr2 (two-pass) needs a matcap's diffuse and specular passes"));
+    }
+    let alpha = |i: usize| channels == 4 && i % 4 == 3;
+    write_atomic(path, overwrite, |out| match format {
+        Format::Png8 => {
+            let bytes: Vec<u8> = data
+                .iter()
+                .enumerate()
+                .map(|(i, v)| if alpha(i) { (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8 } else { linear_to_srgb8(*v) })
+                .collect();
+            let colour = if channels == 4 { image::ExtendedColorType::Rgba8 } else { image::ExtendedColorType::Rgb8 };
+            write_png(out, width, height, &bytes, colour)
+        }
+        Format::Png16 => {
+            let bytes: Vec<u8> = data
+                .iter()
+                .enumerate()
+                .map(|(i, v)| if alpha(i) { (v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16 } else { linear_to_srgb16(*v) })
+                .flat_map(u16::to_ne_bytes)
+                .collect();
+            let colour = if channels == 4 { image::ExtendedColorType::Rgba16 } else { image::ExtendedColorType::Rgb16 };
+            write_png(out, width, height, &bytes, colour)
+        }
+        Format::Exr => {
+            let at = |p: exr::math::Vec2<usize>, c: usize| data[(p.y() * width + p.x()) * channels + c];
+            let result = if channels == 4 {
+                let pixels = SpecificChannels::rgba(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2), at(p, 3)));
+                let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
+                Image::from_layer(layer).write().to_buffered(out)
+            } else {
+                let pixels = SpecificChannels::rgb(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2)));
+                let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
+                Image::from_layer(layer).write().to_buffered(out)
+            };
+            result.map_err(|e| e.to_string())
+        }
+        Format::BlenderExr => unreachable!("rejected above"),
+    })
+}
+
+fn write_png(out: &mut BufWriter<File>, width: usize, height: usize, bytes: &[u8], colour: image::ExtendedColorType) -> std::result::Result<(), String> {
     let encoder = image::codecs::png::PngEncoder::new(out);
-    encoder.write_image(bytes, size as u32, size as u32, colour).map_err(|e| e.to_string())
+    encoder.write_image(bytes, width as u32, height as u32, colour).map_err(|e| e.to_string())
 }
 
 /// Write through a temporary file in the target's folder, then rename it into place, so a

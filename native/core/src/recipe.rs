@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::paint::PaintSpec;
 
 pub const RECIPE_VERSION: u32 = 1;
 pub const MAX_SIZE: u32 = 8192;
@@ -46,6 +47,8 @@ pub enum TextureSource {
     /// An image file (PNG, JPEG: sRGB; EXR, HDR: linear). Relative paths are taken from the
     /// recipe file's folder (see `Recipe::from_file`), else from the working directory.
     Image(PathBuf),
+    /// A texture painted from shapes (docs/painting.md).
+    Paint(PaintSpec),
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -165,7 +168,12 @@ impl Recipe {
     pub fn from_file(path: &Path) -> Result<Recipe> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, e))?;
         let mut recipe = Recipe::from_json(&text)?;
-        if let Some(TextureSource::Image(image)) = &mut recipe.texture {
+        let image = match &mut recipe.texture {
+            Some(TextureSource::Image(image)) => Some(image),
+            Some(TextureSource::Paint(PaintSpec { image: Some(image), .. })) => Some(image),
+            _ => None,
+        };
+        if let Some(image) = image {
             if image.is_relative() {
                 *image = path.parent().unwrap_or(Path::new("")).join(&*image);
             }
@@ -190,10 +198,12 @@ impl Recipe {
         for (i, a) in self.rotation.iter().enumerate() {
             check_range(&format!("rotation[{i}]"), *a, -MAX_COORDINATE, MAX_COORDINATE)?;
         }
-        if let Some(TextureSource::Image(path)) = &self.texture {
-            if path.as_os_str().is_empty() {
+        match &self.texture {
+            Some(TextureSource::Image(path)) if path.as_os_str().is_empty() => {
                 return Err(Error::invalid("texture.image", "must be a file path, not empty"));
             }
+            Some(TextureSource::Paint(spec)) => spec.validate("texture.paint")?,
+            _ => {}
         }
         let m = &self.material;
         for (name, v) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)] {
@@ -253,14 +263,14 @@ impl Light {
     }
 }
 
-fn parse_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {
+pub(crate) fn parse_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {
     let path = e.path().to_string();
     // An error before any field (bad syntax, not an object) has the path "." or "?".
     let field = if path == "." || path == "?" { "recipe".to_string() } else { path };
     Error::invalid(field, e.into_inner().to_string())
 }
 
-fn check_int(field: &str, v: u32, lo: u32, hi: u32) -> Result<()> {
+pub(crate) fn check_int(field: &str, v: u32, lo: u32, hi: u32) -> Result<()> {
     if v < lo || v > hi {
         return Err(Error::invalid(field, format!("must be between {lo} and {hi} (got {v})")));
     }
@@ -274,7 +284,7 @@ fn check_finite(field: &str, v: f64) -> Result<()> {
     Ok(())
 }
 
-fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+pub(crate) fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
     check_finite(field, v)?;
     if v < lo || v > hi {
         return Err(Error::invalid(field, format!("must be between {lo} and {hi} (got {v})")));
@@ -282,7 +292,7 @@ fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
     Ok(())
 }
 
-fn check_colour(field: &str, c: [f64; 3]) -> Result<()> {
+pub(crate) fn check_colour(field: &str, c: [f64; 3]) -> Result<()> {
     for (i, v) in c.iter().enumerate() {
         check_range(&format!("{field}[{i}]"), *v, 0.0, MAX_LEVEL)?;
     }

@@ -122,6 +122,57 @@ mod tests {
         assert_eq!(t.sample(0.375f64, 1.0).y, 1.0);
     }
 
+    fn write_png(path: &Path, width: u32, height: u32, bytes: &[u8], colour: image::ExtendedColorType) {
+        image::save_buffer(path, bytes, width, height, colour).unwrap();
+    }
+
+    #[test]
+    fn png_is_srgb_decoded_and_exr_is_linear() {
+        let dir = tempfile::tempdir().unwrap();
+        let png8 = dir.path().join("a.png");
+        write_png(&png8, 1, 1, &[128, 0, 255], image::ExtendedColorType::Rgb8);
+        let t = Texture::load(&png8).unwrap();
+        assert!((t.texels[0][0] - 0.2158).abs() < 1e-4 && t.texels[0][2] == 1.0);
+        let png16 = dir.path().join("b.png");
+        let code: u16 = 32896; // 128·257: the 8-bit 128 in 16 bits
+        let bytes: Vec<u8> = [code, 0, 65535].iter().flat_map(|v| v.to_ne_bytes()).collect();
+        write_png(&png16, 1, 1, &bytes, image::ExtendedColorType::Rgb16);
+        let t16 = Texture::load(&png16).unwrap();
+        assert!((t16.texels[0][0] - t.texels[0][0]).abs() < 1e-6);
+        let exr = dir.path().join("c.exr");
+        exr::prelude::write_rgb_file(&exr, 2, 1, |x, _| (3.5f32 * (x + 1) as f32, 0.25f32, 0.0f32)).unwrap();
+        let te = Texture::load(&exr).unwrap();
+        assert_eq!(te.texels, vec![[3.5, 0.25, 0.0], [7.0, 0.25, 0.0]]);
+    }
+
+    #[test]
+    fn corrupt_truncated_and_oversized_files_name_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good.png");
+        write_png(&good, 8, 8, &[200; 8 * 8 * 3], image::ExtendedColorType::Rgb8);
+        let bytes = std::fs::read(&good).unwrap();
+        let truncated = dir.path().join("truncated.png");
+        std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+        let corrupt = dir.path().join("corrupt.png");
+        let mut garbled = bytes.clone();
+        garbled[20..40].fill(0xAB);
+        std::fs::write(&corrupt, &garbled).unwrap();
+        let wide_png = dir.path().join("wide.png");
+        write_png(&wide_png, MAX_TEXTURE_SIDE + 1, 1, &vec![0; (MAX_TEXTURE_SIDE as usize + 1) * 3], image::ExtendedColorType::Rgb8);
+        let tall_exr = dir.path().join("tall.exr");
+        exr::prelude::write_rgb_file(&tall_exr, 1, MAX_TEXTURE_SIDE as usize + 1, |_, _| (0.0f32, 0.0f32, 0.0f32)).unwrap();
+        let text = dir.path().join("notes.jpg");
+        std::fs::write(&text, b"hello").unwrap();
+        for path in [&truncated, &corrupt, &wide_png, &tall_exr, &text, &dir.path().join("missing.png")] {
+            let err = Texture::load(path).unwrap_err();
+            assert!(matches!(err, Error::File { .. }), "{err}");
+            assert!(err.to_string().starts_with(&path.display().to_string()), "{err}");
+        }
+        for path in [&wide_png, &tall_exr] {
+            assert!(Texture::load(path).unwrap_err().to_string().contains("limit"), "{path:?}");
+        }
+    }
+
     #[test]
     fn bad_texel_data_is_rejected() {
         assert!(Texture::new(0, 4, vec![]).is_err());
