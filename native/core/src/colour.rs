@@ -3,10 +3,43 @@
 /// sRGB-encoded value in [0, 1] → linear light.
 #[inline]
 pub fn srgb_to_linear(e: f32) -> f32 {
-    if e <= 0.04045 {
-        e / 12.92
-    } else {
-        ((e + 0.055) / 1.055).powf(2.4)
+    // In f64, so that 1 stays exactly 1 both ways.
+    let e = e as f64;
+    (if e <= 0.04045 { e / 12.92 } else { ((e + 0.055) / 1.055).powf(2.4) }) as f32
+}
+
+/// `srgb_to_linear` through a 4096-interval table with linear interpolation (error below
+/// 2e-7, far under one 16-bit step) on [0, 1], and the exact curve outside it (HDR): for
+/// decoding whole canvases, where the exact curve's `powf` per channel would dominate.
+#[derive(Clone, Copy)]
+pub struct SrgbDecoder {
+    table: &'static [f32; SrgbDecoder::STEPS + 1],
+}
+
+impl SrgbDecoder {
+    const STEPS: usize = 4096;
+
+    pub fn new() -> Self {
+        static TABLE: std::sync::OnceLock<[f32; SrgbDecoder::STEPS + 1]> = std::sync::OnceLock::new();
+        let table = TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / Self::STEPS as f32)));
+        SrgbDecoder { table }
+    }
+
+    #[inline(always)]
+    pub fn decode(&self, e: f32) -> f32 {
+        if !(0.0..=1.0).contains(&e) {
+            return srgb_to_linear(e);
+        }
+        let x = e * Self::STEPS as f32;
+        let i = (x as usize).min(Self::STEPS - 1);
+        let t = x - i as f32;
+        self.table[i] * (1.0 - t) + self.table[i + 1] * t
+    }
+}
+
+impl Default for SrgbDecoder {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
@@ -20,11 +53,8 @@ pub fn linear_to_srgb(l: f32) -> f32 {
 /// the same power law, so `srgb_to_linear(encode_srgb(l)) == l` for every l ≥ 0.
 #[inline]
 pub fn encode_srgb(l: f32) -> f32 {
-    if l <= 0.0031308 {
-        l * 12.92
-    } else {
-        1.055 * l.powf(1.0 / 2.4) - 0.055
-    }
+    let l = l as f64;
+    (if l <= 0.0031308 { l * 12.92 } else { 1.055 * l.powf(1.0 / 2.4) - 0.055 }) as f32
 }
 
 /// The 8-bit sRGB code value of a linear value (round to nearest).
@@ -53,6 +83,23 @@ mod tests {
         for code in 0..=255u8 {
             assert_eq!(linear_to_srgb8(srgb_to_linear(code as f32 / 255.0)), code);
         }
+    }
+
+    #[test]
+    fn black_and_white_are_exact() {
+        let fast = SrgbDecoder::new();
+        assert_eq!((encode_srgb(1.0), srgb_to_linear(1.0), fast.decode(1.0)), (1.0, 1.0, 1.0));
+        assert_eq!((encode_srgb(0.0), srgb_to_linear(0.0), fast.decode(0.0)), (0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn table_decode_matches_the_curve() {
+        let fast = SrgbDecoder::new();
+        for i in 0..=100_000 {
+            let e = i as f32 / 100_000.0;
+            assert!((fast.decode(e) - srgb_to_linear(e)).abs() < 2e-7, "{e}");
+        }
+        assert_eq!(fast.decode(2.0), srgb_to_linear(2.0));
     }
 
     #[test]

@@ -7,7 +7,7 @@ pub mod spec;
 
 use rayon::prelude::*;
 
-use crate::colour::{encode_srgb, linear_to_srgb8, srgb_to_linear};
+use crate::colour::{encode_srgb, linear_to_srgb8, SrgbDecoder};
 use crate::error::Result;
 use crate::texture::Texture;
 use raster::{Prepared, SphereGrid};
@@ -15,7 +15,7 @@ pub use spec::{Interpolation, PaintSpec, Shape, MAX_CANVAS_SIDE, MAX_SHAPES};
 
 /// Rows per parallel band: small enough to balance two cores, large enough that a shape's
 /// set-up is shared by many rows.
-const BAND_ROWS: usize = 16;
+const BAND_ROWS: usize = 8;
 
 /// A painted texture: `width·height` RGBA pixels, linear light, straight alpha, rows from the
 /// top. The background is opaque, so alpha is 1 everywhere.
@@ -60,7 +60,8 @@ fn instances(prepared: &[Prepared], width: usize, height: usize) -> Vec<Instance
         if rows.0 >= rows.1 {
             continue;
         }
-        let shifts: &[f64] = if p.x1 - p.x0 >= w { &[0.0] } else { &[-1.0, 0.0, 1.0] };
+        // Wider than the canvas (only planar shapes can be): clipped, not wrapped.
+        let shifts: &[f64] = if p.x1 - p.x0 > w { &[0.0] } else { &[-1.0, 0.0, 1.0] };
         for k in shifts {
             let dx = k * w;
             let (x0, x1) = ((p.x0 + dx).max(0.0), (p.x1 + dx).min(w));
@@ -81,10 +82,11 @@ pub fn paint(spec: &PaintSpec) -> Result<Painting> {
     let encode_one = |v: f32| if srgb { encode_srgb(v) } else { v };
     let encode = |c: [f64; 3]| c.map(|v| encode_one(v as f32));
 
-    let mut canvas: Vec<[f32; 3]> = match &spec.image {
-        Some(path) => resample(&Texture::load(path)?, width, height).into_iter().map(|t| t.map(encode_one)).collect(),
-        None => vec![encode(spec.background); width * height],
+    let image = match &spec.image {
+        Some(path) => Some(resample(&Texture::load(path)?, width, height)),
+        None => None,
     };
+    let background = encode(spec.background);
 
     let prepared: Vec<Prepared> = spec.shapes.iter().filter_map(|s| Prepared::new(s, width, height, &encode)).collect();
     let placed = instances(&prepared, width, height);
@@ -96,32 +98,49 @@ pub fn paint(spec: &PaintSpec) -> Result<Painting> {
         }
     }
     let grid = SphereGrid::new(width, height);
+    let decoder = SrgbDecoder::new();
 
-    canvas.par_chunks_mut(BAND_ROWS * width).zip(per_band.par_iter()).enumerate().for_each(|(b, (band, list))| {
+    // RGBA, straight alpha; the background is opaque, so alpha stays 1. Zeroed lazily by the
+    // allocator, so each band's first touch of its pages happens on its own thread.
+    let mut canvas = vec![0.0f32; width * height * 4];
+    canvas.par_chunks_mut(BAND_ROWS * width * 4).zip(per_band.par_iter()).enumerate().for_each(|(b, (band, list))| {
         let first = b * BAND_ROWS;
-        let last = first + band.len() / width;
+        let last = first + band.len() / (4 * width);
+        for (i, px) in band.chunks_exact_mut(4).enumerate() {
+            let [r, g, b] = match &image {
+                Some(texels) => texels[first * width + i].map(encode_one),
+                None => background,
+            };
+            px.copy_from_slice(&[r, g, b, 1.0]);
+        }
         for &i in list {
             let inst = &placed[i as usize];
             let shape = &prepared[inst.shape];
             for row in inst.rows.0.max(first)..inst.rows.1.min(last) {
                 let y = row as f64 + 0.5;
-                let line = &mut band[(row - first) * width..(row - first + 1) * width];
-                for col in inst.cols.0..inst.cols.1 {
-                    let (alpha, colour) = shape.eval(col as f64 + 0.5 - inst.dx, y, col, row, &grid);
-                    if alpha > 0.0 {
-                        let px = &mut line[col];
-                        for k in 0..3 {
-                            px[k] += (colour[k] - px[k]) * alpha;
-                        }
+                let Some((x0, x1)) = shape.row_span(y, row, &grid) else { continue };
+                // Canvas column c is in the span when x0 ≤ c + ½ − dx < x1.
+                let c0 = (x0 + inst.dx - 0.5).ceil().max(inst.cols.0 as f64) as usize;
+                let c1 = (x1 + inst.dx - 0.5).ceil().min(inst.cols.1 as f64).max(0.0) as usize;
+                let line = &mut band[(row - first) * width * 4..(row - first + 1) * width * 4];
+                shape.paint_row(line, c0..c1, inst.dx, y, row, &grid);
+            }
+        }
+        if srgb {
+            // Most pixels repeat their left neighbour (background, flat shapes): remember the
+            // last decode per channel.
+            let mut last = [(f32::NAN, 0.0f32); 3];
+            for px in band.chunks_exact_mut(4) {
+                for (v, memo) in px[..3].iter_mut().zip(&mut last) {
+                    if *v != memo.0 {
+                        *memo = (*v, decoder.decode(*v));
                     }
+                    *v = memo.1;
                 }
             }
         }
     });
-
-    let decode = |v: f32| if srgb { srgb_to_linear(v) } else { v };
-    let rgba = canvas.iter().flat_map(|p| [decode(p[0]), decode(p[1]), decode(p[2]), 1.0]).collect();
-    Ok(Painting { width, height, rgba })
+    Ok(Painting { width, height, rgba: canvas })
 }
 
 /// A texture resampled to `width`×`height` in linear light with a triangle filter whose
@@ -140,7 +159,7 @@ fn resample(texture: &Texture, width: usize, height: usize) -> Vec<[f32; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::colour::encode_srgb;
+    use crate::colour::{encode_srgb, srgb_to_linear};
 
     fn canvas(width: u32, height: u32, interpolation: Interpolation, shapes: Vec<Shape>) -> PaintSpec {
         PaintSpec { width, height, background: [0.0; 3], interpolation, image: None, shapes }

@@ -17,8 +17,21 @@ pub(crate) enum Kind {
     /// Barycentric weights w_i = a_i·x + b_i·y + c_i; `height[i]` converts w_i to pixels.
     Triangle { a: [f64; 3], b: [f64; 3], c: [f64; 3], height: [f64; 3], colors: [[f32; 3]; 3] },
     /// A spherical cap around unit vector `centre`, angular radius `rho` (radians), with a
-    /// softness ramp `soft` radians wide.
-    Cap { centre: [f64; 3], rho: f64, soft: f64, color: [f32; 3], edge: [f32; 3] },
+    /// softness ramp `soft` radians wide. `cos_outside` / `cos_inside`: the cosines of ρ plus
+    /// and minus the largest angle a pixel spans; a pixel centre farther out has no coverage,
+    /// one farther in has full coverage.
+    Cap {
+        /// sin and cos of the centre's latitude and longitude.
+        lat_sin_cos: (f64, f64),
+        lon_sin_cos: (f64, f64),
+        x_centre: f64,
+        rho: f64,
+        soft: f64,
+        cos_outside: f64,
+        cos_inside: f64,
+        color: [f32; 3],
+        edge: [f32; 3],
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -61,12 +74,6 @@ impl SphereGrid {
     }
 }
 
-/// The sphere direction of longitude λ and latitude φ, in the texture convention's axes:
-/// n = (cos φ sin λ, sin φ, cos φ cos λ).
-pub(crate) fn direction(sin_lon: f64, cos_lon: f64, sin_lat: f64, cos_lat: f64) -> [f64; 3] {
-    [cos_lat * sin_lon, sin_lat, cos_lat * cos_lon]
-}
-
 #[inline(always)]
 fn ramp(s: f64) -> f32 {
     (0.5 + s).clamp(0.0, 1.0) as f32
@@ -83,15 +90,45 @@ fn lerp3(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
     [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
 }
 
-/// Softness profile of discs and caps: opacity rises as smoothstep from the edge (distance
-/// `r`) over a band `soft` wide; 1 everywhere when `soft` is 0.
+/// Straight-alpha "over" of each column's (alpha, colour) onto an RGBA row.
 #[inline(always)]
-fn soft_profile(inside: f64, soft: f64) -> f32 {
-    if soft > 0.0 {
-        smoothstep(inside / soft)
+fn over_each(line: &mut [f32], cols: std::ops::Range<usize>, mut shade: impl FnMut(usize) -> (f32, [f32; 3])) {
+    for col in cols {
+        let (alpha, colour) = shade(col);
+        if alpha > 0.0 {
+            let px = &mut line[col * 4..col * 4 + 3];
+            for k in 0..3 {
+                px[k] += (colour[k] - px[k]) * alpha;
+            }
+        }
+    }
+}
+
+/// acos to within 2e-8 rad (Abramowitz & Stegun 4.4.46), a few times cheaper than libm's:
+/// the caps' per-pixel angular distance.
+#[inline(always)]
+fn acos_fast(x: f64) -> f64 {
+    const A: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
+    let ax = x.abs().min(1.0);
+    let poly = A.iter().rev().fold(0.0, |acc, a| acc * ax + a);
+    let r = (1.0 - ax).sqrt() * poly;
+    if x < 0.0 { std::f64::consts::PI - r } else { r }
+}
+
+/// Softness profile of discs and caps: opacity rises as smoothstep from the edge over a band
+/// `soft` wide (given as 1/soft; 0 for no band, where the profile is 1 everywhere).
+#[inline(always)]
+fn soft_profile(inside: f64, inv_soft: f64) -> f32 {
+    if inv_soft > 0.0 {
+        smoothstep(inside * inv_soft)
     } else {
         1.0
     }
+}
+
+/// 1/x, or 0 for 0 (no softness band).
+fn reciprocal_or_zero(x: f64) -> f64 {
+    if x > 0.0 { 1.0 / x } else { 0.0 }
 }
 
 impl Prepared {
@@ -164,24 +201,22 @@ impl Prepared {
                 let bottom = (latitude - angular_radius).max(-90.0);
                 let y0 = (90.0 - top) / 180.0 * h - MARGIN;
                 let y1 = (90.0 - bottom) / 180.0 * h + MARGIN;
-                let over_a_pole = top >= 90.0 || bottom <= -90.0 || *angular_radius >= 90.0;
-                let (x0, x1) = if over_a_pole {
-                    (0.0, w)
-                } else {
-                    // The cap's half-width in longitude, seen from the sphere's axis.
-                    let half = (rho.sin() / lat.cos()).min(1.0).asin().to_degrees();
-                    let centre = (longitude / 360.0 + 0.5) * w;
-                    let half_px = half / 360.0 * w + MARGIN + 0.5;
-                    if 2.0 * half_px >= w { (0.0, w) } else { (centre - half_px, centre + half_px) }
-                };
+                // Exactly one canvas width around the centre's column: `row_span` keeps each
+                // row's span inside it, and the three placements of `instances` tile the row.
+                let x_centre = (longitude / 360.0 + 0.5) * w;
+                let pixel_angle = (std::f64::consts::TAU / w).max(std::f64::consts::PI / h);
                 let kind = Kind::Cap {
-                    centre: direction(sl, cl, sp, cp),
+                    lat_sin_cos: (sp, cp),
+                    lon_sin_cos: (sl, cl),
+                    x_centre,
                     rho,
                     soft: softness * rho,
+                    cos_outside: (rho + pixel_angle).min(std::f64::consts::PI).cos(),
+                    cos_inside: (rho - pixel_angle).max(0.0).cos(),
                     color: encode(*color),
                     edge: encode(edge_color.unwrap_or(*color)),
                 };
-                (kind, *opacity, x0, x1, y0, y1)
+                (kind, *opacity, x_centre - w / 2.0, x_centre + w / 2.0, y0, y1)
             }
         };
         if opacity <= 0.0 {
@@ -190,70 +225,166 @@ impl Prepared {
         Some(Prepared { kind, opacity: opacity as f32, x0, x1, y0, y1 })
     }
 
-    /// Alpha and working-space colour at pixel centre (x, y) (shape coordinates) of canvas
-    /// pixel (`col`, `row`).
-    #[inline(always)]
-    pub fn eval(&self, x: f64, y: f64, col: usize, row: usize, grid: &SphereGrid) -> (f32, [f32; 3]) {
+    /// The interval [x0, x1) of shape x (pixel centres) where row `row` (centre `y`) may have
+    /// coverage; None where it has none.
+    #[inline]
+    pub fn row_span(&self, y: f64, row: usize, grid: &SphereGrid) -> Option<(f64, f64)> {
+        let span = match &self.kind {
+            Kind::Square { cx, half, .. } => (cx - half - 0.5, cx + half + 0.5),
+            Kind::Disc { cx, cy, r, .. } => {
+                let (reach, dy) = (r + 0.5, y - cy);
+                if dy.abs() >= reach {
+                    return None;
+                }
+                let h = (reach * reach - dy * dy).sqrt();
+                (cx - h, cx + h)
+            }
+            Kind::Triangle { a, b, c, height, .. } => {
+                // Each edge: (w_i·height_i) > −½, linear in x.
+                let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+                for i in 0..3 {
+                    let slope = a[i] * height[i];
+                    let offset = (b[i] * y + c[i]) * height[i] + 0.5;
+                    if slope.abs() < 1e-12 {
+                        if offset <= 0.0 {
+                            return None;
+                        }
+                    } else if slope > 0.0 {
+                        lo = lo.max(-offset / slope);
+                    } else {
+                        hi = hi.min(-offset / slope);
+                    }
+                }
+                (lo, hi)
+            }
+            Kind::Cap { lat_sin_cos: (s0, c0), x_centre, cos_outside, .. } => {
+                // cos δ = sin φ sin φ0 + cos φ cos φ0 cos Δλ ≥ cos_outside.
+                let (sp, cp) = grid.lat[row];
+                let w = grid.width as f64;
+                let denominator = cp * c0;
+                let reach = if denominator < 1e-12 {
+                    if sp * s0 >= *cos_outside { std::f64::consts::PI } else { return None }
+                } else {
+                    let q = (cos_outside - sp * s0) / denominator;
+                    if q > 1.0 {
+                        return None;
+                    }
+                    q.max(-1.0).acos()
+                };
+                let half = (reach / std::f64::consts::TAU * w + 1e-9).min(w / 2.0);
+                if half >= w / 2.0 { (x_centre - w / 2.0, x_centre + w / 2.0) } else { (x_centre - half, x_centre + half) }
+            }
+        };
+        (span.0 < span.1).then_some(span)
+    }
+
+    /// Composite this shape over canvas columns `cols` of one RGBA row `line` (working
+    /// space) whose pixel centres are at height `y`; shape x = column + ½ − `dx`. One match
+    /// per row, so each kind gets its own tight loop.
+    #[inline]
+    pub fn paint_row(&self, line: &mut [f32], cols: std::ops::Range<usize>, dx: f64, y: f64, row: usize, grid: &SphereGrid) {
+        let opacity = self.opacity;
+        let x = |col: usize| col as f64 + 0.5 - dx;
         match &self.kind {
             Kind::Square { cx, cy, half, color } => {
                 let overlap = |p: f64, c: f64| ((p + 0.5).min(c + half) - (p - 0.5).max(c - half)).clamp(0.0, 1.0);
-                ((overlap(x, *cx) * overlap(y, *cy)) as f32 * self.opacity, *color)
+                let alpha_y = overlap(y, *cy) as f32 * opacity;
+                over_each(line, cols, |col| (overlap(x(col), *cx) as f32 * alpha_y, *color));
             }
             Kind::Disc { cx, cy, r, soft, color, edge } => {
-                let d = ((x - cx).powi(2) + (y - cy).powi(2)).sqrt();
-                let alpha = ramp(r - d) * soft_profile(r - d, *soft) * self.opacity;
-                (alpha, lerp3(*color, *edge, (d / r).min(1.0) as f32))
+                let dy2 = (y - cy) * (y - cy);
+                let reach2 = (r + 0.5) * (r + 0.5);
+                let (inv_r, inv_soft) = (1.0 / r, reciprocal_or_zero(*soft));
+                over_each(line, cols, |col| {
+                    let d2 = (x(col) - cx).powi(2) + dy2;
+                    if d2 >= reach2 {
+                        return (0.0, [0.0; 3]);
+                    }
+                    let d = d2.sqrt();
+                    let alpha = ramp(r - d) * soft_profile(r - d, inv_soft) * opacity;
+                    (alpha, lerp3(*color, *edge, (d * inv_r).min(1.0) as f32))
+                });
             }
             Kind::Triangle { a, b, c, height, colors } => {
-                let w = [0, 1, 2].map(|i| a[i] * x + b[i] * y + c[i]);
-                let inside = (0..3).map(|i| w[i] * height[i]).fold(f64::INFINITY, f64::min);
-                let alpha = ramp(inside) * self.opacity;
-                if alpha <= 0.0 {
-                    return (0.0, [0.0; 3]);
-                }
-                // In the anti-aliased fringe outside, the nearest point's colour.
-                let wc = w.map(|v| v.max(0.0));
-                let sum = wc[0] + wc[1] + wc[2];
-                let wn = wc.map(|v| (v / sum) as f32);
-                let mut colour = [0.0f32; 3];
-                for (k, out) in colour.iter_mut().enumerate() {
-                    *out = wn[0] * colors[0][k] + wn[1] * colors[1][k] + wn[2] * colors[2][k];
-                }
-                (alpha, colour)
+                let row_offset = [0, 1, 2].map(|i| b[i] * y + c[i]);
+                over_each(line, cols, |col| {
+                    let xc = x(col);
+                    let w = [0, 1, 2].map(|i| a[i] * xc + row_offset[i]);
+                    let inside = (w[0] * height[0]).min(w[1] * height[1]).min(w[2] * height[2]);
+                    if inside <= -0.5 {
+                        return (0.0, [0.0; 3]);
+                    }
+                    // Inside, the weights sum to 1; in the anti-aliased fringe outside, clamp
+                    // them to the triangle (the nearest edge's colours).
+                    let wn = if inside >= 0.0 {
+                        w.map(|v| v as f32)
+                    } else {
+                        let wc = w.map(|v| v.max(0.0));
+                        let sum = wc[0] + wc[1] + wc[2];
+                        wc.map(|v| (v / sum) as f32)
+                    };
+                    let colour = [0, 1, 2].map(|k| wn[0] * colors[0][k] + wn[1] * colors[1][k] + wn[2] * colors[2][k]);
+                    (ramp(inside) * opacity, colour)
+                });
             }
-            Kind::Cap { centre, rho, soft, color, edge } => {
-                let (sl, cl) = grid.lon[col];
+            Kind::Cap { lat_sin_cos: (s0, c0), lon_sin_cos: (sl0, cl0), rho, soft, cos_outside, cos_inside, color, edge, .. } => {
+                // cos δ = sin φ sin φ0 + cos φ cos φ0 cos Δλ, with the grid's sines and cosines.
                 let (sp, cp) = grid.lat[row];
-                let n = direction(sl, cl, sp, cp);
-                let cross = [
-                    n[1] * centre[2] - n[2] * centre[1],
-                    n[2] * centre[0] - n[0] * centre[2],
-                    n[0] * centre[1] - n[1] * centre[0],
-                ];
-                let sin_d = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
-                let cos_d = n[0] * centre[0] + n[1] * centre[1] + n[2] * centre[2];
-                let delta = sin_d.atan2(cos_d);
-                // Radians per pixel of δ: its gradient along longitude and latitude.
-                let dn_dlon = [cp * cl, 0.0, -cp * sl];
-                let dn_dlat = [-sp * sl, cp, -sp * cl];
-                let dot = |u: [f64; 3]| u[0] * centre[0] + u[1] * centre[1] + u[2] * centre[2];
-                let per_px = if sin_d > 1e-12 {
-                    let gx = -dot(dn_dlon) / sin_d * std::f64::consts::TAU / grid.width as f64;
-                    let gy = dot(dn_dlat) / sin_d * std::f64::consts::PI / grid.height as f64;
-                    (gx * gx + gy * gy).sqrt()
-                } else {
-                    0.0
-                };
-                let coverage = if per_px > 1e-15 {
-                    ramp((rho - delta) / per_px)
-                } else if delta <= *rho {
-                    1.0
-                } else {
-                    0.0
-                };
-                let alpha = coverage * soft_profile(rho - delta, *soft) * self.opacity;
-                (alpha, lerp3(*color, *edge, (delta / rho).min(1.0) as f32))
+                let (row_a, row_b) = (sp * s0, cp * c0);
+                let plain = *soft == 0.0 && color == edge;
+                let (inv_rho, inv_soft) = (1.0 / rho, reciprocal_or_zero(*soft));
+                let (to_px_x, to_px_y) = (std::f64::consts::TAU / grid.width as f64, std::f64::consts::PI / grid.height as f64);
+                over_each(line, cols, |col| {
+                    let (sl, cl) = grid.lon[col];
+                    let cos_dlon = cl * cl0 + sl * sl0;
+                    let cos_d = row_a + row_b * cos_dlon;
+                    if cos_d < *cos_outside {
+                        return (0.0, [0.0; 3]);
+                    }
+                    let deep_inside = cos_d > *cos_inside;
+                    if deep_inside && plain {
+                        return (opacity, *color);
+                    }
+                    let delta = acos_fast(cos_d);
+                    let coverage = if deep_inside {
+                        1.0
+                    } else {
+                        // Within a pixel of the edge: δ's gradient in radians per pixel.
+                        let sin_d = (1.0 - cos_d * cos_d).max(0.0).sqrt();
+                        let sin_dlon = sl * cl0 - cl * sl0;
+                        let per_px = if sin_d > 1e-12 {
+                            let gx = row_b * sin_dlon / sin_d * to_px_x;
+                            let gy = (cp * s0 - sp * c0 * cos_dlon) / sin_d * to_px_y;
+                            (gx * gx + gy * gy).sqrt()
+                        } else {
+                            0.0
+                        };
+                        if per_px > 1e-15 {
+                            ramp((rho - delta) / per_px)
+                        } else if delta <= *rho {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    };
+                    let alpha = coverage * soft_profile(rho - delta, inv_soft) * opacity;
+                    (alpha, lerp3(*color, *edge, (delta * inv_rho).min(1.0) as f32))
+                });
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::acos_fast;
+
+    #[test]
+    fn fast_acos_is_within_its_bound() {
+        for i in 0..=200_000 {
+            let x = -1.0 + i as f64 / 100_000.0;
+            assert!((acos_fast(x) - x.acos()).abs() < 3e-8, "{x}");
+        }
+        assert!(acos_fast(1.0 + 1e-12).is_finite());
     }
 }
