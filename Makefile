@@ -15,7 +15,7 @@ test: $(VENV)/.wheel system-deps
 	$(VPY) -m pytest tests
 
 bench:
-	cargo bench -p matcap_core --features reference --bench bake
+	cargo bench -p matcap_core --features reference
 
 wheel: $(VENV)/.wheel
 

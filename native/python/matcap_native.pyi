@@ -7,7 +7,7 @@ without ``overwrite=True``).
 """
 
 from os import PathLike
-from typing import Any, Final, Literal, Mapping
+from typing import Any, Final, Literal, Mapping, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -39,6 +39,21 @@ class BakeResult:
 
 def bake(recipe: Mapping[str, Any] | str) -> BakeResult:
     """Validate and bake a recipe; the GIL is released while baking."""
+
+@overload
+def paint(spec: Mapping[str, Any] | str, srgb8: Literal[False] = False) -> npt.NDArray[np.float32]: ...
+@overload
+def paint(spec: Mapping[str, Any] | str, srgb8: Literal[True]) -> npt.NDArray[np.uint8]: ...
+def paint(spec: Mapping[str, Any] | str, srgb8: bool = False) -> npt.NDArray[np.float32] | npt.NDArray[np.uint8]:
+    """Paint a texture (the object under a recipe's ``texture.paint``, docs/painting.md):
+    float32 (height, width, 4), linear light, straight alpha, row 0 = top; with ``srgb8``,
+    uint8 8-bit sRGB. Errors name the field, e.g. ``shapes[3].radius: ...``."""
+
+def save_image(
+    image: npt.NDArray[np.float32], path: str | PathLike[str], format: Literal["png", "png16", "exr"] = "png", overwrite: bool = False
+) -> None:
+    """Write a linear float32 (height, width, 3 or 4) image atomically: "png" (8-bit sRGB),
+    "png16" or "exr" (linear float). FileExistsError unless ``overwrite``."""
 
 def default_recipe() -> str:
     """The default recipe (what ``{}`` means) as JSON text."""

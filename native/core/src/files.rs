@@ -175,9 +175,13 @@ pub fn write_atomic(
         _ => Path::new("."),
     };
     let name = path.file_name().ok_or_else(|| Error::file(path, "not a file path"))?;
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{}.", name.to_string_lossy()))
-        .suffix(".part")
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".part");
+    // An ordinary file's permissions (0666 less the umask), not a temporary file's 0600.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let tmp = builder
         .tempfile_in(dir)
         .map_err(|e| Error::file(path, format!("cannot create a file in {}: {e}", dir.display())))?;
     let mut out = BufWriter::new(tmp.reopen().map_err(|e| Error::file(path, e))?);
@@ -292,6 +296,19 @@ mod tests {
         assert!(image::open(&path).is_ok());
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names, ["keep.png"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn written_files_get_ordinary_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.png");
+        save(small().passes(), &path, Format::Png8, false).unwrap();
+        let plain = dir.path().join("plain");
+        std::fs::File::create(&plain).unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&path), mode(&plain), "as std::fs::File::create makes them (0666 less the umask)");
     }
 
     #[test]

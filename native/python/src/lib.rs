@@ -3,10 +3,11 @@
 
 use std::path::PathBuf;
 
-use matcap_core::files::{self, Format, Passes};
+use matcap_core::files::{self, Format, ImageRef, Passes};
+use matcap_core::paint::PaintSpec;
 use matcap_core::{Error, Recipe};
 use numpy::ndarray::Array3;
-use numpy::{PyArray3, PyArrayMethods};
+use numpy::{PyArray3, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -80,6 +81,18 @@ fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
     Recipe::from_value(to_json(recipe, "")?).map_err(to_py)
 }
 
+/// A painting (the object under a recipe's `texture.paint`) from a dict or JSON string.
+fn painting_of(spec: &Bound<'_, PyAny>) -> PyResult<PaintSpec> {
+    let value = if let Ok(text) = spec.cast::<PyString>() {
+        serde_json::from_str(text.to_str()?).map_err(|e| to_py(Error::invalid("painting", e.to_string())))?
+    } else if spec.is_instance_of::<PyDict>() {
+        to_json(spec, "")?
+    } else {
+        return Err(to_py(Error::invalid("painting", "must be a dict or a JSON string")));
+    };
+    PaintSpec::from_value(value).map_err(to_py)
+}
+
 /// A baked matcap. The arrays are float32, shape (size, size, 3), linear light, row 0 = the
 /// top, and read-only (copy one to change it).
 #[pyclass(frozen, module = "matcap_native")]
@@ -137,6 +150,40 @@ fn bake(py: Python<'_>, recipe: &Bound<'_, PyAny>) -> PyResult<BakeResult> {
     })
 }
 
+/// Paint a texture: float32 (height, width, 4), linear light, straight alpha, row 0 = top;
+/// with `srgb8`, uint8 8-bit sRGB instead. The GIL is released while painting.
+#[pyfunction]
+#[pyo3(signature = (spec, srgb8 = false))]
+fn paint<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>, srgb8: bool) -> PyResult<Bound<'py, PyAny>> {
+    let spec = painting_of(spec)?;
+    let painting = py.detach(|| matcap_core::paint::paint(&spec)).map_err(to_py)?;
+    let shape = (painting.height, painting.width, 4);
+    if srgb8 {
+        let codes = Array3::from_shape_vec(shape, painting.to_srgb8()).expect("a painting fills height·width·4 codes");
+        return Ok(PyArray3::from_owned_array(py, codes).into_any());
+    }
+    let array = Array3::from_shape_vec(shape, painting.rgba).expect("a painting fills height·width·4 floats");
+    Ok(PyArray3::from_owned_array(py, array).into_any())
+}
+
+/// Write a linear float32 image of shape (height, width, 3 or 4) atomically as "png"
+/// (8-bit sRGB), "png16" or "exr" (linear float). An existing file is kept unless
+/// `overwrite` is true (FileExistsError).
+#[pyfunction]
+#[pyo3(signature = (image, path, format = "png", overwrite = false))]
+fn save_image(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf, format: &str, overwrite: bool) -> PyResult<()> {
+    let format: Format = format.parse().map_err(to_py)?;
+    let bad = || to_py(Error::invalid("image", "must be a C-contiguous float32 array of shape (height, width, 3 or 4)"));
+    let array: PyReadonlyArrayDyn<'_, f32> = image.extract().map_err(|_| bad())?;
+    let shape = array.shape().to_vec();
+    if shape.len() != 3 {
+        return Err(bad());
+    }
+    let data = array.as_slice().map_err(|_| bad())?;
+    let image = ImageRef { width: shape[1], height: shape[0], channels: shape[2], data };
+    py.detach(|| files::save_image(image, &path, format, overwrite)).map_err(to_py)
+}
+
 /// The default recipe as JSON text: what `{}` means.
 #[pyfunction]
 fn default_recipe() -> String {
@@ -163,6 +210,8 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_SIZE", matcap_core::recipe::MAX_SIZE)?;
     m.add_class::<BakeResult>()?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
+    m.add_function(wrap_pyfunction!(paint, m)?)?;
+    m.add_function(wrap_pyfunction!(save_image, m)?)?;
     m.add_function(wrap_pyfunction!(default_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(read_recipe, m)?)?;
