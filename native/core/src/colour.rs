@@ -13,15 +13,17 @@ pub fn srgb_to_linear(e: f32) -> f32 {
 /// decoding whole canvases, where the exact curve's `powf` per channel would dominate.
 #[derive(Clone, Copy)]
 pub struct SrgbDecoder {
-    table: &'static [f32; SrgbDecoder::STEPS + 1],
+    /// STEPS + 1 samples of the curve on [0, 1], plus a copy of the last so that e = 1
+    /// interpolates from index STEPS with weight 0 (exactly 1.0, no clamp needed).
+    table: &'static [f32; SrgbDecoder::STEPS + 2],
 }
 
 impl SrgbDecoder {
     const STEPS: usize = 4096;
 
     pub fn new() -> Self {
-        static TABLE: std::sync::OnceLock<[f32; SrgbDecoder::STEPS + 1]> = std::sync::OnceLock::new();
-        let table = TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / Self::STEPS as f32)));
+        static TABLE: std::sync::OnceLock<[f32; SrgbDecoder::STEPS + 2]> = std::sync::OnceLock::new();
+        let table = TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i.min(Self::STEPS) as f32 / Self::STEPS as f32)));
         SrgbDecoder { table }
     }
 
@@ -31,9 +33,10 @@ impl SrgbDecoder {
             return srgb_to_linear(e);
         }
         let x = e * Self::STEPS as f32;
-        let i = (x as usize).min(Self::STEPS - 1);
-        let t = x - i as f32;
-        self.table[i] * (1.0 - t) + self.table[i + 1] * t
+        // i32, not usize: one instruction on x86-64. 0 ≤ x ≤ STEPS here.
+        let i = x as i32 as usize;
+        let (a, b) = (self.table[i], self.table[i + 1]);
+        a + (b - a) * (x - i as f32)
     }
 }
 

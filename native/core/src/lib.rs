@@ -13,6 +13,7 @@ pub mod recipe;
 pub mod reference;
 pub mod shading;
 pub mod texture;
+mod validate;
 
 pub use bake::{bake, bake_with_texture, Matcap};
 pub use error::{Error, Result};

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::paint::PaintSpec;
+use crate::validate::{check_colour, check_each, check_finite, check_int, check_range, At};
 
 pub const RECIPE_VERSION: u32 = 1;
 pub const MAX_SIZE: u32 = 8192;
@@ -187,79 +188,75 @@ impl Recipe {
 
     /// Check every value's domain (docs/recipe.md); the error names the field.
     pub fn validate(&self) -> Result<()> {
+        let root = At::root("");
         if self.version != RECIPE_VERSION {
-            return Err(Error::invalid(
-                "version",
-                format!("unsupported recipe version {} (this build reads version {RECIPE_VERSION})", self.version),
-            ));
+            return Err(root.field("version").invalid(format!(
+                "unsupported recipe version {} (this build reads version {RECIPE_VERSION})",
+                self.version
+            )));
         }
-        check_int("size", self.size, 1, MAX_SIZE)?;
-        check_int("samples", self.samples, 1, MAX_SAMPLES)?;
-        for (i, a) in self.rotation.iter().enumerate() {
-            check_range(&format!("rotation[{i}]"), *a, -MAX_COORDINATE, MAX_COORDINATE)?;
-        }
+        check_int(&root.field("size"), self.size, 1, MAX_SIZE)?;
+        check_int(&root.field("samples"), self.samples, 1, MAX_SAMPLES)?;
+        check_each(&root.field("rotation"), self.rotation, -MAX_COORDINATE, MAX_COORDINATE)?;
+        let texture = root.field("texture");
         match &self.texture {
             Some(TextureSource::Image(path)) if path.as_os_str().is_empty() => {
-                return Err(Error::invalid("texture.image", "must be a file path, not empty"));
+                return Err(texture.field("image").invalid("must be a file path, not empty"));
             }
-            Some(TextureSource::Paint(spec)) => spec.validate("texture.paint")?,
+            Some(TextureSource::Paint(spec)) => spec.validate(&texture.field("paint"))?,
             _ => {}
         }
         let m = &self.material;
+        let material = root.field("material");
         for (name, v) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)] {
-            check_range(&format!("material.{name}"), v, 0.0, MAX_LEVEL)?;
+            check_range(&material.field(name), v, 0.0, MAX_LEVEL)?;
         }
-        check_range("material.shininess", m.shininess, 0.0, MAX_SHININESS)?;
-        check_colour("material.ambient", m.ambient)?;
-        check_colour("material.diffuse", m.diffuse)?;
-        check_colour("material.specular", m.specular)?;
-        check_colour("ambient_light", self.ambient_light)?;
+        check_range(&material.field("shininess"), m.shininess, 0.0, MAX_SHININESS)?;
+        check_colour(&material.field("ambient"), m.ambient)?;
+        check_colour(&material.field("diffuse"), m.diffuse)?;
+        check_colour(&material.field("specular"), m.specular)?;
+        check_colour(&root.field("ambient_light"), self.ambient_light)?;
+        let lights = root.field("lights");
         if self.lights.len() > MAX_LIGHTS {
-            return Err(Error::invalid(
-                "lights",
-                format!("at most {MAX_LIGHTS} lights (got {})", self.lights.len()),
-            ));
+            return Err(lights.invalid(format!("at most {MAX_LIGHTS} lights (got {})", self.lights.len())));
         }
         for (i, light) in self.lights.iter().enumerate() {
-            light.validate(&format!("lights[{i}]"))?;
+            light.validate(&lights.index(i))?;
         }
         Ok(())
     }
 }
 
 impl Light {
-    fn validate(&self, at: &str) -> Result<()> {
+    fn validate(&self, at: &At) -> Result<()> {
         match self.kind {
             LightKind::Directional => {
                 if self.position.is_some() {
-                    return Err(Error::invalid(
-                        format!("{at}.position"),
-                        "only point lights have a position (a directional light has a direction)",
-                    ));
+                    return Err(at
+                        .field("position")
+                        .invalid("only point lights have a position (a directional light has a direction)"));
                 }
                 let d = self.direction.unwrap_or(DEFAULT_DIRECTION);
+                let direction = at.field("direction");
                 for (j, c) in d.iter().enumerate() {
-                    check_finite(&format!("{at}.direction[{j}]"), *c)?;
+                    check_finite(&direction.index(j), *c)?;
                 }
                 if d.iter().all(|c| *c == 0.0) {
-                    return Err(Error::invalid(format!("{at}.direction"), "must be non-zero"));
+                    return Err(direction.invalid("must be non-zero"));
                 }
             }
             LightKind::Point => {
                 if self.direction.is_some() {
-                    return Err(Error::invalid(
-                        format!("{at}.direction"),
-                        "only directional lights have a direction (a point light has a position)",
-                    ));
+                    return Err(at
+                        .field("direction")
+                        .invalid("only directional lights have a direction (a point light has a position)"));
                 }
                 let p = self.position.unwrap_or(DEFAULT_POSITION);
-                for (j, c) in p.iter().enumerate() {
-                    check_range(&format!("{at}.position[{j}]"), *c, -MAX_COORDINATE, MAX_COORDINATE)?;
-                }
+                check_each(&at.field("position"), p, -MAX_COORDINATE, MAX_COORDINATE)?;
             }
         }
-        check_colour(&format!("{at}.color"), self.color)?;
-        check_range(&format!("{at}.intensity"), self.intensity, 0.0, MAX_LEVEL)
+        check_colour(&at.field("color"), self.color)?;
+        check_range(&at.field("intensity"), self.intensity, 0.0, MAX_LEVEL)
     }
 }
 
@@ -268,35 +265,6 @@ pub(crate) fn parse_error(e: serde_path_to_error::Error<serde_json::Error>) -> E
     // An error before any field (bad syntax, not an object) has the path "." or "?".
     let field = if path == "." || path == "?" { "recipe".to_string() } else { path };
     Error::invalid(field, e.into_inner().to_string())
-}
-
-pub(crate) fn check_int(field: &str, v: u32, lo: u32, hi: u32) -> Result<()> {
-    if v < lo || v > hi {
-        return Err(Error::invalid(field, format!("must be between {lo} and {hi} (got {v})")));
-    }
-    Ok(())
-}
-
-fn check_finite(field: &str, v: f64) -> Result<()> {
-    if !v.is_finite() {
-        return Err(Error::invalid(field, format!("must be a finite number (got {v})")));
-    }
-    Ok(())
-}
-
-pub(crate) fn check_range(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-    check_finite(field, v)?;
-    if v < lo || v > hi {
-        return Err(Error::invalid(field, format!("must be between {lo} and {hi} (got {v})")));
-    }
-    Ok(())
-}
-
-pub(crate) fn check_colour(field: &str, c: [f64; 3]) -> Result<()> {
-    for (i, v) in c.iter().enumerate() {
-        check_range(&format!("{field}[{i}]"), *v, 0.0, MAX_LEVEL)?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

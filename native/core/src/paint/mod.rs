@@ -76,7 +76,7 @@ fn instances(prepared: &[Prepared], width: usize, height: usize) -> Vec<Instance
 /// Paint a validated (or to be validated) painting; the image background, if any, is loaded
 /// and resampled here.
 pub fn paint(spec: &PaintSpec) -> Result<Painting> {
-    spec.validate("")?;
+    spec.validate(&crate::validate::At::root(""))?;
     let (width, height) = (spec.width as usize, spec.height as usize);
     let srgb = spec.interpolation == Interpolation::Srgb;
     let encode_one = |v: f32| if srgb { encode_srgb(v) } else { v };

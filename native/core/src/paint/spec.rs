@@ -5,8 +5,9 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-use crate::recipe::{check_colour, check_int, check_range, MAX_COORDINATE};
+use crate::error::Result;
+use crate::recipe::MAX_COORDINATE;
+use crate::validate::{check_colour, check_each, check_int, check_range, At};
 
 pub const MAX_CANVAS_SIDE: u32 = 8192;
 pub const MAX_SHAPES: usize = 100_000;
@@ -128,91 +129,74 @@ fn yes() -> bool {
     true
 }
 
-fn join(prefix: &str, field: &str) -> String {
-    if prefix.is_empty() {
-        field.to_string()
-    } else {
-        format!("{prefix}.{field}")
-    }
-}
-
-fn check_point(field: &str, p: [f64; 2]) -> Result<()> {
-    for (i, v) in p.iter().enumerate() {
-        check_range(&format!("{field}[{i}]"), *v, -MAX_COORDINATE, MAX_COORDINATE)?;
-    }
-    Ok(())
-}
-
 impl PaintSpec {
     /// Parse and validate a painting given as a JSON value (field paths start at the painting).
     pub fn from_value(value: serde_json::Value) -> Result<PaintSpec> {
         let spec: PaintSpec = serde_path_to_error::deserialize(value).map_err(crate::recipe::parse_error)?;
-        spec.validate("")?;
+        spec.validate(&At::root(""))?;
         Ok(spec)
     }
 
-    /// Check every value; `prefix` is the painting's own path (`texture.paint` in a recipe).
-    pub fn validate(&self, prefix: &str) -> Result<()> {
-        check_int(&join(prefix, "width"), self.width, 1, MAX_CANVAS_SIDE)?;
-        check_int(&join(prefix, "height"), self.height, 1, MAX_CANVAS_SIDE)?;
-        check_colour(&join(prefix, "background"), self.background)?;
+    /// Check every value; `at` is the painting's own path (`texture.paint` in a recipe).
+    pub(crate) fn validate(&self, at: &At) -> Result<()> {
+        check_int(&at.field("width"), self.width, 1, MAX_CANVAS_SIDE)?;
+        check_int(&at.field("height"), self.height, 1, MAX_CANVAS_SIDE)?;
+        check_colour(&at.field("background"), self.background)?;
         if let Some(path) = &self.image {
             if path.as_os_str().is_empty() {
-                return Err(Error::invalid(join(prefix, "image"), "must be a file path, not empty"));
+                return Err(at.field("image").invalid("must be a file path, not empty"));
             }
         }
+        let shapes = at.field("shapes");
         if self.shapes.len() > MAX_SHAPES {
-            return Err(Error::invalid(
-                join(prefix, "shapes"),
-                format!("at most {MAX_SHAPES} shapes (got {})", self.shapes.len()),
-            ));
+            return Err(shapes.invalid(format!("at most {MAX_SHAPES} shapes (got {})", self.shapes.len())));
         }
         for (i, shape) in self.shapes.iter().enumerate() {
-            shape.validate(&join(prefix, &format!("shapes[{i}]")))?;
+            shape.validate(&shapes.index(i))?;
         }
         Ok(())
     }
 }
 
 impl Shape {
-    fn validate(&self, at: &str) -> Result<()> {
-        let f = |name: &str| format!("{at}.{name}");
+    fn validate(&self, at: &At) -> Result<()> {
+        let point = |name: &str, p: [f64; 2]| check_each(&at.field(name), p, -MAX_COORDINATE, MAX_COORDINATE);
+        let unit = |name: &str, v: f64| check_range(&at.field(name), v, 0.0, 1.0);
+        let colour = |name: &str, c: [f64; 3]| check_colour(&at.field(name), c);
+        let edge = |c: &Option<[f64; 3]>| c.map_or(Ok(()), |c| colour("edge_color", c));
         match self {
             Shape::Point { position, size, color, opacity, .. } => {
-                check_point(&f("position"), *position)?;
-                check_range(&f("size"), *size, 0.0, MAX_COORDINATE)?;
-                check_colour(&f("color"), *color)?;
-                check_range(&f("opacity"), *opacity, 0.0, 1.0)
+                point("position", *position)?;
+                check_range(&at.field("size"), *size, 0.0, MAX_COORDINATE)?;
+                colour("color", *color)?;
+                unit("opacity", *opacity)
             }
             Shape::Triangle { points, colors, opacity } => {
+                let (points_at, colors_at) = (at.field("points"), at.field("colors"));
                 for (i, p) in points.iter().enumerate() {
-                    check_point(&f(&format!("points[{i}]")), *p)?;
+                    check_each(&points_at.index(i), *p, -MAX_COORDINATE, MAX_COORDINATE)?;
                 }
                 for (i, c) in colors.iter().enumerate() {
-                    check_colour(&f(&format!("colors[{i}]")), *c)?;
+                    check_colour(&colors_at.index(i), *c)?;
                 }
-                check_range(&f("opacity"), *opacity, 0.0, 1.0)
+                unit("opacity", *opacity)
             }
             Shape::Circle { center, radius, color, edge_color, softness, opacity } => {
-                check_point(&f("center"), *center)?;
-                check_range(&f("radius"), *radius, 0.0, MAX_COORDINATE)?;
-                check_colour(&f("color"), *color)?;
-                if let Some(e) = edge_color {
-                    check_colour(&f("edge_color"), *e)?;
-                }
-                check_range(&f("softness"), *softness, 0.0, 1.0)?;
-                check_range(&f("opacity"), *opacity, 0.0, 1.0)
+                point("center", *center)?;
+                check_range(&at.field("radius"), *radius, 0.0, MAX_COORDINATE)?;
+                colour("color", *color)?;
+                edge(edge_color)?;
+                unit("softness", *softness)?;
+                unit("opacity", *opacity)
             }
             Shape::SphereCircle { longitude, latitude, angular_radius, color, edge_color, softness, opacity } => {
-                check_range(&f("longitude"), *longitude, -MAX_COORDINATE, MAX_COORDINATE)?;
-                check_range(&f("latitude"), *latitude, -90.0, 90.0)?;
-                check_range(&f("angular_radius"), *angular_radius, 0.0, 180.0)?;
-                check_colour(&f("color"), *color)?;
-                if let Some(e) = edge_color {
-                    check_colour(&f("edge_color"), *e)?;
-                }
-                check_range(&f("softness"), *softness, 0.0, 1.0)?;
-                check_range(&f("opacity"), *opacity, 0.0, 1.0)
+                check_range(&at.field("longitude"), *longitude, -MAX_COORDINATE, MAX_COORDINATE)?;
+                check_range(&at.field("latitude"), *latitude, -90.0, 90.0)?;
+                check_range(&at.field("angular_radius"), *angular_radius, 0.0, 180.0)?;
+                colour("color", *color)?;
+                edge(edge_color)?;
+                unit("softness", *softness)?;
+                unit("opacity", *opacity)
             }
         }
     }
