@@ -90,11 +90,14 @@ fn lerp3(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
     [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
 }
 
-/// Straight-alpha "over" of each column's (alpha, colour) onto an RGBA row.
+/// Straight-alpha "over" of each column's (alpha, colour) onto an RGBA row; `shade` gets
+/// the column and its pixel centre's shape x (exact: half-integers step by 1).
 #[inline(always)]
-fn over_each(line: &mut [f32], cols: std::ops::Range<usize>, mut shade: impl FnMut(usize) -> (f32, [f32; 3])) {
+fn over_each(line: &mut [f32], cols: std::ops::Range<usize>, dx: f64, mut shade: impl FnMut(usize, f64) -> (f32, [f32; 3])) {
+    let mut x = cols.start as f64 + 0.5 - dx;
     for col in cols {
-        let (alpha, colour) = shade(col);
+        let (alpha, colour) = shade(col, x);
+        x += 1.0;
         if alpha > 0.0 {
             let px = &mut line[col * 4..col * 4 + 3];
             for k in 0..3 {
@@ -284,19 +287,18 @@ impl Prepared {
     #[inline]
     pub fn paint_row(&self, line: &mut [f32], cols: std::ops::Range<usize>, dx: f64, y: f64, row: usize, grid: &SphereGrid) {
         let opacity = self.opacity;
-        let x = |col: usize| col as f64 + 0.5 - dx;
         match &self.kind {
             Kind::Square { cx, cy, half, color } => {
                 let overlap = |p: f64, c: f64| ((p + 0.5).min(c + half) - (p - 0.5).max(c - half)).clamp(0.0, 1.0);
                 let alpha_y = overlap(y, *cy) as f32 * opacity;
-                over_each(line, cols, |col| (overlap(x(col), *cx) as f32 * alpha_y, *color));
+                over_each(line, cols, dx, |_, x| (overlap(x, *cx) as f32 * alpha_y, *color));
             }
             Kind::Disc { cx, cy, r, soft, color, edge } => {
                 let dy2 = (y - cy) * (y - cy);
                 let reach2 = (r + 0.5) * (r + 0.5);
                 let (inv_r, inv_soft) = (1.0 / r, reciprocal_or_zero(*soft));
-                over_each(line, cols, |col| {
-                    let d2 = (x(col) - cx).powi(2) + dy2;
+                over_each(line, cols, dx, |_, x| {
+                    let d2 = (x - cx).powi(2) + dy2;
                     if d2 >= reach2 {
                         return (0.0, [0.0; 3]);
                     }
@@ -307,9 +309,8 @@ impl Prepared {
             }
             Kind::Triangle { a, b, c, height, colors } => {
                 let row_offset = [0, 1, 2].map(|i| b[i] * y + c[i]);
-                over_each(line, cols, |col| {
-                    let xc = x(col);
-                    let w = [0, 1, 2].map(|i| a[i] * xc + row_offset[i]);
+                over_each(line, cols, dx, |_, x| {
+                    let w = [0, 1, 2].map(|i| a[i] * x + row_offset[i]);
                     let inside = (w[0] * height[0]).min(w[1] * height[1]).min(w[2] * height[2]);
                     if inside <= -0.5 {
                         return (0.0, [0.0; 3]);
@@ -334,7 +335,7 @@ impl Prepared {
                 let plain = *soft == 0.0 && color == edge;
                 let (inv_rho, inv_soft) = (1.0 / rho, reciprocal_or_zero(*soft));
                 let (to_px_x, to_px_y) = (std::f64::consts::TAU / grid.width as f64, std::f64::consts::PI / grid.height as f64);
-                over_each(line, cols, |col| {
+                over_each(line, cols, dx, |col, _| {
                     let (sl, cl) = grid.lon[col];
                     let cos_dlon = cl * cl0 + sl * sl0;
                     let cos_d = row_a + row_b * cos_dlon;
