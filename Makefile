@@ -16,6 +16,7 @@ test: $(VENV)/.wheel system-deps
 
 bench:
 	cargo bench -p matcap_core --features reference
+	python3 scripts/bench_table.py
 
 wheel: $(VENV)/.wheel
 
