@@ -31,7 +31,7 @@ def test_rebake_makes_a_new_version_and_removes_the_old(scene, user_matcaps, add
     scene.matcap_creator.name = "versions"
     bpy.ops.matcap.bake_and_apply()
     first = scene.matcap_creator.installed_name
-    scene.matcap_creator.recipe_json = '{"material": {"shininess": 5}}'
+    scene.matcap_creator.material.shininess = 5
     bpy.ops.matcap.bake_and_apply()
     second = scene.matcap_creator.installed_name
     assert addon.naming.parse(second)[1] == addon.naming.parse(first)[1] + 1
@@ -62,16 +62,18 @@ def test_other_scenes_showing_an_old_version_follow_the_new_one(scene):
     assert other.display.shading.studio_light == scene.matcap_creator.installed_name
 
 
-def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_path):
+def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_path, addon):
     before_files = sorted(p.name for p in user_matcaps.iterdir())
     before_lights = matcap_names()
-    scene.matcap_creator.recipe_json = '{"lights": [{"direction": [0, 0, 0]}]}'
+    addon.operators.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
     # In background mode an operator's error report is raised as RuntimeError.
     with pytest.raises(RuntimeError, match=r"lights\[0\]\.direction: must be non-zero"):
         bpy.ops.matcap.bake_and_apply()
     broken = tmp_path / "broken.png"
     broken.write_bytes(b"\x89PNG\r\n\x1a\nbroken")
-    scene.matcap_creator.recipe_json = '{"texture": {"image": "%s"}}' % broken
+    scene.matcap_creator.lights[0].direction = (0.0, 0.0, 1.0)
+    scene.matcap_creator.texture_source = "IMAGE"
+    scene.matcap_creator.image_path = str(broken)
     with pytest.raises(RuntimeError, match="broken.png: not a readable texture"):
         bpy.ops.matcap.bake_and_apply()
     assert sorted(p.name for p in user_matcaps.iterdir()) == before_files

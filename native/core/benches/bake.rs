@@ -6,7 +6,7 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use matcap_core::reference::{bake_reference, recipes, srgb8_error};
+use matcap_core::reference::{bake_reference, linear_error, recipes, srgb8_error};
 use matcap_core::texture::Texture;
 use matcap_core::{bake_with_texture, Recipe};
 
@@ -24,8 +24,12 @@ fn cases() -> Vec<(&'static str, Recipe, Option<Texture>)> {
 }
 
 fn print_errors() {
-    println!("\nerror against the f64 reference (8-bit sRGB steps, pixels inside the disk)");
-    println!("{:<14} {:>5} {:>7} {:>8} {:>8} {:>8}", "recipe", "size", "samples", "rmse", "p99", "max");
+    println!("\nerror against the f64 reference over the pixels inside the disk: combined in 8-bit sRGB");
+    println!("steps (rmse, p99, max), and the passes in linear light (rmse / max)");
+    println!(
+        "{:<14} {:>5} {:>7} {:>8} {:>8} {:>8}  {:>19}  {:>19}",
+        "recipe", "size", "samples", "rmse", "p99", "max", "diffuse lin", "specular lin"
+    );
     for (name, recipe, texture) in cases() {
         let sizes: &[u32] = if name == "plain" { &SIZES } else { &[512] };
         for &size in sizes {
@@ -34,7 +38,12 @@ fn print_errors() {
             for samples in SAMPLES {
                 let m = bake_with_texture(&Recipe { samples, ..base.clone() }, texture.as_ref());
                 let e = srgb8_error(&m.combined, &reference.combined, size as usize);
-                println!("{name:<14} {size:>5} {samples:>7} {:>8.3} {:>8.3} {:>8.3}", e.rmse, e.p99, e.max);
+                let d = linear_error(&m.diffuse, &reference.diffuse, size as usize);
+                let s = linear_error(&m.specular, &reference.specular, size as usize);
+                println!(
+                    "{name:<14} {size:>5} {samples:>7} {:>8.3} {:>8.3} {:>8.3}  {:>9.2e}/{:>9.2e}  {:>9.2e}/{:>9.2e}",
+                    e.rmse, e.p99, e.max, d.rmse, d.max, s.rmse, s.max
+                );
             }
         }
     }

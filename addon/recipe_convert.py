@@ -1,0 +1,153 @@
+"""The scene's matcap settings ↔ the native recipe (docs/recipe.md), in one place. No bpy
+here: settings objects are read and written by attribute, so any object with the same
+fields (a PropertyGroup, or a plain namespace in a test) converts the same way."""
+
+import math
+
+LIGHT_TYPES = {"DIRECTIONAL": "directional", "POINT": "point"}
+SHAPE_TYPES = {"POINT": "point", "TRIANGLE": "triangle", "CIRCLE": "circle", "SPHERE_CIRCLE": "sphere_circle"}
+INTERPOLATIONS = {"SRGB": "srgb", "LINEAR": "linear"}
+
+
+def _triple(v) -> list[float]:
+    return [float(c) for c in v]
+
+
+def _pair(v) -> list[float]:
+    return [float(v[0]), float(v[1])]
+
+
+def to_recipe(settings, resolve_path=lambda p: p) -> dict:
+    """The recipe dict of `settings`; `resolve_path` turns a stored path (Blender's '//'
+    relative form) into a file-system path."""
+    m = settings.material
+    recipe = {
+        "version": 1,
+        "size": int(settings.size),
+        "samples": int(settings.samples),
+        "rotation": [math.degrees(a) for a in settings.rotation],
+        "flip": bool(settings.flip),
+        "texture": _texture(settings, resolve_path),
+        "material": {
+            "ka": m.ka, "kd": m.kd, "ks": m.ks, "shininess": m.shininess,
+            "ambient": _triple(m.ambient), "diffuse": _triple(m.diffuse), "specular": _triple(m.specular),
+        },
+        "ambient_light": _triple(settings.ambient_light),
+        "lights": [_light(light) for light in settings.lights],
+    }
+    return recipe
+
+
+def _light(light) -> dict:
+    out = {"type": LIGHT_TYPES[light.type], "color": _triple(light.color), "intensity": float(light.intensity)}
+    if light.type == "DIRECTIONAL":
+        out["direction"] = _triple(light.direction)
+    else:
+        out["position"] = _triple(light.position)
+    return out
+
+
+def _texture(settings, resolve_path):
+    if settings.texture_source == "IMAGE":
+        return {"image": resolve_path(settings.image_path)}
+    if settings.texture_source == "PAINT":
+        return {"paint": painting(settings.painting, resolve_path)}
+    return None
+
+
+def painting(p, resolve_path=lambda p: p) -> dict:
+    """The painting dict (the recipe's `texture.paint`) of painting settings `p`."""
+    return {
+        "width": int(p.width),
+        "height": int(p.height),
+        "background": _triple(p.background),
+        "interpolation": INTERPOLATIONS[p.interpolation],
+        "image": resolve_path(p.image_path) if p.use_image else None,
+        "shapes": [_shape(s) for s in p.shapes],
+    }
+
+
+def _shape(s) -> dict:
+    kind = SHAPE_TYPES[s.type]
+    out = {"type": kind, "opacity": float(s.opacity)}
+    if kind == "point":
+        out.update(position=_pair(s.position), size=float(s.size), color=_triple(s.color), round=bool(s.round))
+    elif kind == "triangle":
+        out.update(points=[_pair(s.position), _pair(s.point_b), _pair(s.point_c)],
+                   colors=[_triple(s.color), _triple(s.color_b), _triple(s.color_c)])
+    else:
+        out.update(color=_triple(s.color), edge_color=_triple(s.edge_color) if s.use_edge_color else None,
+                   softness=float(s.softness))
+        if kind == "circle":
+            out.update(center=_pair(s.position), radius=float(s.radius))
+        else:
+            out.update(longitude=float(s.longitude), latitude=float(s.latitude), angular_radius=float(s.angular_radius))
+        if out["edge_color"] is None:
+            del out["edge_color"]
+    return out
+
+
+def from_recipe(settings, recipe: dict) -> None:
+    """Write a normalized recipe (every field present, `matcap_native.normalize_recipe`) into
+    `settings`. Collections are emptied and refilled through their `clear()` and `add()`."""
+    settings.size = recipe["size"]
+    settings.samples = recipe["samples"]
+    settings.rotation = [math.radians(a) for a in recipe["rotation"]]
+    settings.flip = recipe["flip"]
+    m, r = settings.material, recipe["material"]
+    for key in ("ka", "kd", "ks", "shininess", "ambient", "diffuse", "specular"):
+        setattr(m, key, r[key])
+    settings.ambient_light = recipe["ambient_light"]
+    settings.lights.clear()
+    add_lights(settings, recipe["lights"])
+    settings.initialized = True  # the light list is now explicit, even when empty
+    texture = recipe["texture"]
+    if texture is None:
+        settings.texture_source = "NONE"
+    elif "image" in texture:
+        settings.texture_source = "IMAGE"
+        settings.image_path = texture["image"]
+    else:
+        settings.texture_source = "PAINT"
+        _painting_from(settings.painting, texture["paint"])
+
+
+def add_lights(settings, lights: list) -> None:
+    """Append recipe lights to `settings.lights`."""
+    for source in lights:
+        light = settings.lights.add()
+        light.type = {v: k for k, v in LIGHT_TYPES.items()}[source["type"]]
+        light.color = source["color"]
+        light.intensity = source["intensity"]
+        if "direction" in source:
+            light.direction = source["direction"]
+        if "position" in source:
+            light.position = source["position"]
+
+
+def _painting_from(p, source: dict) -> None:
+    p.width, p.height = source["width"], source["height"]
+    p.background = source["background"]
+    p.interpolation = {v: k for k, v in INTERPOLATIONS.items()}[source["interpolation"]]
+    p.use_image = source.get("image") is not None
+    p.image_path = source.get("image") or ""
+    p.shapes.clear()
+    for s in source["shapes"]:
+        shape = p.shapes.add()
+        shape.type = {v: k for k, v in SHAPE_TYPES.items()}[s["type"]]
+        shape.opacity = s.get("opacity", 1.0)
+        kind = s["type"]
+        if kind == "point":
+            shape.position, shape.size, shape.color, shape.round = s["position"], s["size"], s["color"], s["round"]
+        elif kind == "triangle":
+            shape.position, shape.point_b, shape.point_c = s["points"]
+            shape.color, shape.color_b, shape.color_c = s["colors"]
+        else:
+            shape.color = s["color"]
+            shape.use_edge_color = s.get("edge_color") is not None
+            shape.edge_color = s.get("edge_color") or s["color"]
+            shape.softness = s["softness"]
+            if kind == "circle":
+                shape.position, shape.radius = s["center"], s["radius"]
+            else:
+                shape.longitude, shape.latitude, shape.angular_radius = s["longitude"], s["latitude"], s["angular_radius"]
