@@ -3,9 +3,9 @@ as Blender studio lights."""
 
 import bpy
 
-from . import operators, properties
+from . import lists, operators, properties, ui
 
-classes = (*properties.classes, *operators.classes)
+classes = (*properties.classes, *operators.classes, *lists.classes, *ui.classes)
 
 
 def register():

@@ -84,7 +84,8 @@ def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_p
 def test_register_and_unregister_repeatedly(scene):
     for _ in range(10):
         addon_utils.disable(ADDON_MODULE, default_set=True, handle_error=raise_error)
-        assert not hasattr(bpy.types, "MATCAP_OT_bake_and_apply")
+        for leftover in ("MATCAP_OT_bake_and_apply", "MATCAP_PT_main", "MATCAP_UL_lights", "MATCAP_PG_settings"):
+            assert not hasattr(bpy.types, leftover), leftover
         assert not hasattr(bpy.types.Scene, "matcap_creator")
         addon_utils.enable(ADDON_MODULE, default_set=True, handle_error=raise_error)
         assert hasattr(bpy.types.Scene, "matcap_creator")

@@ -1,0 +1,77 @@
+"""Add, remove, duplicate and move items of the recipe's lists (lights, painted shapes)."""
+
+import bpy
+
+from . import operators
+
+# Which list an operator acts on: (path from the scene settings, active-index property).
+LISTS = {
+    "LIGHTS": (("lights",), "active_light"),
+    "SHAPES": (("painting", "shapes"), "active_shape"),
+}
+_LIST_ITEMS = [("LIGHTS", "Lights", ""), ("SHAPES", "Shapes", "")]
+
+
+def _owner_and_collection(settings, which):
+    path, index_name = LISTS[which]
+    owner = settings
+    for name in path[:-1]:
+        owner = getattr(owner, name)
+    index_owner = settings if which == "LIGHTS" else owner
+    return getattr(owner, path[-1]), index_owner, index_name
+
+
+def _copy(source, target) -> None:
+    for prop in source.bl_rna.properties:
+        if prop.identifier != "rna_type" and not prop.is_readonly:
+            setattr(target, prop.identifier, getattr(source, prop.identifier))
+
+
+class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
+    """Edit a list of the matcap recipe"""
+
+    bl_idname = "matcap.list_edit"
+    bl_label = "Edit List"
+    bl_options = {"REGISTER", "UNDO"}
+
+    list: bpy.props.EnumProperty(items=_LIST_ITEMS)
+    action: bpy.props.EnumProperty(items=[
+        ("ADD", "Add", "Add an item"),
+        ("REMOVE", "Remove", "Remove the active item"),
+        ("DUPLICATE", "Duplicate", "Duplicate the active item"),
+        ("UP", "Move Up", "Move the active item up"),
+        ("DOWN", "Move Down", "Move the active item down"),
+    ])
+
+    @classmethod
+    def description(cls, context, properties):
+        return f"{properties.action.title()} ({properties.list.lower()})"
+
+    def execute(self, context):
+        settings = operators.settings_of(context.scene)
+        items, index_owner, index_name = _owner_and_collection(settings, self.list)
+        active = getattr(index_owner, index_name)
+        if self.action == "ADD":
+            items.add()
+            setattr(index_owner, index_name, len(items) - 1)
+            return {"FINISHED"}
+        if not 0 <= active < len(items):
+            self.report({"WARNING"}, "Nothing selected")
+            return {"CANCELLED"}
+        if self.action == "REMOVE":
+            items.remove(active)
+            setattr(index_owner, index_name, min(active, len(items) - 1))
+        elif self.action == "DUPLICATE":
+            _copy(items[active], items.add())
+            items.move(len(items) - 1, active + 1)
+            setattr(index_owner, index_name, active + 1)
+        else:
+            target = active - 1 if self.action == "UP" else active + 1
+            if not 0 <= target < len(items):
+                return {"CANCELLED"}
+            items.move(active, target)
+            setattr(index_owner, index_name, target)
+        return {"FINISHED"}
+
+
+classes = (MATCAP_OT_list_edit,)

@@ -1,0 +1,157 @@
+"""The 3D Viewport sidebar's "MatCap" tab: collapsible sections for the texture, material,
+lights, sphere and output, and the Bake & Apply button."""
+
+import bpy
+
+
+class MATCAP_UL_lights(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0):
+        row = layout.row(align=True)
+        row.label(text=f"{item.type.title()} {index + 1}", icon="LIGHT_SUN" if item.type == "DIRECTIONAL" else "LIGHT_POINT")
+        row.prop(item, "color", text="")
+        row.prop(item, "intensity", text="")
+
+
+class MATCAP_UL_shapes(bpy.types.UIList):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0):
+        row = layout.row(align=True)
+        row.label(text=f"{index + 1}. {item.type.replace('_', ' ').title()}")
+        row.prop(item, "color", text="")
+
+
+def _list_buttons(layout, which):
+    column = layout.column(align=True)
+    for action, icon in (("ADD", "ADD"), ("REMOVE", "REMOVE"), ("DUPLICATE", "DUPLICATE"), ("UP", "TRIA_UP"), ("DOWN", "TRIA_DOWN")):
+        op = column.operator("matcap.list_edit", text="", icon=icon)
+        op.list, op.action = which, action
+
+
+class _Section:
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "MatCap"
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and hasattr(context.scene, "matcap_creator")
+
+
+class MATCAP_PT_main(_Section, bpy.types.Panel):
+    bl_label = "MatCap Creator"
+
+    def draw(self, context):
+        settings = context.scene.matcap_creator
+        layout = self.layout
+        layout.prop(settings, "name")
+        layout.operator("matcap.bake_and_apply", icon="SHADING_SOLID")
+        if settings.installed_name:
+            layout.label(text=settings.installed_name, icon="CHECKMARK")
+        row = layout.row(align=True)
+        row.operator("matcap.load_recipe", icon="FILE_FOLDER")
+        row.operator("matcap.save_recipe", icon="FILE_TICK")
+
+
+class MATCAP_PT_texture(_Section, bpy.types.Panel):
+    bl_label = "Texture"
+    bl_parent_id = "MATCAP_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.matcap_creator
+        layout = self.layout
+        layout.prop(settings, "texture_source", expand=True)
+        if settings.texture_source == "IMAGE":
+            layout.prop(settings, "image_path")
+        elif settings.texture_source == "PAINT":
+            painting = settings.painting
+            row = layout.row(align=True)
+            row.prop(painting, "width")
+            row.prop(painting, "height")
+            layout.prop(painting, "background")
+            layout.prop(painting, "interpolation")
+            layout.prop(painting, "use_image")
+            if painting.use_image:
+                layout.prop(painting, "image_path")
+            row = layout.row()
+            row.template_list("MATCAP_UL_shapes", "", painting, "shapes", painting, "active_shape", rows=4)
+            _list_buttons(row, "SHAPES")
+            if 0 <= painting.active_shape < len(painting.shapes):
+                _draw_shape(layout.box(), painting.shapes[painting.active_shape])
+
+
+def _draw_shape(layout, shape):
+    layout.prop(shape, "type")
+    if shape.type == "POINT":
+        for name in ("position", "size", "round", "color"):
+            layout.prop(shape, name)
+    elif shape.type == "TRIANGLE":
+        for point, colour in (("position", "color"), ("point_b", "color_b"), ("point_c", "color_c")):
+            row = layout.row()
+            row.prop(shape, point, text="")
+            row.prop(shape, colour, text="")
+    else:
+        names = ("position", "radius") if shape.type == "CIRCLE" else ("longitude", "latitude", "angular_radius")
+        for name in (*names, "color", "use_edge_color"):
+            layout.prop(shape, name)
+        if shape.use_edge_color:
+            layout.prop(shape, "edge_color")
+        layout.prop(shape, "softness")
+    layout.prop(shape, "opacity")
+
+
+class MATCAP_PT_material(_Section, bpy.types.Panel):
+    bl_label = "Material"
+    bl_parent_id = "MATCAP_PT_main"
+
+    def draw(self, context):
+        material = context.scene.matcap_creator.material
+        column = self.layout.column()
+        for name in ("ka", "kd", "ks", "shininess", "ambient", "diffuse", "specular"):
+            column.prop(material, name)
+
+
+class MATCAP_PT_lights(_Section, bpy.types.Panel):
+    bl_label = "Lights"
+    bl_parent_id = "MATCAP_PT_main"
+
+    def draw(self, context):
+        settings = context.scene.matcap_creator
+        layout = self.layout
+        if not settings.initialized:
+            layout.label(text="Default key and fill lights (edit to change)", icon="INFO")
+        row = layout.row()
+        row.template_list("MATCAP_UL_lights", "", settings, "lights", settings, "active_light", rows=3)
+        _list_buttons(row, "LIGHTS")
+        if 0 <= settings.active_light < len(settings.lights):
+            light = settings.lights[settings.active_light]
+            box = layout.box()
+            box.prop(light, "type")
+            box.prop(light, "direction" if light.type == "DIRECTIONAL" else "position")
+            box.prop(light, "color")
+            box.prop(light, "intensity")
+        layout.prop(settings, "ambient_light")
+
+
+class MATCAP_PT_sphere_output(_Section, bpy.types.Panel):
+    bl_label = "Sphere & Output"
+    bl_parent_id = "MATCAP_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.matcap_creator
+        column = self.layout.column()
+        column.prop(settings, "rotation")
+        column.prop(settings, "size")
+        column.prop(settings, "samples")
+        column.prop(settings, "flip")
+
+
+classes = (
+    MATCAP_UL_lights,
+    MATCAP_UL_shapes,
+    MATCAP_PT_main,
+    MATCAP_PT_texture,
+    MATCAP_PT_material,
+    MATCAP_PT_lights,
+    MATCAP_PT_sphere_output,
+)
