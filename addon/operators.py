@@ -91,3 +91,82 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
 
 
 classes = (MATCAP_OT_bake_and_apply, MATCAP_OT_load_recipe, MATCAP_OT_save_recipe)
+
+
+FORMATS = [
+    ("exr2", "Blender Two-Pass EXR", "Diffuse and specular passes, as Blender's own matcaps", ".exr"),
+    ("exr", "EXR", "Linear float, combined", ".exr"),
+    ("png", "PNG 8-bit", "sRGB, combined", ".png"),
+    ("png16", "PNG 16-bit", "sRGB, combined", ".png"),
+]
+EXTENSIONS = {key: ext for key, _, _, ext in FORMATS}
+
+
+class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
+    """Bake the scene's matcap and write it to a file"""
+
+    bl_idname = "matcap.export"
+    bl_label = "Export Matcap"
+    filename_ext = ".exr"
+    filter_glob: bpy.props.StringProperty(default="*.exr;*.png", options={"HIDDEN"})
+    format: bpy.props.EnumProperty(name="Format", items=[f[:3] for f in FORMATS], default="exr2")
+    overwrite: bpy.props.BoolProperty(
+        name="Overwrite", description="Replace an existing file of the same name", default=False
+    )
+
+    def check(self, context):
+        # Keep the extension in step with the chosen format.
+        self.filename_ext = EXTENSIONS[self.format]
+        return super().check(context)
+
+    def execute(self, context):
+        try:
+            result = matcap_native.bake(recipe_of(context.scene))
+            result.save(self.filepath, self.format, overwrite=self.overwrite)
+        except FileExistsError as error:
+            self.report({"ERROR"}, f"{error}: tick Overwrite to replace it")
+            return {"CANCELLED"}
+        except (ValueError, OSError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Wrote {self.filepath}")
+        return {"FINISHED"}
+
+
+class MATCAP_OT_remove_old_versions(_SceneOperator, bpy.types.Operator):
+    """Remove every installed version of this matcap except the latest"""
+
+    bl_idname = "matcap.remove_old_versions"
+    bl_label = "Remove Old Versions"
+
+    def execute(self, context):
+        settings = context.scene.matcap_creator
+        removed = studio.remove_versions(studio.naming.slug(settings.name), keep=settings.installed_name or None)
+        self.report({"INFO"}, f"Removed {len(removed)} old version(s)")
+        return {"FINISHED"}
+
+
+class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
+    """Remove this matcap's studio light and its file"""
+
+    bl_idname = "matcap.remove"
+    bl_label = "Remove Matcap"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if not super().poll(context):
+            return False
+        if not context.scene.matcap_creator.installed_name:
+            cls.poll_message_set("Nothing installed yet: Bake & Apply first")
+            return False
+        return True
+
+    def execute(self, context):
+        settings = context.scene.matcap_creator
+        studio.remove_versions(studio.naming.slug(settings.name))
+        settings.installed_name = ""
+        return {"FINISHED"}
+
+
+classes = (*classes, MATCAP_OT_export, MATCAP_OT_remove_old_versions, MATCAP_OT_remove)

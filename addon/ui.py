@@ -47,6 +47,10 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         if settings.installed_name:
             layout.label(text=settings.installed_name, icon="CHECKMARK")
         row = layout.row(align=True)
+        row.operator("matcap.export", icon="EXPORT")
+        row.operator("matcap.remove_old_versions", text="", icon="BRUSH_DATA")
+        row.operator("matcap.remove", text="", icon="TRASH")
+        row = layout.row(align=True)
         row.operator("matcap.load_recipe", icon="FILE_FOLDER")
         row.operator("matcap.save_recipe", icon="FILE_TICK")
 

@@ -91,3 +91,30 @@ def test_register_and_unregister_repeatedly(scene):
         assert hasattr(bpy.types.Scene, "matcap_creator")
     assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
     assert matcap_native.__version__
+
+
+def test_export_writes_each_format_and_never_overwrites_unasked(scene, tmp_path):
+    for fmt, name in (("exr2", "m.exr"), ("exr", "single.exr"), ("png", "m.png"), ("png16", "m16.png")):
+        assert bpy.ops.matcap.export(filepath=str(tmp_path / name), format=fmt) == {"FINISHED"}
+        assert (tmp_path / name).stat().st_size > 0
+    (tmp_path / "mine.png").write_bytes(b"mine")
+    with pytest.raises(RuntimeError, match="already exists.*Overwrite"):
+        bpy.ops.matcap.export(filepath=str(tmp_path / "mine.png"), format="png")
+    assert (tmp_path / "mine.png").read_bytes() == b"mine"
+    assert bpy.ops.matcap.export(filepath=str(tmp_path / "mine.png"), format="png", overwrite=True) == {"FINISHED"}
+    assert (tmp_path / "mine.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_remove_this_matcap_and_old_versions(scene, user_matcaps, addon):
+    scene.matcap_creator.name = "removable"
+    assert not bpy.ops.matcap.remove.poll(), "nothing installed yet"
+    bpy.ops.matcap.bake_and_apply()
+    first = scene.matcap_creator.installed_name
+    # An old version left behind (as by an earlier session) is cleaned up on request.
+    stale = user_matcaps / "mcc_removable_v000.exr"
+    stale.write_bytes((user_matcaps / first).read_bytes())
+    assert bpy.ops.matcap.remove_old_versions() == {"FINISHED"}
+    assert not stale.exists() and (user_matcaps / first).exists()
+    assert bpy.ops.matcap.remove() == {"FINISHED"}
+    assert not (user_matcaps / first).exists() and first not in matcap_names()
+    assert scene.matcap_creator.installed_name == ""
