@@ -3,18 +3,24 @@ as Blender studio lights."""
 
 import bpy
 
-from . import lists, operators, properties, ui
+from . import batch, lists, operators, properties, ui
 
 classes = (*properties.classes, *operators.classes, *lists.classes, *ui.classes)
+_command = None
 
 
 def register():
+    global _command
     for cls in classes:
         bpy.utils.register_class(cls)
     properties.attach()
+    _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
 
 
 def unregister():
+    global _command
+    bpy.utils.unregister_cli_command(_command)
+    _command = None
     properties.detach()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -1,0 +1,78 @@
+"""The batch command:
+
+    blender --background --command matcap_creator bake RECIPE.json... --out DIR
+            [--size N] [--format png|png16|exr|exr2] [--overwrite] [--install]
+
+One line of progress per recipe; exit code 0, or 1 with a clear message for each failed
+recipe (the others still finish)."""
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import matcap_native
+
+EXTENSIONS = {"png": ".png", "png16": ".png", "exr": ".exr", "exr2": ".exr"}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise ValueError(message)
+
+
+def parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="blender --background --command matcap_creator", description="Bake matcaps from recipe files.")
+    commands = p.add_subparsers(dest="command", required=True)
+    bake = commands.add_parser("bake", help="bake recipe files")
+    bake.add_argument("recipes", nargs="+", help="recipe JSON files (docs/recipe.md)")
+    bake.add_argument("--out", required=True, help="output folder (created if missing)")
+    bake.add_argument("--size", type=int, help="override each recipe's size")
+    bake.add_argument("--format", choices=sorted(EXTENSIONS), default="exr2", help="file format (default: Blender two-pass EXR)")
+    bake.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    bake.add_argument("--install", action="store_true", help="also install each as a studio light")
+    return p
+
+
+def bake_files(args, install=None) -> int:
+    """Bake each recipe of parsed `args`; `install(result, name)` registers a studio light."""
+    out, err = sys.stdout, sys.stderr
+    os.makedirs(args.out, exist_ok=True)
+    failures = 0
+    total = len(args.recipes)
+    for i, path in enumerate(args.recipes, 1):
+        stem = os.path.splitext(os.path.basename(path))[0]
+        target = os.path.join(args.out, stem + EXTENSIONS[args.format])
+        start = time.perf_counter()
+        try:
+            recipe = json.loads(matcap_native.read_recipe(path))
+            if args.size is not None:
+                recipe["size"] = args.size
+            result = matcap_native.bake(recipe)
+            result.save(target, args.format, overwrite=args.overwrite)
+            installed = f", installed as {install(result, stem)}" if install else ""
+        except (ValueError, OSError) as error:
+            failures += 1
+            print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
+            continue
+        ms = (time.perf_counter() - start) * 1000
+        print(f"[{i}/{total}] {path} → {target} ({ms:.0f} ms{installed})", file=out, flush=True)
+    return 1 if failures else 0
+
+
+def execute(argv) -> int:
+    """The registered command: `argv` are the arguments after `--command matcap_creator`."""
+    try:
+        args = parser().parse_args(list(argv))
+    except ValueError as error:
+        print(f"matcap_creator: {error}", file=sys.stderr)
+        return 1
+    install = None
+    if args.install:
+        import bpy
+
+        from . import studio
+
+        install = lambda result, name: studio.install(result, name, bpy.context.scene)  # noqa: E731
+    return bake_files(args, install)

@@ -1,0 +1,54 @@
+"""The batch command, called as Blender calls it (`execute(argv)`)."""
+
+import json
+
+import bpy
+import pytest
+
+
+@pytest.fixture
+def recipes(tmp_path):
+    good = tmp_path / "clay.json"
+    good.write_text(json.dumps({"size": 64, "material": {"shininess": 10}}))
+    second = tmp_path / "gloss.json"
+    second.write_text(json.dumps({"size": 64, "material": {"shininess": 300, "ks": 1}}))
+    bad = tmp_path / "broken.json"
+    bad.write_text(json.dumps({"lights": [{"direction": [0, 0, 0]}]}))
+    return good, second, bad
+
+
+def test_bake_every_recipe_with_a_line_each(addon, recipes, tmp_path, capsys):
+    good, second, _ = recipes
+    out = tmp_path / "out"
+    assert addon.batch.execute(["bake", str(good), str(second), "--out", str(out), "--format", "png", "--size", "32"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 2 and lines[0].startswith("[1/2] ") and "clay.png" in lines[0]
+    assert sorted(p.name for p in out.iterdir()) == ["clay.png", "gloss.png"]
+    image = bpy.data.images.load(str(out / "clay.png"))
+    assert tuple(image.size) == (32, 32), "--size overrides the recipe"
+
+
+def test_a_bad_recipe_fails_alone_with_exit_code_1(addon, recipes, tmp_path, capsys):
+    good, second, bad = recipes
+    out = tmp_path / "out"
+    assert addon.batch.execute(["bake", str(good), str(bad), str(second), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "[2/3]" in captured.err and "lights[0].direction: must be non-zero" in captured.err
+    assert sorted(p.name for p in out.iterdir()) == ["clay.exr", "gloss.exr"], "the others still finish"
+    # Existing outputs are kept unless --overwrite.
+    assert addon.batch.execute(["bake", str(good), "--out", str(out)]) == 1
+    assert "already exists" in capsys.readouterr().err
+    assert addon.batch.execute(["bake", str(good), "--out", str(out), "--overwrite"]) == 0
+
+
+def test_install_registers_studio_lights(addon, recipes, tmp_path, scene, capsys):
+    good, _, _ = recipes
+    assert addon.batch.execute(["bake", str(good), "--out", str(tmp_path / "o"), "--install"]) == 0
+    assert "installed as mcc_clay_v" in capsys.readouterr().out
+    assert any(light.name.startswith("mcc_clay_v") for light in bpy.context.preferences.studio_lights)
+
+
+def test_bad_arguments_exit_1_with_a_message(addon, capsys):
+    assert addon.batch.execute(["bake", "x.json"]) == 1
+    assert "--out" in capsys.readouterr().err
+    assert addon.batch.execute(["frobnicate"]) == 1
