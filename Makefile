@@ -5,7 +5,7 @@ VPY := $(VENV)/bin/python
 WHEEL_DIR := addon/wheels
 NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi')
 
-.PHONY: demo test wheel bench system-deps clean
+.PHONY: demo test wheel extension bench system-deps clean
 
 demo: $(VENV)/.wheel system-deps
 	$(VPY) scripts/demo.py
@@ -19,6 +19,13 @@ bench:
 	python3 scripts/bench_table.py
 
 wheel: $(VENV)/.wheel
+
+# The installable extension zip, built and validated by Blender's own extension tool.
+BLENDER_EXT = $(VENV)/lib/python3.11/site-packages/bpy/5.0/scripts/addons_core/bl_pkg/cli/blender_ext.py
+extension: $(VENV)/.wheel
+	rm -rf dist && mkdir -p dist
+	$(VPY) $(BLENDER_EXT) build --source-dir addon --output-dir dist
+	$(VPY) $(BLENDER_EXT) validate dist/matcap_creator-*.zip
 
 system-deps:
 	scripts/system-deps.sh
@@ -40,4 +47,4 @@ $(VENV)/.wheel: $(VENV)/.installed $(NATIVE_SOURCES) addon/blender_manifest.toml
 	touch $@
 
 clean:
-	rm -rf $(VENV) $(WHEEL_DIR) out target
+	rm -rf $(VENV) $(WHEEL_DIR) out target dist
