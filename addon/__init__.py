@@ -3,9 +3,9 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, properties, ui
+from . import batch, lists, operators, preferences, properties, ui
 
-classes = (*properties.classes, *operators.classes, *lists.classes, *ui.classes)
+classes = (*preferences.classes, *properties.classes, *operators.classes, *lists.classes, *ui.classes)
 _command = None
 
 

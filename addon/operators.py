@@ -2,20 +2,27 @@
 place, through ``self.report``."""
 
 import json
+import os
 
 import bpy
 import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import files, properties, recipe_convert, studio
+from . import files, preferences, properties, recipe_convert, studio
 
 
 def settings_of(scene):
     """The scene's settings. Every property's default is the default recipe's value; only
-    the light list cannot have a default, so the default lights are added on first use."""
+    the light list cannot have a default, so the default lights are added on first use, and
+    a size and sample count still at their defaults take the preferences' values then."""
     settings = scene.matcap_creator
     if not settings.initialized:
         recipe_convert.add_lights(settings, properties.DEFAULT["lights"])
+        prefs = preferences.get()
+        if settings.size == properties.DEFAULT["size"]:
+            settings.size = prefs.default_size
+        if settings.samples == properties.DEFAULT["samples"]:
+            settings.samples = prefs.default_samples
         settings.initialized = True
     return settings
 
@@ -113,6 +120,12 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     overwrite: bpy.props.BoolProperty(
         name="Overwrite", description="Replace an existing file of the same name", default=False
     )
+
+    def invoke(self, context, event):
+        name = studio.naming.slug(context.scene.matcap_creator.name)
+        self.filepath = os.path.join(preferences.output_folder(), name + EXTENSIONS[self.format])
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
 
     def check(self, context):
         # Keep the extension in step with the chosen format.

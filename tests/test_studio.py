@@ -118,3 +118,18 @@ def test_remove_this_matcap_and_old_versions(scene, user_matcaps, addon):
     assert bpy.ops.matcap.remove() == {"FINISHED"}
     assert not (user_matcaps / first).exists() and first not in matcap_names()
     assert scene.matcap_creator.installed_name == ""
+
+
+def test_preferences_defaults_and_output_folder(scene, addon):
+    from blender_dev import ADDON_MODULE
+
+    prefs = bpy.context.preferences.addons[ADDON_MODULE].preferences
+    assert (prefs.default_size, prefs.default_samples, prefs.backend) == (512, 4, "AUTO")
+    folder = addon.preferences.output_folder()
+    assert "matcap_creator" in folder and folder.endswith("exports")
+    prefs.default_size, prefs.default_samples = 256, 2
+    try:
+        settings = addon.operators.settings_of(scene)
+        assert (settings.size, settings.samples) == (256, 2), "a new scene starts at the preferred size"
+    finally:
+        prefs.default_size, prefs.default_samples = 512, 4
