@@ -3,9 +3,16 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, preferences, properties, ui
+from . import batch, lists, operators, preferences, properties, scene_tools, ui
 
-classes = (*preferences.classes, *properties.classes, *operators.classes, *lists.classes, *ui.classes)
+classes = (
+    *preferences.classes,
+    *properties.classes,
+    *operators.classes,
+    *scene_tools.classes,
+    *lists.classes,
+    *ui.classes,
+)
 _command = None
 
 

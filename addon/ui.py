@@ -51,6 +51,8 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         row.operator("matcap.remove_old_versions", text="", icon="BRUSH_DATA")
         row.operator("matcap.remove", text="", icon="TRASH")
         row = layout.row(align=True)
+        row.operator("matcap.preview_render", icon="RENDER_STILL")
+        row = layout.row(align=True)
         row.operator("matcap.load_recipe", icon="FILE_FOLDER")
         row.operator("matcap.save_recipe", icon="FILE_TICK")
 
@@ -76,6 +78,7 @@ class MATCAP_PT_texture(_Section, bpy.types.Panel):
             layout.prop(painting, "use_image")
             if painting.use_image:
                 layout.prop(painting, "image_path")
+            layout.operator("matcap.paint_to_image", icon="IMAGE_DATA")
             row = layout.row()
             row.template_list("MATCAP_UL_shapes", "", painting, "shapes", painting, "active_shape", rows=4)
             _list_buttons(row, "SHAPES")
@@ -123,6 +126,7 @@ class MATCAP_PT_lights(_Section, bpy.types.Panel):
         layout = self.layout
         if not settings.initialized:
             layout.label(text="Default key and fill lights (edit to change)", icon="INFO")
+        layout.operator("matcap.use_scene_lights", icon="LIGHT")
         row = layout.row()
         row.template_list("MATCAP_UL_lights", "", settings, "lights", settings, "active_light", rows=3)
         _list_buttons(row, "LIGHTS")

@@ -1,0 +1,146 @@
+"""Operators that connect the recipe with the scene: Paint to Image, Preview Render and Use
+Scene Lights. Errors are reported through ``self.report``."""
+
+import os
+import tempfile
+
+import bpy
+import matcap_native
+import numpy as np
+
+from . import operators, recipe_convert, scene_lights, studio
+
+
+def _image(name: str, width: int, height: int):
+    """The float Image datablock `name` at this size, created or resized."""
+    image = bpy.data.images.get(name)
+    if image is None or tuple(image.size) != (width, height) or not image.is_float:
+        if image is not None:
+            bpy.data.images.remove(image)
+        image = bpy.data.images.new(name, width, height, alpha=True, float_buffer=True)
+    return image
+
+
+class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
+    """Create or update an Image with the painted texture, to view or paint further in the Image Editor"""
+
+    bl_idname = "matcap.paint_to_image"
+    bl_label = "Paint to Image"
+    bl_options = {"REGISTER", "UNDO"}
+
+    pack: bpy.props.BoolProperty(name="Pack", description="Pack the image into the .blend file", default=False)
+
+    def execute(self, context):
+        settings = operators.settings_of(context.scene)
+        try:
+            rgba = matcap_native.paint(recipe_convert.painting(settings.painting, bpy.path.abspath))
+        except (ValueError, OSError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        height, width = rgba.shape[:2]
+        image = _image(f"{settings.name} texture", width, height)
+        # Blender's rows start at the bottom.
+        image.pixels.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
+        image.update()
+        if self.pack:
+            image.pack()
+        for area in context.screen.areas if context.screen else ():
+            if area.type == "IMAGE_EDITOR":
+                area.spaces.active.image = image
+        self.report({"INFO"}, f"Painted {image.name}")
+        return {"FINISHED"}
+
+
+class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
+    """Render the scene's visible meshes through Workbench with this matcap into an Image"""
+
+    bl_idname = "matcap.preview_render"
+    bl_label = "Preview Render"
+
+    @classmethod
+    def poll(cls, context):
+        if not super().poll(context):
+            return False
+        if context.scene.camera is None:
+            cls.poll_message_set("The scene needs a camera")
+            return False
+        return True
+
+    def execute(self, context):
+        scene = context.scene
+        settings = operators.settings_of(scene)
+        if not settings.installed_name or studio.find(settings.installed_name) is None:
+            try:
+                result = matcap_native.bake(operators.recipe_of(scene))
+                settings.installed_name = studio.install(result, settings.name, scene)
+            except (ValueError, OSError) as error:
+                self.report({"ERROR"}, str(error))
+                return {"CANCELLED"}
+        shading = scene.display.shading
+        saved = (scene.render.engine, shading.light, shading.studio_light, scene.render.filepath,
+                 scene.render.image_settings.file_format)
+        path = os.path.join(tempfile.mkdtemp(prefix="matcap-preview-"), "preview.png")
+        try:
+            scene.render.engine = "BLENDER_WORKBENCH"
+            studio.select(settings.installed_name, [scene])
+            scene.render.image_settings.file_format = "PNG"
+            scene.render.filepath = path
+            bpy.ops.render.render(write_still=True, scene=scene.name)
+        finally:
+            engine, light, studio_light, filepath, file_format = saved
+            scene.render.engine = engine
+            scene.render.filepath = filepath
+            scene.render.image_settings.file_format = file_format
+            shading.light = light
+            if light == "MATCAP":
+                shading.studio_light = studio_light
+        name = f"{settings.name} preview render"
+        old = bpy.data.images.get(name)
+        if old is not None:
+            bpy.data.images.remove(old)
+        image = bpy.data.images.load(path)
+        image.name = name
+        image.pack()
+        for area in context.screen.areas if context.screen else ():
+            if area.type == "IMAGE_EDITOR":
+                area.spaces.active.image = image
+        self.report({"INFO"}, f"Rendered {image.name}")
+        return {"FINISHED"}
+
+
+class MATCAP_OT_use_scene_lights(operators._SceneOperator, bpy.types.Operator):
+    """Replace the recipe's lights with the scene's Sun and Point lights, seen from the active camera (or 3D view)"""
+
+    bl_idname = "matcap.use_scene_lights"
+    bl_label = "Use Scene Lights"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        scene = context.scene
+        region = getattr(context, "region_data", None)
+        if scene.camera is not None:
+            view = scene.camera.matrix_world.inverted().to_3x3()
+        elif region is not None:
+            view = region.view_matrix.to_3x3()
+        else:
+            self.report({"ERROR"}, "Needs an active camera or a 3D view to see the lights from")
+            return {"CANCELLED"}
+        target = context.active_object if context.active_object and context.active_object.type == "MESH" else None
+        centre = target.matrix_world.translation.copy() if target else scene.cursor.location.copy()
+        radius = max(max(target.dimensions) / 2.0, 1e-6) if target else 1.0
+        lights = [
+            (o.data.type, o.matrix_world, o.data.color, o.data.energy)
+            for o in scene.objects
+            if o.type == "LIGHT" and o.data.type in {"SUN", "POINT"} and o.visible_get()
+        ]
+        if not lights:
+            self.report({"ERROR"}, "The scene has no visible Sun or Point light")
+            return {"CANCELLED"}
+        settings = operators.settings_of(scene)
+        settings.lights.clear()
+        recipe_convert.add_lights(settings, scene_lights.view_lights(lights, view, centre, radius))
+        self.report({"INFO"}, f"Using {len(lights)} scene light(s)")
+        return {"FINISHED"}
+
+
+classes = (MATCAP_OT_paint_to_image, MATCAP_OT_preview_render, MATCAP_OT_use_scene_lights)
