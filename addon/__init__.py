@@ -3,13 +3,14 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, preferences, properties, scene_tools, ui
+from . import batch, lists, operators, preferences, presets, properties, scene_tools, ui
 
 classes = (
     *preferences.classes,
     *properties.classes,
     *operators.classes,
     *scene_tools.classes,
+    *presets.classes,
     *lists.classes,
     *ui.classes,
 )

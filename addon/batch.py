@@ -2,6 +2,7 @@
 
     blender --background --command matcap_creator bake RECIPE.json... --out DIR
             [--size N] [--format png|png16|exr|exr2] [--overwrite] [--install]
+    blender --background --command matcap_creator presets --out DIR [same options]
 
 One line of progress per recipe; exit code 0, or 1 with a clear message for each failed
 recipe (the others still finish)."""
@@ -27,26 +28,39 @@ def parser() -> argparse.ArgumentParser:
     commands = p.add_subparsers(dest="command", required=True)
     bake = commands.add_parser("bake", help="bake recipe files")
     bake.add_argument("recipes", nargs="+", help="recipe JSON files (docs/recipe.md)")
-    bake.add_argument("--out", required=True, help="output folder (created if missing)")
-    bake.add_argument("--size", type=int, help="override each recipe's size")
-    bake.add_argument("--format", choices=sorted(EXTENSIONS), default="exr2", help="file format (default: Blender two-pass EXR)")
-    bake.add_argument("--overwrite", action="store_true", help="replace existing output files")
-    bake.add_argument("--install", action="store_true", help="also install each as a studio light")
+    presets = commands.add_parser("presets", help="bake every preset (shipped and the user's)")
+    for command in (bake, presets):
+        command.add_argument("--out", required=True, help="output folder (created if missing)")
+        command.add_argument("--size", type=int, help="override each recipe's size")
+        command.add_argument("--format", choices=sorted(EXTENSIONS), default="exr2", help="file format (default: Blender two-pass EXR)")
+        command.add_argument("--overwrite", action="store_true", help="replace existing output files")
+        command.add_argument("--install", action="store_true", help="also install each as a studio light")
     return p
 
 
-def bake_files(args, install=None) -> int:
-    """Bake each recipe of parsed `args`; `install(result, name)` registers a studio light."""
+def _read_recipe_file(path: str) -> dict:
+    return json.loads(matcap_native.read_recipe(path))
+
+
+def _read_preset(path: str) -> dict:
+    from . import presets
+
+    return json.loads(matcap_native.normalize_recipe(presets.read_preset(path)))
+
+
+def bake_files(args, paths, read, install=None) -> int:
+    """Bake each file of `paths` (its recipe from `read(path)`) with parsed `args`;
+    `install(result, name)` registers a studio light."""
     out, err = sys.stdout, sys.stderr
     os.makedirs(args.out, exist_ok=True)
     failures = 0
-    total = len(args.recipes)
-    for i, path in enumerate(args.recipes, 1):
+    total = len(paths)
+    for i, path in enumerate(paths, 1):
         stem = os.path.splitext(os.path.basename(path))[0]
         target = os.path.join(args.out, stem + EXTENSIONS[args.format])
         start = time.perf_counter()
         try:
-            recipe = json.loads(matcap_native.read_recipe(path))
+            recipe = read(path)
             if args.size is not None:
                 recipe["size"] = args.size
             result = matcap_native.bake(recipe)
@@ -75,4 +89,8 @@ def execute(argv) -> int:
         from . import studio
 
         install = lambda result, name: studio.install(result, name, bpy.context.scene)  # noqa: E731
-    return bake_files(args, install)
+    if args.command == "presets":
+        from . import presets
+
+        return bake_files(args, presets.preset_files(), _read_preset, install)
+    return bake_files(args, args.recipes, _read_recipe_file, install)

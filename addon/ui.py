@@ -42,6 +42,10 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
     def draw(self, context):
         settings = context.scene.matcap_creator
         layout = self.layout
+        row = layout.row(align=True)
+        row.menu("MATCAP_MT_presets", text=bpy.types.MATCAP_MT_presets.bl_label)
+        row.operator("matcap.add_preset", text="", icon="ADD")
+        row.operator("matcap.add_preset", text="", icon="REMOVE").remove_active = True
         layout.prop(settings, "name")
         layout.operator("matcap.bake_and_apply", icon="SHADING_SOLID")
         if settings.installed_name:
