@@ -3,7 +3,7 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, preferences, presets, properties, scene_tools, ui
+from . import batch, lists, operators, preferences, presets, preview, properties, scene_tools, ui
 
 classes = (
     *preferences.classes,
@@ -22,6 +22,7 @@ def register():
     for cls in classes:
         bpy.utils.register_class(cls)
     properties.attach()
+    preview.register()
     _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
 
 
@@ -29,6 +30,7 @@ def unregister():
     global _command
     bpy.utils.unregister_cli_command(_command)
     _command = None
+    preview.unregister()
     properties.detach()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

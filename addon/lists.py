@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import operators
+from . import operators, preview
 
 # Which list an operator acts on: (path from the scene settings, active-index property).
 LISTS = {
@@ -48,6 +48,7 @@ class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
         return f"{properties.action.title()} ({properties.list.lower()})"
 
     def execute(self, context):
+        preview.schedule()
         settings = operators.settings_of(context.scene)
         items, index_owner, index_name = _owner_and_collection(settings, self.list)
         active = getattr(index_owner, index_name)

@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import files, preferences, properties, recipe_convert, studio
+from . import files, preferences, preview, properties, recipe_convert, studio
 
 
 def settings_of(scene):
@@ -75,6 +75,7 @@ class MATCAP_OT_load_recipe(_SceneOperator, bpy.types.Operator, ImportHelper):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
+        preview.schedule()
         return {"FINISHED"}
 
 

@@ -11,7 +11,7 @@ import bpy
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import operators, recipe_convert
+from . import operators, preview, recipe_convert
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -64,6 +64,7 @@ class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
+        preview.schedule()
         return {"FINISHED"}
 
 

@@ -17,9 +17,25 @@ from bpy.props import (
     StringProperty,
 )
 
+from . import preview
+
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
 LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensities
+
+
+# Settings that are not part of the recipe, so changing them need not refresh the preview.
+_NOT_RECIPE = {"name", "initialized", "installed_name", "active_light", "active_shape"}
+
+
+def refreshes_preview(cls):
+    """Class decorator: every recipe property of `cls` refreshes the live preview when it
+    changes (collections are refreshed by the operators that edit them)."""
+    for name, prop in list(cls.__annotations__.items()):
+        if name in _NOT_RECIPE or prop.function in (PointerProperty, CollectionProperty):
+            continue
+        cls.__annotations__[name] = prop.function(**{**prop.keywords, "update": preview.on_change})
+    return cls
 
 
 def colour(name, default, description=""):
@@ -27,6 +43,7 @@ def colour(name, default, description=""):
                                min=0.0, max=LEVEL, soft_max=1.0, default=default)
 
 
+@refreshes_preview
 class MATCAP_PG_light(bpy.types.PropertyGroup):
     type: EnumProperty(name="Type", items=[
         ("DIRECTIONAL", "Directional", "Light from a direction, as from far away"),
@@ -40,6 +57,7 @@ class MATCAP_PG_light(bpy.types.PropertyGroup):
     intensity: FloatProperty(name="Intensity", min=0.0, max=LEVEL, soft_max=10.0, default=1.0)
 
 
+@refreshes_preview
 class MATCAP_PG_material(bpy.types.PropertyGroup):
     ka: FloatProperty(name="Ambient", description="Ambient coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["ka"])
     kd: FloatProperty(name="Diffuse", description="Diffuse coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["kd"])
@@ -50,6 +68,7 @@ class MATCAP_PG_material(bpy.types.PropertyGroup):
     specular: colour("Specular Color", _M["specular"])
 
 
+@refreshes_preview
 class MATCAP_PG_shape(bpy.types.PropertyGroup):
     type: EnumProperty(name="Type", items=[
         ("POINT", "Point", "A round or square dot"),
@@ -76,6 +95,7 @@ class MATCAP_PG_shape(bpy.types.PropertyGroup):
     angular_radius: FloatProperty(name="Angular Radius", description="Degrees", min=0.0, max=180.0, default=10.0)
 
 
+@refreshes_preview
 class MATCAP_PG_painting(bpy.types.PropertyGroup):
     width: IntProperty(name="Width", min=1, max=8192, default=1024)
     height: IntProperty(name="Height", min=1, max=8192, default=512)
@@ -90,6 +110,7 @@ class MATCAP_PG_painting(bpy.types.PropertyGroup):
     active_shape: IntProperty(name="Active Shape", default=0)
 
 
+@refreshes_preview
 class MATCAP_PG_settings(bpy.types.PropertyGroup):
     name: StringProperty(name="Name", description="Name of the matcap; each bake installs a new version of it", default="matcap")
     initialized: BoolProperty(default=False, options={"HIDDEN"})

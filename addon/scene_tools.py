@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import operators, recipe_convert, scene_lights, studio
+from . import operators, preview, recipe_convert, scene_lights, studio
 
 
 def _image(name: str, width: int, height: int):
@@ -139,6 +139,7 @@ class MATCAP_OT_use_scene_lights(operators._SceneOperator, bpy.types.Operator):
         settings = operators.settings_of(scene)
         settings.lights.clear()
         recipe_convert.add_lights(settings, scene_lights.view_lights(lights, view, centre, radius))
+        preview.schedule()
         self.report({"INFO"}, f"Using {len(lights)} scene light(s)")
         return {"FINISHED"}
 

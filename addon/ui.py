@@ -3,6 +3,8 @@ lights, sphere and output, and the Bake & Apply button."""
 
 import bpy
 
+from . import preview
+
 
 class MATCAP_UL_lights(bpy.types.UIList):
     def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0):
@@ -46,6 +48,9 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         row.menu("MATCAP_MT_presets", text=bpy.types.MATCAP_MT_presets.bl_label)
         row.operator("matcap.add_preset", text="", icon="ADD")
         row.operator("matcap.add_preset", text="", icon="REMOVE").remove_active = True
+        layout.template_icon(icon_value=preview.icon_id(), scale=8.0)
+        if preview.error:
+            layout.label(text=preview.error, icon="ERROR")
         layout.prop(settings, "name")
         layout.operator("matcap.bake_and_apply", icon="SHADING_SOLID")
         if settings.installed_name:

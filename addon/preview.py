@@ -1,0 +1,149 @@
+"""The live preview: a 256² matcap in the sidebar that follows every property change.
+
+Changes only schedule a timer (debounce); the timer builds the recipe on the main thread and
+hands it to a background thread that bakes with the GIL released, always the latest recipe
+only (older pending ones are dropped); finished bakes are copied into the preview icon on
+the main thread. So dragging a slider never waits for a bake."""
+
+import threading
+
+import bpy
+import bpy.utils.previews
+import matcap_native
+import numpy as np
+
+SIZE = 256
+SAMPLES = 2  # 256² × 2×2: ~5 ms, on the speed/error front (docs/conventions.md, Accuracy)
+DEBOUNCE_S = 0.05
+POLL_S = 0.02
+
+
+class LatestOnlyBaker:
+    """Bakes submitted recipes on a worker thread, skipping all but the newest pending one."""
+
+    def __init__(self, bake=matcap_native.bake):
+        self._bake = bake
+        self._lock = threading.Lock()
+        self._pending = None
+        self._result = None
+        self._worker = None
+
+    def submit(self, recipe: dict) -> None:
+        with self._lock:
+            self._pending = recipe
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._run, name="matcap-preview", daemon=True)
+                self._worker.start()
+
+    def _run(self) -> None:
+        while True:
+            with self._lock:
+                recipe, self._pending = self._pending, None
+                if recipe is None:
+                    self._worker = None
+                    return
+            try:
+                outcome = self._bake(recipe)
+            except (ValueError, OSError) as error:
+                outcome = error
+            with self._lock:
+                self._result = (recipe, outcome)
+
+    def busy(self) -> bool:
+        with self._lock:
+            return self._worker is not None or self._result is not None
+
+    def take(self):
+        """(recipe, result or error) of the newest finished bake, once; else None."""
+        with self._lock:
+            result, self._result = self._result, None
+            return result
+
+    def wait(self, timeout: float = 30.0) -> None:
+        worker = self._worker
+        if worker is not None:
+            worker.join(timeout)
+
+
+_baker = LatestOnlyBaker()
+_previews = None
+_submitted = None
+error = ""
+
+
+def preview_recipe(scene) -> dict:
+    from . import operators
+
+    return {**operators.recipe_of(scene), "size": SIZE, "samples": SAMPLES}
+
+
+def icon_id() -> int:
+    return _previews["matcap"].icon_id if _previews is not None else 0
+
+
+def pixels() -> np.ndarray:
+    """The preview's RGBA display values (sRGB), row 0 = the bottom."""
+    return np.array(_previews["matcap"].image_pixels_float[:], dtype=np.float32)
+
+
+def _show(result) -> None:
+    linear = np.clip(result.combined, 0.0, 1.0)
+    srgb = np.where(linear <= 0.0031308, linear * 12.92, 1.055 * linear ** (1 / 2.4) - 0.055)
+    rgba = np.concatenate([srgb, np.ones((*srgb.shape[:2], 1), dtype=np.float32)], axis=-1)
+    preview = _previews["matcap"]
+    preview.image_size = (result.size, result.size)
+    preview.image_pixels_float = np.ascontiguousarray(rgba[::-1], dtype=np.float32).ravel()
+
+
+def tick():
+    """The timer: submit the scene's current recipe if it changed, show a finished bake.
+    Returns the next interval, or None when idle (the timer then stops)."""
+    global _submitted, error
+    scene = bpy.context.scene
+    if scene is None or _previews is None:
+        return None
+    recipe = preview_recipe(scene)
+    if recipe != _submitted:
+        _submitted = recipe
+        _baker.submit(recipe)
+    finished = _baker.take()
+    if finished is not None:
+        _, outcome = finished
+        if isinstance(outcome, Exception):
+            error = str(outcome)
+        else:
+            error = ""
+            _show(outcome)
+        for window in bpy.context.window_manager.windows:
+            for area in window.screen.areas:
+                if area.type == "VIEW_3D":
+                    area.tag_redraw()
+    return POLL_S if _baker.busy() else None
+
+
+def schedule() -> None:
+    """Refresh the preview soon (after DEBOUNCE_S), unless a refresh is already on its way."""
+    if _previews is not None and not bpy.app.timers.is_registered(tick):
+        bpy.app.timers.register(tick, first_interval=DEBOUNCE_S)
+
+
+def on_change(_settings, _context) -> None:
+    """The update callback of every recipe property."""
+    schedule()
+
+
+def register() -> None:
+    global _previews
+    _previews = bpy.utils.previews.new()
+    _previews.new("matcap")
+
+
+def unregister() -> None:
+    global _previews, _submitted
+    if bpy.app.timers.is_registered(tick):
+        bpy.app.timers.unregister(tick)
+    _baker.wait()
+    _baker.take()
+    bpy.utils.previews.remove(_previews)
+    _previews = None
+    _submitted = None

@@ -1,0 +1,71 @@
+"""The live preview: debounced, baked off the main thread, latest recipe only."""
+
+import threading
+import time
+
+import bpy
+import numpy as np
+
+
+def test_the_baker_skips_to_the_newest_recipe(addon):
+    started = threading.Event()
+    release = threading.Event()
+    baked = []
+
+    def slow_bake(recipe):
+        baked.append(recipe["n"])
+        if recipe["n"] == 0:
+            started.set()
+            release.wait(5)
+        return recipe["n"]
+
+    baker = addon.preview.LatestOnlyBaker(slow_bake)
+    baker.submit({"n": 0})
+    assert started.wait(5)
+    for n in range(1, 6):  # arrive while the first bake runs, as a dragged slider does
+        baker.submit({"n": n})
+    release.set()
+    baker.wait()
+    assert baked == [0, 5], "pending recipes are coalesced to the newest"
+    assert baker.take() == ({"n": 5}, 5)
+    assert baker.take() is None and not baker.busy()
+
+
+def test_errors_come_back_as_values_not_exceptions(addon):
+    def failing(recipe):
+        raise ValueError("material.shininess: must be between 0 and 1000000 (got -1)")
+
+    baker = addon.preview.LatestOnlyBaker(failing)
+    baker.submit({})
+    baker.wait()
+    _, outcome = baker.take()
+    assert isinstance(outcome, ValueError)
+
+
+def test_a_property_change_schedules_the_preview_and_the_timer_shows_the_bake(scene, addon):
+    preview = addon.preview
+    if bpy.app.timers.is_registered(preview.tick):
+        bpy.app.timers.unregister(preview.tick)
+    scene.matcap_creator.material.shininess = 90.0
+    assert bpy.app.timers.is_registered(preview.tick), "the change scheduled a refresh"
+    bpy.app.timers.unregister(preview.tick)
+    # Background Blender runs no timers: drive the callback as the event loop would.
+    deadline = time.monotonic() + 30
+    while preview.tick() is not None and time.monotonic() < deadline:
+        time.sleep(preview.POLL_S)
+    assert preview.error == ""
+    shown = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)
+    assert np.isfinite(shown).all() and shown[..., :3].max() > 0.5
+    # The upper left (key light) is brighter than the lower right; rows start at the bottom.
+    assert shown[-40, 40, :3].sum() > shown[40, -40, :3].sum()
+
+
+def test_a_bad_value_shows_an_error_instead_of_a_preview(scene, addon):
+    preview = addon.preview
+    addon.operators.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
+    deadline = time.monotonic() + 30
+    while preview.tick() is not None and time.monotonic() < deadline:
+        time.sleep(preview.POLL_S)
+    assert preview.error.startswith("lights[0].direction: must be non-zero")
+    if bpy.app.timers.is_registered(preview.tick):
+        bpy.app.timers.unregister(preview.tick)
