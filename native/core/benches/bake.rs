@@ -2,6 +2,7 @@
 //! reference, then times it with criterion.
 //!
 //!     cargo bench -p matcap_core --features reference --bench bake
+//!     MATCAP_BENCH_TIMES_ONLY=1 cargo bench -p matcap_core --features reference --bench bake -- preview
 
 use std::time::Duration;
 
@@ -51,7 +52,11 @@ fn print_errors() {
 }
 
 fn bench(c: &mut Criterion) {
-    print_errors();
+    // The error table takes minutes (f64 references at 32×32 samples); skip it when only
+    // timing: MATCAP_BENCH_TIMES_ONLY=1.
+    if std::env::var_os("MATCAP_BENCH_TIMES_ONLY").is_none() {
+        print_errors();
+    }
     let mut group = c.benchmark_group("bake");
     group.sample_size(20).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_secs(1));
     for size in SIZES {
@@ -63,10 +68,18 @@ fn bench(c: &mut Criterion) {
         }
     }
     let checker = recipes::checker_texture();
-    for (name, recipe, texture) in cases() {
+    for (name, recipe, _) in cases() {
         let recipe = Recipe { size: 512, samples: 4, ..recipe };
-        let texture = if name == "checker" { Some(&checker) } else { texture.as_ref().map(|_| &checker) };
+        let texture = if name == "checker" { Some(&checker) } else { None };
         group.bench_with_input(BenchmarkId::new(format!("512x4/{name}"), 4), &recipe, |b, r| {
+            b.iter(|| bake_with_texture(r, texture))
+        });
+    }
+    // The add-on's live preview: 256², 2×2 samples (issue target ≤ 8 ms median).
+    for (name, recipe, _) in cases() {
+        let recipe = Recipe { size: 256, samples: 2, ..recipe };
+        let texture = if name == "checker" { Some(&checker) } else { None };
+        group.bench_with_input(BenchmarkId::new(format!("preview_256x2/{name}"), 2), &recipe, |b, r| {
             b.iter(|| bake_with_texture(r, texture))
         });
     }

@@ -31,7 +31,7 @@ pub trait Real:
 }
 
 macro_rules! impl_real {
-    ($t:ty) => {
+    ($t:ty, atan2: $atan2:expr, acos: $acos:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -54,11 +54,11 @@ macro_rules! impl_real {
             }
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
-                <$t>::atan2(self, x)
+                $atan2(self, x)
             }
             #[inline(always)]
             fn acos(self) -> Self {
-                <$t>::acos(self)
+                $acos(self)
             }
             #[inline(always)]
             fn powf(self, e: Self) -> Self {
@@ -79,8 +79,67 @@ macro_rules! impl_real {
         }
     };
 }
-impl_real!(f32);
-impl_real!(f64);
+// The product's f32 path uses polynomial atan2 and acos (errors near 2e-8 rad, below f32's own
+// rounding) instead of libm's, which dominated textured bakes; the f64 reference keeps libm.
+impl_real!(f32, atan2: atan2_approx::<f32>, acos: acos_approx::<f32>);
+impl_real!(f64, atan2: f64::atan2, acos: f64::acos);
+
+/// acos to within 2e-8 rad (Abramowitz & Stegun 4.4.46); |x| > 1 is clamped.
+#[inline(always)]
+pub fn acos_approx<T: Real>(x: T) -> T {
+    const A: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
+    let ax = x.max(-x).min(T::ONE);
+    let poly = A.iter().rev().fold(T::ZERO, |acc, a| acc * ax + T::of(*a));
+    let r = (T::ONE - ax).sqrt() * poly;
+    if x < T::ZERO { T::PI - r } else { r }
+}
+
+/// atan2 to within 2e-8 rad (Abramowitz & Stegun 4.4.49 on [0, 1] with octant reduction).
+#[inline(always)]
+pub fn atan2_approx<T: Real>(y: T, x: T) -> T {
+    const A: [f64; 8] = [-0.3333314528, 0.1999355085, -0.1420889944, 0.1065626393, -0.0752896400, 0.0429096138, -0.0161657367, 0.0028662257];
+    let (ax, ay) = (x.max(-x), y.max(-y));
+    let (big, small) = (ax.max(ay), ax.min(ay));
+    if big == T::ZERO {
+        return T::ZERO;
+    }
+    let t = small / big;
+    let t2 = t * t;
+    let poly = A.iter().rev().fold(T::ZERO, |acc, a| acc * t2 + T::of(*a));
+    let mut r = t + t * t2 * poly;
+    let half_pi = T::of(std::f64::consts::FRAC_PI_2);
+    if ay > ax {
+        r = half_pi - r;
+    }
+    if x < T::ZERO {
+        r = T::PI - r;
+    }
+    if y < T::ZERO { -r } else { r }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn approximations_are_within_their_bounds() {
+        for i in 0..=20_000 {
+            let x = -1.0 + i as f64 / 10_000.0;
+            assert!((acos_approx(x) - x.acos()).abs() < 3e-8, "acos {x}");
+        }
+        for i in 0..360 * 8 {
+            let a = (i as f64 / 8.0).to_radians() - std::f64::consts::PI;
+            for r in [1e-30, 1e-3, 1.0, 1e6] {
+                let (y, x) = (r * a.sin(), r * a.cos());
+                let d = (atan2_approx(y, x) - y.atan2(x)).abs();
+                // ±π are the same angle.
+                assert!(d < 3e-8 || (d - 2.0 * std::f64::consts::PI).abs() < 3e-8, "atan2({y}, {x})");
+            }
+        }
+        assert_eq!(atan2_approx(0.0f32, 0.0), 0.0);
+        assert!((atan2_approx(0.0f32, -1.0) - std::f32::consts::PI).abs() < 1e-6);
+    }
+}
 
 /// A 3-vector of `T`: a direction, a point or a linear RGB colour.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -22,7 +22,13 @@ struct PreparedLight<T> {
     diffuse: V3<T>,
     /// ks · material.specular ⊙ colour · intensity.
     specular: V3<T>,
+    /// Below this N·H the highlight adds less than `NEGLIGIBLE` to any channel: skip `powf`.
+    n_dot_h_cutoff: T,
 }
+
+/// Linear light this far below any channel's value is dropped (far under half-float's and
+/// 16-bit's resolution even for HDR values).
+const NEGLIGIBLE: f64 = 1e-7;
 
 /// A recipe's lighting with every per-light constant folded in.
 #[derive(Clone, Debug)]
@@ -68,10 +74,21 @@ impl<T: Real> Lighting<T> {
                     }
                     LightKind::Point => Source::Position(V3::of(l.position.unwrap_or(DEFAULT_POSITION))),
                 };
+                let specular = hadamard3(m.specular, l.color, m.ks * l.intensity);
+                let peak = specular.iter().cloned().fold(0.0f64, f64::max);
+                // peak · c^s < NEGLIGIBLE ⇔ c < (NEGLIGIBLE / peak)^(1/s).
+                let cutoff = if m.shininess > 0.0 && peak > NEGLIGIBLE {
+                    (NEGLIGIBLE / peak).powf(1.0 / m.shininess)
+                } else if m.shininess > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                };
                 PreparedLight {
                     source,
                     diffuse: V3::of(hadamard3(m.diffuse, l.color, m.kd * l.intensity)),
-                    specular: V3::of(hadamard3(m.specular, l.color, m.ks * l.intensity)),
+                    specular: V3::of(specular),
+                    n_dot_h_cutoff: T::of(cutoff),
                 }
             })
             .collect();
@@ -112,6 +129,9 @@ impl<T: Real> Lighting<T> {
                 continue;
             }
             let n_dot_h = (n.dot(h) / h_len).max(T::ZERO);
+            if n_dot_h < light.n_dot_h_cutoff {
+                continue;
+            }
             specular = specular + light.specular.scale(n_dot_h.powf(self.shininess));
         }
         Shade { diffuse, specular }

@@ -74,10 +74,16 @@ impl Texture {
         let ty = fy - y0f;
         let w = self.width as i64;
         let h = self.height as i64;
-        let x0 = (x0f.to_f64() as i64).rem_euclid(w) as usize;
-        let x1 = (x0 + 1) % self.width;
-        let y0 = (y0f.to_f64() as i64).clamp(0, h - 1) as usize;
-        let y1 = (y0f.to_f64() as i64 + 1).clamp(0, h - 1) as usize;
+        // u in [0, 1] puts x0 in [−1, w − 1]: wrap without a division; others take rem_euclid.
+        let mut x0 = x0f.to_f64() as i64;
+        if x0 < 0 || x0 >= w {
+            x0 = if x0 == -1 { w - 1 } else { x0.rem_euclid(w) };
+        }
+        let x0 = x0 as usize;
+        let x1 = if x0 + 1 == self.width { 0 } else { x0 + 1 };
+        let yi = y0f.to_f64() as i64;
+        let y0 = yi.clamp(0, h - 1) as usize;
+        let y1 = (yi + 1).clamp(0, h - 1) as usize;
         let t = |x: usize, y: usize| {
             let c = self.texels[y * self.width + x];
             V3::new(T::of(c[0] as f64), T::of(c[1] as f64), T::of(c[2] as f64))

@@ -6,6 +6,7 @@
 //! centre to the edge (positive inside). Squares use their exact box overlap instead.
 
 use super::spec::Shape;
+use crate::real::acos_approx;
 
 /// Shapes as the rasteriser evaluates them, colours already in the working space.
 #[derive(Clone, Debug)]
@@ -105,17 +106,6 @@ fn over_each(line: &mut [f32], cols: std::ops::Range<usize>, dx: f64, mut shade:
             }
         }
     }
-}
-
-/// acos to within 2e-8 rad (Abramowitz & Stegun 4.4.46), a few times cheaper than libm's:
-/// the caps' per-pixel angular distance.
-#[inline(always)]
-fn acos_fast(x: f64) -> f64 {
-    const A: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
-    let ax = x.abs().min(1.0);
-    let poly = A.iter().rev().fold(0.0, |acc, a| acc * ax + a);
-    let r = (1.0 - ax).sqrt() * poly;
-    if x < 0.0 { std::f64::consts::PI - r } else { r }
 }
 
 /// Softness profile of discs and caps: opacity rises as smoothstep from the edge over a band
@@ -346,7 +336,7 @@ impl Prepared {
                     if deep_inside && plain {
                         return (opacity, *color);
                     }
-                    let delta = acos_fast(cos_d);
+                    let delta = acos_approx(cos_d);
                     let coverage = if deep_inside {
                         1.0
                     } else {
@@ -373,19 +363,5 @@ impl Prepared {
                 });
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::acos_fast;
-
-    #[test]
-    fn fast_acos_is_within_its_bound() {
-        for i in 0..=200_000 {
-            let x = -1.0 + i as f64 / 100_000.0;
-            assert!((acos_fast(x) - x.acos()).abs() < 3e-8, "{x}");
-        }
-        assert!(acos_fast(1.0 + 1e-12).is_finite());
     }
 }
