@@ -3,13 +3,14 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, preferences, presets, preview, properties, scene_tools, ui
+from . import batch, lists, operators, paint_tool, preferences, presets, preview, properties, scene_tools, ui
 
 classes = (
     *preferences.classes,
     *properties.classes,
     *operators.classes,
     *scene_tools.classes,
+    *paint_tool.classes,
     *presets.classes,
     *lists.classes,
     *ui.classes,

@@ -25,7 +25,10 @@ LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensit
 
 
 # Settings that are not part of the recipe, so changing them need not refresh the preview.
-_NOT_RECIPE = {"name", "initialized", "installed_name", "active_light", "active_shape"}
+_NOT_RECIPE = {
+    "name", "initialized", "installed_name", "active_light", "active_shape",
+    "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness",
+}
 
 
 def refreshes_preview(cls):
@@ -108,6 +111,15 @@ class MATCAP_PG_painting(bpy.types.PropertyGroup):
     image_path: StringProperty(name="Image", subtype="FILE_PATH")
     shapes: CollectionProperty(type=MATCAP_PG_shape)
     active_shape: IntProperty(name="Active Shape", default=0)
+    # The interactive tool's brush (not part of the recipe).
+    tool_mode: EnumProperty(name="Click Adds", items=[
+        ("POINT", "Points", "Each click adds a point"),
+        ("TRIANGLE", "Triangles", "Every three clicks add a triangle"),
+    ], default="POINT")
+    tool_color: colour("Brush Color", (1.0, 1.0, 1.0))
+    tool_edge_color: colour("Brush Edge Color", (0.0, 0.0, 0.0), "Edge colour of circles made by dragging")
+    tool_point_size: FloatProperty(name="Point Size", min=0.0, max=1e6, soft_max=100.0, default=8.0)
+    tool_softness: FloatProperty(name="Circle Softness", min=0.0, max=1.0, default=0.0, subtype="FACTOR")
 
 
 @refreshes_preview

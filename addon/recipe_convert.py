@@ -133,21 +133,29 @@ def _painting_from(p, source: dict) -> None:
     p.image_path = source.get("image") or ""
     p.shapes.clear()
     for s in source["shapes"]:
-        shape = p.shapes.add()
-        shape.type = {v: k for k, v in SHAPE_TYPES.items()}[s["type"]]
-        shape.opacity = s.get("opacity", 1.0)
-        kind = s["type"]
-        if kind == "point":
-            shape.position, shape.size, shape.color, shape.round = s["position"], s["size"], s["color"], s["round"]
-        elif kind == "triangle":
-            shape.position, shape.point_b, shape.point_c = s["points"]
-            shape.color, shape.color_b, shape.color_c = s["colors"]
+        _painting_shape(p.shapes.add(), s)
+
+
+def _painting_shape(shape, s: dict) -> None:
+    shape.type = {v: k for k, v in SHAPE_TYPES.items()}[s["type"]]
+    shape.opacity = s.get("opacity", 1.0)
+    kind = s["type"]
+    if kind == "point":
+        shape.position, shape.size, shape.color, shape.round = s["position"], s["size"], s["color"], s["round"]
+    elif kind == "triangle":
+        shape.position, shape.point_b, shape.point_c = s["points"]
+        shape.color, shape.color_b, shape.color_c = s["colors"]
+    else:
+        shape.color = s["color"]
+        shape.use_edge_color = s.get("edge_color") is not None
+        shape.edge_color = s.get("edge_color") or s["color"]
+        shape.softness = s["softness"]
+        if kind == "circle":
+            shape.position, shape.radius = s["center"], s["radius"]
         else:
-            shape.color = s["color"]
-            shape.use_edge_color = s.get("edge_color") is not None
-            shape.edge_color = s.get("edge_color") or s["color"]
-            shape.softness = s["softness"]
-            if kind == "circle":
-                shape.position, shape.radius = s["center"], s["radius"]
-            else:
-                shape.longitude, shape.latitude, shape.angular_radius = s["longitude"], s["latitude"], s["angular_radius"]
+            shape.longitude, shape.latitude, shape.angular_radius = s["longitude"], s["latitude"], s["angular_radius"]
+
+
+def add_shape(painting_settings, shape: dict) -> None:
+    """Append one recipe shape (as `painting()` writes them) to painting settings."""
+    _painting_shape(painting_settings.shapes.add(), shape)

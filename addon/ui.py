@@ -88,6 +88,15 @@ class MATCAP_PT_texture(_Section, bpy.types.Panel):
             if painting.use_image:
                 layout.prop(painting, "image_path")
             layout.operator("matcap.paint_to_image", icon="IMAGE_DATA")
+            brush = layout.box()
+            brush.label(text="Paint in the Image Editor (Paint Shapes)", icon="BRUSH_DATA")
+            brush.prop(painting, "tool_mode", expand=True)
+            row = brush.row()
+            row.prop(painting, "tool_color", text="")
+            row.prop(painting, "tool_edge_color", text="")
+            row = brush.row()
+            row.prop(painting, "tool_point_size")
+            row.prop(painting, "tool_softness")
             row = layout.row()
             row.template_list("MATCAP_UL_shapes", "", painting, "shapes", painting, "active_shape", rows=4)
             _list_buttons(row, "SHAPES")
@@ -163,6 +172,28 @@ class MATCAP_PT_sphere_output(_Section, bpy.types.Panel):
         column.prop(settings, "flip")
 
 
+class MATCAP_PT_image_paint(bpy.types.Panel):
+    bl_space_type = "IMAGE_EDITOR"
+    bl_region_type = "UI"
+    bl_category = "MatCap"
+    bl_label = "MatCap Painting"
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene is not None and hasattr(context.scene, "matcap_creator")
+
+    def draw(self, context):
+        painting = context.scene.matcap_creator.painting
+        layout = self.layout
+        layout.operator("matcap.paint_to_image", icon="IMAGE_DATA")
+        layout.operator("matcap.paint_tool", icon="BRUSH_DATA")
+        layout.prop(painting, "tool_mode", expand=True)
+        layout.prop(painting, "tool_color")
+        layout.prop(painting, "tool_edge_color")
+        layout.prop(painting, "tool_point_size")
+        layout.prop(painting, "tool_softness")
+
+
 classes = (
     MATCAP_UL_lights,
     MATCAP_UL_shapes,
@@ -171,4 +202,5 @@ classes = (
     MATCAP_PT_material,
     MATCAP_PT_lights,
     MATCAP_PT_sphere_output,
+    MATCAP_PT_image_paint,
 )
