@@ -2,6 +2,8 @@
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 VPY := $(VENV)/bin/python
+# The pytest suite runs again on Blender 4.2 LTS, the oldest supported.
+LTS_VENV := .venv-lts
 WHEEL_DIR := addon/wheels
 NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi')
 
@@ -10,9 +12,10 @@ NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -nam
 demo: $(VENV)/.wheel system-deps
 	$(VPY) scripts/demo.py
 
-test: $(VENV)/.wheel system-deps
+test: $(VENV)/.wheel $(LTS_VENV)/.wheel system-deps
 	cargo test --workspace
 	$(VPY) -m pytest tests
+	$(LTS_VENV)/bin/python -m pytest tests -p no:cacheprovider
 
 bench:
 	cargo bench -p matcap_core --features reference
@@ -37,6 +40,16 @@ $(VENV)/.installed: requirements-dev.txt
 	$(VPY) -m pip install --quiet -r requirements-dev.txt
 	touch $@
 
+$(LTS_VENV)/.installed: requirements-lts.txt
+	$(PYTHON) -m venv $(LTS_VENV)
+	$(LTS_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(LTS_VENV)/bin/python -m pip install --quiet -r requirements-lts.txt
+	touch $@
+
+$(LTS_VENV)/.wheel: $(LTS_VENV)/.installed $(VENV)/.wheel
+	$(LTS_VENV)/bin/python -m pip install --quiet --force-reinstall --no-deps $(WHEEL_DIR)/*.whl
+	touch $@
+
 # The native wheel, built for the add-on (the manifest names it) and installed in the venv.
 $(VENV)/.wheel: $(VENV)/.installed $(NATIVE_SOURCES) addon/blender_manifest.toml
 	rm -rf $(WHEEL_DIR) && mkdir -p $(WHEEL_DIR)
@@ -47,4 +60,4 @@ $(VENV)/.wheel: $(VENV)/.installed $(NATIVE_SOURCES) addon/blender_manifest.toml
 	touch $@
 
 clean:
-	rm -rf $(VENV) $(WHEEL_DIR) out target dist
+	rm -rf $(VENV) $(LTS_VENV) $(WHEEL_DIR) out target dist
