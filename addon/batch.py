@@ -15,7 +15,7 @@ import time
 
 import matcap_native
 
-EXTENSIONS = {"png": ".png", "png16": ".png", "exr": ".exr", "exr2": ".exr"}
+from .files import EXTENSIONS
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,7 +1,16 @@
-"""File writing for the add-on's own text files (no bpy)."""
+"""Output formats and the add-on's own file writing (no bpy)."""
 
 import os
 import tempfile
+
+# The native formats: (key, label, description, file extension).
+FORMATS = [
+    ("exr2", "Blender Two-Pass EXR", "Diffuse and specular passes, as Blender's own matcaps", ".exr"),
+    ("exr", "EXR", "Linear float, combined", ".exr"),
+    ("png", "PNG 8-bit", "sRGB, combined", ".png"),
+    ("png16", "PNG 16-bit", "sRGB, combined", ".png"),
+]
+EXTENSIONS = {key: ext for key, _, _, ext in FORMATS}
 
 
 def write_text_atomic(path: str, text: str) -> None:

@@ -4,21 +4,13 @@ import bpy
 
 from . import operators, preview
 
-# Which list an operator acts on: (path from the scene settings, active-index property).
+# Which list an operator acts on: (the owner's path from the scene settings, the owner's
+# collection property, the owner's active-index property).
 LISTS = {
-    "LIGHTS": (("lights",), "active_light"),
-    "SHAPES": (("painting", "shapes"), "active_shape"),
+    "LIGHTS": ((), "lights", "active_light"),
+    "SHAPES": (("painting",), "shapes", "active_shape"),
 }
 _LIST_ITEMS = [("LIGHTS", "Lights", ""), ("SHAPES", "Shapes", "")]
-
-
-def _owner_and_collection(settings, which):
-    path, index_name = LISTS[which]
-    owner = settings
-    for name in path[:-1]:
-        owner = getattr(owner, name)
-    index_owner = settings if which == "LIGHTS" else owner
-    return getattr(owner, path[-1]), index_owner, index_name
 
 
 def _copy(source, target) -> None:
@@ -49,8 +41,11 @@ class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
 
     def execute(self, context):
         preview.schedule()
-        settings = operators.settings_of(context.scene)
-        items, index_owner, index_name = _owner_and_collection(settings, self.list)
+        owner_path, collection, index_name = LISTS[self.list]
+        index_owner = operators.settings_of(context.scene)
+        for name in owner_path:
+            index_owner = getattr(index_owner, name)
+        items = getattr(index_owner, collection)
         active = getattr(index_owner, index_name)
         if self.action == "ADD":
             items.add()

@@ -98,18 +98,6 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
-classes = (MATCAP_OT_bake_and_apply, MATCAP_OT_load_recipe, MATCAP_OT_save_recipe)
-
-
-FORMATS = [
-    ("exr2", "Blender Two-Pass EXR", "Diffuse and specular passes, as Blender's own matcaps", ".exr"),
-    ("exr", "EXR", "Linear float, combined", ".exr"),
-    ("png", "PNG 8-bit", "sRGB, combined", ".png"),
-    ("png16", "PNG 16-bit", "sRGB, combined", ".png"),
-]
-EXTENSIONS = {key: ext for key, _, _, ext in FORMATS}
-
-
 class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     """Bake the scene's matcap and write it to a file"""
 
@@ -117,20 +105,20 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     bl_label = "Export Matcap"
     filename_ext = ".exr"
     filter_glob: bpy.props.StringProperty(default="*.exr;*.png", options={"HIDDEN"})
-    format: bpy.props.EnumProperty(name="Format", items=[f[:3] for f in FORMATS], default="exr2")
+    format: bpy.props.EnumProperty(name="Format", items=[f[:3] for f in files.FORMATS], default="exr2")
     overwrite: bpy.props.BoolProperty(
         name="Overwrite", description="Replace an existing file of the same name", default=False
     )
 
     def invoke(self, context, event):
         name = studio.naming.slug(context.scene.matcap_creator.name)
-        self.filepath = os.path.join(preferences.output_folder(), name + EXTENSIONS[self.format])
+        self.filepath = os.path.join(preferences.output_folder(), name + files.EXTENSIONS[self.format])
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
 
     def check(self, context):
         # Keep the extension in step with the chosen format.
-        self.filename_ext = EXTENSIONS[self.format]
+        self.filename_ext = files.EXTENSIONS[self.format]
         return super().check(context)
 
     def execute(self, context):
@@ -183,4 +171,11 @@ class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (*classes, MATCAP_OT_export, MATCAP_OT_remove_old_versions, MATCAP_OT_remove)
+classes = (
+    MATCAP_OT_bake_and_apply,
+    MATCAP_OT_load_recipe,
+    MATCAP_OT_save_recipe,
+    MATCAP_OT_export,
+    MATCAP_OT_remove_old_versions,
+    MATCAP_OT_remove,
+)

@@ -7,6 +7,10 @@ import math
 LIGHT_TYPES = {"DIRECTIONAL": "directional", "POINT": "point"}
 SHAPE_TYPES = {"POINT": "point", "TRIANGLE": "triangle", "CIRCLE": "circle", "SPHERE_CIRCLE": "sphere_circle"}
 INTERPOLATIONS = {"SRGB": "srgb", "LINEAR": "linear"}
+# Recipe names back to property enum items.
+_LIGHT_ENUM = {v: k for k, v in LIGHT_TYPES.items()}
+_SHAPE_ENUM = {v: k for k, v in SHAPE_TYPES.items()}
+_INTERPOLATION_ENUM = {v: k for k, v in INTERPOLATIONS.items()}
 
 
 def _triple(v) -> list[float]:
@@ -21,7 +25,7 @@ def to_recipe(settings, resolve_path=lambda p: p) -> dict:
     """The recipe dict of `settings`; `resolve_path` turns a stored path (Blender's '//'
     relative form) into a file-system path."""
     m = settings.material
-    recipe = {
+    return {
         "version": 1,
         "size": int(settings.size),
         "samples": int(settings.samples),
@@ -35,7 +39,6 @@ def to_recipe(settings, resolve_path=lambda p: p) -> dict:
         "ambient_light": _triple(settings.ambient_light),
         "lights": [_light(light) for light in settings.lights],
     }
-    return recipe
 
 
 def _light(light) -> dict:
@@ -116,7 +119,7 @@ def add_lights(settings, lights: list) -> None:
     """Append recipe lights to `settings.lights`."""
     for source in lights:
         light = settings.lights.add()
-        light.type = {v: k for k, v in LIGHT_TYPES.items()}[source["type"]]
+        light.type = _LIGHT_ENUM[source["type"]]
         light.color = source["color"]
         light.intensity = source["intensity"]
         if "direction" in source:
@@ -128,7 +131,7 @@ def add_lights(settings, lights: list) -> None:
 def _painting_from(p, source: dict) -> None:
     p.width, p.height = source["width"], source["height"]
     p.background = source["background"]
-    p.interpolation = {v: k for k, v in INTERPOLATIONS.items()}[source["interpolation"]]
+    p.interpolation = _INTERPOLATION_ENUM[source["interpolation"]]
     p.use_image = source.get("image") is not None
     p.image_path = source.get("image") or ""
     p.shapes.clear()
@@ -137,7 +140,7 @@ def _painting_from(p, source: dict) -> None:
 
 
 def _painting_shape(shape, s: dict) -> None:
-    shape.type = {v: k for k, v in SHAPE_TYPES.items()}[s["type"]]
+    shape.type = _SHAPE_ENUM[s["type"]]
     shape.opacity = s.get("opacity", 1.0)
     kind = s["type"]
     if kind == "point":

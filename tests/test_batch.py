@@ -48,6 +48,12 @@ def test_install_registers_studio_lights(addon, recipes, tmp_path, scene, capsys
     assert any(light.name.startswith("mcc_clay_v") for light in bpy.context.preferences.studio_lights)
 
 
+def test_the_add_ons_formats_are_the_native_ones(addon):
+    import matcap_native
+
+    assert sorted(key for key, *_ in addon.files.FORMATS) == sorted(matcap_native.FORMATS)
+
+
 def test_bad_arguments_exit_1_with_a_message(addon, capsys):
     assert addon.batch.execute(["bake", "x.json"]) == 1
     assert "--out" in capsys.readouterr().err
