@@ -31,6 +31,15 @@ def recipe_of(scene) -> dict:
     return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath)
 
 
+def bake_and_install(scene) -> str:
+    """Bake the scene's recipe and install it as a studio light (shown in `scene` and every
+    3D view); records and returns its name. Raises ValueError or OSError."""
+    settings = settings_of(scene)
+    result = matcap_native.bake(recipe_of(scene))
+    settings.installed_name = studio.install(result, settings.name, scene)
+    return settings.installed_name
+
+
 class _SceneOperator:
     @classmethod
     def poll(cls, context):
@@ -49,12 +58,10 @@ class MATCAP_OT_bake_and_apply(_SceneOperator, bpy.types.Operator):
 
     def execute(self, context):
         try:
-            result = matcap_native.bake(recipe_of(context.scene))
-            name = studio.install(result, context.scene.matcap_creator.name, context.scene)
+            name = bake_and_install(context.scene)
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        context.scene.matcap_creator.installed_name = name
         self.report({"INFO"}, f"Installed matcap {name}")
         return {"FINISHED"}
 

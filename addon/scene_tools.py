@@ -21,6 +21,12 @@ def _image(name: str, width: int, height: int):
     return image
 
 
+def _show_in_image_editors(context, image) -> None:
+    for area in context.screen.areas if context.screen else ():
+        if area.type == "IMAGE_EDITOR":
+            area.spaces.active.image = image
+
+
 class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
     """Create or update an Image with the painted texture, to view or paint further in the Image Editor"""
 
@@ -44,9 +50,7 @@ class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
         image.update()
         if self.pack:
             image.pack()
-        for area in context.screen.areas if context.screen else ():
-            if area.type == "IMAGE_EDITOR":
-                area.spaces.active.image = image
+        _show_in_image_editors(context, image)
         self.report({"INFO"}, f"Painted {image.name}")
         return {"FINISHED"}
 
@@ -71,8 +75,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         settings = operators.settings_of(scene)
         if not settings.installed_name or studio.find(settings.installed_name) is None:
             try:
-                result = matcap_native.bake(operators.recipe_of(scene))
-                settings.installed_name = studio.install(result, settings.name, scene)
+                operators.bake_and_install(scene)
             except (ValueError, OSError) as error:
                 self.report({"ERROR"}, str(error))
                 return {"CANCELLED"}
@@ -82,7 +85,9 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         path = os.path.join(tempfile.mkdtemp(prefix="matcap-preview-"), "preview.png")
         try:
             scene.render.engine = "BLENDER_WORKBENCH"
-            studio.select(settings.installed_name, [scene])
+            # The render's shading only; the 3D views stay as the user set them.
+            shading.light = "MATCAP"
+            shading.studio_light = settings.installed_name
             scene.render.image_settings.file_format = "PNG"
             scene.render.filepath = path
             bpy.ops.render.render(write_still=True, scene=scene.name)
@@ -101,9 +106,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         image = bpy.data.images.load(path)
         image.name = name
         image.pack()
-        for area in context.screen.areas if context.screen else ():
-            if area.type == "IMAGE_EDITOR":
-                area.spaces.active.image = image
+        _show_in_image_editors(context, image)
         self.report({"INFO"}, f"Rendered {image.name}")
         return {"FINISHED"}
 

@@ -42,6 +42,15 @@ def test_preview_render_renders_through_workbench_and_restores_the_scene(scene, 
     image.pixels.foreach_get(pixels)
     centre = pixels.reshape(48, 48, 4)[24, 24, :3]
     assert centre.sum() > 0.3, "the sphere is lit by the matcap"
+    # Its first call installed the matcap, as Bake & Apply does; rendering again changes
+    # neither the scene's shading nor any 3D view.
+    scene.display.shading.light = "FLAT"
+    views = [s.shading for screen in bpy.data.screens for a in screen.areas for s in a.spaces if s.type == "VIEW_3D"]
+    for view in views:
+        view.type = "WIREFRAME"
+    assert bpy.ops.matcap.preview_render() == {"FINISHED"}
+    assert scene.display.shading.light == "FLAT"
+    assert views and all(v.type == "WIREFRAME" for v in views)
 
 
 def test_preview_render_needs_a_camera(scene):
