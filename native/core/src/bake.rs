@@ -42,40 +42,98 @@ impl<'a, T: Real> Setup<'a, T> {
         }
     }
 
-    /// The diffuse and specular passes at matcap position (`x`, `y`) in pixels.
-    #[inline(always)]
-    pub fn sample(&self, x: T, y: T) -> (V3<T>, V3<T>) {
-        let n = matcap_normal(x, y, T::of(self.size as f64), self.flip);
-        let shade = self.lighting.shade(n);
-        let diffuse = match self.texture {
-            Some(texture) => {
-                let (u, v) = equirect_uv(self.rotation.apply_transpose(n));
-                texture.sample(u, v).hadamard(shade.diffuse)
-            }
-            None => shade.diffuse,
-        };
-        (diffuse, shade.specular)
-    }
-
-    /// Pixel (`c`, `r`) averaged over `k`×`k` stratified sub-samples, one at the centre of each
-    /// stratum, (i + ½)/k (conventions §2). The 32×32 reference uses the same pattern.
-    #[inline(always)]
-    pub fn pixel(&self, c: usize, r: usize, k: usize) -> (V3<T>, V3<T>) {
-        let mut d = V3::splat(T::ZERO);
-        let mut s = V3::splat(T::ZERO);
+    /// Pixel row `r` into `diffuse` and `specular` (`size` RGB triples each): every pixel the
+    /// mean of `k`×`k` stratified sub-samples, one at the centre of each stratum, (i + ½)/k
+    /// (conventions §2); the 32×32 reference uses the same pattern. The row is worked one
+    /// sub-sample row at a time in stages over whole arrays: normals, then texture
+    /// coordinates (branch-free, so the compiler vectorises them), then texture and light.
+    pub fn row(&self, r: usize, k: usize, scratch: &mut RowScratch<T>, diffuse: &mut [T], specular: &mut [T]) {
+        let size = self.size;
+        let n = size * k;
+        scratch.resize(n, size);
+        let RowScratch { nx, ny, nz, u, v, diffuse_sum, specular_sum } = scratch;
+        diffuse_sum.fill(V3::splat(T::ZERO));
+        specular_sum.fill(V3::splat(T::ZERO));
         let inv_k = T::ONE / T::of(k as f64);
         let half = T::of(0.5);
+        let size_t = T::of(size as f64);
         for j in 0..k {
             let y = T::of(r as f64) + (T::of(j as f64) + half) * inv_k;
-            for i in 0..k {
-                let x = T::of(c as f64) + (T::of(i as f64) + half) * inv_k;
-                let (sd, ss) = self.sample(x, y);
-                d = d + sd;
-                s = s + ss;
+            for c in 0..size {
+                for i in 0..k {
+                    let x = T::of(c as f64) + (T::of(i as f64) + half) * inv_k;
+                    let normal = matcap_normal(x, y, size_t, self.flip);
+                    (nx[c * k + i], ny[c * k + i], nz[c * k + i]) = (normal.x, normal.y, normal.z);
+                }
+            }
+            if self.texture.is_some() {
+                // Equal-length slices let the compiler drop the bounds checks and vectorise.
+                let (nx, ny, nz, u, v) = (&nx[..n], &ny[..n], &nz[..n], &mut u[..n], &mut v[..n]);
+                for at in 0..n {
+                    (u[at], v[at]) = equirect_uv(self.rotation.apply_transpose(V3::new(nx[at], ny[at], nz[at])));
+                }
+            }
+            for c in 0..size {
+                for at in c * k..(c + 1) * k {
+                    let shade = self.lighting.shade(V3::new(nx[at], ny[at], nz[at]));
+                    let lit = match self.texture {
+                        Some(texture) => texture.sample(u[at], v[at]).hadamard(shade.diffuse),
+                        None => shade.diffuse,
+                    };
+                    diffuse_sum[c] = diffuse_sum[c] + lit;
+                    specular_sum[c] = specular_sum[c] + shade.specular;
+                }
             }
         }
         let w = inv_k * inv_k;
-        (d.scale(w), s.scale(w))
+        for c in 0..size {
+            let (d, s) = (diffuse_sum[c].scale(w), specular_sum[c].scale(w));
+            diffuse[c * 3..c * 3 + 3].copy_from_slice(&[d.x, d.y, d.z]);
+            specular[c * 3..c * 3 + 3].copy_from_slice(&[s.x, s.y, s.z]);
+        }
+    }
+
+    /// Both passes of the whole image, rows in parallel (`size`² RGB triples each).
+    pub fn passes(&self, k: usize) -> (Vec<T>, Vec<T>) {
+        let row = self.size * 3;
+        let mut diffuse = vec![T::ZERO; self.size * row];
+        let mut specular = vec![T::ZERO; self.size * row];
+        diffuse
+            .par_chunks_mut(row)
+            .zip(specular.par_chunks_mut(row))
+            .enumerate()
+            .for_each_init(RowScratch::default, |scratch, (r, (d_row, s_row))| {
+                self.row(r, k, scratch, d_row, s_row)
+            });
+        (diffuse, specular)
+    }
+}
+
+/// One thread's working arrays for `Setup::row`: a sub-sample row's normals and texture
+/// coordinates as separate arrays, and the row's per-pixel sums.
+pub(crate) struct RowScratch<T> {
+    nx: Vec<T>,
+    ny: Vec<T>,
+    nz: Vec<T>,
+    u: Vec<T>,
+    v: Vec<T>,
+    diffuse_sum: Vec<V3<T>>,
+    specular_sum: Vec<V3<T>>,
+}
+
+impl<T: Real> Default for RowScratch<T> {
+    fn default() -> Self {
+        RowScratch { nx: vec![], ny: vec![], nz: vec![], u: vec![], v: vec![], diffuse_sum: vec![], specular_sum: vec![] }
+    }
+}
+
+impl<T: Real> RowScratch<T> {
+    fn resize(&mut self, samples: usize, pixels: usize) {
+        for a in [&mut self.nx, &mut self.ny, &mut self.nz, &mut self.u, &mut self.v] {
+            a.resize(samples, T::ZERO);
+        }
+        self.diffuse_sum.resize(pixels, V3::splat(T::ZERO));
+        self.specular_sum.resize(pixels, V3::splat(T::ZERO));
     }
 }
 
@@ -98,27 +156,9 @@ pub fn load_texture(recipe: &Recipe) -> Result<Option<Texture>> {
 /// Bake a validated recipe with an already decoded texture (which replaces the recipe's own).
 pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
     let setup = Setup::<f32>::new(recipe, texture);
-    let size = setup.size;
-    let k = recipe.samples as usize;
-    let row = size * 3;
-    let mut diffuse = vec![0.0f32; size * row];
-    let mut specular = vec![0.0f32; size * row];
-    let mut combined = vec![0.0f32; size * row];
-    diffuse
-        .par_chunks_mut(row)
-        .zip(specular.par_chunks_mut(row))
-        .zip(combined.par_chunks_mut(row))
-        .enumerate()
-        .for_each(|(r, ((d_row, s_row), c_row))| {
-            for c in 0..size {
-                let (d, s) = setup.pixel(c, r, k);
-                let at = c * 3;
-                d_row[at..at + 3].copy_from_slice(&[d.x, d.y, d.z]);
-                s_row[at..at + 3].copy_from_slice(&[s.x, s.y, s.z]);
-                c_row[at..at + 3].copy_from_slice(&[d.x + s.x, d.y + s.y, d.z + s.z]);
-            }
-        });
-    Matcap { size, diffuse, specular, combined }
+    let (diffuse, specular) = setup.passes(recipe.samples as usize);
+    let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
+    Matcap { size: setup.size, diffuse, specular, combined }
 }
 
 #[cfg(test)]

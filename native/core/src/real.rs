@@ -26,6 +26,7 @@ pub trait Real:
     fn acos(self) -> Self;
     fn powf(self, e: Self) -> Self;
     fn floor(self) -> Self;
+    fn abs(self) -> Self;
     fn max(self, o: Self) -> Self;
     fn min(self, o: Self) -> Self;
 }
@@ -64,9 +65,22 @@ macro_rules! impl_real {
             fn powf(self, e: Self) -> Self {
                 <$t>::powf(self, e)
             }
+            /// Exact floor without libm's call (x86-64 has no floor instruction before SSE4.1):
+            /// truncation, less one for negative non-integers. From 2^(mantissa bits) up every
+            /// value is an integer already.
             #[inline(always)]
             fn floor(self) -> Self {
-                <$t>::floor(self)
+                const INTEGERS_FROM: $t = (1u64 << (<$t>::MANTISSA_DIGITS - 1)) as $t;
+                // Also NaN and the infinities.
+                if self.is_nan() || self.abs() >= INTEGERS_FROM {
+                    return self;
+                }
+                let t = self as i64 as $t;
+                if t > self { t - 1.0 } else { t }
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                <$t>::abs(self)
             }
             #[inline(always)]
             fn max(self, o: Self) -> Self {
@@ -84,36 +98,33 @@ macro_rules! impl_real {
 impl_real!(f32, atan2: atan2_approx::<f32>, acos: acos_approx::<f32>);
 impl_real!(f64, atan2: f64::atan2, acos: f64::acos);
 
-/// acos to within 2e-8 rad (Abramowitz & Stegun 4.4.46); |x| > 1 is clamped.
+/// acos to within 2e-8 rad (Abramowitz & Stegun 4.4.46); |x| > 1 is clamped. Branch-free, so
+/// that loops over arrays of normals vectorise.
 #[inline(always)]
 pub fn acos_approx<T: Real>(x: T) -> T {
     const A: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
-    let ax = x.max(-x).min(T::ONE);
+    let ax = x.abs();
+    let ax = if ax > T::ONE { T::ONE } else { ax };
     let poly = A.iter().rev().fold(T::ZERO, |acc, a| acc * ax + T::of(*a));
     let r = (T::ONE - ax).sqrt() * poly;
     if x < T::ZERO { T::PI - r } else { r }
 }
 
-/// atan2 to within 2e-8 rad (Abramowitz & Stegun 4.4.49 on [0, 1] with octant reduction).
+/// atan2 to within 2e-8 rad (Abramowitz & Stegun 4.4.49 on [0, 1] with octant reduction);
+/// atan2(0, 0) = 0. Branch-free, as `acos_approx`.
 #[inline(always)]
 pub fn atan2_approx<T: Real>(y: T, x: T) -> T {
     const A: [f64; 8] = [-0.3333314528, 0.1999355085, -0.1420889944, 0.1065626393, -0.0752896400, 0.0429096138, -0.0161657367, 0.0028662257];
-    let (ax, ay) = (x.max(-x), y.max(-y));
-    let (big, small) = (ax.max(ay), ax.min(ay));
-    if big == T::ZERO {
-        return T::ZERO;
-    }
-    let t = small / big;
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ay > ax;
+    let big = if steep { ay } else { ax };
+    let small = if steep { ax } else { ay };
+    let t = small / if big == T::ZERO { T::ONE } else { big };
     let t2 = t * t;
     let poly = A.iter().rev().fold(T::ZERO, |acc, a| acc * t2 + T::of(*a));
-    let mut r = t + t * t2 * poly;
-    let half_pi = T::of(std::f64::consts::FRAC_PI_2);
-    if ay > ax {
-        r = half_pi - r;
-    }
-    if x < T::ZERO {
-        r = T::PI - r;
-    }
+    let r = t + t * t2 * poly;
+    let r = if steep { T::of(std::f64::consts::FRAC_PI_2) - r } else { r };
+    let r = if x < T::ZERO { T::PI - r } else { r };
     if y < T::ZERO { -r } else { r }
 }
 
@@ -138,6 +149,19 @@ mod tests {
         }
         assert_eq!(atan2_approx(0.0f32, 0.0), 0.0);
         assert!((atan2_approx(0.0f32, -1.0) - std::f32::consts::PI).abs() < 1e-6);
+    }
+
+    #[test]
+    fn floor_is_exact() {
+        let mut values = vec![0.0f32, -0.5, 0.5, -1.0, 1.0, -1e-9, 16383.5, -2.5, 1e30, -1e30, 8388607.5, -8388607.5];
+        values.extend((0..10_000).map(|i| (i as f32 - 5000.0) * 0.37));
+        for x in values {
+            assert_eq!(Real::floor(x), x.floor(), "f32 {x}");
+            assert_eq!(Real::floor(x as f64), (x as f64).floor(), "f64 {x}");
+        }
+        assert!(Real::floor(f32::NAN).is_nan());
+        assert_eq!(Real::floor(f64::INFINITY), f64::INFINITY);
+        assert_eq!(Real::floor(-4503599627370495.5f64), -4503599627370496.0);
     }
 }
 

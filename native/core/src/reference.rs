@@ -1,8 +1,6 @@
 //! The accuracy reference and metrics of conventions §6, for tests and benchmarks only
 //! (feature `reference`): the same model in f64 with 32×32 stratified sub-samples per pixel.
 
-use rayon::prelude::*;
-
 use crate::bake::Setup;
 use crate::colour::linear_to_srgb;
 use crate::geometry::pixel_centre_in_disk;
@@ -21,21 +19,9 @@ pub struct Reference {
 
 pub fn bake_reference(recipe: &Recipe, texture: Option<&Texture>) -> Reference {
     let setup = Setup::<f64>::new(recipe, texture);
-    let size = setup.size;
-    let pixels: Vec<_> = (0..size * size)
-        .into_par_iter()
-        .map(|i| setup.pixel(i % size, i / size, REFERENCE_SAMPLES))
-        .collect();
-    let flat = |f: &dyn Fn(usize) -> [f64; 3]| (0..pixels.len()).flat_map(f).collect::<Vec<f64>>();
-    Reference {
-        size,
-        diffuse: flat(&|i| [pixels[i].0.x, pixels[i].0.y, pixels[i].0.z]),
-        specular: flat(&|i| [pixels[i].1.x, pixels[i].1.y, pixels[i].1.z]),
-        combined: flat(&|i| {
-            let (d, s) = pixels[i];
-            [d.x + s.x, d.y + s.y, d.z + s.z]
-        }),
-    }
+    let (diffuse, specular) = setup.passes(REFERENCE_SAMPLES);
+    let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
+    Reference { size: setup.size, diffuse, specular, combined }
 }
 
 /// Error statistics over the channels of the pixels whose centre is inside the disk.
