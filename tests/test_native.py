@@ -123,3 +123,39 @@ def test_module_metadata():
     assert matcap_native.__version__ == "0.1.0"
     assert matcap_native.FORMATS == ("png", "png16", "exr", "exr2")
     assert matcap_native.MAX_SIZE == 8192
+
+
+def test_a_texture_array_replaces_the_recipes_texture(tmp_path):
+    # The same texture as a file and as the array an 8-bit Image gives: the same bake.
+    rng = np.random.default_rng(7)
+    codes = rng.integers(0, 256, size=(16, 32, 3), dtype=np.uint8)
+    linear = np.where(codes / 255 <= 0.04045, codes / 255 / 12.92, ((codes / 255 + 0.055) / 1.055) ** 2.4)
+    exr = tmp_path / "t.exr"
+    matcap_native.save_image(linear.astype(np.float32), exr, "exr")
+    recipe = {"size": 48, "samples": 2}
+    from_file = matcap_native.bake({**recipe, "texture": {"image": str(exr)}}).diffuse
+    srgb = np.concatenate([codes / 255, np.ones((16, 32, 1))], axis=-1).astype(np.float32)
+    from_srgb = matcap_native.bake({**recipe, "texture": {"image": "/missing.png"}}, texture=srgb, texture_srgb=True).diffuse
+    from_linear = matcap_native.bake(recipe, texture=linear.astype(np.float32)).diffuse
+    # The EXR holds half floats: equal to 1e-3.
+    np.testing.assert_allclose(from_srgb, from_file, atol=2e-3)
+    np.testing.assert_allclose(from_linear, from_srgb, atol=1e-5)
+    # Rows may come in any order of strides (a flipped view of Blender's bottom-up rows).
+    flipped = np.ascontiguousarray(linear[::-1].astype(np.float32))
+    np.testing.assert_array_equal(matcap_native.bake(recipe, texture=flipped[::-1]).diffuse, from_linear)
+    assert not np.array_equal(matcap_native.bake(recipe).diffuse, from_linear)
+
+
+@pytest.mark.parametrize(
+    "texture",
+    [
+        np.zeros((4, 4), np.float32),
+        np.zeros((4, 4, 2), np.float32),
+        np.zeros((4, 4, 3), np.float64),
+        np.full((4, 4, 3), np.nan, np.float32),
+        "not an array",
+    ],
+)
+def test_bad_texture_arrays_name_the_texture(texture):
+    with pytest.raises(ValueError, match=r"^texture: "):
+        matcap_native.bake({"size": 8}, texture=texture)

@@ -37,8 +37,12 @@ class BakeResult:
         """Write atomically as "png" (8-bit sRGB), "png16", "exr" (linear combined) or "exr2"
         (Blender's two-pass diffuse + specular, half float)."""
 
-def bake(recipe: Mapping[str, Any] | str) -> BakeResult:
-    """Validate and bake a recipe; the GIL is released while baking."""
+def bake(
+    recipe: Mapping[str, Any] | str, texture: npt.NDArray[np.float32] | None = None, texture_srgb: bool = False
+) -> BakeResult:
+    """Validate and bake a recipe; the GIL is released while baking. ``texture``, a float32
+    (height, width, 3 or 4) array with row 0 = the top (alpha ignored), replaces the recipe's
+    own texture: linear light, or sRGB-encoded values in [0, 1] with ``texture_srgb``."""
 
 @overload
 def paint(spec: Mapping[str, Any] | str, srgb8: Literal[False] = False) -> npt.NDArray[np.float32]: ...

@@ -12,6 +12,15 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 /// Largest decoder allocation for a texture file.
 pub const MAX_TEXTURE_ALLOC: u64 = 1 << 30;
 
+/// How a texture's values are encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// sRGB-encoded values in [0, 1] (8- and 16-bit images).
+    Srgb,
+    /// Linear light (float images).
+    Linear,
+}
+
 /// An equirectangular texture in linear light, row 0 = the north pole.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
@@ -54,11 +63,39 @@ impl Texture {
         let is_float = matches!(decoded.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
         let (width, height) = (decoded.width() as usize, decoded.height() as usize);
         let rgb = decoded.into_rgb32f();
-        let decode = |v: f32| if is_float { v.max(0.0) } else { srgb_to_linear(v) };
-        let texels: Vec<[f32; 3]> = rgb.pixels().map(|p| p.0.map(decode)).collect();
-        if texels.iter().any(|t| t.iter().any(|c| !c.is_finite())) {
-            return Err(Error::file(path, "the texture holds NaN or infinite values"));
+        let encoding = if is_float { Encoding::Linear } else { Encoding::Srgb };
+        Texture::from_pixels(width, height, 3, rgb.as_raw(), encoding)
+            .map_err(|_| Error::file(path, "the texture holds NaN or infinite values"))
+    }
+
+    /// A texture from `width`×`height` pixels of `channels` interleaved values (3: RGB, 4:
+    /// RGBA, whose alpha is ignored as Blender ignores it), rows from the top, decoded to
+    /// linear light. Linear values below zero are taken as zero; NaN and infinities are
+    /// refused.
+    pub fn from_pixels(width: usize, height: usize, channels: usize, data: &[f32], encoding: Encoding) -> Result<Texture> {
+        if !(channels == 3 || channels == 4) {
+            return Err(Error::invalid("texture", format!("needs 3 or 4 channels (got {channels})")));
         }
+        if data.len() != width * height * channels {
+            return Err(Error::invalid(
+                "texture",
+                format!("{width}×{height}×{channels} needs {} values (got {})", width * height * channels, data.len()),
+            ));
+        }
+        if width > MAX_TEXTURE_SIDE as usize || height > MAX_TEXTURE_SIDE as usize {
+            return Err(Error::invalid(
+                "texture",
+                format!("{width}×{height} is over the limit of {MAX_TEXTURE_SIDE} pixels a side"),
+            ));
+        }
+        if let Some(i) = data.chunks_exact(channels).position(|p| p[..3].iter().any(|c| !c.is_finite())) {
+            return Err(Error::invalid("texture", format!("pixel {i} is NaN or infinite")));
+        }
+        let decode = |v: f32| match encoding {
+            Encoding::Linear => v.max(0.0),
+            Encoding::Srgb => srgb_to_linear(v.clamp(0.0, 1.0)),
+        };
+        let texels = data.chunks_exact(channels).map(|p| [decode(p[0]), decode(p[1]), decode(p[2])]).collect();
         Texture::new(width, height, texels)
     }
 
@@ -177,6 +214,32 @@ mod tests {
         for path in [&wide_png, &tall_exr] {
             assert!(Texture::load(path).unwrap_err().to_string().contains("limit"), "{path:?}");
         }
+    }
+
+    #[test]
+    fn pixels_decode_and_drop_alpha() {
+        let rgba = [128.0 / 255.0, 0.0, 1.0, 0.25, 1.0, 0.5, 0.0, 1.0];
+        let t = Texture::from_pixels(2, 1, 4, &rgba, Encoding::Srgb).unwrap();
+        assert!((t.texels[0][0] - 0.2158).abs() < 1e-4 && t.texels[0][2] == 1.0 && t.texels[1][0] == 1.0);
+        let linear = Texture::from_pixels(1, 2, 3, &[3.5, -0.01, 0.25, 0.0, 1.0, 2.0], Encoding::Linear).unwrap();
+        assert_eq!(linear.texels, vec![[3.5, 0.0, 0.25], [0.0, 1.0, 2.0]]);
+    }
+
+    #[test]
+    fn bad_pixel_data_names_the_texture() {
+        let cases: [(usize, usize, usize, Vec<f32>); 5] = [
+            (2, 2, 4, vec![0.0; 15]),
+            (1, 1, 2, vec![0.0; 2]),
+            (0, 3, 3, vec![]),
+            (1, 1, 4, vec![f32::NAN, 0.0, 0.0, 1.0]),
+            (MAX_TEXTURE_SIDE as usize + 1, 1, 3, vec![0.0; (MAX_TEXTURE_SIDE as usize + 1) * 3]),
+        ];
+        for (w, h, c, data) in cases {
+            let err = Texture::from_pixels(w, h, c, &data, Encoding::Linear).unwrap_err();
+            assert!(err.to_string().starts_with("texture: "), "{err}");
+        }
+        // NaN alpha does not matter: alpha is ignored.
+        assert!(Texture::from_pixels(1, 1, 4, &[0.0, 0.0, 0.0, f32::NAN], Encoding::Linear).is_ok());
     }
 
     #[test]

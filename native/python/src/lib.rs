@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use matcap_core::files::{self, Format, ImageRef, Passes};
 use matcap_core::paint::PaintSpec;
+use matcap_core::texture::{Encoding, Texture};
 use matcap_core::{Error, Recipe};
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -137,11 +138,33 @@ impl BakeResult {
     }
 }
 
-/// Bake a recipe (dict or JSON string); the GIL is released while baking.
+/// A float32 array of shape (height, width, 3 or 4), any strides, copied into a texture.
+fn texture_of(texture: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Texture> {
+    let bad = || to_py(Error::invalid("texture", "must be a float32 array of shape (height, width, 3 or 4)"));
+    let array: PyReadonlyArrayDyn<'_, f32> = texture.extract().map_err(|_| bad())?;
+    let shape = array.shape().to_vec();
+    if shape.len() != 3 {
+        return Err(bad());
+    }
+    let data: Vec<f32> = array.as_array().iter().copied().collect();
+    let encoding = if srgb { Encoding::Srgb } else { Encoding::Linear };
+    Texture::from_pixels(shape[1], shape[0], shape[2], &data, encoding).map_err(to_py)
+}
+
+/// Bake a recipe (dict or JSON string); the GIL is released while baking. `texture`, a
+/// float32 (height, width, 3 or 4) array with row 0 = the top, replaces the recipe's own:
+/// linear light, or sRGB-encoded values in [0, 1] with `texture_srgb`.
 #[pyfunction]
-fn bake(py: Python<'_>, recipe: &Bound<'_, PyAny>) -> PyResult<BakeResult> {
+#[pyo3(signature = (recipe, texture = None, texture_srgb = false))]
+fn bake(py: Python<'_>, recipe: &Bound<'_, PyAny>, texture: Option<&Bound<'_, PyAny>>, texture_srgb: bool) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
-    let m = py.detach(|| matcap_core::bake(&recipe)).map_err(to_py)?;
+    let texture = texture.filter(|t| !t.is_none()).map(|t| texture_of(t, texture_srgb)).transpose()?;
+    let m = py
+        .detach(|| match &texture {
+            Some(texture) => Ok(matcap_core::bake_with_texture(&recipe, Some(texture))),
+            None => matcap_core::bake(&recipe),
+        })
+        .map_err(to_py)?;
     Ok(BakeResult {
         size: m.size,
         diffuse: read_only_array(py, m.size, m.diffuse)?,
