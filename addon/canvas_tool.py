@@ -1,5 +1,5 @@
-"""The interactive painting tool's logic, without bpy: where a click lands on the canvas, and
-which shape a sequence of clicks and drags makes.
+"""The interactive painting tool's logic, without bpy: where a click lands on the canvas,
+which shape a sequence of clicks and drags makes, and what each event asks the tool to do.
 
 In the Image Editor, `region.view2d.region_to_view(x, y)` gives image coordinates (u, v) with
 (0, 0) at the image's bottom-left and (1, 1) at its top-right; the canvas has its origin at
@@ -48,3 +48,38 @@ class ShapeBuilder:
         """Drop an unfinished triangle; returns how many vertices were dropped."""
         dropped, self.vertices = len(self.vertices), []
         return dropped
+
+
+class PaintSession:
+    """One run of the modal tool: events in, actions out. `event` returns one of
+    ("add", shape), ("undo", None), ("finish", None), ("cancel", None) (Esc or right-click:
+    "cancel" when the run added nothing), ("running", None) (consumed) or ("pass", None)
+    (for Blender: navigation and the rest)."""
+
+    def __init__(self, builder: ShapeBuilder):
+        self.builder = builder
+        self.press = None  # (canvas point, region point) of a held left button
+        self.added = 0  # shapes this run added, which Ctrl+Z may take back
+
+    def event(self, kind: str, value: str, ctrl: bool, region_xy, canvas_xy, inside: bool = True):
+        """One event; `inside` says whether the mouse is over the image's region (a click
+        elsewhere, on a sidebar say, is Blender's)."""
+        if kind in {"ESC", "RIGHTMOUSE"} and value == "PRESS":
+            self.builder.cancel_pending()
+            return ("finish" if self.added else "cancel"), None
+        if kind == "Z" and ctrl and value == "PRESS":
+            if self.builder.cancel_pending() == 0 and self.added > 0:
+                self.added -= 1
+                return "undo", None
+            return "running", None
+        if kind == "LEFTMOUSE" and value == "PRESS" and inside:
+            self.press = (canvas_xy, region_xy)
+            return "running", None
+        if kind == "LEFTMOUSE" and value == "RELEASE" and self.press is not None:
+            (press_canvas, press_region), self.press = self.press, None
+            shape = self.builder.gesture(press_canvas, canvas_xy, math.dist(press_region, region_xy))
+            if shape is None:
+                return "running", None
+            self.added += 1
+            return "add", shape
+        return "pass", None

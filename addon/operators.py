@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import files, preferences, preview, properties, recipe_convert, studio
+from . import files, image_pixels, preferences, preview, properties, recipe_convert, studio
 
 
 def settings_of(scene):
@@ -28,14 +28,32 @@ def settings_of(scene):
 
 
 def recipe_of(scene) -> dict:
+    """The scene's recipe as a recipe file holds it (an Image texture as its file's path)."""
     return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath)
+
+
+def bake_recipe(scene) -> dict:
+    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`."""
+    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
+
+
+def texture_of(scene) -> dict:
+    """`matcap_native.bake`'s texture keywords: an Image texture's pixels as Blender holds
+    them (unsaved painting included); none for the other sources."""
+    settings = settings_of(scene)
+    return image_pixels.bake_arguments(settings.image) if settings.texture_source == "IMAGE" else {}
+
+
+def bake_scene(scene):
+    """Bake the scene's recipe at its output settings. Raises ValueError or OSError."""
+    return matcap_native.bake(bake_recipe(scene), **texture_of(scene))
 
 
 def bake_and_install(scene) -> str:
     """Bake the scene's recipe and install it as a studio light (shown in `scene` and every
     3D view); records and returns its name. Raises ValueError or OSError."""
     settings = settings_of(scene)
-    result = matcap_native.bake(recipe_of(scene))
+    result = bake_scene(scene)
     settings.installed_name = studio.install(result, settings.name, scene)
     return settings.installed_name
 
@@ -118,7 +136,9 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     )
 
     def invoke(self, context, event):
-        name = studio.naming.slug(context.scene.matcap_creator.name)
+        settings = settings_of(context.scene)
+        self.format = settings.format
+        name = studio.naming.slug(settings.name)
         self.filepath = os.path.join(preferences.output_folder(), name + files.EXTENSIONS[self.format])
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
@@ -130,7 +150,7 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
 
     def execute(self, context):
         try:
-            result = matcap_native.bake(recipe_of(context.scene))
+            result = bake_scene(context.scene)
             result.save(self.filepath, self.format, overwrite=self.overwrite)
         except FileExistsError as error:
             self.report({"ERROR"}, f"{error}: tick Overwrite to replace it")

@@ -28,9 +28,11 @@ class LatestOnlyBaker:
         self._result = None
         self._worker = None
 
-    def submit(self, recipe: dict) -> None:
+    def submit(self, recipe: dict, texture: dict | None = None) -> None:
+        """Bake `recipe` (with `matcap_native.bake`'s `texture` keywords) when the worker is
+        free, replacing any recipe still waiting."""
         with self._lock:
-            self._pending = recipe
+            self._pending = (recipe, texture or {})
             if self._worker is None:
                 self._worker = threading.Thread(target=self._run, name="matcap-preview", daemon=True)
                 self._worker.start()
@@ -38,12 +40,13 @@ class LatestOnlyBaker:
     def _run(self) -> None:
         while True:
             with self._lock:
-                recipe, self._pending = self._pending, None
-                if recipe is None:
+                pending, self._pending = self._pending, None
+                if pending is None:
                     self._worker = None
                     return
+            recipe, texture = pending
             try:
-                outcome = self._bake(recipe)
+                outcome = self._bake(recipe, **texture)
             except (ValueError, OSError) as error:
                 outcome = error
             with self._lock:
@@ -74,7 +77,16 @@ error = ""
 def preview_recipe(scene) -> dict:
     from . import operators
 
-    return {**operators.recipe_of(scene), "size": SIZE, "samples": SAMPLES}
+    return {**operators.bake_recipe(scene), "size": SIZE, "samples": SAMPLES}
+
+
+def _texture_key(scene):
+    """Which Image's pixels the preview bakes: the preview follows the recipe's properties
+    and the choice of Image (pixels are read when either changes, not on every tick)."""
+    settings = scene.matcap_creator
+    if settings.texture_source != "IMAGE" or settings.image is None:
+        return None
+    return settings.image.name_full
 
 
 def icon_id() -> int:
@@ -102,10 +114,17 @@ def tick():
     scene = bpy.context.scene
     if scene is None or _previews is None:
         return None
-    recipe = preview_recipe(scene)
-    if recipe != _submitted:
-        _submitted = recipe
-        _baker.submit(recipe)
+    from . import operators
+
+    try:
+        recipe = preview_recipe(scene)
+        key = (recipe, _texture_key(scene))
+        if key != _submitted:
+            _baker.submit(recipe, operators.texture_of(scene))
+            _submitted = key
+    except ValueError as problem:
+        error = str(problem)
+        _redraw_3d_views()
     finished = _baker.take()
     if finished is not None:
         _, outcome = finished
@@ -114,11 +133,15 @@ def tick():
         else:
             error = ""
             _show(outcome)
-        for window in bpy.context.window_manager.windows:
-            for area in window.screen.areas:
-                if area.type == "VIEW_3D":
-                    area.tag_redraw()
+        _redraw_3d_views()
     return POLL_S if _baker.busy() else None
+
+
+def _redraw_3d_views() -> None:
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
 
 
 def schedule() -> None:

@@ -17,7 +17,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from . import preview
+from . import files, preview
 
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
@@ -26,16 +26,19 @@ LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensit
 
 # Settings that are not part of the recipe, so changing them need not refresh the preview.
 _NOT_RECIPE = {
-    "name", "initialized", "installed_name", "active_light", "active_shape",
+    "name", "initialized", "installed_name", "active_light", "active_shape", "format",
     "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness",
 }
 
 
 def refreshes_preview(cls):
     """Class decorator: every recipe property of `cls` refreshes the live preview when it
-    changes (collections are refreshed by the operators that edit them)."""
+    changes (nested groups have their own; collections are refreshed by the operators that
+    edit them)."""
     for name, prop in list(cls.__annotations__.items()):
-        if name in _NOT_RECIPE or prop.function in (PointerProperty, CollectionProperty):
+        nested = prop.function is CollectionProperty or (
+            prop.function is PointerProperty and issubclass(prop.keywords["type"], bpy.types.PropertyGroup))
+        if name in _NOT_RECIPE or nested:
             continue
         cls.__annotations__[name] = prop.function(**{**prop.keywords, "update": preview.on_change})
     return cls
@@ -132,16 +135,20 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
     flip: BoolProperty(name="Flip", description="Mirror left and right, as Blender's matcap flip does", default=False)
     texture_source: EnumProperty(name="Texture", items=[
         ("NONE", "None", "No texture"),
-        ("IMAGE", "Image", "An image file wrapped on the sphere"),
+        ("IMAGE", "Image", "An Image datablock wrapped on the sphere, as Blender holds it (unsaved painting included)"),
+        ("FILE", "File", "An image file wrapped on the sphere"),
         ("PAINT", "Painted", "A texture painted from shapes"),
     ], default="NONE")
-    image_path: StringProperty(name="Image", subtype="FILE_PATH")
+    image: PointerProperty(name="Image", type=bpy.types.Image, description="Equirectangular texture: longitude across, north pole at the top")
+    image_path: StringProperty(name="Image File", subtype="FILE_PATH")
     painting: PointerProperty(type=MATCAP_PG_painting)
     material: PointerProperty(type=MATCAP_PG_material)
     ambient_light: colour("Ambient Light", DEFAULT["ambient_light"])
     lights: CollectionProperty(type=MATCAP_PG_light)
     active_light: IntProperty(name="Active Light", default=0)
     installed_name: StringProperty(name="Installed", description="Studio light of the latest bake", default="")
+    format: EnumProperty(name="Format", description="File format of Export (Bake & Apply always installs a two-pass EXR)",
+                         items=[f[:3] for f in files.FORMATS], default="exr2")
 
 
 classes = (MATCAP_PG_light, MATCAP_PG_material, MATCAP_PG_shape, MATCAP_PG_painting, MATCAP_PG_settings)

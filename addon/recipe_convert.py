@@ -21,9 +21,11 @@ def _pair(v) -> list[float]:
     return [float(v[0]), float(v[1])]
 
 
-def to_recipe(settings, resolve_path=lambda p: p) -> dict:
+def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:
     """The recipe dict of `settings`; `resolve_path` turns a stored path (Blender's '//'
-    relative form) into a file-system path."""
+    relative form) into a file-system path. An Image datablock texture becomes its file's
+    path, as a recipe file needs; with `image_as_file` false it is left out (None), for a
+    bake that is given the image's pixels instead."""
     m = settings.material
     return {
         "version": 1,
@@ -31,7 +33,7 @@ def to_recipe(settings, resolve_path=lambda p: p) -> dict:
         "samples": int(settings.samples),
         "rotation": [math.degrees(a) for a in settings.rotation],
         "flip": bool(settings.flip),
-        "texture": _texture(settings, resolve_path),
+        "texture": _texture(settings, resolve_path, image_as_file),
         "material": {
             "ka": m.ka, "kd": m.kd, "ks": m.ks, "shininess": m.shininess,
             "ambient": _triple(m.ambient), "diffuse": _triple(m.diffuse), "specular": _triple(m.specular),
@@ -50,9 +52,18 @@ def _light(light) -> dict:
     return out
 
 
-def _texture(settings, resolve_path):
-    if settings.texture_source == "IMAGE":
+def _texture(settings, resolve_path, image_as_file):
+    if settings.texture_source == "FILE":
         return {"image": resolve_path(settings.image_path)}
+    if settings.texture_source == "IMAGE":
+        image = settings.image
+        if image is None:
+            raise ValueError("texture: pick an Image (or choose another texture source)")
+        if not image_as_file:
+            return None
+        if not image.filepath:
+            raise ValueError(f"texture: the Image '{image.name}' has no file; save it as one to use it in a recipe file")
+        return {"image": resolve_path(image.filepath)}
     if settings.texture_source == "PAINT":
         return {"paint": painting(settings.painting, resolve_path)}
     return None
@@ -108,7 +119,7 @@ def from_recipe(settings, recipe: dict) -> None:
     if texture is None:
         settings.texture_source = "NONE"
     elif "image" in texture:
-        settings.texture_source = "IMAGE"
+        settings.texture_source = "FILE"
         settings.image_path = texture["image"]
     else:
         settings.texture_source = "PAINT"

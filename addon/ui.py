@@ -76,6 +76,8 @@ class MATCAP_PT_texture(_Section, bpy.types.Panel):
         layout = self.layout
         layout.prop(settings, "texture_source", expand=True)
         if settings.texture_source == "IMAGE":
+            layout.template_ID(settings, "image", new="image.new", open="image.open")
+        elif settings.texture_source == "FILE":
             layout.prop(settings, "image_path")
         elif settings.texture_source == "PAINT":
             painting = settings.painting
@@ -170,6 +172,8 @@ class MATCAP_PT_sphere_output(_Section, bpy.types.Panel):
         column.prop(settings, "size")
         column.prop(settings, "samples")
         column.prop(settings, "flip")
+        column.prop(settings, "format")
+        column.operator("matcap.export", icon="EXPORT")
 
 
 class MATCAP_PT_image_paint(bpy.types.Panel):

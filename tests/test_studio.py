@@ -1,5 +1,8 @@
 """Studio-light registration: persistence, versions, selection, register/unregister."""
 
+import os
+import types
+
 import addon_utils
 import bpy
 import matcap_native
@@ -72,7 +75,7 @@ def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_p
     broken = tmp_path / "broken.png"
     broken.write_bytes(b"\x89PNG\r\n\x1a\nbroken")
     scene.matcap_creator.lights[0].direction = (0.0, 0.0, 1.0)
-    scene.matcap_creator.texture_source = "IMAGE"
+    scene.matcap_creator.texture_source = "FILE"
     scene.matcap_creator.image_path = str(broken)
     with pytest.raises(RuntimeError, match="broken.png: not a readable texture"):
         bpy.ops.matcap.bake_and_apply()
@@ -133,3 +136,19 @@ def test_preferences_defaults_and_output_folder(scene, addon):
         assert (settings.size, settings.samples) == (256, 2), "a new scene starts at the preferred size"
     finally:
         prefs.default_size, prefs.default_samples = 512, 4
+
+
+def test_the_export_dialog_starts_at_the_panels_format(scene, addon):
+    # The operator's own invoke with a stand-in window manager: background Blender opens no
+    # file browser.
+    settings = addon.operators.settings_of(scene)
+    settings.name, settings.format = "Look Dev", "png16"
+    opened = []
+    context = types.SimpleNamespace(scene=scene, window_manager=types.SimpleNamespace(fileselect_add=opened.append))
+    op = types.SimpleNamespace()
+    assert addon.operators.MATCAP_OT_export.invoke(op, context, None) == {"RUNNING_MODAL"}
+    assert opened == [op] and op.format == "png16"
+    assert op.filepath == os.path.join(addon.preferences.output_folder(), "look_dev.png")
+    before = addon.operators.recipe_of(scene)
+    settings.format = "exr"
+    assert addon.operators.recipe_of(scene) == before, "the format is not part of the recipe"
