@@ -99,8 +99,7 @@ def pixels() -> np.ndarray:
 
 
 def _show(result) -> None:
-    linear = np.clip(result.combined, 0.0, 1.0)
-    srgb = np.where(linear <= 0.0031308, linear * 12.92, 1.055 * linear ** (1 / 2.4) - 0.055)
+    srgb = matcap_native.linear_to_srgb(result.combined)
     rgba = np.concatenate([srgb, np.ones((*srgb.shape[:2], 1), dtype=np.float32)], axis=-1)
     preview = _previews["matcap"]
     preview.image_size = (result.size, result.size)

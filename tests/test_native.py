@@ -159,3 +159,12 @@ def test_a_texture_array_replaces_the_recipes_texture(tmp_path):
 def test_bad_texture_arrays_name_the_texture(texture):
     with pytest.raises(ValueError, match=r"^texture: "):
         matcap_native.bake({"size": 8}, texture=texture)
+
+
+def test_linear_to_srgb_is_the_exact_clamped_curve():
+    linear = np.array([[-1.0, 0.0, 0.0031308], [0.2158605, 1.0, 7.5]], np.float32)
+    encoded = matcap_native.linear_to_srgb(linear)
+    assert encoded.shape == linear.shape and encoded.dtype == np.float32
+    np.testing.assert_allclose(encoded, [[0.0, 0.0, 0.04045], [128 / 255, 1.0, 1.0]], atol=2e-6)
+    with pytest.raises(ValueError, match="^linear: "):
+        matcap_native.linear_to_srgb([0.5])

@@ -6,6 +6,7 @@ import os
 import bpy
 import matcap_native
 import numpy as np
+import pytest
 
 SHIPPED = {"clay", "glossy_plastic", "brushed_metal", "rim_light", "toon", "skin"}
 
@@ -55,3 +56,13 @@ def test_batch_bakes_every_preset(addon, tmp_path, capsys):
     assert addon.batch.execute(["presets", "--out", str(out), "--size", "32", "--format", "png"]) == 0
     assert {os.path.splitext(p.name)[0] for p in out.iterdir()} >= SHIPPED
     assert capsys.readouterr().out.count("\n") >= len(SHIPPED)
+
+
+def test_apply_recipe_reports_a_bad_recipe_and_changes_nothing(addon, scene):
+    settings = addon.operators.settings_of(scene)
+    settings.material.shininess = 55.0
+    with pytest.raises(RuntimeError, match=r"^Error: size: "):
+        bpy.ops.matcap.apply_recipe(recipe='{"size": 0, "material": {"shininess": 2}}')
+    assert settings.material.shininess == 55.0
+    assert bpy.ops.matcap.apply_recipe(recipe='{"material": {"shininess": 2}}') == {"FINISHED"}
+    assert settings.material.shininess == 2.0

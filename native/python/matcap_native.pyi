@@ -59,6 +59,10 @@ def save_image(
     """Write a linear float32 (height, width, 3 or 4) image atomically: "png" (8-bit sRGB),
     "png16" or "exr" (linear float). FileExistsError unless ``overwrite``."""
 
+def linear_to_srgb(linear: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+    """sRGB-encoded display values in [0, 1] of linear light (clamped first), as a new
+    float32 array of the same shape."""
+
 def default_recipe() -> str:
     """The default recipe (what ``{}`` means) as JSON text."""
 

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::colour::srgb_to_linear;
+use crate::colour::SrgbDecoder;
 use crate::error::{Error, Result};
 use crate::real::{Real, V3};
 
@@ -32,16 +32,17 @@ pub struct Texture {
 
 impl Texture {
     pub fn new(width: usize, height: usize, texels: Vec<[f32; 3]>) -> Result<Texture> {
-        if width == 0 || height == 0 {
-            return Err(Error::invalid("texture", format!("must not be empty (got {width}×{height})")));
-        }
+        check_not_empty(width, height)?;
         if texels.len() != width * height {
             return Err(Error::invalid(
                 "texture",
                 format!("{width}×{height} needs {} texels (got {})", width * height, texels.len()),
             ));
         }
-        if let Some(i) = texels.iter().position(|t| t.iter().any(|c| !c.is_finite() || *c < 0.0)) {
+        // One branch-free pass (vectorised); the position only when something is wrong.
+        let valid = |c: f32| (c >= 0.0) & (c <= f32::MAX);
+        if !texels.iter().fold(true, |ok, t| ok & valid(t[0]) & valid(t[1]) & valid(t[2])) {
+            let i = texels.iter().position(|t| !t.iter().all(|c| valid(*c))).unwrap_or_default();
             return Err(Error::invalid("texture", format!("texel {i} is negative or not finite")));
         }
         Ok(Texture { width, height, texels })
@@ -73,6 +74,7 @@ impl Texture {
     /// linear light. Linear values below zero are taken as zero; NaN and infinities are
     /// refused.
     pub fn from_pixels(width: usize, height: usize, channels: usize, data: &[f32], encoding: Encoding) -> Result<Texture> {
+        check_not_empty(width, height)?;
         if !(channels == 3 || channels == 4) {
             return Err(Error::invalid("texture", format!("needs 3 or 4 channels (got {channels})")));
         }
@@ -88,15 +90,15 @@ impl Texture {
                 format!("{width}×{height} is over the limit of {MAX_TEXTURE_SIDE} pixels a side"),
             ));
         }
-        if let Some(i) = data.chunks_exact(channels).position(|p| p[..3].iter().any(|c| !c.is_finite())) {
-            return Err(Error::invalid("texture", format!("pixel {i} is NaN or infinite")));
-        }
-        let decode = |v: f32| match encoding {
-            Encoding::Linear => v.max(0.0),
-            Encoding::Srgb => srgb_to_linear(v.clamp(0.0, 1.0)),
+        let texels = match encoding {
+            Encoding::Linear => decode_pixels(data, channels, |v| v.max(0.0))?,
+            Encoding::Srgb => {
+                let srgb = SrgbDecoder::new();
+                decode_pixels(data, channels, |v| srgb.decode(v.clamp(0.0, 1.0)))?
+            }
         };
-        let texels = data.chunks_exact(channels).map(|p| [decode(p[0]), decode(p[1]), decode(p[2])]).collect();
-        Texture::new(width, height, texels)
+        // Decoded values are finite and non-negative: what `new` checks.
+        Ok(Texture { width, height, texels })
     }
 
     /// Bilinear lookup at texture coordinate (`u`, `v`) in [0, 1]: u wraps, v clamps.
@@ -129,6 +131,25 @@ impl Texture {
         let bottom = t(x0, y1).scale(T::ONE - tx) + t(x1, y1).scale(tx);
         top.scale(T::ONE - ty) + bottom.scale(ty)
     }
+}
+
+fn check_not_empty(width: usize, height: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::invalid("texture", format!("must not be empty (got {width}×{height})")));
+    }
+    Ok(())
+}
+
+/// The RGB of each `channels`-value pixel through `decode`, refusing NaN and infinities.
+fn decode_pixels(data: &[f32], channels: usize, decode: impl Fn(f32) -> f32) -> Result<Vec<[f32; 3]>> {
+    let mut texels = Vec::with_capacity(data.len() / channels);
+    for (i, p) in data.chunks_exact(channels).enumerate() {
+        if !(p[0].is_finite() && p[1].is_finite() && p[2].is_finite()) {
+            return Err(Error::invalid("texture", format!("pixel {i} is NaN or infinite")));
+        }
+        texels.push([decode(p[0]), decode(p[1]), decode(p[2])]);
+    }
+    Ok(texels)
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use matcap_core::paint::PaintSpec;
 use matcap_core::texture::{Encoding, Texture};
 use matcap_core::{Error, Recipe};
 use numpy::ndarray::Array3;
-use numpy::{PyArray3, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -146,7 +146,15 @@ fn texture_of(texture: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Texture> {
     if shape.len() != 3 {
         return Err(bad());
     }
-    let data: Vec<f32> = array.as_array().iter().copied().collect();
+    // Copied row by row: Blender's bottom-up rows arrive as a view with a negative stride.
+    let view = array.as_array();
+    let mut data = Vec::with_capacity(view.len());
+    for row in view.outer_iter() {
+        match row.as_slice() {
+            Some(values) => data.extend_from_slice(values),
+            None => data.extend(row.iter().copied()),
+        }
+    }
     let encoding = if srgb { Encoding::Srgb } else { Encoding::Linear };
     Texture::from_pixels(shape[1], shape[0], shape[2], &data, encoding).map_err(to_py)
 }
@@ -207,6 +215,17 @@ fn save_image(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf, format: &
     py.detach(|| files::save_image(image, &path, format, overwrite)).map_err(to_py)
 }
 
+/// Linear light → sRGB-encoded values in [0, 1] (clamped first), for display: a float32
+/// array of any shape, returned as a new one. The GIL is released while encoding.
+#[pyfunction]
+fn linear_to_srgb<'py>(py: Python<'py>, linear: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    let array: PyReadonlyArrayDyn<'_, f32> =
+        linear.extract().map_err(|_| to_py(Error::invalid("linear", "must be a float32 array")))?;
+    let values = array.as_array().to_owned();
+    let encoded = py.detach(|| values.mapv(matcap_core::colour::linear_to_srgb));
+    Ok(PyArrayDyn::from_owned_array(py, encoded))
+}
+
 /// The default recipe as JSON text: what `{}` means.
 #[pyfunction]
 fn default_recipe() -> String {
@@ -235,6 +254,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(paint, m)?)?;
     m.add_function(wrap_pyfunction!(save_image, m)?)?;
+    m.add_function(wrap_pyfunction!(linear_to_srgb, m)?)?;
     m.add_function(wrap_pyfunction!(default_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(read_recipe, m)?)?;
