@@ -47,7 +47,7 @@ impl<'a, T: Real> Setup<'a, T> {
     /// (conventions §2); the 32×32 reference uses the same pattern. The row is worked one
     /// sub-sample row at a time in stages over whole arrays: normals, then texture
     /// coordinates (branch-free, so the compiler vectorises them), then texture and light.
-    pub fn row(&self, r: usize, k: usize, scratch: &mut RowScratch<T>, diffuse: &mut [T], specular: &mut [T]) {
+    fn row(&self, r: usize, k: usize, scratch: &mut RowScratch<T>, diffuse: &mut [T], specular: &mut [T]) {
         let size = self.size;
         let n = size * k;
         scratch.resize(n, size);

@@ -39,7 +39,9 @@ impl Texture {
                 format!("{width}×{height} needs {} texels (got {})", width * height, texels.len()),
             ));
         }
-        // One branch-free pass (vectorised); the position only when something is wrong.
+        // One branch-free pass (vectorised; `contains` short-circuits and halves the speed);
+        // the position only when something is wrong.
+        #[allow(clippy::manual_range_contains)]
         let valid = |c: f32| (c >= 0.0) & (c <= f32::MAX);
         if !texels.iter().fold(true, |ok, t| ok & valid(t[0]) & valid(t[1]) & valid(t[2])) {
             let i = texels.iter().position(|t| !t.iter().all(|c| valid(*c))).unwrap_or_default();
