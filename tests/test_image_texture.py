@@ -1,11 +1,11 @@
 """An Image datablock as the texture: baked from its pixels as Blender holds them."""
 
 import json
-import time
 
 import bpy
 import matcap_native
 import numpy as np
+import preview_driver
 import pytest
 
 
@@ -106,31 +106,20 @@ def test_the_preview_follows_the_image(scene, addon):
     red = bpy.data.images.new("red", 16, 8, float_buffer=True)
     red.pixels.foreach_set(np.tile([1.0, 0.0, 0.0, 1.0], 16 * 8).astype(np.float32))
     use_image(scene, addon, red)
-    drive(preview)
+    preview_driver.run(preview)
     shown = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)
     centre = shown[preview.SIZE // 2, preview.SIZE // 2]
     assert preview.error == "" and centre[0] > 0.3 and centre[1] < 0.1 and centre[2] < 0.1
     scene.matcap_creator.image = None
-    drive(preview)
+    preview_driver.run(preview)
     assert preview.error.startswith("texture: pick an Image")
-
-
-def drive(preview):
-    """Run the preview's timer to the end, as the event loop would (background Blender runs
-    no timers)."""
-    if bpy.app.timers.is_registered(preview.tick):
-        bpy.app.timers.unregister(preview.tick)
-    deadline = time.monotonic() + 30
-    while preview.tick() is not None and time.monotonic() < deadline:
-        time.sleep(preview.POLL_S)
 
 
 def test_picking_an_image_refreshes_the_preview_and_is_saved_with_the_blend(scene, addon, tmp_path):
     preview = addon.preview
     image = byte_image("tex", tmp_path)
     settings = use_image(scene, addon, None)
-    if bpy.app.timers.is_registered(preview.tick):
-        bpy.app.timers.unregister(preview.tick)
+    preview_driver.unschedule(preview)
     settings.image = image
     assert bpy.app.timers.is_registered(preview.tick)
     blend = tmp_path / "scene.blend"

@@ -1,10 +1,10 @@
 """The live preview: debounced, baked off the main thread, latest recipe only."""
 
 import threading
-import time
 
 import bpy
 import numpy as np
+import preview_driver
 
 
 def test_the_baker_skips_to_the_newest_recipe(addon):
@@ -44,15 +44,10 @@ def test_errors_come_back_as_values_not_exceptions(addon):
 
 def test_a_property_change_schedules_the_preview_and_the_timer_shows_the_bake(scene, addon):
     preview = addon.preview
-    if bpy.app.timers.is_registered(preview.tick):
-        bpy.app.timers.unregister(preview.tick)
+    preview_driver.unschedule(preview)
     scene.matcap_creator.material.shininess = 90.0
     assert bpy.app.timers.is_registered(preview.tick), "the change scheduled a refresh"
-    bpy.app.timers.unregister(preview.tick)
-    # Background Blender runs no timers: drive the callback as the event loop would.
-    deadline = time.monotonic() + 30
-    while preview.tick() is not None and time.monotonic() < deadline:
-        time.sleep(preview.POLL_S)
+    preview_driver.run(preview)
     assert preview.error == ""
     shown = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)
     assert np.isfinite(shown).all() and shown[..., :3].max() > 0.5
@@ -63,9 +58,5 @@ def test_a_property_change_schedules_the_preview_and_the_timer_shows_the_bake(sc
 def test_a_bad_value_shows_an_error_instead_of_a_preview(scene, addon):
     preview = addon.preview
     addon.operators.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
-    deadline = time.monotonic() + 30
-    while preview.tick() is not None and time.monotonic() < deadline:
-        time.sleep(preview.POLL_S)
+    preview_driver.run(preview)
     assert preview.error.startswith("lights[0].direction: must be non-zero")
-    if bpy.app.timers.is_registered(preview.tick):
-        bpy.app.timers.unregister(preview.tick)
