@@ -13,7 +13,7 @@ import matcap_native
 import numpy as np
 
 SIZE = 256
-SAMPLES = 2  # 256² × 2×2: ~5 ms, on the speed/error front (docs/conventions.md, Accuracy)
+SAMPLES = 2  # 256² × 2×2: 3 ms plain, 6 ms textured (2 cores), on the speed/error front (docs/conventions.md)
 DEBOUNCE_S = 0.05
 POLL_S = 0.02
 
