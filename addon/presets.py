@@ -11,7 +11,7 @@ import bpy
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import operators, preview, recipe_convert
+from . import files, operators, preview, recipe_convert
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -90,10 +90,18 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
     preset_menu = "MATCAP_MT_presets"
     preset_subdir = SUBDIR
 
+    def execute(self, context):
+        # The recipe first, so that a scene no recipe file can hold is reported, not written.
+        if not (self.remove_name or self.remove_active):
+            try:
+                self.recipe_json = matcap_native.normalize_recipe(operators.recipe_of(context.scene))
+            except ValueError as error:
+                self.report({"ERROR"}, str(error))
+                return {"CANCELLED"}
+        return super().execute(context)
+
     def add(self, context, filepath):
-        text = matcap_native.normalize_recipe(operators.recipe_of(context.scene))
-        with open(filepath, "w", encoding="utf-8") as out:
-            out.write(preset_text(text))
+        files.write_text_atomic(filepath, preset_text(self.recipe_json))
 
 
 classes = (MATCAP_OT_apply_recipe, MATCAP_MT_presets, MATCAP_OT_add_preset)

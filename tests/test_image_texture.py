@@ -82,6 +82,10 @@ def test_recipe_files_refer_to_the_images_file(scene, addon, tmp_path):
     with pytest.raises(RuntimeError, match="texture: the Image 'generated' has no file"):
         bpy.ops.matcap.save_recipe(filepath=str(tmp_path / "other.json"))
     assert not (tmp_path / "other.json").exists()
+    presets_before = addon.presets.preset_files()
+    with pytest.raises(RuntimeError, match="texture: the Image 'generated' has no file"):
+        bpy.ops.matcap.add_preset(name="Generated Look")
+    assert addon.presets.preset_files() == presets_before, "no preset written"
     # A generated image still bakes: from its pixels.
     assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
 
