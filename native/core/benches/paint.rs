@@ -23,9 +23,19 @@ pub fn mixed_shapes(count: usize) -> Vec<Shape> {
             let (x, y) = (next() * 1024.0, next() * 512.0);
             let color = [next(), next(), next()];
             match i % 4 {
-                0 => Shape::Point { position: [x, y], size: 2.0 + 14.0 * next(), color, round: next() < 0.5, opacity: 1.0 },
+                0 => Shape::Point {
+                    position: [x, y],
+                    size: 2.0 + 14.0 * next(),
+                    color,
+                    round: next() < 0.5,
+                    opacity: 1.0,
+                },
                 1 => Shape::Triangle {
-                    points: [[x, y], [x + 80.0 * (next() - 0.5), y + 80.0 * (next() - 0.5)], [x + 80.0 * (next() - 0.5), y + 80.0 * (next() - 0.5)]],
+                    points: [
+                        [x, y],
+                        [x + 80.0 * (next() - 0.5), y + 80.0 * (next() - 0.5)],
+                        [x + 80.0 * (next() - 0.5), y + 80.0 * (next() - 0.5)],
+                    ],
                     colors: [color, [next(), next(), next()], [next(), next(), next()]],
                     opacity: 0.5 + 0.5 * next(),
                 },
@@ -55,7 +65,8 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("paint");
     group.sample_size(30).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
     for count in [0usize, 1_000, 10_000] {
-        let spec = PaintSpec { shapes: mixed_shapes(count), interpolation: Interpolation::Srgb, ..PaintSpec::default() };
+        let spec =
+            PaintSpec { shapes: mixed_shapes(count), interpolation: Interpolation::Srgb, ..PaintSpec::default() };
         group.bench_with_input(BenchmarkId::new("1024x512", count), &spec, |b, s| b.iter(|| paint(s).unwrap()));
     }
     group.finish();

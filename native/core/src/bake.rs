@@ -102,9 +102,7 @@ impl<'a, T: Real> Setup<'a, T> {
             .par_chunks_mut(row)
             .zip(specular.par_chunks_mut(row))
             .enumerate()
-            .for_each_init(RowScratch::default, |scratch, (r, (d_row, s_row))| {
-                self.row(r, k, scratch, d_row, s_row)
-            });
+            .for_each_init(RowScratch::default, |scratch, (r, (d_row, s_row))| self.row(r, k, scratch, d_row, s_row));
         (diffuse, specular)
     }
 }
@@ -123,7 +121,15 @@ pub(crate) struct RowScratch<T> {
 
 impl<T: Real> Default for RowScratch<T> {
     fn default() -> Self {
-        RowScratch { nx: vec![], ny: vec![], nz: vec![], u: vec![], v: vec![], diffuse_sum: vec![], specular_sum: vec![] }
+        RowScratch {
+            nx: vec![],
+            ny: vec![],
+            nz: vec![],
+            u: vec![],
+            v: vec![],
+            diffuse_sum: vec![],
+            specular_sum: vec![],
+        }
     }
 }
 
@@ -263,12 +269,8 @@ mod tests {
     #[test]
     fn poles_and_seam_are_finite_and_continuous() {
         // Rotated so the north pole faces the viewer (x = −90°) or the seam does (y = 180°).
-        let texture = Texture::new(
-            8,
-            4,
-            (0..32).map(|i| [(i % 8) as f32 / 8.0, (i / 8) as f32 / 4.0, 0.5]).collect(),
-        )
-        .unwrap();
+        let texture =
+            Texture::new(8, 4, (0..32).map(|i| [(i % 8) as f32 / 8.0, (i / 8) as f32 / 4.0, 0.5]).collect()).unwrap();
         for rotation in [[-90.0, 0.0, 0.0], [90.0, 0.0, 0.0], [0.0, 180.0, 0.0]] {
             let r = Recipe { size: 65, rotation, ..one_light(Light::directional([0.0, 0.0, 1.0], [1.0; 3], 1.0), 1.0) };
             let m = bake_with_texture(&r, Some(&texture));
@@ -287,9 +289,7 @@ mod tests {
     fn texture_left_half_shows_on_the_left() {
         // Left half of the front (u in 0.25..0.5) red, right half (0.5..0.75) blue.
         let w = 16;
-        let texels = (0..w * 8)
-            .map(|i| if (i % w) * 2 < w { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] })
-            .collect();
+        let texels = (0..w * 8).map(|i| if (i % w) * 2 < w { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] }).collect();
         let texture = Texture::new(w, 8, texels).unwrap();
         let r = one_light(Light::directional([0.0, 0.0, 1.0], [1.0; 3], 1.0), 10.0);
         let m = bake_with_texture(&r, Some(&texture));

@@ -23,7 +23,8 @@ impl SrgbDecoder {
 
     pub fn new() -> Self {
         static TABLE: std::sync::OnceLock<[f32; SrgbDecoder::STEPS + 2]> = std::sync::OnceLock::new();
-        let table = TABLE.get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i.min(Self::STEPS) as f32 / Self::STEPS as f32)));
+        let table = TABLE
+            .get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i.min(Self::STEPS) as f32 / Self::STEPS as f32)));
         SrgbDecoder { table }
     }
 

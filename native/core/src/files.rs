@@ -6,7 +6,9 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::str::FromStr;
 
-use exr::prelude::{AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SpecificChannels, WritableImage, f16};
+use exr::prelude::{
+    f16, AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SpecificChannels, WritableImage,
+};
 use image::ImageEncoder;
 
 use crate::bake::Matcap;
@@ -75,7 +77,10 @@ pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) ->
     let n = passes.size * passes.size * 3;
     for (name, buf) in [("diffuse", passes.diffuse), ("specular", passes.specular), ("combined", passes.combined)] {
         if buf.len() != n {
-            return Err(Error::invalid(name, format!("a {s}×{s} matcap needs {n} floats (got {})", buf.len(), s = passes.size)));
+            return Err(Error::invalid(
+                name,
+                format!("a {s}×{s} matcap needs {n} floats (got {})", buf.len(), s = passes.size),
+            ));
         }
     }
     let size = passes.size;
@@ -112,7 +117,14 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
         return Err(Error::invalid("image", format!("must have 3 (RGB) or 4 (RGBA) channels (got {channels})")));
     }
     if width == 0 || height == 0 || data.len() != width * height * channels {
-        return Err(Error::invalid("image", format!("a {width}×{height}×{channels} image needs {} floats (got {})", width * height * channels, data.len())));
+        return Err(Error::invalid(
+            "image",
+            format!(
+                "a {width}×{height}×{channels} image needs {} floats (got {})",
+                width * height * channels,
+                data.len()
+            ),
+        ));
     }
     if format == Format::BlenderExr {
         return Err(Error::invalid("format", "exr2 (two-pass) needs a matcap's diffuse and specular passes"));
@@ -141,7 +153,8 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
         Format::Exr => {
             let at = |p: exr::math::Vec2<usize>, c: usize| data[(p.y() * width + p.x()) * channels + c];
             let result = if channels == 4 {
-                let pixels = SpecificChannels::rgba(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2), at(p, 3)));
+                let pixels =
+                    SpecificChannels::rgba(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2), at(p, 3)));
                 let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
                 Image::from_layer(layer).write().to_buffered(out)
             } else {
@@ -155,7 +168,13 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
     })
 }
 
-fn write_png(out: &mut BufWriter<File>, width: usize, height: usize, bytes: &[u8], colour: image::ExtendedColorType) -> std::result::Result<(), String> {
+fn write_png(
+    out: &mut BufWriter<File>,
+    width: usize,
+    height: usize,
+    bytes: &[u8],
+    colour: image::ExtendedColorType,
+) -> std::result::Result<(), String> {
     let encoder = image::codecs::png::PngEncoder::new(out);
     encoder.write_image(bytes, width as u32, height as u32, colour).map_err(|e| e.to_string())
 }
@@ -326,7 +345,10 @@ mod tests {
         assert!(err.to_string().starts_with("/nonexistent/dir/m.png: "), "{err}");
         let m = small();
         let short = Passes { combined: &m.combined[..10], ..m.passes() };
-        assert!(save(short, Path::new("x.png"), Format::Png8, false).unwrap_err().to_string().starts_with("combined: "));
+        assert!(save(short, Path::new("x.png"), Format::Png8, false)
+            .unwrap_err()
+            .to_string()
+            .starts_with("combined: "));
         assert!("tiff".parse::<Format>().unwrap_err().to_string().starts_with("format: unknown format"));
     }
 }

@@ -76,7 +76,11 @@ macro_rules! impl_real {
                     return self;
                 }
                 let t = self as i64 as $t;
-                if t > self { t - 1.0 } else { t }
+                if t > self {
+                    t - 1.0
+                } else {
+                    t
+                }
             }
             #[inline(always)]
             fn abs(self) -> Self {
@@ -102,19 +106,41 @@ impl_real!(f64, atan2: f64::atan2, acos: f64::acos);
 /// that loops over arrays of normals vectorise.
 #[inline(always)]
 pub fn acos_approx<T: Real>(x: T) -> T {
-    const A: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
+    const A: [f64; 8] = [
+        1.5707963050,
+        -0.2145988016,
+        0.0889789874,
+        -0.0501743046,
+        0.0308918810,
+        -0.0170881256,
+        0.0066700901,
+        -0.0012624911,
+    ];
     let ax = x.abs();
     let ax = if ax > T::ONE { T::ONE } else { ax };
     let poly = A.iter().rev().fold(T::ZERO, |acc, a| acc * ax + T::of(*a));
     let r = (T::ONE - ax).sqrt() * poly;
-    if x < T::ZERO { T::PI - r } else { r }
+    if x < T::ZERO {
+        T::PI - r
+    } else {
+        r
+    }
 }
 
 /// atan2 to within 2e-8 rad (Abramowitz & Stegun 4.4.49 on [0, 1] with octant reduction);
 /// atan2(0, 0) = 0. Branch-free, as `acos_approx`.
 #[inline(always)]
 pub fn atan2_approx<T: Real>(y: T, x: T) -> T {
-    const A: [f64; 8] = [-0.3333314528, 0.1999355085, -0.1420889944, 0.1065626393, -0.0752896400, 0.0429096138, -0.0161657367, 0.0028662257];
+    const A: [f64; 8] = [
+        -0.3333314528,
+        0.1999355085,
+        -0.1420889944,
+        0.1065626393,
+        -0.0752896400,
+        0.0429096138,
+        -0.0161657367,
+        0.0028662257,
+    ];
     let (ax, ay) = (x.abs(), y.abs());
     let steep = ay > ax;
     let big = if steep { ay } else { ax };
@@ -125,7 +151,11 @@ pub fn atan2_approx<T: Real>(y: T, x: T) -> T {
     let r = t + t * t2 * poly;
     let r = if steep { T::of(std::f64::consts::FRAC_PI_2) - r } else { r };
     let r = if x < T::ZERO { T::PI - r } else { r };
-    if y < T::ZERO { -r } else { r }
+    if y < T::ZERO {
+        -r
+    } else {
+        r
+    }
 }
 
 #[cfg(test)]

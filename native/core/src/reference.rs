@@ -90,10 +90,7 @@ pub mod recipes {
     }
 
     pub fn high_shininess() -> Recipe {
-        Recipe {
-            material: Material { shininess: 800.0, ks: 1.0, ..Material::default() },
-            ..Recipe::default()
-        }
+        Recipe { material: Material { shininess: 800.0, ks: 1.0, ..Material::default() }, ..Recipe::default() }
     }
 
     /// Three coloured lights at shininess 200.
@@ -139,8 +136,6 @@ mod tests {
             ("three lights", recipes::three_lights(), None),
         ];
         for (name, recipe, texture) in cases {
-            
-            
             assert_eq!((recipe.size, recipe.samples), (512, 4), "the default mode");
             let m = bake_with_texture(&recipe, texture);
             let r = bake_reference(&recipe, texture);

@@ -75,7 +75,13 @@ impl Texture {
     /// RGBA, whose alpha is ignored as Blender ignores it), rows from the top, decoded to
     /// linear light. Linear values below zero are taken as zero; NaN and infinities are
     /// refused.
-    pub fn from_pixels(width: usize, height: usize, channels: usize, data: &[f32], encoding: Encoding) -> Result<Texture> {
+    pub fn from_pixels(
+        width: usize,
+        height: usize,
+        channels: usize,
+        data: &[f32],
+        encoding: Encoding,
+    ) -> Result<Texture> {
         check_not_empty(width, height)?;
         if !(channels == 3 || channels == 4) {
             return Err(Error::invalid("texture", format!("needs 3 or 4 channels (got {channels})")));
@@ -224,9 +230,16 @@ mod tests {
         garbled[20..40].fill(0xAB);
         std::fs::write(&corrupt, &garbled).unwrap();
         let wide_png = dir.path().join("wide.png");
-        write_png(&wide_png, MAX_TEXTURE_SIDE + 1, 1, &vec![0; (MAX_TEXTURE_SIDE as usize + 1) * 3], image::ExtendedColorType::Rgb8);
+        write_png(
+            &wide_png,
+            MAX_TEXTURE_SIDE + 1,
+            1,
+            &vec![0; (MAX_TEXTURE_SIDE as usize + 1) * 3],
+            image::ExtendedColorType::Rgb8,
+        );
         let tall_exr = dir.path().join("tall.exr");
-        exr::prelude::write_rgb_file(&tall_exr, 1, MAX_TEXTURE_SIDE as usize + 1, |_, _| (0.0f32, 0.0f32, 0.0f32)).unwrap();
+        exr::prelude::write_rgb_file(&tall_exr, 1, MAX_TEXTURE_SIDE as usize + 1, |_, _| (0.0f32, 0.0f32, 0.0f32))
+            .unwrap();
         let text = dir.path().join("notes.jpg");
         std::fs::write(&text, b"hello").unwrap();
         for path in [&truncated, &corrupt, &wide_png, &tall_exr, &text, &dir.path().join("missing.png")] {

@@ -123,7 +123,8 @@ impl BakeResult {
     #[pyo3(signature = (path, format = "png", overwrite = false))]
     fn save(&self, py: Python<'_>, path: PathBuf, format: &str, overwrite: bool) -> PyResult<()> {
         let format: Format = format.parse().map_err(to_py)?;
-        let (d, s, c) = (self.diffuse.bind(py).readonly(), self.specular.bind(py).readonly(), self.combined.bind(py).readonly());
+        let (d, s, c) =
+            (self.diffuse.bind(py).readonly(), self.specular.bind(py).readonly(), self.combined.bind(py).readonly());
         let passes = Passes {
             size: self.size,
             diffuse: d.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?,
@@ -164,7 +165,12 @@ fn texture_of(texture: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Texture> {
 /// linear light, or sRGB-encoded values in [0, 1] with `texture_srgb`.
 #[pyfunction]
 #[pyo3(signature = (recipe, texture = None, texture_srgb = false))]
-fn bake(py: Python<'_>, recipe: &Bound<'_, PyAny>, texture: Option<&Bound<'_, PyAny>>, texture_srgb: bool) -> PyResult<BakeResult> {
+fn bake(
+    py: Python<'_>,
+    recipe: &Bound<'_, PyAny>,
+    texture: Option<&Bound<'_, PyAny>>,
+    texture_srgb: bool,
+) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
     let texture = texture.filter(|t| !t.is_none()).map(|t| texture_of(t, texture_srgb)).transpose()?;
     let m = py
@@ -204,7 +210,8 @@ fn paint<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>, srgb8: bool) -> PyResul
 #[pyo3(signature = (image, path, format = "png", overwrite = false))]
 fn save_image(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf, format: &str, overwrite: bool) -> PyResult<()> {
     let format: Format = format.parse().map_err(to_py)?;
-    let bad = || to_py(Error::invalid("image", "must be a C-contiguous float32 array of shape (height, width, 3 or 4)"));
+    let bad =
+        || to_py(Error::invalid("image", "must be a C-contiguous float32 array of shape (height, width, 3 or 4)"));
     let array: PyReadonlyArrayDyn<'_, f32> = image.extract().map_err(|_| bad())?;
     let shape = array.shape().to_vec();
     if shape.len() != 3 {

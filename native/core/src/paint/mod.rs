@@ -37,7 +37,14 @@ impl Painting {
     pub fn to_srgb8(&self) -> Vec<u8> {
         self.rgba
             .chunks_exact(4)
-            .flat_map(|p| [linear_to_srgb8(p[0]), linear_to_srgb8(p[1]), linear_to_srgb8(p[2]), (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8])
+            .flat_map(|p| {
+                [
+                    linear_to_srgb8(p[0]),
+                    linear_to_srgb8(p[1]),
+                    linear_to_srgb8(p[2]),
+                    (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
+                ]
+            })
             .collect()
     }
 }
@@ -179,7 +186,8 @@ mod tests {
         let points = [[10.0, 10.0], [200.0, 30.0], [60.0, 180.0]];
         let colors = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.2, 1.0]];
         for interpolation in [Interpolation::Srgb, Interpolation::Linear] {
-            let p = paint(&canvas(256, 256, interpolation, vec![Shape::Triangle { points, colors, opacity: 1.0 }])).unwrap();
+            let p = paint(&canvas(256, 256, interpolation, vec![Shape::Triangle { points, colors, opacity: 1.0 }]))
+                .unwrap();
             for (w0, w1) in [(0.6, 0.2), (0.2, 0.6), (0.34, 0.33), (0.1, 0.1), (0.5, 0.45)] {
                 let w = [w0, w1, 1.0 - w0 - w1];
                 let x = w[0] * points[0][0] + w[1] * points[1][0] + w[2] * points[2][0];
@@ -187,10 +195,16 @@ mod tests {
                 // The pixel whose centre is nearest; its own barycentric weights.
                 let (cx, cy) = ((x - 0.5).round(), (y - 0.5).round());
                 let (fx, fy) = (cx + 0.5, cy + 0.5);
-                let area = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+                let area = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+                    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+                };
                 let total = area(points[0], points[1], points[2]);
                 let q = [fx, fy];
-                let bw = [area(q, points[1], points[2]) / total, area(points[0], q, points[2]) / total, area(points[0], points[1], q) / total];
+                let bw = [
+                    area(q, points[1], points[2]) / total,
+                    area(points[0], q, points[2]) / total,
+                    area(points[0], points[1], q) / total,
+                ];
                 let got = px(&p, cx as usize, cy as usize);
                 for k in 0..3 {
                     let want = match interpolation {
@@ -202,7 +216,10 @@ mod tests {
                     };
                     let got_code = encode_srgb(got[k]) * 255.0;
                     let want_code = encode_srgb(want) * 255.0;
-                    assert!((got_code - want_code).abs() <= 1.0, "{interpolation:?} w={w:?} ch{k}: {got_code} vs {want_code}");
+                    assert!(
+                        (got_code - want_code).abs() <= 1.0,
+                        "{interpolation:?} w={w:?} ch{k}: {got_code} vs {want_code}"
+                    );
                 }
             }
         }
@@ -211,7 +228,11 @@ mod tests {
     #[test]
     fn edge_coverage_rises_monotonically_across_an_edge() {
         // A slanted edge; walk a row from outside to inside (linear space: value = coverage).
-        let tri = Shape::Triangle { points: [[0.0, -20.0], [130.0, 120.0], [200.0, -10.0]], colors: [[1.0; 3]; 3], opacity: 1.0 };
+        let tri = Shape::Triangle {
+            points: [[0.0, -20.0], [130.0, 120.0], [200.0, -10.0]],
+            colors: [[1.0; 3]; 3],
+            opacity: 1.0,
+        };
         let p = paint(&canvas(128, 64, Interpolation::Linear, vec![tri])).unwrap();
         for y in [5, 20, 40] {
             let row: Vec<f32> = (0..60).map(|x| px(&p, x, y)[0]).collect();
@@ -226,7 +247,14 @@ mod tests {
     #[test]
     fn circle_softness_follows_the_documented_profile() {
         let (r, s) = (30.0, 0.5);
-        let shape = Shape::Circle { center: [64.0, 32.0], radius: r, color: [1.0; 3], edge_color: None, softness: s, opacity: 1.0 };
+        let shape = Shape::Circle {
+            center: [64.0, 32.0],
+            radius: r,
+            color: [1.0; 3],
+            edge_color: None,
+            softness: s,
+            opacity: 1.0,
+        };
         let p = paint(&canvas(128, 64, Interpolation::Linear, vec![shape])).unwrap();
         for x in 64..100 {
             let d = (x as f64 + 0.5 - 64.0).hypot(32.5 - 32.0);
@@ -238,7 +266,14 @@ mod tests {
 
     #[test]
     fn circle_colour_goes_from_centre_to_edge_colour() {
-        let shape = Shape::Circle { center: [64.0, 64.0], radius: 40.0, color: [1.0, 0.0, 0.0], edge_color: Some([0.0, 0.0, 1.0]), softness: 0.0, opacity: 1.0 };
+        let shape = Shape::Circle {
+            center: [64.0, 64.0],
+            radius: 40.0,
+            color: [1.0, 0.0, 0.0],
+            edge_color: Some([0.0, 0.0, 1.0]),
+            softness: 0.0,
+            opacity: 1.0,
+        };
         let p = paint(&canvas(128, 128, Interpolation::Linear, vec![shape])).unwrap();
         let at = px(&p, 64 + 19, 63); // d = 20 from the centre: halfway
         let d = (19.5f64).hypot(0.5) / 40.0;
@@ -247,7 +282,8 @@ mod tests {
 
     #[test]
     fn opacity_composites_over_in_the_working_space() {
-        let red = Shape::Point { position: [8.0, 8.0], size: 10.0, color: [1.0, 0.0, 0.0], round: false, opacity: 0.25 };
+        let red =
+            Shape::Point { position: [8.0, 8.0], size: 10.0, color: [1.0, 0.0, 0.0], round: false, opacity: 0.25 };
         for interpolation in [Interpolation::Linear, Interpolation::Srgb] {
             let spec = PaintSpec { background: [0.0, 0.0, 0.5], ..canvas(16, 16, interpolation, vec![red.clone()]) };
             let got = px(&paint(&spec).unwrap(), 8, 8);
@@ -277,7 +313,15 @@ mod tests {
             Shape::Triangle { points: [[1.0, 1.0], [10.0, 10.0], [20.0, 20.0]], colors: [[1.0; 3]; 3], opacity: 1.0 },
             circle([16.0, 16.0], 0.0, [1.0; 3]),
             Shape::Point { position: [5.0, 5.0], size: 0.0, color: [1.0; 3], round: true, opacity: 1.0 },
-            Shape::SphereCircle { longitude: 0.0, latitude: 0.0, angular_radius: 0.0, color: [1.0; 3], edge_color: None, softness: 0.0, opacity: 1.0 },
+            Shape::SphereCircle {
+                longitude: 0.0,
+                latitude: 0.0,
+                angular_radius: 0.0,
+                color: [1.0; 3],
+                edge_color: None,
+                softness: 0.0,
+                opacity: 1.0,
+            },
             circle([16.0, 16.0], 5.0, [1.0; 3]).with_opacity(0.0),
         ];
         let p = paint(&canvas(32, 32, Interpolation::Srgb, shapes)).unwrap();
@@ -287,7 +331,9 @@ mod tests {
     impl Shape {
         fn with_opacity(self, o: f64) -> Shape {
             match self {
-                Shape::Circle { center, radius, color, edge_color, softness, .. } => Shape::Circle { center, radius, color, edge_color, softness, opacity: o },
+                Shape::Circle { center, radius, color, edge_color, softness, .. } => {
+                    Shape::Circle { center, radius, color, edge_color, softness, opacity: o }
+                }
                 other => other,
             }
         }
@@ -297,14 +343,34 @@ mod tests {
     fn bad_values_name_the_shape_and_field() {
         let err = |spec: PaintSpec| paint(&spec).unwrap_err().to_string();
         let nan = circle([f64::NAN, 1.0], 3.0, [1.0; 3]);
-        assert!(err(canvas(8, 8, Interpolation::Srgb, vec![circle([1.0, 1.0], 2.0, [1.0; 3]), nan])).starts_with("shapes[1].center[0]: must be a finite"));
-        let inf = Shape::Triangle { points: [[0.0, 0.0], [1.0, f64::INFINITY], [2.0, 0.0]], colors: [[1.0; 3]; 3], opacity: 1.0 };
+        assert!(err(canvas(8, 8, Interpolation::Srgb, vec![circle([1.0, 1.0], 2.0, [1.0; 3]), nan]))
+            .starts_with("shapes[1].center[0]: must be a finite"));
+        let inf = Shape::Triangle {
+            points: [[0.0, 0.0], [1.0, f64::INFINITY], [2.0, 0.0]],
+            colors: [[1.0; 3]; 3],
+            opacity: 1.0,
+        };
         assert!(err(canvas(8, 8, Interpolation::Srgb, vec![inf])).starts_with("shapes[0].points[1][1]: "));
         assert!(err(canvas(0, 0, Interpolation::Srgb, vec![])).starts_with("width: must be between 1 and 8192"));
         assert!(err(canvas(8, 9000, Interpolation::Srgb, vec![])).starts_with("height: "));
-        let soft = Shape::Circle { center: [1.0, 1.0], radius: 1.0, color: [1.0; 3], edge_color: None, softness: 2.0, opacity: 1.0 };
+        let soft = Shape::Circle {
+            center: [1.0, 1.0],
+            radius: 1.0,
+            color: [1.0; 3],
+            edge_color: None,
+            softness: 2.0,
+            opacity: 1.0,
+        };
         assert!(err(canvas(8, 8, Interpolation::Srgb, vec![soft])).starts_with("shapes[0].softness: "));
-        let lat = Shape::SphereCircle { longitude: 0.0, latitude: 95.0, angular_radius: 1.0, color: [1.0; 3], edge_color: None, softness: 0.0, opacity: 1.0 };
+        let lat = Shape::SphereCircle {
+            longitude: 0.0,
+            latitude: 95.0,
+            angular_radius: 1.0,
+            color: [1.0; 3],
+            edge_color: None,
+            softness: 0.0,
+            opacity: 1.0,
+        };
         assert!(err(canvas(8, 8, Interpolation::Srgb, vec![lat])).starts_with("shapes[0].latitude: "));
         let too_many = vec![circle([1.0, 1.0], 1.0, [1.0; 3]); MAX_SHAPES + 1];
         assert!(err(canvas(8, 8, Interpolation::Srgb, too_many)).starts_with("shapes: at most 100000"));
@@ -318,7 +384,8 @@ mod tests {
 
     #[test]
     fn the_most_shapes_allowed_still_paint() {
-        let shapes = (0..MAX_SHAPES).map(|i| circle([(i % 256) as f64, (i / 256 % 128) as f64], 1.5, [1.0, 0.5, 0.0])).collect();
+        let shapes =
+            (0..MAX_SHAPES).map(|i| circle([(i % 256) as f64, (i / 256 % 128) as f64], 1.5, [1.0, 0.5, 0.0])).collect();
         let p = paint(&canvas(256, 128, Interpolation::Srgb, shapes)).unwrap();
         assert!(p.rgba.iter().all(|v| v.is_finite()));
     }
@@ -330,9 +397,27 @@ mod tests {
                 let f = i as f64;
                 match i % 4 {
                     0 => circle([(f * 37.0) % 300.0, (f * 11.0) % 150.0], 5.0 + f % 20.0, [f % 3.0 / 3.0, 0.5, 1.0]),
-                    1 => Shape::Triangle { points: [[f % 290.0, f % 140.0], [(f * 3.0) % 300.0, 5.0], [40.0, (f * 7.0) % 150.0]], colors: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], opacity: 0.7 },
-                    2 => Shape::Point { position: [(f * 13.0) % 300.0, (f * 5.0) % 150.0], size: 6.0, color: [0.2, 0.9, 0.4], round: i % 8 == 2, opacity: 0.9 },
-                    _ => Shape::SphereCircle { longitude: f * 7.0, latitude: (f % 170.0) - 85.0, angular_radius: 8.0, color: [1.0; 3], edge_color: Some([0.0; 3]), softness: 0.3, opacity: 0.8 },
+                    1 => Shape::Triangle {
+                        points: [[f % 290.0, f % 140.0], [(f * 3.0) % 300.0, 5.0], [40.0, (f * 7.0) % 150.0]],
+                        colors: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                        opacity: 0.7,
+                    },
+                    2 => Shape::Point {
+                        position: [(f * 13.0) % 300.0, (f * 5.0) % 150.0],
+                        size: 6.0,
+                        color: [0.2, 0.9, 0.4],
+                        round: i % 8 == 2,
+                        opacity: 0.9,
+                    },
+                    _ => Shape::SphereCircle {
+                        longitude: f * 7.0,
+                        latitude: (f % 170.0) - 85.0,
+                        angular_radius: 8.0,
+                        color: [1.0; 3],
+                        edge_color: Some([0.0; 3]),
+                        softness: 0.3,
+                        opacity: 0.8,
+                    },
                 }
             })
             .collect();
@@ -363,8 +448,11 @@ mod tests {
     #[test]
     fn the_background_changes_under_the_same_shapes() {
         let shapes = vec![circle([16.0, 16.0], 6.0, [1.0, 0.0, 0.0])];
-        let a = paint(&PaintSpec { background: [0.0, 0.0, 1.0], ..canvas(32, 32, Interpolation::Srgb, shapes.clone()) }).unwrap();
-        let b = paint(&PaintSpec { background: [0.0, 1.0, 0.0], ..canvas(32, 32, Interpolation::Srgb, shapes) }).unwrap();
+        let a =
+            paint(&PaintSpec { background: [0.0, 0.0, 1.0], ..canvas(32, 32, Interpolation::Srgb, shapes.clone()) })
+                .unwrap();
+        let b =
+            paint(&PaintSpec { background: [0.0, 1.0, 0.0], ..canvas(32, 32, Interpolation::Srgb, shapes) }).unwrap();
         assert_eq!(px(&a, 16, 16), px(&b, 16, 16));
         assert_eq!(px(&a, 2, 2), [0.0, 0.0, 1.0]);
         assert_eq!(px(&b, 2, 2), [0.0, 1.0, 0.0]);
@@ -447,7 +535,13 @@ mod tests {
 
         #[test]
         fn painted_dots_land_where_the_viewer_expects() {
-            let dot = |x: f64| Shape::Point { position: [x, 256.0], size: 120.0, color: [1.0, 0.0, 0.0], round: true, opacity: 1.0 };
+            let dot = |x: f64| Shape::Point {
+                position: [x, 256.0],
+                size: 120.0,
+                color: [1.0, 0.0, 0.0],
+                round: true,
+                opacity: 1.0,
+            };
             let m = bake_painting(red_on_blue(vec![dot(512.0)]), [0.0; 3], 256);
             let c = rgb(&m, 128, 128);
             assert!(c[0] > 0.5 && c[2] < 0.01, "canvas centre → matcap centre: {c:?}");

@@ -94,7 +94,12 @@ fn lerp3(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
 /// Straight-alpha "over" of each column's (alpha, colour) onto an RGBA row; `shade` gets
 /// the column and its pixel centre's shape x (exact: half-integers step by 1).
 #[inline(always)]
-fn over_each(line: &mut [f32], cols: std::ops::Range<usize>, dx: f64, mut shade: impl FnMut(usize, f64) -> (f32, [f32; 3])) {
+fn over_each(
+    line: &mut [f32],
+    cols: std::ops::Range<usize>,
+    dx: f64,
+    mut shade: impl FnMut(usize, f64) -> (f32, [f32; 3]),
+) {
     let mut x = cols.start as f64 + 0.5 - dx;
     for col in cols {
         let (alpha, colour) = shade(col, x);
@@ -121,7 +126,11 @@ fn soft_profile(inside: f64, inv_soft: f64) -> f32 {
 
 /// 1/x, or 0 for 0 (no softness band).
 fn reciprocal_or_zero(x: f64) -> f64 {
-    if x > 0.0 { 1.0 / x } else { 0.0 }
+    if x > 0.0 {
+        1.0 / x
+    } else {
+        0.0
+    }
 }
 
 impl Prepared {
@@ -256,7 +265,11 @@ impl Prepared {
                 let w = grid.width as f64;
                 let denominator = cp * c0;
                 let reach = if denominator < 1e-12 {
-                    if sp * s0 >= *cos_outside { std::f64::consts::PI } else { return None }
+                    if sp * s0 >= *cos_outside {
+                        std::f64::consts::PI
+                    } else {
+                        return None;
+                    }
                 } else {
                     let q = (cos_outside - sp * s0) / denominator;
                     if q > 1.0 {
@@ -265,7 +278,11 @@ impl Prepared {
                     q.max(-1.0).acos()
                 };
                 let half = (reach / std::f64::consts::TAU * w + 1e-9).min(w / 2.0);
-                if half >= w / 2.0 { (x_centre - w / 2.0, x_centre + w / 2.0) } else { (x_centre - half, x_centre + half) }
+                if half >= w / 2.0 {
+                    (x_centre - w / 2.0, x_centre + w / 2.0)
+                } else {
+                    (x_centre - half, x_centre + half)
+                }
             }
         };
         (span.0 < span.1).then_some(span)
@@ -275,7 +292,15 @@ impl Prepared {
     /// space) whose pixel centres are at height `y`; shape x = column + ½ − `dx`. One match
     /// per row, so each kind gets its own tight loop.
     #[inline]
-    pub fn paint_row(&self, line: &mut [f32], cols: std::ops::Range<usize>, dx: f64, y: f64, row: usize, grid: &SphereGrid) {
+    pub fn paint_row(
+        &self,
+        line: &mut [f32],
+        cols: std::ops::Range<usize>,
+        dx: f64,
+        y: f64,
+        row: usize,
+        grid: &SphereGrid,
+    ) {
         let opacity = self.opacity;
         match &self.kind {
             Kind::Square { cx, cy, half, color } => {
@@ -318,13 +343,24 @@ impl Prepared {
                     (ramp(inside) * opacity, colour)
                 });
             }
-            Kind::Cap { lat_sin_cos: (s0, c0), lon_sin_cos: (sl0, cl0), rho, soft, cos_outside, cos_inside, color, edge, .. } => {
+            Kind::Cap {
+                lat_sin_cos: (s0, c0),
+                lon_sin_cos: (sl0, cl0),
+                rho,
+                soft,
+                cos_outside,
+                cos_inside,
+                color,
+                edge,
+                ..
+            } => {
                 // cos δ = sin φ sin φ0 + cos φ cos φ0 cos Δλ, with the grid's sines and cosines.
                 let (sp, cp) = grid.lat[row];
                 let (row_a, row_b) = (sp * s0, cp * c0);
                 let plain = *soft == 0.0 && color == edge;
                 let (inv_rho, inv_soft) = (1.0 / rho, reciprocal_or_zero(*soft));
-                let (to_px_x, to_px_y) = (std::f64::consts::TAU / grid.width as f64, std::f64::consts::PI / grid.height as f64);
+                let (to_px_x, to_px_y) =
+                    (std::f64::consts::TAU / grid.width as f64, std::f64::consts::PI / grid.height as f64);
                 over_each(line, cols, dx, |col, _| {
                     let (sl, cl) = grid.lon[col];
                     let cos_dlon = cl * cl0 + sl * sl0;
