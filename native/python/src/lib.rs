@@ -139,8 +139,16 @@ impl BakeResult {
     }
 }
 
-/// A float32 array of shape (height, width, 3 or 4), any strides, copied into a texture.
-fn texture_of(texture: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Texture> {
+/// A texture array's values, copied out of Python so that decoding runs without the GIL.
+struct Pixels {
+    width: usize,
+    height: usize,
+    channels: usize,
+    data: Vec<f32>,
+}
+
+/// A float32 array of shape (height, width, 3 or 4), any strides, copied.
+fn pixels_of(texture: &Bound<'_, PyAny>) -> PyResult<Pixels> {
     let bad = || to_py(Error::invalid("texture", "must be a float32 array of shape (height, width, 3 or 4)"));
     let array: PyReadonlyArrayDyn<'_, f32> = texture.extract().map_err(|_| bad())?;
     let shape = array.shape().to_vec();
@@ -156,8 +164,7 @@ fn texture_of(texture: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Texture> {
             None => data.extend(row.iter().copied()),
         }
     }
-    let encoding = if srgb { Encoding::Srgb } else { Encoding::Linear };
-    Texture::from_pixels(shape[1], shape[0], shape[2], &data, encoding).map_err(to_py)
+    Ok(Pixels { width: shape[1], height: shape[0], channels: shape[2], data })
 }
 
 /// Bake a recipe (dict or JSON string); the GIL is released while baking. `texture`, a
@@ -172,10 +179,12 @@ fn bake(
     texture_srgb: bool,
 ) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
-    let texture = texture.filter(|t| !t.is_none()).map(|t| texture_of(t, texture_srgb)).transpose()?;
+    let pixels = texture.filter(|t| !t.is_none()).map(pixels_of).transpose()?;
+    let encoding = if texture_srgb { Encoding::Srgb } else { Encoding::Linear };
     let m = py
-        .detach(|| match &texture {
-            Some(texture) => Ok(matcap_core::bake_with_texture(&recipe, Some(texture))),
+        .detach(|| match &pixels {
+            Some(p) => Texture::from_pixels(p.width, p.height, p.channels, &p.data, encoding)
+                .map(|texture| matcap_core::bake_with_texture(&recipe, Some(&texture))),
             None => matcap_core::bake(&recipe),
         })
         .map_err(to_py)?;
