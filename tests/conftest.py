@@ -3,6 +3,7 @@ bpy is imported), and the add-on is enabled from its source folder as an extensi
 
 import os
 import pathlib
+import subprocess
 import sys
 import tempfile
 
@@ -32,3 +33,28 @@ def scene(addon):
 @pytest.fixture
 def user_matcaps(addon):
     return pathlib.Path(addon.studio.user_matcap_dir())
+
+
+def _tmpfs(path: pathlib.Path, options: str):
+    """A tmpfs mounted at `path` for the test. Tests run as root, which writes through a chmod
+    0555 folder: file-system faults need a file system that has them."""
+    path.mkdir()
+    mount = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True, text=True)
+    if mount.returncode:
+        pytest.fail(f"cannot mount a tmpfs (the tests run as root): {mount.stderr.strip()}")
+    try:
+        yield path
+    finally:
+        subprocess.run(["umount", str(path)], check=True)
+
+
+@pytest.fixture
+def read_only_dir(tmp_path):
+    """An empty folder on a read-only file system."""
+    yield from _tmpfs(tmp_path / "read-only", "ro,size=1m")
+
+
+@pytest.fixture
+def full_disk_dir(tmp_path):
+    """An empty folder on a writable file system of 64 KiB, to fill up for full-disk faults."""
+    yield from _tmpfs(tmp_path / "full-disk", "size=64k")

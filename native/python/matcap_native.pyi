@@ -1,9 +1,12 @@
 """MatCap Creator's native bake (Rust core, PyO3 bindings).
 
-Recipes are dicts (or JSON text) as documented in docs/recipe.md. Validation errors raise
-ValueError whose message starts with the field path (``lights[2].direction: must be
-non-zero``); file errors raise OSError (FileExistsError when a file would be replaced
-without ``overwrite=True``).
+Recipes are Mappings (or JSON text) as documented in docs/recipe.md: numbers may be numpy
+scalars, lists may be tuples or numpy arrays, file paths may be ``os.PathLike``; an object
+given as an array, a set, bytes, a container inside itself or nesting deeper than 32 levels
+is refused. Validation errors raise ValueError whose message starts with the field path
+(``lights[2].direction: must be non-zero``); file errors raise the OSError subclass of the
+system's error (FileNotFoundError, PermissionError, ...; ``errno`` and ``filename`` set), and
+FileExistsError when a file would be replaced without ``overwrite=True``.
 """
 
 from os import PathLike

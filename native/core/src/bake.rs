@@ -247,6 +247,31 @@ mod tests {
     }
 
     #[test]
+    fn the_brightest_texture_with_the_largest_coefficients_stays_finite() {
+        use crate::recipe::{Material, MAX_LEVEL, MAX_LIGHTS};
+        use crate::texture::Encoding;
+        let texture = Texture::from_pixels(4, 4, 3, &[1e24; 48], Encoding::Linear).unwrap();
+        let light = Light::directional([0.2, 0.3, 1.0], [MAX_LEVEL; 3], MAX_LEVEL);
+        let r = Recipe {
+            size: 8,
+            material: Material {
+                ka: MAX_LEVEL,
+                kd: MAX_LEVEL,
+                ks: MAX_LEVEL,
+                shininess: 1.0,
+                ambient: [MAX_LEVEL; 3],
+                diffuse: [MAX_LEVEL; 3],
+                specular: [MAX_LEVEL; 3],
+            },
+            ambient_light: [MAX_LEVEL; 3],
+            lights: vec![light; MAX_LIGHTS],
+            ..Recipe::default()
+        };
+        let m = bake_with_texture(&r, Some(&texture));
+        assert_finite_and_bounded(&m, 2e22);
+    }
+
+    #[test]
     fn hdr_values_are_kept() {
         let m = bake(&one_light(Light::directional([0.0, 0.0, 1.0], [1.0; 3], 150.0), 50.0)).unwrap();
         let peak = m.specular.iter().cloned().fold(0.0f32, f32::max);

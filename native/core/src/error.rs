@@ -1,5 +1,6 @@
 //! The one error type of the core. The Python binding converts it in one place:
-//! `Invalid` → ValueError, `Exists` → FileExistsError, `File` → OSError.
+//! `Invalid` → ValueError, `Exists` → FileExistsError, `File` → OSError (the subclass its
+//! `errno` selects: FileNotFoundError, PermissionError, ...).
 
 use std::path::{Path, PathBuf};
 
@@ -9,9 +10,11 @@ pub enum Error {
     /// `lights[2].direction`.
     #[error("{field}: {message}")]
     Invalid { field: String, message: String },
-    /// A file could not be read, decoded or written.
+    /// A file could not be read, decoded or written. `errno` is the operating system's error
+    /// number where the system refused (missing file, no permission, disk full), None where
+    /// the content was at fault.
     #[error("{}: {message}", path.display())]
-    File { path: PathBuf, message: String },
+    File { path: PathBuf, message: String, errno: Option<i32> },
     /// The output file exists and the caller did not ask to overwrite it.
     #[error("{}: already exists (pass overwrite=True to replace it)", path.display())]
     Exists { path: PathBuf },
@@ -24,7 +27,58 @@ impl Error {
         Error::Invalid { field: field.into(), message: message.into() }
     }
 
+    /// A file whose content (or name) is at fault.
     pub fn file(path: &Path, message: impl std::fmt::Display) -> Self {
-        Error::File { path: path.to_path_buf(), message: message.to_string() }
+        Error::File { path: path.to_path_buf(), message: message.to_string(), errno: None }
     }
+
+    /// A file the system refused: `context` says what was being done. The message is the
+    /// system's own, never a path some library added (a temporary file's name means nothing
+    /// to the user).
+    pub fn io(path: &Path, context: &str, error: &std::io::Error) -> Self {
+        let system = os_error(error);
+        let errno = system.and_then(|e| e.raw_os_error()).filter(|_| cfg!(unix)).or_else(|| errno_of(error.kind()));
+        // The system's words, without Rust's " (os error N)": Python shows the number itself.
+        let words = |e: &std::io::Error| {
+            e.to_string().trim_end_matches(&format!(" (os error {})", e.raw_os_error().unwrap_or_default())).to_owned()
+        };
+        let reason = match errno {
+            Some(n) if cfg!(unix) => words(&std::io::Error::from_raw_os_error(n)),
+            _ => system.map_or_else(|| error.kind().to_string(), words),
+        };
+        Error::File { path: path.to_path_buf(), message: format!("{context}: {reason}"), errno }
+    }
+}
+
+/// The operating system's error inside `error`: itself, or one a library wrapped (`tempfile`
+/// adds its temporary file's path, and hides the number; the kind survives).
+fn os_error(error: &std::io::Error) -> Option<&std::io::Error> {
+    if error.raw_os_error().is_some() {
+        return Some(error);
+    }
+    let mut source = error.get_ref().map(|e| e as &(dyn std::error::Error + 'static));
+    while let Some(e) = source {
+        if let Some(io) = e.downcast_ref::<std::io::Error>().filter(|io| io.raw_os_error().is_some()) {
+            return Some(io);
+        }
+        source = e.source();
+    }
+    None
+}
+
+/// The C library's error number for a kind of failure, where the system's own is not at hand
+/// (wrapped away, or a Windows code rather than an errno): what Python's OSError needs to
+/// pick its subclass.
+pub(crate) fn errno_of(kind: std::io::ErrorKind) -> Option<i32> {
+    use std::io::ErrorKind::*;
+    Some(match kind {
+        NotFound => libc::ENOENT,
+        PermissionDenied => libc::EACCES,
+        AlreadyExists => libc::EEXIST,
+        IsADirectory => libc::EISDIR,
+        NotADirectory => libc::ENOTDIR,
+        ReadOnlyFilesystem => libc::EROFS,
+        StorageFull => libc::ENOSPC,
+        _ => return None,
+    })
 }

@@ -16,7 +16,7 @@ use crate::colour::{linear_to_srgb16, linear_to_srgb8};
 use crate::error::{Error, Result};
 
 /// The largest finite half float; brighter values are clamped to it in half-float files.
-const HALF_MAX: f32 = 65504.0;
+pub(crate) const HALF_MAX: f32 = 65504.0;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
@@ -106,7 +106,7 @@ pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) ->
                 .collect(),
         );
         let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
-        Image::from_layer(layer).write().to_buffered(out).map_err(|e| e.to_string())
+        Image::from_layer(layer).write().to_buffered(out).map_err(Failure::from)
     })
 }
 
@@ -162,7 +162,7 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
                 let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
                 Image::from_layer(layer).write().to_buffered(out)
             };
-            result.map_err(|e| e.to_string())
+            result.map_err(Failure::from)
         }
         Format::BlenderExr => unreachable!("rejected above"),
     })
@@ -174,18 +174,48 @@ fn write_png(
     height: usize,
     bytes: &[u8],
     colour: image::ExtendedColorType,
-) -> std::result::Result<(), String> {
+) -> std::result::Result<(), Failure> {
     let encoder = image::codecs::png::PngEncoder::new(out);
-    encoder.write_image(bytes, width as u32, height as u32, colour).map_err(|e| e.to_string())
+    encoder.write_image(bytes, width as u32, height as u32, colour).map_err(Failure::from)
+}
+
+/// Why writing a file's content failed: the system refused (a full disk), or the encoder did.
+#[derive(Debug)]
+pub enum Failure {
+    Io(std::io::Error),
+    Encode(String),
+}
+
+impl From<image::ImageError> for Failure {
+    fn from(e: image::ImageError) -> Self {
+        match e {
+            image::ImageError::IoError(io) => Failure::Io(io),
+            other => Failure::Encode(other.to_string()),
+        }
+    }
+}
+
+impl From<exr::error::Error> for Failure {
+    fn from(e: exr::error::Error) -> Self {
+        match e {
+            exr::error::Error::Io(io) => Failure::Io(io),
+            other => Failure::Encode(other.to_string()),
+        }
+    }
 }
 
 /// Write through a temporary file in the target's folder, then rename it into place, so a
-/// reader never sees half a file and a failure leaves the old file (or none) behind.
+/// reader never sees half a file and a failure leaves the old file (or none) behind. Errors
+/// name `path`, never the temporary file.
 pub fn write_atomic(
     path: &Path,
     overwrite: bool,
-    write: impl FnOnce(&mut BufWriter<File>) -> std::result::Result<(), String>,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::result::Result<(), Failure>,
 ) -> Result<()> {
+    if path.is_dir() {
+        let errno = crate::error::errno_of(std::io::ErrorKind::IsADirectory);
+        return Err(Error::File { path: path.to_path_buf(), message: "is a folder, not a file".into(), errno });
+    }
     if !overwrite && path.exists() {
         return Err(Error::Exists { path: path.to_path_buf() });
     }
@@ -202,16 +232,20 @@ pub fn write_atomic(
     builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
     let tmp = builder
         .tempfile_in(dir)
-        .map_err(|e| Error::file(path, format!("cannot create a file in {}: {e}", dir.display())))?;
-    let mut out = BufWriter::new(tmp.reopen().map_err(|e| Error::file(path, e))?);
-    write(&mut out).map_err(|e| Error::file(path, format!("cannot encode: {e}")))?;
-    out.flush().map_err(|e| Error::file(path, e))?;
-    out.get_ref().sync_all().map_err(|e| Error::file(path, e))?;
+        .map_err(|e| Error::io(path, &format!("cannot create a file in {}", dir.display()), &e))?;
+    let cannot_write = |e: std::io::Error| Error::io(path, "cannot write", &e);
+    let mut out = BufWriter::new(tmp.reopen().map_err(cannot_write)?);
+    write(&mut out).map_err(|failure| match failure {
+        Failure::Io(e) => cannot_write(e),
+        Failure::Encode(message) => Error::file(path, format!("cannot encode: {message}")),
+    })?;
+    out.flush().map_err(cannot_write)?;
+    out.get_ref().sync_all().map_err(cannot_write)?;
     drop(out);
     let persisted = if overwrite { tmp.persist(path) } else { tmp.persist_noclobber(path) };
     persisted.map_err(|e| match e.error.kind() {
         std::io::ErrorKind::AlreadyExists => Error::Exists { path: path.to_path_buf() },
-        _ => Error::file(path, e.error),
+        _ => Error::io(path, "cannot move the new file into place", &e.error),
     })?;
     Ok(())
 }
@@ -334,9 +368,27 @@ mod tests {
     fn a_failed_encode_leaves_nothing_behind() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.png");
-        let err = write_atomic(&path, false, |_| Err("boom".into())).unwrap_err();
+        let err = write_atomic(&path, false, |_| Err(Failure::Encode("boom".into()))).unwrap_err();
         assert!(err.to_string().contains("boom"));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn system_refusals_carry_their_error_number_and_never_a_temporary_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("no/such/m.png");
+        let err = save(small().passes(), &missing, Format::Png8, false).unwrap_err();
+        let Error::File { errno, ref message, .. } = err else { panic!("{err}") };
+        assert_eq!(errno, Some(std::io::Error::from(std::io::ErrorKind::NotFound).raw_os_error().unwrap_or(2)));
+        assert!(!message.contains(".part"), "{message}");
+        let folder = dir.path().join("a folder");
+        std::fs::create_dir(&folder).unwrap();
+        for overwrite in [false, true] {
+            let err = save(small().passes(), &folder, Format::Png8, overwrite).unwrap_err();
+            assert!(err.to_string().ends_with("is a folder, not a file"), "{err}");
+            assert!(matches!(err, Error::File { errno: Some(_), .. }), "{err:?}");
+        }
+        assert!(folder.is_dir());
     }
 
     #[test]

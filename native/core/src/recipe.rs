@@ -98,6 +98,9 @@ fn one() -> f64 {
     1.0
 }
 
+/// The error for a name JSON cannot hold in a field that is not a file path.
+pub(crate) const ONLY_PATHS_MAY_BE_OS_NAMES: &str = "must be UTF-8 text (only file paths may be other names)";
+
 /// A directional light without a direction is a headlight, from the viewer.
 pub const DEFAULT_DIRECTION: [f64; 3] = [0.0, 0.0, 1.0];
 /// A point light without a position sits in front of the sphere, on the view axis.
@@ -152,38 +155,59 @@ impl Recipe {
     /// Parse and validate a JSON recipe.
     pub fn from_json(text: &str) -> Result<Recipe> {
         let mut de = serde_json::Deserializer::from_str(text);
-        let recipe: Recipe = serde_path_to_error::deserialize(&mut de).map_err(parse_error)?;
+        let value = serde_path_to_error::deserialize(&mut de).map_err(|e| named(e, "recipe"))?;
         de.end().map_err(|e| Error::invalid("recipe", e.to_string()))?;
-        recipe.validate()?;
-        Ok(recipe)
+        Recipe::from_value(value)
     }
 
     /// Parse and validate a recipe given as a JSON value (what the Python binding builds).
     pub fn from_value(value: serde_json::Value) -> Result<Recipe> {
-        let recipe: Recipe = serde_path_to_error::deserialize(value).map_err(parse_error)?;
+        let recipe: Recipe = parse(value, "recipe")?;
         recipe.validate()?;
         Ok(recipe)
     }
 
     /// Read a recipe file; a relative texture path is taken from the file's folder.
     pub fn from_file(path: &Path) -> Result<Recipe> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "cannot read the recipe", &e))?;
         let mut recipe = Recipe::from_json(&text)?;
-        let image = match &mut recipe.texture {
-            Some(TextureSource::Image(image)) => Some(image),
-            Some(TextureSource::Paint(PaintSpec { image: Some(image), .. })) => Some(image),
-            _ => None,
-        };
-        if let Some(image) = image {
-            if image.is_relative() {
-                *image = path.parent().unwrap_or(Path::new("")).join(&*image);
-            }
+        if let Some((field, image)) = recipe.image_path().filter(|(_, image)| image.is_relative()) {
+            let resolved = path.parent().unwrap_or(Path::new("")).join(image);
+            recipe.set_path(field, resolved)?;
         }
         Ok(recipe)
     }
 
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a recipe always serialises")
+    /// The image file the recipe reads, if any, and its field.
+    pub fn image_path(&self) -> Option<(&'static str, &Path)> {
+        match &self.texture {
+            Some(TextureSource::Image(image)) => Some(("texture.image", image)),
+            Some(TextureSource::Paint(PaintSpec { image: Some(image), .. })) => Some(("texture.paint.image", image)),
+            _ => None,
+        }
+    }
+
+    /// The recipe as JSON text. A texture path that is not UTF-8 (a file name some systems
+    /// allow) cannot be JSON text: an error that names the field.
+    pub fn to_json(&self) -> Result<String> {
+        if let Some((field, image)) = self.image_path().filter(|(_, image)| image.to_str().is_none()) {
+            return Err(Error::invalid(
+                field,
+                format!("{} is not UTF-8, which JSON text must be: rename the file", image.display()),
+            ));
+        }
+        Ok(serde_json::to_string_pretty(self).expect("a recipe with UTF-8 paths always serialises"))
+    }
+
+    /// Give the path field `field` (`texture.image` or `texture.paint.image`, as the recipe
+    /// names it) an operating-system path that JSON cannot hold. Other fields must be text.
+    pub fn set_path(&mut self, field: &str, path: PathBuf) -> Result<()> {
+        match (field, &mut self.texture) {
+            ("texture.image", Some(TextureSource::Image(image))) => *image = path,
+            ("texture.paint.image", Some(TextureSource::Paint(PaintSpec { image: Some(image), .. }))) => *image = path,
+            _ => return Err(Error::invalid(field, ONLY_PATHS_MAY_BE_OS_NAMES)),
+        }
+        Ok(())
     }
 
     /// Check every value's domain (docs/recipe.md); the error names the field.
@@ -260,11 +284,48 @@ impl Light {
     }
 }
 
-pub(crate) fn parse_error(e: serde_path_to_error::Error<serde_json::Error>) -> Error {
+/// `T` from a JSON value, with errors that name the field. serde would also read a struct
+/// from an array, field by field in order (`[2.0, 1, 0.5]` as a material): refused here, so
+/// objects are objects. `root` names the whole document in errors.
+pub(crate) fn parse<T: serde::de::DeserializeOwned + Serialize>(value: serde_json::Value, root: &str) -> Result<T> {
+    let parsed: T = serde_path_to_error::deserialize(&value).map_err(|e| named(e, root))?;
+    let written = serde_json::to_value(&parsed).map_err(|e| Error::invalid(root, e.to_string()))?;
+    objects_are_objects(&value, &written, &At::root(""), root)?;
+    Ok(parsed)
+}
+
+/// A serde error under the field it happened at.
+fn named(e: serde_path_to_error::Error<serde_json::Error>, root: &str) -> Error {
     let path = e.path().to_string();
-    // An error before any field (bad syntax, not an object) has the path "." or "?".
-    let field = if path == "." || path == "?" { "recipe".to_string() } else { path };
+    // An error before any field (not an object at all) has the path "." or "?".
+    let field = if path == "." || path == "?" { root.to_string() } else { path };
     Error::invalid(field, e.into_inner().to_string())
+}
+
+/// Where `written` (the parsed value written back) has an object, `given` must have one.
+fn objects_are_objects(given: &serde_json::Value, written: &serde_json::Value, at: &At, root: &str) -> Result<()> {
+    use serde_json::Value;
+    match (given, written) {
+        (Value::Object(given), Value::Object(written)) => {
+            for (key, value) in given {
+                if let Some(w) = written.get(key) {
+                    objects_are_objects(value, w, &at.field(key), root)?;
+                }
+            }
+        }
+        (Value::Array(given), Value::Array(written)) => {
+            for (i, (value, w)) in given.iter().zip(written).enumerate() {
+                objects_are_objects(value, w, &at.index(i), root)?;
+            }
+        }
+        (other, Value::Object(_)) => {
+            let got = if other.is_array() { "an array" } else { "not an object" };
+            let field = at.to_string();
+            return Err(Error::invalid(if field.is_empty() { root } else { &field }, format!("must be an object ({got})")));
+        }
+        _ => {}
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -285,7 +346,7 @@ mod tests {
         let mut r = Recipe::default();
         r.texture = Some(TextureSource::Image("checker.png".into()));
         r.lights.push(Light::point([0.0, 2.0, 2.0], [1.0, 0.5, 0.0], 3.0));
-        assert_eq!(Recipe::from_json(&r.to_json()).unwrap(), r);
+        assert_eq!(Recipe::from_json(&r.to_json().unwrap()).unwrap(), r);
     }
 
     #[test]
@@ -311,6 +372,34 @@ mod tests {
         assert!(err(r#"{"texture": {"video": "a.mp4"}}"#).starts_with("texture: unknown variant"));
         assert!(err("{").starts_with("recipe: "), "{}", err("{"));
         assert!(err("{} {}").starts_with("recipe: trailing characters"));
+    }
+
+    #[test]
+    fn objects_must_be_objects_not_arrays() {
+        assert_eq!(err("[]"), "recipe: must be an object (an array)");
+        assert_eq!(err(r#"{"material": [2.0, 1, 0.5, 40]}"#), "material: must be an object (an array)");
+        assert_eq!(err(r#"{"lights": [{}, []]}"#), "lights[1]: must be an object (an array)");
+        let shape = r#"{"texture": {"paint": {"shapes": [{"type": "point", "position": [1, 1]}, ["circle", [5, 5], 3]]}}}"#;
+        assert_eq!(err(shape), "texture.paint.shapes[1]: must be an object (an array)");
+        assert_eq!(err(r#"{"texture": {"paint": [8, 4]}}"#), "texture.paint: must be an object (an array)");
+        // Arrays stay arrays.
+        assert!(err(r#"{"rotation": {"x": 1}}"#).starts_with("rotation: invalid type: map"));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_path_json_cannot_hold_names_its_field() {
+        use std::os::unix::ffi::OsStrExt;
+        let odd = PathBuf::from(std::ffi::OsStr::from_bytes(b"x\xff.png"));
+        let mut r = Recipe::from_json(r#"{"texture": {"image": "placeholder"}}"#).unwrap();
+        r.set_path("texture.image", odd.clone()).unwrap();
+        assert_eq!(r.texture, Some(TextureSource::Image(odd.clone())));
+        assert!(r.to_json().unwrap_err().to_string().starts_with("texture.image: "), "{:?}", r.to_json());
+        let mut painted = Recipe::from_json(r#"{"texture": {"paint": {"image": "p"}}}"#).unwrap();
+        painted.set_path("texture.paint.image", odd.clone()).unwrap();
+        assert!(painted.to_json().unwrap_err().to_string().starts_with("texture.paint.image: "));
+        let e = Recipe::default().set_path("lights[0].type", odd).unwrap_err().to_string();
+        assert!(e.starts_with("lights[0].type: must be UTF-8 text"), "{e}");
     }
 
     #[test]

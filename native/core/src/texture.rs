@@ -21,6 +21,12 @@ pub enum Encoding {
     Linear,
 }
 
+/// The brightest texel: the largest half float (what Blender's matcap files and half-float
+/// images hold), so that every product of the bake stays finite in f32 (texel ·
+/// coefficient · colour · light colour · intensity · 16 lights < 2e22). Brighter values from
+/// files or arrays (an HDR's sun) are clamped to it on decoding.
+pub const MAX_TEXEL: f32 = crate::files::HALF_MAX;
+
 /// An equirectangular texture in linear light, row 0 = the north pole.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
@@ -42,10 +48,10 @@ impl Texture {
         // One branch-free pass (vectorised; `contains` short-circuits and halves the speed);
         // the position only when something is wrong.
         #[allow(clippy::manual_range_contains)]
-        let valid = |c: f32| (c >= 0.0) & (c <= f32::MAX);
+        let valid = |c: f32| (c >= 0.0) & (c <= MAX_TEXEL);
         if !texels.iter().fold(true, |ok, t| ok & valid(t[0]) & valid(t[1]) & valid(t[2])) {
             let i = texels.iter().position(|t| !t.iter().all(|c| valid(*c))).unwrap_or_default();
-            return Err(Error::invalid("texture", format!("texel {i} is negative or not finite")));
+            return Err(Error::invalid("texture", format!("texel {i} is negative, above {MAX_TEXEL} or not finite")));
         }
         Ok(Texture { width, height, texels })
     }
@@ -54,9 +60,9 @@ impl Texture {
     /// (EXR, HDR) as linear; alpha is ignored, as Blender ignores it.
     pub fn load(path: &Path) -> Result<Texture> {
         let mut reader = image::ImageReader::open(path)
-            .map_err(|e| Error::file(path, format!("cannot open the texture: {e}")))?
+            .map_err(|e| Error::io(path, "cannot open the texture", &e))?
             .with_guessed_format()
-            .map_err(|e| Error::file(path, format!("cannot read the texture: {e}")))?;
+            .map_err(|e| Error::io(path, "cannot read the texture", &e))?;
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_TEXTURE_SIDE);
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
@@ -73,7 +79,7 @@ impl Texture {
 
     /// A texture from `width`×`height` pixels of `channels` interleaved values (3: RGB, 4:
     /// RGBA, whose alpha is ignored as Blender ignores it), rows from the top, decoded to
-    /// linear light. Linear values below zero are taken as zero; NaN and infinities are
+    /// linear light. Linear values are clamped to [0, MAX_TEXEL]; NaN and infinities are
     /// refused.
     pub fn from_pixels(
         width: usize,
@@ -99,7 +105,7 @@ impl Texture {
             ));
         }
         let texels = match encoding {
-            Encoding::Linear => decode_pixels(data, channels, |v| v.max(0.0))?,
+            Encoding::Linear => decode_pixels(data, channels, |v| v.clamp(0.0, MAX_TEXEL))?,
             Encoding::Srgb => {
                 let srgb = SrgbDecoder::new();
                 decode_pixels(data, channels, |v| srgb.decode(v.clamp(0.0, 1.0)))?
@@ -259,6 +265,8 @@ mod tests {
         assert!((t.texels[0][0] - 0.2158).abs() < 1e-4 && t.texels[0][2] == 1.0 && t.texels[1][0] == 1.0);
         let linear = Texture::from_pixels(1, 2, 3, &[3.5, -0.01, 0.25, 0.0, 1.0, 2.0], Encoding::Linear).unwrap();
         assert_eq!(linear.texels, vec![[3.5, 0.0, 0.25], [0.0, 1.0, 2.0]]);
+        let bright = Texture::from_pixels(1, 1, 3, &[1e24, f32::MAX, 5e3], Encoding::Linear).unwrap();
+        assert_eq!(bright.texels, vec![[MAX_TEXEL, MAX_TEXEL, 5e3]], "bounded as colours are");
     }
 
     #[test]
@@ -283,5 +291,6 @@ mod tests {
         assert!(Texture::new(0, 4, vec![]).is_err());
         assert!(Texture::new(2, 2, vec![[0.0; 3]; 3]).is_err());
         assert!(Texture::new(1, 1, vec![[f32::NAN, 0.0, 0.0]]).is_err());
+        assert!(Texture::new(1, 1, vec![[0.0, 1e24, 0.0]]).is_err());
     }
 }

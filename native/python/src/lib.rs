@@ -8,90 +8,189 @@ use matcap_core::paint::PaintSpec;
 use matcap_core::texture::{Encoding, Texture};
 use matcap_core::{Error, Recipe};
 use numpy::ndarray::Array3;
-use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{
+    PyBool, PyByteArray, PyBytes, PyFloat, PyFrozenSet, PyInt, PyMapping, PySequence, PySet, PyString,
+};
+use serde_json::Value;
 
-/// The one conversion of core errors into Python exceptions.
+/// The one conversion of core errors into Python exceptions. A file error with the system's
+/// error number becomes OSError(errno, message, path), which Python turns into the matching
+/// subclass (FileNotFoundError, PermissionError, IsADirectoryError, ...).
 fn to_py(e: Error) -> PyErr {
     match e {
         Error::Invalid { .. } => PyValueError::new_err(e.to_string()),
         Error::Exists { .. } => PyFileExistsError::new_err(e.to_string()),
-        Error::File { .. } => PyOSError::new_err(e.to_string()),
+        Error::File { path, message, errno: Some(errno) } => PyOSError::new_err((errno, message, path.into_os_string())),
+        Error::File { errno: None, .. } => PyOSError::new_err(e.to_string()),
     }
 }
 
-/// A Python recipe (dict-like or JSON text) as a JSON value. Non-finite floats, which JSON
-/// cannot hold, are rejected here with the path of the field, as the core names fields.
-fn to_json(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<serde_json::Value> {
-    use serde_json::Value;
-    let invalid = |message: String| to_py(Error::invalid(if path.is_empty() { "recipe" } else { path }, message));
-    if obj.is_none() {
-        return Ok(Value::Null);
+/// The deepest nesting a recipe may have. Its own deepest field is 7 levels down
+/// (`texture.paint.shapes[i].points[j][k]`); the bound keeps the conversion's recursion far
+/// below any thread's stack, Blender's smaller ones included.
+const MAX_DEPTH: usize = 32;
+
+/// A Python recipe or painting (any Mapping of plain values: numbers, numpy scalars and
+/// arrays, text, os.PathLike, lists, tuples) as a JSON value, with errors that name the
+/// field as the core does. Text JSON cannot hold (a file name that is not UTF-8, decoded by
+/// Python with surrogate escapes) is kept aside in `os_paths` for the core's `set_path`.
+struct ToJson {
+    /// What the whole document is called in errors: "recipe" or "painting".
+    root: &'static str,
+    /// The containers being converted, by address: meeting one again is a cycle.
+    open: Vec<usize>,
+    os_paths: Vec<(String, PathBuf)>,
+}
+
+impl ToJson {
+    fn new(root: &'static str) -> Self {
+        ToJson { root, open: Vec::new(), os_paths: Vec::new() }
     }
-    if obj.is_instance_of::<PyBool>() {
-        return Ok(Value::Bool(obj.extract()?));
+
+    fn invalid(&self, path: &str, message: impl Into<String>) -> PyErr {
+        to_py(Error::invalid(if path.is_empty() { self.root } else { path }, message))
     }
-    if obj.is_instance_of::<PyInt>() || (!obj.is_instance_of::<PyFloat>() && obj.hasattr("__index__")?) {
-        if let Ok(v) = obj.extract::<i64>() {
-            return Ok(Value::from(v));
+
+    fn value(&mut self, obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+        let py = obj.py();
+        if obj.is_none() {
+            return Ok(Value::Null);
         }
-        return Err(invalid(format!("integer {obj} is out of range")));
+        if obj.is_instance_of::<PyBool>() {
+            return Ok(Value::Bool(obj.extract()?));
+        }
+        // numpy scalars and arrays as the Python values they hold (a 0-d array: its scalar).
+        if obj.is_instance_of::<PyUntypedArray>() || obj.is_instance(&numpy_generic(py)?)? {
+            return self.value(&obj.call_method0("tolist")?, path);
+        }
+        if obj.is_instance_of::<PyInt>() {
+            return match obj.extract::<i64>() {
+                Ok(v) => Ok(Value::from(v)),
+                Err(_) => Err(self.invalid(path, format!("integer {obj} is out of range"))),
+            };
+        }
+        if obj.is_instance_of::<PyFloat>() {
+            return self.number(obj.extract()?, path);
+        }
+        if let Ok(text) = obj.cast::<PyString>() {
+            return self.text(text, path);
+        }
+        if obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() {
+            return Err(self.invalid(path, "bytes are not text: give a str"));
+        }
+        if obj.hasattr("__fspath__")? {
+            return self.text(&py.import("os")?.call_method1("fspath", (obj,))?.cast_into::<PyString>()?, path);
+        }
+        if obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() {
+            return Err(self.invalid(path, "a set has no order: give a list"));
+        }
+        let mapping = obj.cast::<PyMapping>().ok();
+        let sequence = if mapping.is_none() { obj.cast::<PySequence>().ok() } else { None };
+        if mapping.is_none() && sequence.is_none() {
+            if obj.hasattr("__index__")? {
+                return self.value(&py.import("operator")?.call_method1("index", (obj,))?, path);
+            }
+            if obj.hasattr("__float__")? {
+                return self.number(obj.call_method0("__float__")?.extract()?, path);
+            }
+            return Err(self.invalid(path, format!("unsupported value of type {}", obj.get_type().name()?)));
+        }
+        let address = obj.as_ptr() as usize;
+        if self.open.contains(&address) {
+            return Err(self.invalid(path, "contains itself"));
+        }
+        if self.open.len() >= MAX_DEPTH {
+            return Err(self.invalid(path, format!("nested more than {MAX_DEPTH} levels deep")));
+        }
+        self.open.push(address);
+        let converted = match (mapping, sequence) {
+            (Some(mapping), _) => self.object(mapping, path),
+            (_, Some(sequence)) => self.array(sequence, path),
+            _ => unreachable!("one of them is set"),
+        };
+        self.open.pop();
+        converted
     }
-    if obj.is_instance_of::<PyFloat>() || obj.hasattr("__float__")? && !obj.is_instance_of::<PyString>() {
-        let v: f64 = obj.extract().or_else(|_| obj.call_method0("__float__")?.extract())?;
-        return serde_json::Number::from_f64(v)
+
+    fn number(&self, v: f64, path: &str) -> PyResult<Value> {
+        serde_json::Number::from_f64(v)
             .map(Value::Number)
-            .ok_or_else(|| invalid(format!("must be a finite number (got {v})")));
+            .ok_or_else(|| self.invalid(path, format!("must be a finite number (got {v})")))
     }
-    if let Ok(s) = obj.cast::<PyString>() {
-        return Ok(Value::String(s.to_str()?.to_owned()));
+
+    fn text(&mut self, text: &Bound<'_, PyString>, path: &str) -> PyResult<Value> {
+        if let Ok(utf8) = text.to_str() {
+            return Ok(Value::String(utf8.to_owned()));
+        }
+        let os_path: PathBuf = text.extract()?;
+        let shown = os_path.to_string_lossy().into_owned();
+        self.os_paths.push((path.to_owned(), os_path));
+        Ok(Value::String(shown))
     }
-    if let Ok(d) = obj.cast::<PyDict>() {
+
+    fn object(&mut self, mapping: &Bound<'_, PyMapping>, path: &str) -> PyResult<Value> {
         let mut map = serde_json::Map::new();
-        for (k, v) in d.iter() {
-            let key: String = k.extract().map_err(|_| invalid(format!("keys must be strings (got {k:?})")))?;
+        for item in mapping.items()?.iter() {
+            let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let Some(key) = key.cast::<PyString>().ok().and_then(|k| k.to_str().ok()).map(str::to_owned) else {
+                return Err(self.invalid(path, format!("keys must be text (got {key:?})")));
+            };
             let at = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
-            map.insert(key, to_json(&v, &at)?);
+            let converted = self.value(&value, &at)?;
+            map.insert(key, converted);
         }
-        return Ok(Value::Object(map));
+        Ok(Value::Object(map))
     }
-    let is_sequence = obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() || obj.hasattr("__len__")?;
-    if is_sequence {
-        if let Ok(iter) = obj.try_iter() {
-            let items = iter
-                .enumerate()
-                .map(|(i, item)| to_json(&item?, &format!("{path}[{i}]")))
-                .collect::<PyResult<Vec<_>>>()?;
-            return Ok(Value::Array(items));
+
+    fn array(&mut self, sequence: &Bound<'_, PySequence>, path: &str) -> PyResult<Value> {
+        let mut items = Vec::with_capacity(sequence.len().unwrap_or_default());
+        for (i, item) in sequence.try_iter()?.enumerate() {
+            items.push(self.value(&item?, &format!("{path}[{i}]"))?);
         }
+        Ok(Value::Array(items))
     }
-    Err(invalid(format!("unsupported value of type {}", obj.get_type().name()?)))
 }
 
-/// A recipe from a dict (or any mapping of plain values) or a JSON string, validated.
+fn numpy_generic(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    py.import("numpy")?.getattr("generic")
+}
+
+/// A recipe or painting given as JSON text or a Mapping, as a JSON value and the OS paths set
+/// aside by `ToJson`.
+fn document_of(obj: &Bound<'_, PyAny>, root: &'static str) -> PyResult<(Value, Vec<(String, PathBuf)>)> {
+    if let Ok(text) = obj.cast::<PyString>() {
+        let value = serde_json::from_str(text.to_str()?).map_err(|e| to_py(Error::invalid(root, e.to_string())))?;
+        return Ok((value, Vec::new()));
+    }
+    if obj.cast::<PyMapping>().is_err() {
+        return Err(to_py(Error::invalid(root, "must be a mapping (a dict) or JSON text")));
+    }
+    let mut convert = ToJson::new(root);
+    let value = convert.value(obj, "")?;
+    Ok((value, convert.os_paths))
+}
+
+/// A recipe from a dict (or any Mapping) or a JSON string, validated.
 fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
-    if let Ok(text) = recipe.cast::<PyString>() {
-        let text = text.to_str()?.to_owned();
-        return Recipe::from_json(&text).map_err(to_py);
+    let (value, os_paths) = document_of(recipe, "recipe")?;
+    let mut recipe = Recipe::from_value(value).map_err(to_py)?;
+    for (field, path) in os_paths {
+        recipe.set_path(&field, path).map_err(to_py)?;
     }
-    if !recipe.is_instance_of::<PyDict>() {
-        return Err(to_py(Error::invalid("recipe", "must be a dict or a JSON string")));
-    }
-    Recipe::from_value(to_json(recipe, "")?).map_err(to_py)
+    Ok(recipe)
 }
 
 /// A painting (the object under a recipe's `texture.paint`) from a dict or JSON string.
 fn painting_of(spec: &Bound<'_, PyAny>) -> PyResult<PaintSpec> {
-    let value = if let Ok(text) = spec.cast::<PyString>() {
-        serde_json::from_str(text.to_str()?).map_err(|e| to_py(Error::invalid("painting", e.to_string())))?
-    } else if spec.is_instance_of::<PyDict>() {
-        to_json(spec, "")?
-    } else {
-        return Err(to_py(Error::invalid("painting", "must be a dict or a JSON string")));
-    };
-    PaintSpec::from_value(value).map_err(to_py)
+    let (value, os_paths) = document_of(spec, "painting")?;
+    let mut spec = PaintSpec::from_value(value).map_err(to_py)?;
+    for (field, path) in os_paths {
+        spec.set_path(&field, path).map_err(to_py)?;
+    }
+    Ok(spec)
 }
 
 /// A baked matcap. The arrays are float32, shape (size, size, 3), linear light, row 0 = the
@@ -244,21 +343,21 @@ fn linear_to_srgb<'py>(py: Python<'py>, linear: &Bound<'py, PyAny>) -> PyResult<
 
 /// The default recipe as JSON text: what `{}` means.
 #[pyfunction]
-fn default_recipe() -> String {
-    Recipe::default().to_json()
+fn default_recipe() -> PyResult<String> {
+    Recipe::default().to_json().map_err(to_py)
 }
 
 /// Validate a recipe (dict or JSON string) and return it as JSON with every default filled in.
 #[pyfunction]
 fn normalize_recipe(recipe: &Bound<'_, PyAny>) -> PyResult<String> {
-    Ok(recipe_of(recipe)?.to_json())
+    recipe_of(recipe)?.to_json().map_err(to_py)
 }
 
 /// Read and validate a recipe file; relative texture paths are resolved against its folder.
 /// Returns the recipe as JSON text.
 #[pyfunction]
 fn read_recipe(path: PathBuf) -> PyResult<String> {
-    Ok(Recipe::from_file(&path).map_err(to_py)?.to_json())
+    Recipe::from_file(&path).and_then(|r| r.to_json()).map_err(to_py)
 }
 
 #[pymodule]

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use crate::colour::{encode_srgb, linear_to_srgb8, SrgbDecoder};
 use crate::error::Result;
-use crate::texture::Texture;
+use crate::texture::{Texture, MAX_TEXEL};
 use raster::{Prepared, SphereGrid};
 pub use spec::{Interpolation, PaintSpec, Shape, MAX_CANVAS_SIDE, MAX_SHAPES};
 
@@ -27,10 +27,12 @@ pub struct Painting {
 }
 
 impl Painting {
-    /// The painting as the bake's texture (linear RGB), without a file round trip.
+    /// The painting as the bake's texture (linear RGB), without a file round trip. (Colours
+    /// and image backgrounds are bounded by MAX_TEXEL; the clamp only takes off what an sRGB
+    /// round trip may add.)
     pub fn to_texture(&self) -> Texture {
-        let texels = self.rgba.chunks_exact(4).map(|p| [p[0], p[1], p[2]]).collect();
-        Texture::new(self.width, self.height, texels).expect("a painting is finite, non-negative and non-empty")
+        let texels = self.rgba.chunks_exact(4).map(|p| [p[0], p[1], p[2]].map(|v| v.min(MAX_TEXEL))).collect();
+        Texture::new(self.width, self.height, texels).expect("a painting is finite, non-negative, bounded and non-empty")
     }
 
     /// 8-bit sRGB RGBA, what a PNG of the painting holds.
@@ -67,10 +69,17 @@ fn instances(prepared: &[Prepared], width: usize, height: usize) -> Vec<Instance
         if rows.0 >= rows.1 {
             continue;
         }
-        // Wider than the canvas (only planar shapes can be): clipped, not wrapped.
-        let shifts: &[f64] = if p.x1 - p.x0 > w { &[0.0] } else { &[-1.0, 0.0, 1.0] };
+        // Shapes repeat every canvas width, whatever the multiple: the copy whose left edge
+        // is in [0, w) and the one a width to its left, which brings back what passes the
+        // right edge. A shape wider than the canvas (only planar ones can be) is clipped, not
+        // wrapped: the copy whose centre is on the canvas.
+        let (base, shifts): (f64, &[f64]) = if p.x1 - p.x0 > w {
+            (-((p.x0 + p.x1) / (2.0 * w)).floor() * w, &[0.0])
+        } else {
+            (-(p.x0 / w).floor() * w, &[0.0, -1.0])
+        };
         for k in shifts {
-            let dx = k * w;
+            let dx = base + k * w;
             let (x0, x1) = ((p.x0 + dx).max(0.0), (p.x1 + dx).min(w));
             if x0 < x1 {
                 out.push(Instance { shape: i, dx, cols: (x0.floor() as usize, x1.ceil() as usize), rows });
@@ -151,16 +160,55 @@ pub fn paint(spec: &PaintSpec) -> Result<Painting> {
 }
 
 /// A texture resampled to `width`×`height` in linear light with a triangle filter whose
-/// support widens when shrinking (an area average, not nearest).
+/// support widens when shrinking (an area average, not nearest). Columns wrap, as u does on
+/// the sphere; rows clamp, as v does. Values are not clamped: HDR backgrounds stay HDR.
 fn resample(texture: &Texture, width: usize, height: usize) -> Vec<[f32; 3]> {
     if texture.width == width && texture.height == height {
         return texture.texels.clone();
     }
-    let flat: Vec<f32> = texture.texels.iter().flatten().cloned().collect();
-    let source = image::Rgb32FImage::from_raw(texture.width as u32, texture.height as u32, flat)
-        .expect("a texture holds width·height texels");
-    let resized = image::imageops::resize(&source, width as u32, height as u32, image::imageops::FilterType::Triangle);
-    resized.pixels().map(|p| p.0.map(|v| v.max(0.0))).collect()
+    let (columns, rows) = (tent_taps(texture.width, width, true), tent_taps(texture.height, height, false));
+    let mut across = vec![[0.0f32; 3]; texture.height * width];
+    across.par_chunks_mut(width).zip(texture.texels.par_chunks(texture.width)).for_each(|(out, source)| {
+        for (px, taps) in out.iter_mut().zip(&columns) {
+            *px = weighted_sum(taps.iter().map(|&(i, w)| (source[i], w)));
+        }
+    });
+    let mut out = vec![[0.0f32; 3]; width * height];
+    out.par_chunks_mut(width).zip(rows.par_iter()).for_each(|(line, taps)| {
+        for (x, px) in line.iter_mut().enumerate() {
+            *px = weighted_sum(taps.iter().map(|&(i, w)| (across[i * width + x], w)));
+        }
+    });
+    out
+}
+
+fn weighted_sum(taps: impl Iterator<Item = ([f32; 3], f32)>) -> [f32; 3] {
+    taps.fold([0.0; 3], |sum, (c, w)| [sum[0] + c[0] * w, sum[1] + c[1] * w, sum[2] + c[2] * w])
+}
+
+/// For each of `to` samples along an axis of `from` texels (centres at i + ½), the texels and
+/// normalised weights of a tent filter as wide as the larger of one texel and one sample;
+/// indices past the ends wrap (`wrap`) or clamp.
+fn tent_taps(from: usize, to: usize, wrap: bool) -> Vec<Vec<(usize, f32)>> {
+    let scale = from as f64 / to as f64;
+    let reach = scale.max(1.0);
+    (0..to)
+        .map(|j| {
+            let centre = (j as f64 + 0.5) * scale;
+            let first = (centre - reach - 0.5).floor() as i64;
+            let last = (centre + reach - 0.5).ceil() as i64;
+            let mut taps: Vec<(usize, f64)> = (first..=last)
+                .filter_map(|i| {
+                    let w = 1.0 - ((i as f64 + 0.5 - centre) / reach).abs();
+                    let index = if wrap { i.rem_euclid(from as i64) } else { i.clamp(0, from as i64 - 1) };
+                    (w > 0.0).then_some((index as usize, w))
+                })
+                .collect();
+            let total: f64 = taps.iter().map(|t| t.1).sum();
+            taps.iter_mut().for_each(|t| t.1 /= total);
+            taps.into_iter().map(|(i, w)| (i, w as f32)).collect()
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -443,6 +491,67 @@ mod tests {
         for x in 1..31 {
             assert!((px(&p, x, 8)[0] - 0.5).abs() < 0.02, "x = {x}: {:?}", px(&p, x, 8));
         }
+    }
+
+    #[test]
+    fn resized_image_backgrounds_keep_hdr_values() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rgb.exr");
+        exr::prelude::write_rgb_file(&path, 16, 8, |x, _| (2.0f32, 60000.0f32, if x < 8 { 0.0f32 } else { 4.0 })).unwrap();
+        for interpolation in [Interpolation::Srgb, Interpolation::Linear] {
+            for (w, h) in [(8, 4), (16, 8), (40, 20), (1, 1)] {
+                let spec = PaintSpec { image: Some(path.clone()), ..canvas(w, h, interpolation, vec![]) };
+                let p = paint(&spec).unwrap();
+                let c = px(&p, 0, 0);
+                assert!((c[0] - 2.0).abs() < 1e-3 && (c[1] / 60000.0 - 1.0).abs() < 1e-5, "{interpolation:?} {w}×{h}: {c:?}");
+                // Blue's mean is 2 whatever the size: an area filter, HDR not clipped.
+                let blue: f32 = (0..w as usize).map(|x| px(&p, x, 0)[2]).sum::<f32>() / w as f32;
+                assert!((blue - 2.0).abs() < 1e-3, "{interpolation:?} {w}×{h}: mean blue {blue}");
+            }
+        }
+    }
+
+    #[test]
+    fn resampled_columns_wrap_like_u() {
+        // One bright column at the left edge: shrunk, its light spills across the seam onto
+        // the last column too, as it does on the sphere.
+        let mut texels = vec![[0.0f32; 3]; 8 * 2];
+        texels[0] = [1.0; 3];
+        texels[8] = [1.0; 3];
+        let shrunk = resample(&Texture::new(8, 2, texels).unwrap(), 4, 2);
+        assert!(shrunk[0][0] > 0.0 && shrunk[3][0] > 0.0 && shrunk[1][0] == 0.0, "{shrunk:?}");
+        assert!((shrunk[0][0] + shrunk[3][0] - 0.5).abs() < 1e-6, "energy kept: {shrunk:?}");
+    }
+
+    #[test]
+    fn shapes_wrap_by_the_period_whatever_the_multiple() {
+        let at = |x: f64| paint(&canvas(64, 32, Interpolation::Linear, vec![circle([x, 16.0], 6.0, [1.0; 3])])).unwrap();
+        let home = at(10.0);
+        for turns in [1.0, 2.0, 5.0, -1.0, -3.0, 15000.0] {
+            assert_eq!(at(10.0 + turns * 64.0), home, "{turns} turns");
+        }
+        let cap = |longitude: f64| {
+            let shape = Shape::SphereCircle {
+                longitude,
+                latitude: 10.0,
+                angular_radius: 30.0,
+                color: [1.0; 3],
+                edge_color: None,
+                softness: 0.0,
+                opacity: 1.0,
+            };
+            paint(&canvas(128, 64, Interpolation::Linear, vec![shape])).unwrap()
+        };
+        let centre = cap(0.0);
+        let covered = |p: &Painting| p.rgba.chunks(4).map(|c| c[0]).sum::<f32>();
+        assert!(covered(&centre) > 100.0);
+        for longitude in [360.0, 720.0, -720.0, 999_720.0] {
+            let p = cap(longitude);
+            assert!((covered(&p) - covered(&centre)).abs() < 1e-2, "longitude {longitude}");
+        }
+        // Half a turn more is the same cap on the far side: all of it, not half.
+        assert!((covered(&cap(540.0)) - covered(&cap(180.0))).abs() < 1e-2);
+        assert!((covered(&cap(180.0)) - covered(&centre)).abs() < 0.5);
     }
 
     #[test]

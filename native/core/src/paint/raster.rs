@@ -204,7 +204,7 @@ impl Prepared {
                 let y0 = (90.0 - top) / 180.0 * h - MARGIN;
                 let y1 = (90.0 - bottom) / 180.0 * h + MARGIN;
                 // Exactly one canvas width around the centre's column: `row_span` keeps each
-                // row's span inside it, and the three placements of `instances` tile the row.
+                // row's span inside it, and the two placements of `instances` tile the row.
                 let x_centre = (longitude / 360.0 + 0.5) * w;
                 let pixel_angle = (std::f64::consts::TAU / w).max(std::f64::consts::PI / h);
                 let kind = Kind::Cap {

@@ -132,9 +132,19 @@ fn yes() -> bool {
 impl PaintSpec {
     /// Parse and validate a painting given as a JSON value (field paths start at the painting).
     pub fn from_value(value: serde_json::Value) -> Result<PaintSpec> {
-        let spec: PaintSpec = serde_path_to_error::deserialize(value).map_err(crate::recipe::parse_error)?;
+        let spec: PaintSpec = crate::recipe::parse(value, "painting")?;
         spec.validate(&At::root(""))?;
         Ok(spec)
+    }
+
+    /// Give the path field `field` (only `image` is one) an operating-system path that JSON
+    /// cannot hold.
+    pub fn set_path(&mut self, field: &str, path: PathBuf) -> Result<()> {
+        match (field, &mut self.image) {
+            ("image", Some(image)) => *image = path,
+            _ => return Err(crate::error::Error::invalid(field, crate::recipe::ONLY_PATHS_MAY_BE_OS_NAMES)),
+        }
+        Ok(())
     }
 
     /// Check every value; `at` is the painting's own path (`texture.paint` in a recipe).
