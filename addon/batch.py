@@ -5,7 +5,10 @@
     blender --background --command matcap_creator presets --out DIR [same options]
 
 One line of progress per recipe; exit code 0, or 1 with a clear message for each failed
-recipe (the others still finish)."""
+recipe (the others still finish). An unusable --out folder, or two recipes that would write
+the same file (same name, different folders), stops the batch before anything is written.
+`--help` prints the help and returns 0, bad arguments return 1: never SystemExit, which
+would escape Blender's command callback."""
 
 import argparse
 import json
@@ -18,7 +21,21 @@ import matcap_native
 from .files import EXTENSIONS
 
 
+class _Exit(Exception):
+    """argparse is done (`--help`) or failed: `status` is the exit code for `execute` to return."""
+
+    def __init__(self, status):
+        super().__init__(status)
+        self.status = status
+
+
 class _Parser(argparse.ArgumentParser):
+    # argparse exits through SystemExit, which would escape Blender's command callback.
+    def exit(self, status=0, message=None):
+        if message:
+            print(message, end="", file=sys.stderr)
+        raise _Exit(status)
+
     def error(self, message):
         raise ValueError(message)
 
@@ -48,16 +65,56 @@ def _read_preset(path: str) -> dict:
     return json.loads(matcap_native.normalize_recipe(presets.read_preset(path)))
 
 
+def _target(args, path) -> tuple[str, str]:
+    """The name and output file of the recipe file `path`."""
+    stem = os.path.splitext(os.path.basename(path))[0]
+    return stem, os.path.join(args.out, stem + EXTENSIONS[args.format])
+
+
+def _collisions(args, paths) -> list[str]:
+    """A message for each recipe file whose output file an earlier one of `paths` writes too."""
+    first = {}
+    clashes = []
+    for path in paths:
+        target = _target(args, path)[1]
+        key = target.casefold()  # macOS and Windows folders ignore case
+        if key in first:
+            clashes.append(f"{first[key]} and {path} would both write {target}")
+        else:
+            first[key] = path
+    return clashes
+
+
+def _out_folder_problem(path: str):
+    """Why the output folder `path` can't be used (None once it exists)."""
+    if os.path.exists(path) and not os.path.isdir(path):
+        return "is a file, not a folder"
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as error:
+        return f"cannot create the folder: {error.strerror or error}"
+    return None
+
+
 def bake_files(args, paths, read, install=None) -> int:
     """Bake each file of `paths` (its recipe from `read(path)`) with parsed `args`;
     `install(result, name)` registers a studio light."""
     out, err = sys.stdout, sys.stderr
-    os.makedirs(args.out, exist_ok=True)
+    # Checked before anything is written: with --overwrite the second would replace the
+    # first's output, without it the batch would stop half done.
+    clashes = _collisions(args, paths)
+    for clash in clashes:
+        print(f"matcap_creator: {clash}", file=err)
+    if clashes:
+        return 1
+    problem = _out_folder_problem(args.out)
+    if problem:
+        print(f"matcap_creator: --out {args.out}: {problem}", file=err)
+        return 1
     failures = 0
     total = len(paths)
     for i, path in enumerate(paths, 1):
-        stem = os.path.splitext(os.path.basename(path))[0]
-        target = os.path.join(args.out, stem + EXTENSIONS[args.format])
+        stem, target = _target(args, path)
         start = time.perf_counter()
         try:
             recipe = read(path)
@@ -82,6 +139,8 @@ def execute(argv) -> int:
     except ValueError as error:
         print(f"matcap_creator: {error}", file=sys.stderr)
         return 1
+    except _Exit as done:
+        return done.status
     install = None
     if args.install:
         import bpy

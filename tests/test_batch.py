@@ -58,3 +58,45 @@ def test_bad_arguments_exit_1_with_a_message(addon, capsys):
     assert addon.batch.execute(["bake", "x.json"]) == 1
     assert "--out" in capsys.readouterr().err
     assert addon.batch.execute(["frobnicate"]) == 1
+
+
+@pytest.mark.parametrize(
+    "where, message",
+    [
+        ("file", "is a file, not a folder"),
+        ("read-only", "cannot create the folder: Read-only file system"),
+        ("impossible", "cannot create the folder: Not a directory"),
+    ],
+)
+def test_an_unusable_out_folder_is_reported_not_raised(addon, recipes, tmp_path, request, capsys, where, message):
+    if where == "file":
+        out = tmp_path / "a-file"
+        out.write_text("")
+    elif where == "read-only":
+        out = request.getfixturevalue("read_only_dir") / "out"
+    else:
+        out = "/dev/null/x"
+    good, _, _ = recipes
+    assert addon.batch.execute(["bake", str(good), "--out", str(out)]) == 1
+    assert f"matcap_creator: --out {out}: {message}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("overwrite", [[], ["--overwrite"]])
+def test_recipes_writing_the_same_file_fail_before_anything_is_written(addon, tmp_path, capsys, overwrite):
+    first = tmp_path / "clay.json"
+    (tmp_path / "sub").mkdir()
+    second = tmp_path / "sub" / "clay.json"
+    for path in (first, second):
+        path.write_text(json.dumps({"size": 32}))
+    out = tmp_path / "out"
+    assert addon.batch.execute(["bake", str(first), str(second), "--out", str(out), *overwrite]) == 1
+    err = capsys.readouterr().err
+    assert f"{first} and {second} would both write {out / 'clay.exr'}" in err
+    assert not out.exists(), "nothing is written, not even the folder"
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["bake", "--help"], ["presets", "--help"]])
+def test_help_prints_to_stdout_and_exits_0(addon, capsys, argv):
+    assert addon.batch.execute(argv) == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith("usage: blender --background --command matcap_creator") and not captured.err
