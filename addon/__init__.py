@@ -3,7 +3,7 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, paint_tool, preferences, presets, preview, properties, scene_tools, ui
+from . import batch, lists, operators, paint_tool, preferences, presets, preview, properties, scene_tools, session, ui
 
 classes = (
     *preferences.classes,
@@ -24,6 +24,7 @@ def register():
         bpy.utils.register_class(cls)
     properties.attach()
     preview.register()
+    session.register()
     _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
 
 
@@ -31,6 +32,7 @@ def unregister():
     global _command
     bpy.utils.unregister_cli_command(_command)
     _command = None
+    session.unregister()
     preview.unregister()
     properties.detach()
     for cls in reversed(classes):

@@ -98,7 +98,7 @@ def _out_folder_problem(path: str):
 
 def bake_files(args, paths, read, install=None) -> int:
     """Bake each file of `paths` (its recipe from `read(path)`) with parsed `args`;
-    `install(result, name)` registers a studio light."""
+    `install(result, name, path)` registers a studio light."""
     out, err = sys.stdout, sys.stderr
     # Checked before anything is written: with --overwrite the second would replace the
     # first's output, without it the batch would stop half done.
@@ -122,7 +122,7 @@ def bake_files(args, paths, read, install=None) -> int:
                 recipe["size"] = args.size
             result = matcap_native.bake(recipe)
             result.save(target, args.format, overwrite=args.overwrite)
-            installed = f", installed as {install(result, stem)}" if install else ""
+            installed = f", installed as {install(result, stem, path)}" if install else ""
         except (ValueError, OSError) as error:
             failures += 1
             print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
@@ -143,11 +143,11 @@ def execute(argv) -> int:
         return done.status
     install = None
     if args.install:
-        import bpy
+        from . import naming, studio
 
-        from . import studio
-
-        install = lambda result, name: studio.install(result, name, bpy.context.scene)  # noqa: E731
+        # Each recipe file owns its installs: a re-run replaces its last one, and leaves the
+        # other recipes' and every project's own alone.
+        install = lambda result, name, path: studio.install(result, name, naming.owner_of_file(path))  # noqa: E731
     if args.command == "presets":
         from . import presets
 

@@ -20,6 +20,18 @@ def is_srgb(image) -> bool:
                      "set it to sRGB, a Linear space or Non-Color")
 
 
+def _read(image) -> np.ndarray:
+    width, height = image.size
+    buffer = np.empty(width * height * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(buffer)
+    return buffer
+
+
+def signature(image) -> int:
+    """A hash of the pixels as Blender holds them: it changes when they are painted."""
+    return hash(_read(image).tobytes())
+
+
 def bake_arguments(image) -> dict:
     """`matcap_native.bake`'s texture keywords for `image` (None: no image picked)."""
     if image is None:
@@ -28,9 +40,7 @@ def bake_arguments(image) -> dict:
     if width * height == 0:
         raise ValueError(f"texture: the Image '{image.name}' has no pixels (is its file missing?)")
     channels = image.channels
-    buffer = np.empty(width * height * channels, dtype=np.float32)
-    image.pixels.foreach_get(buffer)
-    pixels = buffer.reshape(height, width, channels)[::-1]
+    pixels = _read(image).reshape(height, width, channels)[::-1]
     if channels < 3:
         pixels = np.repeat(pixels[..., :1], 3, axis=-1)
     return {"texture": pixels, "texture_srgb": is_srgb(image)}

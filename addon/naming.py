@@ -1,18 +1,33 @@
-"""Studio-light file names of baked matcaps (no bpy here).
+"""Studio-light file names of baked matcaps, and which of them a file may remove (no bpy here).
 
 Blender caches a matcap's image by studio-light *name* and names a studio light after its
-file, so every bake gets a new versioned file name: ``mcc_<slug>_v<version>.exr``. The
-prefix sorts after Blender's first bundled matcap (``basic_bright.exr``): Blender falls back
-to the first matcap in case-insensitive order when one goes missing, and that must stay
-Blender's own.
+file, so every bake gets a new versioned file name: ``mcc_<slug>_<owner>_v<version>.exr``.
+``owner`` is the id of the scene (in one .blend) that baked it: every project starts with the
+name "matcap", and without the owner one project's clean-up would delete another's matcaps.
+The slug keeps names readable in Blender's matcap list; ownership does not depend on it, so
+renaming a matcap keeps its earlier versions. The prefix sorts after Blender's first bundled
+matcap (``basic_bright.exr``): Blender falls back to the first matcap in case-insensitive
+order when one goes missing, and that must stay Blender's own.
 """
 
+import hashlib
+import os
 import re
+import secrets
+from typing import NamedTuple
 
 PREFIX = "mcc_"
 EXTENSION = ".exr"
 _MAX_SLUG = 48
-_PATTERN = re.compile(r"^mcc_(?P<slug>[a-z0-9_]+)_v(?P<version>[0-9]+)\.exr$")
+_OWNER_HEX = 6
+# The owner and version are anchored at the end, so a slug may hold anything of [a-z0-9_].
+_PATTERN = re.compile(rf"^mcc_(?P<slug>[a-z0-9_]+)_(?P<owner>[0-9a-f]{{{_OWNER_HEX}}})_v(?P<version>[0-9]+)\.exr$")
+
+
+class Name(NamedTuple):
+    slug: str
+    owner: str
+    version: int
 
 
 def slug(name: str) -> str:
@@ -21,28 +36,62 @@ def slug(name: str) -> str:
     return text[:_MAX_SLUG].strip("_") or "matcap"
 
 
-def file_name(slug_text: str, version: int) -> str:
+def new_owner() -> str:
+    """A new owner id: random, so that files made on other machines or in other sessions
+    never share one."""
+    return secrets.token_hex(_OWNER_HEX // 2)
+
+
+def owner_of_file(path: str) -> str:
+    """The owner id of matcaps installed from a recipe file by the batch command: the same
+    for the same file, so a re-run replaces its earlier install."""
+    digest = hashlib.sha256(os.path.abspath(path).encode("utf-8", "surrogateescape")).hexdigest()
+    return digest[:_OWNER_HEX]
+
+
+def file_name(slug_text: str, owner: str, version: int) -> str:
     if version < 1:
         raise ValueError(f"version: must be at least 1 (got {version})")
-    return f"{PREFIX}{slug_text}_v{version:03d}{EXTENSION}"
+    return f"{PREFIX}{slug_text}_{owner}_v{version:03d}{EXTENSION}"
 
 
-def parse(name: str) -> tuple[str, int] | None:
-    """(slug, version) of a name this add-on generated, else None."""
+def parse(name: str) -> Name | None:
+    """(slug, owner, version) of a name this add-on generated, else None (names of other
+    origin, and those of versions before owners existed, belong to nobody we can prove)."""
     match = _PATTERN.match(name)
     if match is None:
         return None
-    return match["slug"], int(match["version"])
+    return Name(match["slug"], match["owner"], int(match["version"]))
 
 
-def versions_of(slug_text: str, names) -> list[str]:
-    """The generated names among `names` that belong to the matcap `slug_text`."""
-    return [n for n in names if (p := parse(n)) is not None and p[0] == slug_text]
+def versions_of(owner: str, names) -> list[str]:
+    """The generated names among `names` that belong to `owner`, oldest first."""
+    owned = {n for n in names if (p := parse(n)) is not None and p.owner == owner}
+    return sorted(owned, key=lambda n: parse(n).version)
 
 
-def next_file_name(slug_text: str, names, floor: int = 0) -> str:
-    """A new version's file name: above every version in `names` and above `floor` (the
-    highest version issued earlier in this session, which may since have been removed but
+def next_file_name(slug_text: str, owner: str, names, floor: int = 0) -> str:
+    """A new version's file name: above every version of `owner` in `names` and above `floor`
+    (the highest version issued earlier in this session, which may since have been removed but
     is still in Blender's texture cache)."""
-    highest = max([floor, *(parse(n)[1] for n in versions_of(slug_text, names))])
-    return file_name(slug_text, highest + 1)
+    highest = max([floor, *(parse(n).version for n in versions_of(owner, names))])
+    return file_name(slug_text, owner, highest + 1)
+
+
+def removable(owner: str, names, keep, protected) -> list[str]:
+    """The versions of `owner` among `names` that may be removed: all but those in `keep`
+    and `protected` (what an open scene, a 3D view or a file at its last save points at)."""
+    spared = set(keep) | set(protected)
+    return [n for n in versions_of(owner, names) if n not in spared]
+
+
+def owns(owner: str, owner_file: str, owner_session: str, filepath: str, session: str) -> bool:
+    """Whether a scene's recorded owner id is still its own: the id was issued for the file
+    now open, or, in a file not saved yet, in this session. A copy made by Save As (another
+    path), a file copied outside Blender, and a saved startup file (unsaved, another session)
+    need a new id at their first bake."""
+    if not owner:
+        return False
+    if owner_file:
+        return owner_file == filepath
+    return filepath == "" and owner_session == session

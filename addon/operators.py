@@ -50,12 +50,11 @@ def bake_scene(scene):
 
 
 def bake_and_install(scene) -> str:
-    """Bake the scene's recipe and install it as a studio light (shown in `scene` and every
-    3D view); records and returns its name. Raises ValueError or OSError."""
-    settings = settings_of(scene)
+    """Bake the scene's recipe and install it as a studio light of the scene's own (shown in
+    `scene` and the 3D views that show a matcap); records and returns its name. Raises
+    ValueError or OSError."""
     result = bake_scene(scene)
-    settings.installed_name = studio.install(result, settings.name, scene)
-    return settings.installed_name
+    return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
 
 
 class _SceneOperator:
@@ -131,52 +130,73 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     filename_ext = ".exr"
     filter_glob: bpy.props.StringProperty(default="*.exr;*.png", options={"HIDDEN"})
     format: bpy.props.EnumProperty(name="Format", items=[f[:3] for f in files.FORMATS], default="exr2")
+    # The format the file name's extension was last made to follow, to tell which of the two
+    # the user changed in the file browser.
+    shown_format: bpy.props.StringProperty(options={"HIDDEN", "SKIP_SAVE"})
     overwrite: bpy.props.BoolProperty(
-        name="Overwrite", description="Replace an existing file of the same name", default=False
+        name="Overwrite", description="Replace an existing file (the file browser has warned about it)",
+        default=False, options={"HIDDEN", "SKIP_SAVE"},
     )
 
     def invoke(self, context, event):
         settings = settings_of(context.scene)
-        self.format = settings.format
-        name = studio.naming.slug(settings.name)
-        self.filepath = os.path.join(preferences.output_folder(), name + files.EXTENSIONS[self.format])
+        self.format = self.shown_format = settings.format
+        self.filepath = os.path.join(preferences.output_folder(), studio.naming.slug(settings.name) + files.EXTENSIONS[self.format])
+        # The file browser's own red warning is the confirmation for replacing a file.
+        self.overwrite = True
         context.window_manager.fileselect_add(self)
         return {"RUNNING_MODAL"}
 
     def check(self, context):
-        # Keep the extension in step with the chosen format.
+        # The extension follows a newly chosen format; a typed extension chooses the format.
+        if self.format == self.shown_format:
+            self.format = files.format_for(self.filepath, self.format)
+        self.shown_format = self.format
         self.filename_ext = files.EXTENSIONS[self.format]
         return super().check(context)
 
     def execute(self, context):
+        path = files.with_extension(self.filepath, self.format)
         try:
-            result = bake_scene(context.scene)
-            result.save(self.filepath, self.format, overwrite=self.overwrite)
-        except FileExistsError as error:
-            self.report({"ERROR"}, f"{error}: tick Overwrite to replace it")
-            return {"CANCELLED"}
+            bake_scene(context.scene).save(path, self.format, overwrite=self.overwrite)
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        self.report({"INFO"}, f"Wrote {self.filepath}")
+        self.report({"INFO"}, f"Wrote {path}")
         return {"FINISHED"}
 
 
 class MATCAP_OT_remove_old_versions(_SceneOperator, bpy.types.Operator):
-    """Remove every installed version of this matcap except the latest"""
+    """Remove this scene's older installed versions of its matcap (never one that a scene, a 3D view or the saved file shows)"""
 
     bl_idname = "matcap.remove_old_versions"
     bl_label = "Remove Old Versions"
 
+    @classmethod
+    def poll(cls, context):
+        if not super().poll(context):
+            return False
+        if studio.owner_of(context.scene) is None:
+            cls.poll_message_set("Nothing to remove: this file has not baked a matcap of its own yet")
+            return False
+        if not studio.removable_versions(context.scene):
+            cls.poll_message_set("Nothing to remove: no older version that nothing shows")
+            return False
+        return True
+
+    def invoke(self, context, event):
+        count = len(studio.removable_versions(context.scene))
+        return context.window_manager.invoke_confirm(self, event, message=f"Remove {count} old version(s)?")
+
     def execute(self, context):
         settings = context.scene.matcap_creator
-        removed = studio.remove_versions(studio.naming.slug(settings.name), keep=settings.installed_name or None)
+        removed = studio.remove_versions(studio.owner_of(context.scene), keep={settings.installed_name})
         self.report({"INFO"}, f"Removed {len(removed)} old version(s)")
         return {"FINISHED"}
 
 
 class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
-    """Remove this matcap's studio light and its file"""
+    """Remove this scene's matcap: every installed version of it, studio lights and files"""
 
     bl_idname = "matcap.remove"
     bl_label = "Remove Matcap"
@@ -186,14 +206,24 @@ class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
     def poll(cls, context):
         if not super().poll(context):
             return False
-        if not context.scene.matcap_creator.installed_name:
+        settings = context.scene.matcap_creator
+        if not settings.installed_name:
             cls.poll_message_set("Nothing installed yet: Bake & Apply first")
+            return False
+        parsed = studio.naming.parse(settings.installed_name)
+        if parsed is None or parsed.owner != studio.owner_of(context.scene):
+            cls.poll_message_set("This matcap belongs to another file (or the one this was copied from): "
+                                 "Bake & Apply makes one of this file's own")
             return False
         return True
 
+    def invoke(self, context, event):
+        name = context.scene.matcap_creator.installed_name
+        return context.window_manager.invoke_confirm(self, event, message=f"Remove {name} and its older versions?")
+
     def execute(self, context):
         settings = context.scene.matcap_creator
-        studio.remove_versions(studio.naming.slug(settings.name))
+        studio.remove_versions(studio.owner_of(context.scene), everything=True)
         settings.installed_name = ""
         return {"FINISHED"}
 

@@ -7,6 +7,10 @@ import bpy
 
 from . import canvas_tool, operators, preview, recipe_convert
 
+# Shapes added while the texture comes from elsewhere would never show: the tool's poll
+# message and the Image Editor panel say so.
+NOT_PAINTED = "The texture source is not Painted"
+
 
 class MATCAP_OT_paint_tool(operators._SceneOperator, bpy.types.Operator):
     """Paint shapes onto the matcap texture by clicking and dragging in the Image Editor"""
@@ -18,6 +22,9 @@ class MATCAP_OT_paint_tool(operators._SceneOperator, bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         if not super().poll(context):
+            return False
+        if context.scene.matcap_creator.texture_source != "PAINT":
+            cls.poll_message_set(f"{NOT_PAINTED}: set Texture to Painted in the MatCap sidebar")
             return False
         if context.area is None or context.area.type != "IMAGE_EDITOR":
             cls.poll_message_set("Run it in an Image Editor showing the painted texture")

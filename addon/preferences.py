@@ -11,11 +11,10 @@ from . import properties
 class MATCAP_AP_preferences(bpy.types.AddonPreferences):
     bl_idname = __package__
 
-    output_folder: bpy.props.StringProperty(
-        name="Output Folder",
-        description="Default folder for exported matcaps (empty: the extension's own user folder)",
+    output_folder: properties.file_path(
+        "Output Folder",
+        "Default folder for exported matcaps (empty: the .blend's folder, or the home folder for an unsaved file)",
         subtype="DIR_PATH",
-        default="",
     )
     default_size: bpy.props.IntProperty(
         name="Default Size", description="Matcap size new scenes start with", min=1, max=8192, soft_max=2048,
@@ -49,12 +48,13 @@ def get():
 
 
 def output_folder() -> str:
-    """The export folder: the preference, else the extension's user folder `exports`."""
+    """The export folder, one the user can find: the preference, else the .blend's own
+    folder, else the home folder."""
     folder = bpy.path.abspath(get().output_folder)
-    if not folder:
-        folder = bpy.utils.extension_path_user(__package__, path="exports", create=True)
-    os.makedirs(folder, exist_ok=True)
-    return folder
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+        return folder
+    return os.path.dirname(bpy.data.filepath) if bpy.data.filepath else os.path.expanduser("~")
 
 
 classes = (MATCAP_AP_preferences,)

@@ -1,6 +1,7 @@
 """Presets through Blender's preset system: each preset is a small Python file that applies a
 recipe (`bpy.ops.matcap.apply_recipe`). Six ship in `presets/`; users add their own with
 the + button (AddPresetBase writes them to the user's `scripts/presets/matcap_creator`).
+Choosing one in the menu runs it (`matcap.apply_preset`) and names the matcap after it.
 The batch command reads a preset's recipe without running it (`read_preset`)."""
 
 import ast
@@ -11,7 +12,7 @@ import bpy
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import files, operators, preview, recipe_convert
+from . import files, operators, preview, recipe_convert, studio
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -38,14 +39,37 @@ def read_preset(path: str) -> str:
     raise ValueError(f"{path}: not a MatCap Creator preset (no recipe)")
 
 
+def _presets_in(folder: str) -> list[str]:
+    if not os.path.isdir(folder):
+        return []
+    return sorted(os.path.join(folder, f) for f in os.listdir(folder) if f.endswith(".py"))
+
+
 def preset_files() -> list[str]:
     """Every preset: the shipped ones, then the user's."""
-    folders = [SHIPPED, *bpy.utils.preset_paths(SUBDIR)]
-    files = []
-    for folder in folders:
-        if os.path.isdir(folder):
-            files += sorted(os.path.join(folder, f) for f in os.listdir(folder) if f.endswith(".py"))
-    return files
+    return [path for folder in (SHIPPED, *bpy.utils.preset_paths(SUBDIR)) for path in _presets_in(folder)]
+
+
+def _stem(path: str) -> str:
+    # Case-folded, as the batch command compares output files (macOS and Windows ignore case).
+    return os.path.splitext(os.path.basename(path))[0].casefold()
+
+
+def _shipped_stems() -> set[str]:
+    return {_stem(path) for path in _presets_in(SHIPPED)}
+
+
+def is_shipped(path: str) -> bool:
+    return os.path.dirname(path) == SHIPPED
+
+
+def preset_name(path: str) -> str:
+    """The name of the preset file `path`, as the menu shows it and the matcap takes it. A user
+    preset whose file is named like a shipped one's says so: the menu would list two alike."""
+    name = bpy.path.display_name(path)
+    if not is_shipped(path) and _stem(path) in _shipped_stems():
+        name += " (user)"
+    return name
 
 
 class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
@@ -68,17 +92,46 @@ class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
+class MATCAP_OT_apply_preset(operators._SceneOperator, bpy.types.Operator):
+    """Apply a preset's recipe and name the matcap after it (so each preset bakes its own matcap)"""
+
+    bl_idname = "matcap.apply_preset"
+    bl_label = "Apply MatCap Preset"
+    # One undo step for the recipe and the name: the preset's apply_recipe runs inside this
+    # operator, where Blender pushes no step of its own.
+    bl_options = {"REGISTER", "UNDO", "INTERNAL"}
+
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH", options={"HIDDEN", "SKIP_SAVE"})
+
+    def execute(self, context):
+        name = preset_name(self.filepath)
+        try:
+            bpy.utils.execfile(self.filepath)
+        # A preset is a Python file (Blender's own presets are run the same way): whatever it
+        # raises is the preset's failure, reported, and the menu's title stays as it was.
+        except Exception as error:
+            self.report({"ERROR"}, f"Preset '{name}' failed: {str(error).strip()}")
+            return {"CANCELLED"}
+        context.scene.matcap_creator.name = name
+        studio.start_matcap_for_preset(context.scene, name)
+        MATCAP_MT_presets.bl_label = name
+        MATCAP_MT_presets.active_path = self.filepath
+        return {"FINISHED"}
+
+
 class MATCAP_MT_presets(bpy.types.Menu):
     bl_label = "Presets"
     preset_subdir = SUBDIR
-    preset_operator = "script.execute_preset"
+    preset_operator = MATCAP_OT_apply_preset.bl_idname
+    # The file of the preset the title names, which − removes: a title does not say which file.
+    active_path = ""
 
     def draw(self, context):
         self.path_menu(
             [SHIPPED, *bpy.utils.preset_paths(SUBDIR)],
             self.preset_operator,
-            props_default={"menu_idname": self.bl_idname},
             filter_ext=lambda ext: ext.lower() == ".py",
+            display_name=preset_name,
         )
 
 
@@ -90,9 +143,18 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
     preset_menu = "MATCAP_MT_presets"
     preset_subdir = SUBDIR
 
+    @staticmethod
+    def as_filename(name):
+        # The batch command names each output after its preset's file and refuses two presets
+        # that would write one file: a user preset named like a shipped one gets its own.
+        stem = AddPresetBase.as_filename(name)
+        return f"{stem}_user" if stem.casefold() in _shipped_stems() else stem
+
     def execute(self, context):
+        if self.remove_active:
+            return self._remove_active()
         # The recipe first, so that a scene no recipe file can hold is reported, not written.
-        if not (self.remove_name or self.remove_active):
+        if not self.remove_name:
             try:
                 self.recipe_json = matcap_native.normalize_recipe(operators.recipe_of(context.scene))
             except ValueError as error:
@@ -100,8 +162,30 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
                 return {"CANCELLED"}
         return super().execute(context)
 
+    def _remove_active(self):
+        # Not AddPresetBase's: it looks the title up among the user's presets only, so it
+        # silently does nothing for a shipped one, and it may find another of the same title.
+        path = MATCAP_MT_presets.active_path
+        if not path:
+            self.report({"ERROR"}, "No preset chosen: choose the one to remove in the Presets menu")
+            return {"CANCELLED"}
+        name = preset_name(path)
+        if is_shipped(path):
+            self.report({"ERROR"}, f"'{name}' is a shipped preset: it cannot be removed")
+            return {"CANCELLED"}
+        try:
+            os.remove(path)
+        except OSError as error:
+            self.report({"ERROR"}, f"Cannot remove the preset '{name}': {error.strerror or error}")
+            return {"CANCELLED"}
+        MATCAP_MT_presets.bl_label, MATCAP_MT_presets.active_path = "Presets", ""
+        self.report({"INFO"}, f"Removed the preset '{name}'")
+        return {"FINISHED"}
+
     def add(self, context, filepath):
         files.write_text_atomic(filepath, preset_text(self.recipe_json))
+        # AddPresetBase titles the menu with the new preset, so − now removes this one.
+        MATCAP_MT_presets.active_path = filepath
 
 
-classes = (MATCAP_OT_apply_recipe, MATCAP_MT_presets, MATCAP_OT_add_preset)
+classes = (MATCAP_OT_apply_recipe, MATCAP_OT_apply_preset, MATCAP_MT_presets, MATCAP_OT_add_preset)

@@ -12,6 +12,8 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
+from . import image_pixels
+
 SIZE = 256
 SAMPLES = 2  # 256² × 2×2: 3 ms plain, 6 ms textured (2 cores), on the speed/error front (docs/conventions.md)
 DEBOUNCE_S = 0.05
@@ -72,6 +74,12 @@ _baker = LatestOnlyBaker()
 _previews = None
 _submitted = None
 error = ""
+# Edits of the scene's texture Image seen so far (depsgraph updates, pixel signatures), and
+# the last signature and scene seen: the preview follows painting and scene switches.
+_image_edits = 0
+_signature = None
+_scene = None
+WATCH_S = 1.0
 
 
 def preview_recipe(scene) -> dict:
@@ -80,13 +88,19 @@ def preview_recipe(scene) -> dict:
     return {**operators.bake_recipe(scene), "size": SIZE, "samples": SAMPLES}
 
 
-def _texture_key(scene):
-    """Which Image's pixels the preview bakes: the preview follows the recipe's properties
-    and the choice of Image (pixels are read when either changes, not on every tick)."""
+def _image_of(scene):
     settings = scene.matcap_creator
-    if settings.texture_source != "IMAGE" or settings.image is None:
+    return settings.image if settings.texture_source == "IMAGE" else None
+
+
+def _texture_key(scene):
+    """What the preview's texture depends on beyond the recipe: which Image, how its pixels
+    are read (colour space, size, depth) and how often they were edited (pixels are read when
+    one of these changes, not on every tick)."""
+    image = _image_of(scene)
+    if image is None:
         return None
-    return settings.image.name_full
+    return (image.name_full, image.colorspace_settings.name, tuple(image.size), image.is_float, _image_edits)
 
 
 def icon_id() -> int:
@@ -154,16 +168,59 @@ def on_change(_settings, _context) -> None:
     schedule()
 
 
+def refresh() -> None:
+    """Bake the preview again soon even if the recipe looks unchanged: after loading a file,
+    undo or redo, and in a fresh session."""
+    global _submitted
+    _submitted = None
+    schedule()
+
+
+def _image_edited() -> None:
+    global _image_edits
+    _image_edits += 1
+    schedule()
+
+
+def on_depsgraph_update(scene, depsgraph) -> None:
+    """Follow a switch of scene and updates of the scene's texture Image."""
+    global _scene
+    if scene.as_pointer() != _scene:
+        _scene = scene.as_pointer()
+        schedule()
+    image = _image_of(scene)
+    if image is not None and any(isinstance(u.id, bpy.types.Image) and u.id.name_full == image.name_full
+                                 for u in depsgraph.updates):
+        _image_edited()
+
+
+def watch_image():
+    """Timer: painting in the Image Editor need not tell the depsgraph, so an edited (dirty)
+    texture Image's pixel signature is compared once a second."""
+    global _signature
+    scene = bpy.context.scene
+    image = _image_of(scene) if scene is not None else None
+    if image is not None and image.is_dirty:
+        signature = image_pixels.signature(image)
+        if signature != _signature:
+            if _signature is not None:
+                _image_edited()
+            _signature = signature
+    return WATCH_S
+
+
 def register() -> None:
     global _previews
     _previews = bpy.utils.previews.new()
     _previews.new("matcap")
+    bpy.app.timers.register(watch_image, first_interval=WATCH_S, persistent=True)
 
 
 def unregister() -> None:
     global _previews, _submitted
-    if bpy.app.timers.is_registered(tick):
-        bpy.app.timers.unregister(tick)
+    for timer in (tick, watch_image):
+        if bpy.app.timers.is_registered(timer):
+            bpy.app.timers.unregister(timer)
     _baker.wait()
     _baker.take()
     bpy.utils.previews.remove(_previews)

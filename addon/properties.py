@@ -3,6 +3,7 @@
 default recipe, so an untouched scene bakes what `{}` bakes."""
 
 import json
+import math
 
 import bpy
 import matcap_native
@@ -44,14 +45,32 @@ def refreshes_preview(cls):
     return cls
 
 
-def colour(name, default, description=""):
+def colour(name, default, description):
     return FloatVectorProperty(name=name, description=description, subtype="COLOR", size=3,
                                min=0.0, max=LEVEL, soft_max=1.0, default=default)
 
 
+# Blender 5.0 marks a '//' (next to the .blend) path in a path field that does not declare it
+# takes them; 4.2 has neither the option nor the mark. The operators resolve such paths with
+# `bpy.path.abspath`.
+_RELATIVE_PATHS = {"options": {"PATH_SUPPORTS_BLEND_RELATIVE"}} if bpy.app.version >= (5, 0, 0) else {}
+
+
+def file_path(name, description, subtype="FILE_PATH"):
+    """A file (or, with subtype DIR_PATH, folder) path field that takes '//' paths."""
+    return StringProperty(name=name, description=description, subtype=subtype, **_RELATIVE_PATHS)
+
+
+def canvas_point(name, description, default):
+    # COORDINATES: a generic vector, labelled X and Y, without a unit (TRANSLATION would show
+    # scene lengths, metres, for what are canvas pixels).
+    return FloatVectorProperty(name=name, description=description, subtype="COORDINATES", size=2,
+                               default=default, min=-1e6, max=1e6)
+
+
 @refreshes_preview
 class MATCAP_PG_light(bpy.types.PropertyGroup):
-    type: EnumProperty(name="Type", items=[
+    type: EnumProperty(name="Type", description="How the light reaches the sphere", items=[
         ("DIRECTIONAL", "Directional", "Light from a direction, as from far away"),
         ("POINT", "Point", "Light from a point in view space (the sphere has radius 1)"),
     ], default="DIRECTIONAL")
@@ -59,8 +78,9 @@ class MATCAP_PG_light(bpy.types.PropertyGroup):
                                    subtype="DIRECTION", size=3, default=(-0.55, 0.65, 0.55))
     position: FloatVectorProperty(name="Position", description="View-space position",
                                   subtype="XYZ", size=3, default=(0.0, 0.0, 3.0), min=-1e6, max=1e6)
-    color: colour("Color", (1.0, 1.0, 1.0))
-    intensity: FloatProperty(name="Intensity", min=0.0, max=LEVEL, soft_max=10.0, default=1.0)
+    color: colour("Color", (1.0, 1.0, 1.0), "Colour of the light")
+    intensity: FloatProperty(name="Intensity", description="Multiplier of the light's colour",
+                             min=0.0, max=LEVEL, soft_max=10.0, default=1.0)
 
 
 @refreshes_preview
@@ -68,61 +88,85 @@ class MATCAP_PG_material(bpy.types.PropertyGroup):
     ka: FloatProperty(name="Ambient", description="Ambient coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["ka"])
     kd: FloatProperty(name="Diffuse", description="Diffuse coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["kd"])
     ks: FloatProperty(name="Specular", description="Specular coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["ks"])
-    shininess: FloatProperty(name="Shininess", min=0.0, max=1e6, soft_max=500.0, default=_M["shininess"])
-    ambient: colour("Ambient Color", _M["ambient"])
-    diffuse: colour("Diffuse Color", _M["diffuse"])
-    specular: colour("Specular Color", _M["specular"])
+    shininess: FloatProperty(name="Shininess", description="Specular exponent: higher makes a smaller, sharper highlight",
+                             min=0.0, max=1e6, soft_max=500.0, default=_M["shininess"])
+    ambient: colour("Ambient Color", _M["ambient"], "Colour of the material under the ambient light")
+    diffuse: colour("Diffuse Color", _M["diffuse"], "Colour of the material under the lights")
+    specular: colour("Specular Color", _M["specular"], "Colour of the highlights (the texture never tints them)")
 
 
 @refreshes_preview
 class MATCAP_PG_shape(bpy.types.PropertyGroup):
-    type: EnumProperty(name="Type", items=[
+    type: EnumProperty(name="Type", description="Kind of shape", items=[
         ("POINT", "Point", "A round or square dot"),
         ("TRIANGLE", "Triangle", "A triangle with interpolated vertex colours"),
         ("CIRCLE", "Circle", "A disc fading from centre colour to edge colour"),
         ("SPHERE_CIRCLE", "Sphere Circle", "A circle on the sphere itself: round even at the poles"),
     ], default="CIRCLE")
-    position: FloatVectorProperty(name="Position", description="Canvas pixels from the top-left (circle centre, point, first vertex)",
-                                  size=2, default=(512.0, 256.0), min=-1e6, max=1e6)
-    point_b: FloatVectorProperty(name="Vertex B", size=2, default=(600.0, 300.0), min=-1e6, max=1e6)
-    point_c: FloatVectorProperty(name="Vertex C", size=2, default=(450.0, 320.0), min=-1e6, max=1e6)
-    color: colour("Color", (1.0, 1.0, 1.0))
-    color_b: colour("Color B", (1.0, 1.0, 1.0))
-    color_c: colour("Color C", (1.0, 1.0, 1.0))
+    position: canvas_point("Position", "Canvas pixels from the top-left (circle centre, point, first vertex)", (512.0, 256.0))
+    point_b: canvas_point("Vertex B", "Second vertex, in canvas pixels from the top-left", (600.0, 300.0))
+    point_c: canvas_point("Vertex C", "Third vertex, in canvas pixels from the top-left", (450.0, 320.0))
+    color: colour("Color", (1.0, 1.0, 1.0), "Colour of the shape (a circle's centre, the first vertex)")
+    color_b: colour("Color B", (1.0, 1.0, 1.0), "Colour at vertex B")
+    color_c: colour("Color C", (1.0, 1.0, 1.0), "Colour at vertex C")
     use_edge_color: BoolProperty(name="Edge Color", description="Fade to another colour at the edge", default=False)
-    edge_color: colour("Edge Color", (0.0, 0.0, 0.0))
-    size: FloatProperty(name="Size", min=0.0, max=1e6, soft_max=100.0, default=8.0)
-    round: BoolProperty(name="Round", default=True)
-    radius: FloatProperty(name="Radius", min=0.0, max=1e6, soft_max=512.0, default=40.0)
-    softness: FloatProperty(name="Softness", min=0.0, max=1.0, default=0.0, subtype="FACTOR")
-    opacity: FloatProperty(name="Opacity", min=0.0, max=1.0, default=1.0, subtype="FACTOR")
-    longitude: FloatProperty(name="Longitude", description="Degrees east of the texture's centre", min=-1e6, max=1e6, soft_min=-180.0, soft_max=180.0, default=0.0)
-    latitude: FloatProperty(name="Latitude", description="Degrees north", min=-90.0, max=90.0, default=0.0)
-    angular_radius: FloatProperty(name="Angular Radius", description="Degrees", min=0.0, max=180.0, default=10.0)
+    edge_color: colour("Edge Color", (0.0, 0.0, 0.0), "Colour at the circle's edge")
+    size: FloatProperty(name="Size", description="Diameter of a round point, side of a square one, in canvas pixels",
+                        min=0.0, max=1e6, soft_max=100.0, default=8.0)
+    round: BoolProperty(name="Round", description="A round point (off: a square)", default=True)
+    radius: FloatProperty(name="Radius", description="Radius in canvas pixels", min=0.0, max=1e6, soft_max=512.0, default=40.0)
+    softness: FloatProperty(name="Softness", description="Fade towards the edge: 0 is a crisp edge, 1 fades over the whole radius",
+                            min=0.0, max=1.0, default=0.0, subtype="FACTOR")
+    opacity: FloatProperty(name="Opacity", description="How much the shape covers the ones below",
+                           min=0.0, max=1.0, default=1.0, subtype="FACTOR")
+    # Angles are stored in radians and shown in degrees (subtype ANGLE); the recipe holds degrees.
+    longitude: FloatProperty(name="Longitude", description="Centre east of the texture's centre column", subtype="ANGLE",
+                             min=math.radians(-1e6), max=math.radians(1e6), soft_min=-math.pi, soft_max=math.pi, default=0.0)
+    latitude: FloatProperty(name="Latitude", description="Centre north of the equator", subtype="ANGLE",
+                            min=-math.pi / 2, max=math.pi / 2, default=0.0)
+    angular_radius: FloatProperty(name="Angular Radius", description="Radius on the sphere: the angle from the centre to the edge",
+                                  subtype="ANGLE", min=0.0, max=math.pi, default=math.radians(10.0))
 
 
 @refreshes_preview
 class MATCAP_PG_painting(bpy.types.PropertyGroup):
-    width: IntProperty(name="Width", min=1, max=8192, default=1024)
-    height: IntProperty(name="Height", min=1, max=8192, default=512)
-    background: colour("Background", (0.5, 0.5, 0.5))
-    interpolation: EnumProperty(name="Interpolation", items=[
+    width: IntProperty(name="Width", description="Canvas width in pixels (longitude across)", min=1, max=8192, default=1024)
+    height: IntProperty(name="Height", description="Canvas height in pixels (north pole at the top)", min=1, max=8192, default=512)
+    background: colour("Background", (0.5, 0.5, 0.5), "Canvas colour under every shape")
+    interpolation: EnumProperty(name="Interpolation", description="Where colours blend and composite", items=[
         ("SRGB", "sRGB", "Blend colours as a 2D paint program does"),
         ("LINEAR", "Linear", "Blend colours in linear light"),
     ], default="SRGB")
-    use_image: BoolProperty(name="Image Background", default=False)
-    image_path: StringProperty(name="Image", subtype="FILE_PATH")
-    shapes: CollectionProperty(type=MATCAP_PG_shape)
-    active_shape: IntProperty(name="Active Shape", default=0)
+    use_image: BoolProperty(name="Image Background", description="Start from an image file instead of the background colour",
+                            default=False)
+    image_path: file_path("Image", "Image file resampled to the canvas as the background")
+    shapes: CollectionProperty(type=MATCAP_PG_shape, name="Shapes", description="Painted in order, each over the ones before")
+    active_shape: IntProperty(name="Active Shape", description="The shape being edited", default=0)
     # The interactive tool's brush (not part of the recipe).
-    tool_mode: EnumProperty(name="Click Adds", items=[
+    tool_mode: EnumProperty(name="Click Adds", description="What a click of Paint Shapes adds (a drag adds a circle)", items=[
         ("POINT", "Points", "Each click adds a point"),
         ("TRIANGLE", "Triangles", "Every three clicks add a triangle"),
     ], default="POINT")
-    tool_color: colour("Brush Color", (1.0, 1.0, 1.0))
+    tool_color: colour("Brush Color", (1.0, 1.0, 1.0), "Colour of the shapes Paint Shapes adds")
     tool_edge_color: colour("Brush Edge Color", (0.0, 0.0, 0.0), "Edge colour of circles made by dragging")
-    tool_point_size: FloatProperty(name="Point Size", min=0.0, max=1e6, soft_max=100.0, default=8.0)
-    tool_softness: FloatProperty(name="Circle Softness", min=0.0, max=1.0, default=0.0, subtype="FACTOR")
+    tool_point_size: FloatProperty(name="Point Size", description="Size of the points Paint Shapes adds, in canvas pixels",
+                                   min=0.0, max=1e6, soft_max=100.0, default=8.0)
+    tool_softness: FloatProperty(name="Circle Softness", description="Softness of the circles made by dragging",
+                                 min=0.0, max=1.0, default=0.0, subtype="FACTOR")
+
+
+class MATCAP_PG_owner(bpy.types.PropertyGroup):
+    """Which installed matcaps are this scene's to replace and remove (addon/naming.py)."""
+
+    id: StringProperty(name="Owner", description="The owner id in this scene's matcap file names", options={"HIDDEN"})
+    file: StringProperty(name="Owner File", description="The .blend the id was issued for ('' before the first save)",
+                         options={"HIDDEN"})
+    session: StringProperty(name="Owner Session", description="The Blender session that issued an unsaved file's id",
+                            options={"HIDDEN"})
+    saved_names: StringProperty(name="Saved Names", description="Matcaps the file pointed at when last saved (JSON list)",
+                                options={"HIDDEN"})
+    presets: StringProperty(name="Preset Owners", description="The owner id of each preset's matcap (JSON object)",
+                            options={"HIDDEN"})
 
 
 @refreshes_preview
@@ -131,27 +175,30 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
     initialized: BoolProperty(default=False, options={"HIDDEN"})
     size: IntProperty(name="Size", description="Side of the baked matcap in pixels", min=1, max=8192, soft_max=2048, default=DEFAULT["size"])
     samples: IntProperty(name="Samples", description="Sub-samples per axis and pixel", min=1, max=16, default=DEFAULT["samples"])
-    rotation: FloatVectorProperty(name="Rotation", subtype="EULER", size=3, default=(0.0, 0.0, 0.0))
+    rotation: FloatVectorProperty(name="Rotation", description="Rotation of the textured sphere (Blender's XYZ Euler order)",
+                                  subtype="EULER", size=3, default=(0.0, 0.0, 0.0))
     flip: BoolProperty(name="Flip", description="Mirror left and right, as Blender's matcap flip does", default=False)
-    texture_source: EnumProperty(name="Texture", items=[
+    texture_source: EnumProperty(name="Texture", description="Where the sphere's texture comes from", items=[
         ("NONE", "None", "No texture"),
         ("IMAGE", "Image", "An Image datablock wrapped on the sphere, as Blender holds it (unsaved painting included)"),
         ("FILE", "File", "An image file wrapped on the sphere"),
         ("PAINT", "Painted", "A texture painted from shapes"),
     ], default="NONE")
     image: PointerProperty(name="Image", type=bpy.types.Image, description="Equirectangular texture: longitude across, north pole at the top")
-    image_path: StringProperty(name="Image File", subtype="FILE_PATH")
-    painting: PointerProperty(type=MATCAP_PG_painting)
-    material: PointerProperty(type=MATCAP_PG_material)
-    ambient_light: colour("Ambient Light", DEFAULT["ambient_light"])
-    lights: CollectionProperty(type=MATCAP_PG_light)
-    active_light: IntProperty(name="Active Light", default=0)
+    image_path: file_path("Image File", "Equirectangular image file: longitude across, north pole at the top")
+    painting: PointerProperty(type=MATCAP_PG_painting, name="Painting", description="The texture painted from shapes")
+    material: PointerProperty(type=MATCAP_PG_material, name="Material", description="The sphere's material")
+    ambient_light: colour("Ambient Light", DEFAULT["ambient_light"], "Light reaching every point from every direction")
+    lights: CollectionProperty(type=MATCAP_PG_light, name="Lights", description="The lights, in view space")
+    active_light: IntProperty(name="Active Light", description="The light being edited", default=0)
     installed_name: StringProperty(name="Installed", description="Studio light of the latest bake", default="")
+    owner: PointerProperty(type=MATCAP_PG_owner, name="Owner",
+                           description="Which installed matcaps are this scene's to replace and remove")
     format: EnumProperty(name="Format", description="File format of Export (Bake & Apply always installs a two-pass EXR)",
                          items=[f[:3] for f in files.FORMATS], default="exr2")
 
 
-classes = (MATCAP_PG_light, MATCAP_PG_material, MATCAP_PG_shape, MATCAP_PG_painting, MATCAP_PG_settings)
+classes = (MATCAP_PG_light, MATCAP_PG_material, MATCAP_PG_shape, MATCAP_PG_painting, MATCAP_PG_owner, MATCAP_PG_settings)
 
 
 def attach() -> None:

@@ -21,6 +21,17 @@ def _pair(v) -> list[float]:
     return [float(v[0]), float(v[1])]
 
 
+# A sphere circle's angles: the recipe's degree range of each (docs/painting.md).
+_ANGLE_RANGES = {"longitude": (-1e6, 1e6), "latitude": (-90.0, 90.0), "angular_radius": (0.0, 180.0)}
+
+
+def _degrees(radians: float, field: str) -> float:
+    """An angle property (radians) in the recipe's degrees. Clamped: the float32 property holds
+    90° as a little more than π/2, which reads back as 90.0000025°, past the recipe's limit."""
+    low, high = _ANGLE_RANGES[field]
+    return min(max(math.degrees(radians), low), high)
+
+
 def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:
     """The recipe dict of `settings`; `resolve_path` turns a stored path (Blender's '//'
     relative form) into a file-system path. An Image datablock texture becomes its file's
@@ -95,7 +106,7 @@ def _shape(s) -> dict:
         if kind == "circle":
             out.update(center=_pair(s.position), radius=float(s.radius))
         else:
-            out.update(longitude=float(s.longitude), latitude=float(s.latitude), angular_radius=float(s.angular_radius))
+            out.update({field: _degrees(getattr(s, field), field) for field in _ANGLE_RANGES})
         if out["edge_color"] is None:
             del out["edge_color"]
     return out
@@ -167,7 +178,8 @@ def _painting_shape(shape, s: dict) -> None:
         if kind == "circle":
             shape.position, shape.radius = s["center"], s["radius"]
         else:
-            shape.longitude, shape.latitude, shape.angular_radius = s["longitude"], s["latitude"], s["angular_radius"]
+            for field in _ANGLE_RANGES:
+                setattr(shape, field, math.radians(s[field]))
 
 
 def add_shape(painting_settings, shape: dict) -> None:

@@ -73,7 +73,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         settings = operators.settings_of(scene)
-        if not settings.installed_name or studio.find(settings.installed_name) is None:
+        if not studio.is_installed(settings.installed_name):
             try:
                 operators.bake_and_install(scene)
             except (ValueError, OSError) as error:

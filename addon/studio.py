@@ -1,20 +1,35 @@
-"""Baked matcaps as Blender studio lights: install, select, remove (needs bpy).
+"""Baked matcaps as Blender studio lights: install, select, remove, and which are whose (needs
+bpy).
 
 Blender facts this relies on (docs/blender.md): a studio light is named after its file; a
 file copied into the user ``studiolights/matcap`` folder persists (it is rescanned at start-up
 and by ``refresh()``); ``StudioLight`` objects dangle after ``remove()``/``refresh()``, so
-lights are looked up by name every time.
+lights are looked up by name every time; reading a shading's ``studio_light`` while that light
+is missing gives (and writes back) Blender's fallback.
+
+Ownership (naming.py): each scene's matcaps carry its owner id, issued at its first bake and
+stored in the scene with the file it was issued for. Clean-up touches only the owner's
+versions, and never one that an open scene, a 3D view or this file at its last save points
+at. After undo, redo or loading a file, a scene whose matcap is gone points at the newest of
+its owner's versions that exists: the newer bake is kept, never resurrected from a deleted
+file (docs/blender.md).
 """
 
+import json
 import os
 
 import bpy
 
 from . import naming
 
-# The highest version issued per slug in this session: a removed name stays in Blender's
+# This process: an unsaved file's owner id is valid only in the session that issued it.
+SESSION = naming.new_owner()
+# The highest version issued per owner in this session: a removed name stays in Blender's
 # texture cache, so it must never be reused before a restart.
 _issued: dict[str, int] = {}
+# The owner fields issued per scene (by session_uid) in this session, to put back when undo
+# takes them away: otherwise the undone scene would issue a second id and orphan the first.
+_owners: dict[int, tuple[str, str, str]] = {}
 
 
 def user_matcap_dir() -> str:
@@ -32,39 +47,108 @@ def find(name: str):
     return None
 
 
-def install(result, display_name: str, scene) -> str:
-    """Save a bake as a two-pass EXR under a new versioned name in the user folder, load it,
-    show it in `scene` and every 3D viewport, and remove the older versions (other scenes
-    that showed one switch to the new one). Returns the studio light's name."""
+def is_installed(name: str) -> bool:
+    """Whether matcap `name` is a studio light whose file still exists."""
+    light = find(name)
+    return light is not None and os.path.isfile(light.path)
+
+
+def owner_of(scene, create: bool = False) -> str | None:
+    """The scene's owner id, or None when it has none of its own yet (never baked, or a copy:
+    naming.owns); with `create`, a new one is issued and recorded instead."""
+    owner = scene.matcap_creator.owner
+    if naming.owns(owner.id, owner.file, owner.session, bpy.data.filepath, SESSION):
+        return owner.id
+    if not create:
+        return None
+    owner.id, owner.file, owner.session = naming.new_owner(), bpy.data.filepath, SESSION
+    _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+    return owner.id
+
+
+def start_matcap_for_preset(scene, preset: str) -> None:
+    """Make the scene's next bakes the matcap of `preset`: the one it had for that preset, else
+    a new one (a new owner id). The matcap it had keeps its versions, so baking presets one
+    after another keeps one matcap per preset; renaming, by contrast, keeps the owner."""
+    owner = scene.matcap_creator.owner
+    owned = owner_of(scene) is not None
+    ids = json.loads(owner.presets or "{}") if owned else {}
+    if not owned:
+        owner.file, owner.session = bpy.data.filepath, SESSION
+    owner.id = ids.setdefault(preset, naming.new_owner())
+    owner.presets = json.dumps(ids)
+    _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+
+
+def _view_shadings():
+    for screen in bpy.data.screens:
+        for area in screen.areas:
+            yield from (space.shading for space in area.spaces if space.type == "VIEW_3D")
+
+
+def _shown(shading) -> str:
+    return shading.studio_light if shading.light == "MATCAP" else ""
+
+
+def referenced_names(at_last_save: bool = True) -> set[str]:
+    """Every matcap an open scene or a 3D view points at, and, with `at_last_save`, what this
+    file pointed at when it was last saved."""
+    names = {_shown(shading) for shading in _view_shadings()}
+    for scene in bpy.data.scenes:
+        settings = scene.matcap_creator
+        names |= {settings.installed_name, _shown(scene.display.shading)}
+        if at_last_save:
+            names |= set(json.loads(settings.owner.saved_names or "[]"))
+    return names - {""}
+
+
+def install(result, display_name: str, owner: str, scene=None) -> str:
+    """Save a bake as a two-pass EXR under a new versioned name of `owner` in the user folder
+    and load it. With `scene`: record it as the scene's matcap, show it there, in the 3D views
+    that show a matcap (or the active view) and in other scenes that showed an older version,
+    then remove the owner's older versions that nothing points at. Returns the name."""
     folder = user_matcap_dir()
-    slug = naming.slug(display_name)
-    name = naming.next_file_name(slug, [*matcap_names(), *os.listdir(folder)], _issued.get(slug, 0))
+    name = naming.next_file_name(naming.slug(display_name), owner, [*matcap_names(), *os.listdir(folder)],
+                                 _issued.get(owner, 0))
     path = os.path.join(folder, name)
     result.save(path, "exr2")
-    _issued[slug] = naming.parse(name)[1]
+    _issued[owner] = naming.parse(name).version
     if bpy.context.preferences.studio_lights.load(path, "MATCAP") is None:
         os.remove(path)
-        raise OSError(f"{path}: Blender did not accept the matcap file")
-    older = set(naming.versions_of(slug, matcap_names())) - {name}
-    scenes = [s for s in bpy.data.scenes if s == scene or _shows(s.display.shading, older)]
-    select(name, scenes)
-    remove_versions(slug, keep=name)
+        raise OSError(f"{name}: Blender did not accept the matcap file")
+    if scene is not None:
+        older = set(naming.versions_of(owner, matcap_names())) - {name}
+        select(name, [s for s in bpy.data.scenes if s == scene or _shown(s.display.shading) in older])
+        scene.matcap_creator.installed_name = name
+    remove_versions(owner, keep={name})
     return name
 
 
-def _shows(shading, names) -> bool:
-    return shading.light == "MATCAP" and shading.studio_light in names
+def _active_view_shading():
+    """The shading of the 3D view the user works in: the context's, else the largest in the
+    active (or first) window's screen."""
+    space = bpy.context.space_data
+    if space is not None and space.type == "VIEW_3D":
+        return space.shading
+    windows = [bpy.context.window] if bpy.context.window else list(bpy.context.window_manager.windows)
+    for window in windows:
+        areas = sorted((a for a in window.screen.areas if a.type == "VIEW_3D"), key=lambda a: -a.width * a.height)
+        if areas:
+            return areas[0].spaces.active.shading
+    return None
 
 
 def select(name: str, scenes) -> None:
-    """Show matcap `name` in the render shading of `scenes` and in every 3D viewport.
-    (Select before removing the light a view shows: reading a missing one writes Blender's
-    fallback back.)"""
-    targets = [scene.display.shading for scene in scenes]
-    for screen in bpy.data.screens:
-        for area in screen.areas:
-            targets += [space.shading for space in area.spaces if space.type == "VIEW_3D"]
-    for shading in targets:
+    """Show matcap `name` in the render shading of `scenes` and in the 3D views that show a
+    matcap already, or, when none does, in the active view. A view in
+    Material Preview or Rendered mode is never switched. (Select before removing the light a
+    view shows: reading a missing one writes Blender's fallback back.)"""
+    solid = [s for s in _view_shadings() if s.type == "SOLID"]
+    views = [s for s in solid if s.light == "MATCAP"]
+    if not views:
+        active = _active_view_shading()
+        views = [active] if active is not None and active.type == "SOLID" else []
+    for shading in [scene.display.shading for scene in scenes] + views:
         if getattr(shading, "type", "SOLID") != "SOLID":
             shading.type = "SOLID"
         # studio_light only accepts a matcap name while the light mode is MATCAP.
@@ -72,18 +156,65 @@ def select(name: str, scenes) -> None:
         shading.studio_light = name
 
 
-def remove_versions(slug: str, keep: str | None = None) -> list[str]:
-    """Remove every installed version of matcap `slug` but `keep`: the studio light and its
-    file in the user folder. Returns the removed names."""
+def remove_versions(owner: str, keep=(), everything: bool = False) -> list[str]:
+    """Remove `owner`'s installed versions (the studio light and its file in the user
+    folder) but `keep` and, unless `everything`, those something points at (see
+    `referenced_names`). Returns the removed names."""
     folder = user_matcap_dir()
-    removed = []
-    for name in naming.versions_of(slug, set(matcap_names()) | set(os.listdir(folder))):
-        if name == keep:
-            continue
+    names = set(matcap_names()) | set(os.listdir(folder))
+    removed = naming.removable(owner, names, keep, () if everything else referenced_names())
+    for name in removed:
         while (light := find(name)) is not None:
             bpy.context.preferences.studio_lights.remove(light)
         path = os.path.join(folder, name)
         if os.path.isfile(path):
             os.remove(path)
-        removed.append(name)
     return removed
+
+
+def removable_versions(scene) -> list[str]:
+    """What Remove Old Versions would remove for `scene` (empty without an owner of its own)."""
+    owner = owner_of(scene)
+    if owner is None:
+        return []
+    names = set(matcap_names()) | set(os.listdir(user_matcap_dir()))
+    return naming.removable(owner, names, {scene.matcap_creator.installed_name}, referenced_names())
+
+
+def reconcile() -> None:
+    """Make scenes, views and files agree again after undo, redo or loading a file: put back
+    an owner id that undo took away, and point a scene whose matcap is gone at the newest of
+    its owner's versions that exists (or at none), with its render shading and the 3D views
+    that showed the missing one."""
+    installed = [n for n in matcap_names() if is_installed(n)]
+    fallback = min(matcap_names(), key=str.lower, default="")
+    for scene in bpy.data.scenes:
+        settings = scene.matcap_creator
+        issued = _owners.get(scene.session_uid)
+        if issued is not None and not settings.owner.id and issued[1] == bpy.data.filepath:
+            settings.owner.id, settings.owner.file, settings.owner.session = issued
+        if not settings.installed_name or settings.installed_name in installed:
+            continue
+        missing = settings.installed_name
+        owner = owner_of(scene)
+        newest = naming.versions_of(owner, installed)[-1:] if owner else []
+        settings.installed_name = newest[0] if newest else ""
+        if not newest:
+            continue
+        # A shading that showed the missing light now reads as Blender's fallback.
+        shadings = [scene.display.shading, *_view_shadings()]
+        for shading in shadings:
+            if shading.light == "MATCAP" and shading.studio_light in (missing, fallback):
+                shading.studio_light = newest[0]
+
+
+def record_save(filepath: str) -> None:
+    """Before a save: record what the file points at (never removed while it may be
+    reopened), and let a file's first save keep the owner id it had unsaved."""
+    names = json.dumps(sorted(referenced_names(at_last_save=False)))
+    for scene in bpy.data.scenes:
+        owner = scene.matcap_creator.owner
+        if filepath and owner.id and not owner.file and owner.session == SESSION:
+            owner.file = filepath
+            _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+        owner.saved_names = names

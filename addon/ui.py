@@ -3,7 +3,7 @@ lights, sphere and output, and the Bake & Apply button."""
 
 import bpy
 
-from . import preview
+from . import paint_tool, preview, studio
 
 
 class MATCAP_UL_lights(bpy.types.UIList):
@@ -53,8 +53,10 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
             layout.label(text=preview.error, icon="ERROR")
         layout.prop(settings, "name")
         layout.operator("matcap.bake_and_apply", icon="SHADING_SOLID")
-        if settings.installed_name:
+        if studio.is_installed(settings.installed_name):
             layout.label(text=settings.installed_name, icon="CHECKMARK")
+        elif settings.installed_name:
+            layout.label(text=f"{settings.installed_name} is missing: Bake & Apply again", icon="ERROR")
         row = layout.row(align=True)
         row.operator("matcap.export", icon="EXPORT")
         row.operator("matcap.remove_old_versions", text="", icon="BRUSH_DATA")
@@ -187,8 +189,13 @@ class MATCAP_PT_image_paint(bpy.types.Panel):
         return context.scene is not None and hasattr(context.scene, "matcap_creator")
 
     def draw(self, context):
-        painting = context.scene.matcap_creator.painting
+        settings = context.scene.matcap_creator
+        painting = settings.painting
         layout = self.layout
+        if settings.texture_source != "PAINT":
+            layout.label(text=paint_tool.NOT_PAINTED, icon="INFO")
+            layout.prop_enum(settings, "texture_source", "PAINT", text="Set Texture to Painted")
+            return
         layout.operator("matcap.paint_to_image", icon="IMAGE_DATA")
         layout.operator("matcap.paint_tool", icon="BRUSH_DATA")
         layout.prop(painting, "tool_mode", expand=True)

@@ -80,7 +80,8 @@ def main() -> int:
     result.save(exr, "exr2")
     steps.done("wrote the two-pass EXR", exr)
 
-    name = addon.studio.install(result, "demo", scene)
+    # Owned by this script, as the batch command owns by recipe file: a re-run replaces the last.
+    name = addon.studio.install(result, "demo", addon.naming.owner_of_file(__file__), scene)
     steps.done(f"installed studio light {name}", pathlib.Path(addon.studio.user_matcap_dir()) / name)
 
     preview = replace(OUT / "demo_preview.png")

@@ -41,11 +41,18 @@ def test_a_bad_recipe_fails_alone_with_exit_code_1(addon, recipes, tmp_path, cap
     assert addon.batch.execute(["bake", str(good), "--out", str(out), "--overwrite"]) == 0
 
 
-def test_install_registers_studio_lights(addon, recipes, tmp_path, scene, capsys):
-    good, _, _ = recipes
-    assert addon.batch.execute(["bake", str(good), "--out", str(tmp_path / "o"), "--install"]) == 0
-    assert "installed as mcc_clay_v" in capsys.readouterr().out
-    assert any(light.name.startswith("mcc_clay_v") for light in bpy.context.preferences.studio_lights)
+def test_install_registers_studio_lights_owned_by_each_recipe_file(addon, recipes, tmp_path, scene, capsys):
+    good, second, _ = recipes
+    owner = addon.naming.owner_of_file(str(good))
+    assert addon.batch.execute(["bake", str(good), str(second), "--out", str(tmp_path / "o"), "--install"]) == 0
+    assert f"installed as mcc_clay_{owner}_v001.exr" in capsys.readouterr().out
+    names = [light.name for light in bpy.context.preferences.studio_lights]
+    gloss = f"mcc_gloss_{addon.naming.owner_of_file(str(second))}_v001.exr"
+    assert f"mcc_clay_{owner}_v001.exr" in names and gloss in names, "one recipe's install keeps the other's"
+    # A re-run replaces that recipe's earlier install only.
+    assert addon.batch.execute(["bake", str(good), "--out", str(tmp_path / "o"), "--install", "--overwrite"]) == 0
+    names = [light.name for light in bpy.context.preferences.studio_lights]
+    assert f"mcc_clay_{owner}_v002.exr" in names and f"mcc_clay_{owner}_v001.exr" not in names and gloss in names
 
 
 def test_the_add_ons_formats_are_the_native_ones(addon):

@@ -47,8 +47,27 @@ def test_tool_shapes_join_the_painting(scene, addon):
     assert addon.recipe_convert.painting(painting)["shapes"] == [shape]
 
 
-def test_the_tool_runs_only_in_an_image_editor():
+def test_the_tool_runs_only_in_an_image_editor(scene):
+    scene.matcap_creator.texture_source = "PAINT"
     assert not bpy.ops.matcap.paint_tool.poll()
+    with pytest.raises(RuntimeError, match="Run it in an Image Editor"):
+        bpy.ops.matcap.paint_tool()
+
+
+def test_the_tool_runs_only_when_the_texture_is_painted(scene, addon):
+    # Shapes added to a painting that is not the texture would never show.
+    settings = scene.matcap_creator
+    assert settings.texture_source == "NONE"
+    assert not bpy.ops.matcap.paint_tool.poll()
+    with pytest.raises(RuntimeError, match="The texture source is not Painted: set Texture to Painted in the MatCap sidebar"):
+        bpy.ops.matcap.paint_tool()
+    poll = addon.paint_tool.MATCAP_OT_paint_tool.poll
+    in_image_editor = types.SimpleNamespace(scene=scene, area=types.SimpleNamespace(type="IMAGE_EDITOR"))
+    for source in ("NONE", "IMAGE", "FILE"):
+        settings.texture_source = source
+        assert not poll(in_image_editor), source
+    settings.texture_source = "PAINT"
+    assert poll(in_image_editor)
 
 
 def session(addon, mode="POINT"):

@@ -2,6 +2,7 @@
 
 import itertools
 import os
+import pathlib
 
 import bpy
 import matcap_native
@@ -11,8 +12,22 @@ import pytest
 SHIPPED = {"clay", "glossy_plastic", "brushed_metal", "rim_light", "toon", "skin"}
 
 
+@pytest.fixture
+def user_presets(addon):
+    """The user's preset folder; presets a test writes there are removed after it."""
+    folder = pathlib.Path(bpy.utils.user_resource("SCRIPTS", path=os.path.join("presets", addon.presets.SUBDIR), create=True))
+    before = set(folder.iterdir())
+    yield folder
+    for path in set(folder.iterdir()) - before:
+        path.unlink()
+
+
+def shipped(addon, stem):
+    return os.path.join(addon.presets.SHIPPED, stem + ".py")
+
+
 def baked_preset(addon, scene, path):
-    assert bpy.ops.script.execute_preset(filepath=path, menu_idname="MATCAP_MT_presets") == {"FINISHED"}
+    assert bpy.ops.matcap.apply_preset(filepath=path) == {"FINISHED"}
     scene.matcap_creator.size = 96
     return matcap_native.bake(addon.operators.recipe_of(scene)).combined
 
@@ -24,18 +39,90 @@ def test_shipped_presets_apply_and_bake_visibly_distinct_matcaps(addon, scene):
     for a, b in itertools.combinations(sorted(images), 2):
         difference = np.abs(images[a] - images[b]).mean()
         assert difference > 0.02, f"{a} and {b} look alike (mean |Δ| {difference:.4f})"
-    assert bpy.types.MATCAP_MT_presets.bl_label == "toon", "the menu shows the last preset chosen"
+    assert bpy.types.MATCAP_MT_presets.bl_label == "Toon", "the menu shows the last preset chosen"
 
 
-def test_users_add_their_own_presets(addon, scene):
+def test_users_add_their_own_presets(addon, scene, user_presets):
     settings = addon.operators.settings_of(scene)
     settings.material.shininess = 321.0
     assert bpy.ops.matcap.add_preset(name="My Look") == {"FINISHED"}
     (mine,) = [p for p in addon.presets.preset_files() if p.endswith("My_Look.py")]
     settings.material.shininess = 1.0
-    bpy.ops.script.execute_preset(filepath=mine, menu_idname="MATCAP_MT_presets")
+    bpy.ops.matcap.apply_preset(filepath=mine)
     assert settings.material.shininess == 321.0
-    os.remove(mine)
+
+
+def test_choosing_a_preset_names_the_matcap_in_one_undoable_operator(addon, scene):
+    # The menu runs one operator with UNDO; the preset's nested apply_recipe pushes no step of
+    # its own then. (Headless Blender has no undo stack to count the steps on.)
+    assert bpy.types.MATCAP_MT_presets.preset_operator == "matcap.apply_preset"
+    assert "UNDO" in addon.presets.MATCAP_OT_apply_preset.bl_options
+    settings = addon.operators.settings_of(scene)
+    for stem, name in (("glossy_plastic", "Glossy Plastic"), ("clay", "Clay")):
+        assert bpy.ops.matcap.apply_preset(filepath=shipped(addon, stem)) == {"FINISHED"}
+        assert settings.name == name and bpy.types.MATCAP_MT_presets.bl_label == name
+    assert settings.material.shininess == 6.0, "the recipe too, in the same call"
+    bpy.ops.ed.undo_push(message="clay")
+    assert bpy.ops.matcap.apply_preset(filepath=shipped(addon, "toon")) == {"FINISHED"}
+    bpy.ops.ed.undo_push(message="toon")
+    bpy.ops.ed.undo()
+    settings = bpy.context.scene.matcap_creator
+    assert (settings.name, settings.material.shininess) == ("Clay", 6.0), "one undo takes the whole preset back"
+
+
+def test_baking_presets_one_after_another_keeps_one_matcap_per_preset(addon, scene, user_matcaps):
+    installed = {}
+    for stem in ("clay", "toon", "clay", "toon"):
+        bpy.ops.matcap.apply_preset(filepath=shipped(addon, stem))
+        bpy.ops.matcap.bake_and_apply()
+        installed[stem] = scene.matcap_creator.installed_name
+    assert installed["clay"].startswith("mcc_clay_") and installed["toon"].startswith("mcc_toon_")
+    owners = {addon.naming.parse(name).owner for name in installed.values()}
+    assert len(owners) == 2, "each preset's matcap is its own"
+    on_disk = sorted(p.name for p in user_matcaps.iterdir() if getattr(addon.naming.parse(p.name), "owner", None) in owners)
+    assert on_disk == sorted(installed.values()), "one version each: the re-bakes replaced their own"
+
+
+def test_a_preset_that_fails_is_reported_and_does_not_become_the_title(addon, scene, user_presets):
+    bpy.ops.matcap.apply_preset(filepath=shipped(addon, "toon"))
+    broken = user_presets / "Broken.py"
+    broken.write_text(addon.presets.preset_text('{"size": 0}'))
+    with pytest.raises(RuntimeError, match=r"Preset 'Broken' failed: .*size: "):
+        bpy.ops.matcap.apply_preset(filepath=str(broken))
+    assert bpy.types.MATCAP_MT_presets.bl_label == "Toon"
+    assert scene.matcap_creator.name == "Toon"
+
+
+def test_removing_a_shipped_preset_says_why_it_cannot(addon, scene):
+    bpy.ops.matcap.apply_preset(filepath=shipped(addon, "clay"))
+    with pytest.raises(RuntimeError, match="'Clay' is a shipped preset: it cannot be removed"):
+        bpy.ops.matcap.add_preset(remove_active=True)
+    assert os.path.exists(shipped(addon, "clay"))
+    assert bpy.types.MATCAP_MT_presets.bl_label == "Clay"
+
+
+def test_remove_takes_the_chosen_user_preset_not_a_shipped_one_of_the_same_name(addon, scene, user_presets):
+    # A user's "Clay" made before user presets got their own file names.
+    mine = user_presets / "Clay.py"
+    mine.write_text(addon.presets.preset_text('{"material": {"shininess": 12}}'))
+    assert addon.presets.preset_name(str(mine)) == "Clay (user)"
+    bpy.ops.matcap.apply_preset(filepath=str(mine))
+    assert scene.matcap_creator.name == "Clay (user)"
+    assert bpy.ops.matcap.add_preset(remove_active=True) == {"FINISHED"}
+    assert not mine.exists() and os.path.exists(shipped(addon, "clay"))
+    assert bpy.types.MATCAP_MT_presets.bl_label == "Presets"
+    with pytest.raises(RuntimeError, match="No preset chosen"):
+        bpy.ops.matcap.add_preset(remove_active=True)
+
+
+def test_a_user_preset_named_like_a_shipped_one_gets_its_own_file_and_batch_output(addon, scene, user_presets, tmp_path):
+    assert bpy.ops.matcap.add_preset(name="Clay") == {"FINISHED"}
+    (mine,) = [p for p in addon.presets.preset_files() if not addon.presets.is_shipped(p)]
+    assert os.path.basename(mine) == "Clay_user.py"
+    assert bpy.types.MATCAP_MT_presets.bl_label == addon.presets.preset_name(mine) != "Clay"
+    out = tmp_path / "presets"
+    assert addon.batch.execute(["presets", "--out", str(out), "--size", "16", "--format", "png"]) == 0
+    assert {p.name for p in out.iterdir()} >= {"clay.png", "Clay_user.png"}
 
 
 def test_preset_recipes_are_read_without_running_them(addon, tmp_path):

@@ -1,6 +1,7 @@
 """The recipe as scene properties: defaults, conversion both ways, recipe files, .blend files."""
 
 import json
+import math
 
 import bpy
 import matcap_native
@@ -93,6 +94,64 @@ def test_the_recipe_is_saved_with_the_blend_file(scene, addon, tmp_path):
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     bpy.ops.wm.read_homefile(use_empty=True)
-    assert len(bpy.context.scene.matcap_creator.lights) == 0
+    assert len(bpy.context.scene.matcap_creator.lights) == 2, "a new file's scene has the default lights"
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     assert_same_recipe(addon.operators.recipe_of(bpy.context.scene), FULL)
+
+
+def test_angles_are_stored_in_radians_and_shown_in_degrees(addon):
+    shape = addon.properties.MATCAP_PG_shape.bl_rna.properties
+    light = addon.properties.MATCAP_PG_light.bl_rna.properties
+    settings = addon.properties.MATCAP_PG_settings.bl_rna.properties
+    limits = {"longitude": math.radians(1e6), "latitude": math.pi / 2, "angular_radius": math.pi}
+    for name, limit in limits.items():
+        assert shape[name].subtype == "ANGLE", name
+        low = 0.0 if name == "angular_radius" else -limit
+        assert (shape[name].hard_min, shape[name].hard_max) == pytest.approx((low, limit), rel=1e-6), name
+    assert settings["rotation"].subtype == "EULER"
+    # Canvas pixels are 2-D and have no scene unit; the point light is in 3-D view space.
+    assert {shape[n].subtype for n in ("position", "point_b", "point_c")} == {"COORDINATES"}
+    assert (light["position"].subtype, light["direction"].subtype) == ("XYZ", "DIRECTION")
+
+
+@pytest.mark.parametrize("degrees", [(30.0, 60.0, 12.0), (-1e6, -90.0, 0.0), (1e6, 90.0, 180.0), (725.5, -45.25, 0.5)])
+def test_sphere_circle_angles_round_trip_in_degrees(scene, addon, degrees):
+    names = ("longitude", "latitude", "angular_radius")
+    painting = scene.matcap_creator.painting
+    cap = {"type": "sphere_circle", **dict(zip(names, degrees)), "color": [1.0, 1.0, 1.0], "softness": 0.0, "opacity": 1.0}
+    addon.recipe_convert.add_shape(painting, cap)
+    shape = painting.shapes[0]
+    assert [getattr(shape, n) for n in names] == pytest.approx([math.radians(d) for d in degrees], rel=1e-6)
+    back = addon.recipe_convert.painting(painting)["shapes"][0]
+    assert [back[n] for n in names] == pytest.approx(list(degrees), rel=1e-6)
+    # At the limits too: 90° in a float32 of radians reads back a hair above 90°.
+    matcap_native.normalize_recipe({"texture": {"paint": addon.recipe_convert.painting(painting)}})
+
+
+def test_path_fields_declare_that_they_take_blend_relative_paths_where_blender_can(addon):
+    classes = (*addon.properties.classes, *addon.preferences.classes)
+    paths = {f"{cls.__name__}.{prop.identifier}": prop for cls in classes for prop in cls.bl_rna.properties
+             if prop.type == "STRING" and prop.subtype in {"FILE_PATH", "DIR_PATH"}}
+    assert paths.keys() == {"MATCAP_PG_painting.image_path", "MATCAP_PG_settings.image_path",
+                            "MATCAP_AP_preferences.output_folder"}
+    if bpy.app.version >= (5, 0, 0):
+        assert [name for name, prop in paths.items() if not prop.is_path_supports_blend_relative] == []
+    else:
+        # 4.2 has neither the option nor the warning it silences: nothing to declare.
+        assert not any(hasattr(prop, "is_path_supports_blend_relative") for prop in paths.values())
+
+
+def test_blend_relative_texture_paths_resolve_next_to_the_blend_file(scene, addon, tmp_path):
+    image = bpy.data.images.new("tex", 8, 4)
+    image.filepath_raw, image.file_format = str(tmp_path / "tex.png"), "PNG"
+    image.save()
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "scene.blend"))
+    scene = bpy.context.scene
+    settings = addon.operators.settings_of(scene)
+    settings.size, settings.texture_source, settings.image_path = 16, "FILE", "//tex.png"
+    assert addon.operators.recipe_of(scene)["texture"] == {"image": str(tmp_path / "tex.png")}
+    addon.operators.bake_scene(scene)
+    settings.texture_source = "PAINT"
+    settings.painting.use_image, settings.painting.image_path = True, "//tex.png"
+    assert addon.operators.recipe_of(scene)["texture"]["paint"]["image"] == str(tmp_path / "tex.png")
+    assert bpy.ops.matcap.paint_to_image() == {"FINISHED"}

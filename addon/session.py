@@ -1,0 +1,65 @@
+"""Keeping scenes, installed matcaps and the live preview in step with what Blender does
+around them: loading a file (File > New, File > Open), undo and redo, saving, switching
+scenes, editing the texture Image. All of the add-on's app handlers live here."""
+
+import bpy
+from bpy.app.handlers import persistent
+
+from . import operators, preview, studio
+
+
+def initialize_scenes() -> None:
+    """Give every scene its default lights now, so the light list shows them from the start."""
+    for scene in bpy.data.scenes:
+        operators.settings_of(scene)
+
+
+@persistent
+def _after_load(*_args) -> None:
+    initialize_scenes()
+    studio.reconcile()
+    preview.refresh()
+
+
+@persistent
+def _after_undo_or_redo(*_args) -> None:
+    studio.reconcile()
+    preview.refresh()
+
+
+@persistent
+def _before_save(filepath, *_args) -> None:
+    studio.record_save(filepath)
+
+
+@persistent
+def _after_depsgraph_update(scene, depsgraph) -> None:
+    if not scene.matcap_creator.initialized:
+        operators.settings_of(scene)  # a scene made since the last load
+    preview.on_depsgraph_update(scene, depsgraph)
+
+
+_HANDLERS = (
+    ("load_post", _after_load),
+    ("undo_post", _after_undo_or_redo),
+    ("redo_post", _after_undo_or_redo),
+    ("save_pre", _before_save),
+    ("depsgraph_update_post", _after_depsgraph_update),
+)
+
+
+def register() -> None:
+    for event, handler in _HANDLERS:
+        getattr(bpy.app.handlers, event).append(handler)
+    # Enabling the add-on at start-up runs before any file is loaded, where data cannot be
+    # written; load_post initialises those scenes.
+    if isinstance(bpy.data, bpy.types.BlendData):
+        initialize_scenes()
+    preview.refresh()
+
+
+def unregister() -> None:
+    for event, handler in _HANDLERS:
+        handlers = getattr(bpy.app.handlers, event)
+        while handler in handlers:
+            handlers.remove(handler)

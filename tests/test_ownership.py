@@ -1,0 +1,259 @@
+"""Whose matcaps are whose: projects never delete each other's, clean-up spares what anything
+points at, undo and reloading leave scenes, studio lights, files and views in agreement."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import textwrap
+import types
+
+import bpy
+import pytest
+
+
+def matcap_names():
+    return [light.name for light in bpy.context.preferences.studio_lights if light.type == "MATCAP"]
+
+
+def bake(scene, **material):
+    for key, value in material.items():
+        setattr(scene.matcap_creator.material, key, value)
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    return scene.matcap_creator.installed_name
+
+
+def test_two_projects_with_the_default_name_keep_each_others_matcaps(scene, user_matcaps, tmp_path, addon):
+    assert scene.matcap_creator.name == "matcap", "every project starts so"
+    first = bake(scene)
+    blend = tmp_path / "a.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    # An unrelated new file, baked twice (its clean-up runs), then Remove Old Versions.
+    bpy.ops.wm.read_homefile(use_empty=True)
+    other = bpy.context.scene
+    assert other.matcap_creator.name == "matcap"
+    assert not bpy.ops.matcap.remove_old_versions.poll(), "a file that never baked has nothing to remove"
+    bake(other)
+    bake(other, shininess=3.0)
+    assert other.matcap_creator.owner.id != "" and other.matcap_creator.installed_name != first
+    if bpy.ops.matcap.remove_old_versions.poll():
+        bpy.ops.matcap.remove_old_versions()
+    assert (user_matcaps / first).is_file() and first in matcap_names()
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    reopened = bpy.context.scene
+    assert reopened.matcap_creator.installed_name == first
+    assert reopened.display.shading.studio_light == first, "not Blender's fallback"
+
+
+def test_another_process_baking_a_new_file_keeps_this_files_matcap(scene, user_matcaps, tmp_path):
+    first = bake(scene)
+    blend = tmp_path / "a.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    script = textwrap.dedent(f"""
+        import os, sys
+        os.environ["BLENDER_USER_RESOURCES"] = {str(user_matcaps.parents[2])!r}
+        import bpy
+        sys.path.insert(0, {str(pathlib.Path(__file__).resolve().parents[1] / "scripts")!r})
+        import blender_dev
+        blender_dev.enable_from_source()
+        bpy.ops.wm.read_homefile(use_empty=True)
+        for shininess in (5.0, 9.0):
+            bpy.context.scene.matcap_creator.material.shininess = shininess
+            bpy.ops.matcap.bake_and_apply()
+        bpy.ops.matcap.remove_old_versions() if bpy.ops.matcap.remove_old_versions.poll() else None
+        print("other:", bpy.context.scene.matcap_creator.installed_name)
+    """)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "other: mcc_matcap_" in run.stdout
+    bpy.context.preferences.studio_lights.refresh()
+    assert (user_matcaps / first).is_file()
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    assert bpy.context.scene.matcap_creator.installed_name == first
+    assert bpy.context.scene.display.shading.studio_light == first
+
+
+def test_save_as_and_a_saved_startup_file_start_a_new_owner(scene, user_matcaps, tmp_path, addon):
+    first = bake(scene)
+    owner = scene.matcap_creator.owner.id
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "a.blend"))
+    assert scene.matcap_creator.owner.file == str(tmp_path / "a.blend"), "the first save keeps the unsaved owner"
+    assert addon.studio.owner_of(scene) == owner
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "copy.blend"))
+    copy = bpy.context.scene
+    assert addon.studio.owner_of(copy) is None, "a copy owns nothing of the original's"
+    assert not bpy.ops.matcap.remove.poll(), "nor may it remove the original's matcap"
+    second = bake(copy, shininess=7.0)
+    assert copy.matcap_creator.owner.id != owner
+    assert (user_matcaps / first).is_file(), "the copy's bake left the original's matcap"
+    assert addon.naming.parse(second).owner == copy.matcap_creator.owner.id
+
+    # A startup file saved with an owner id: a later session's new file must not share it.
+    bpy.ops.wm.read_homefile(use_empty=True)
+    startup = bake(bpy.context.scene)
+    bpy.ops.wm.save_homefile()
+    try:
+        session, addon.studio.SESSION = addon.studio.SESSION, "later1"
+        bpy.ops.wm.read_homefile()
+        assert addon.studio.owner_of(bpy.context.scene) is None
+        bake(bpy.context.scene, shininess=2.0)
+        assert (user_matcaps / startup).is_file()
+    finally:
+        addon.studio.SESSION = session
+        os.remove(os.path.join(bpy.utils.user_resource("CONFIG"), "startup.blend"))
+        bpy.ops.wm.read_homefile(use_empty=True)
+
+
+def test_clean_up_spares_what_the_saved_file_and_other_scenes_show(scene, user_matcaps, tmp_path, addon):
+    first = bake(scene)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "a.blend"))
+    assert json.loads(scene.matcap_creator.owner.saved_names) == [first]
+    second = bake(scene, shininess=4.0)
+    assert (user_matcaps / first).is_file(), "the file on disk still points at it"
+    # Another open scene showing the second keeps it through the third bake.
+    other = bpy.data.scenes.new("other")
+    other.matcap_creator.installed_name = second
+    bpy.ops.wm.save_mainfile()
+    third = bake(scene, shininess=6.0)
+    assert not (user_matcaps / first).exists(), "no longer pointed at by the saved file"
+    assert (user_matcaps / second).is_file() and (user_matcaps / third).is_file()
+
+
+def test_renaming_keeps_ownership_of_earlier_versions(scene, user_matcaps, addon):
+    scene.matcap_creator.name = "Before"
+    first = bake(scene)
+    scene.matcap_creator.name = "After"
+    second = bake(scene, shininess=3.0)
+    assert second.startswith("mcc_after_") and addon.naming.parse(second).version == 2
+    assert not (user_matcaps / first).exists(), "the bake's clean-up found the renamed matcap's old version"
+    # One left behind (as by a crash) is found by Remove Old Versions too.
+    stale = user_matcaps / first
+    stale.write_bytes((user_matcaps / second).read_bytes())
+    assert bpy.ops.matcap.remove_old_versions() == {"FINISHED"}
+    assert not (user_matcaps / first).exists() and (user_matcaps / second).is_file()
+
+
+def test_undo_after_bake_and_apply_keeps_the_newer_matcap_everywhere(scene, user_matcaps, addon):
+    bpy.ops.ed.undo_push(message="start")
+    first = bake(scene)
+    bpy.ops.ed.undo_push(message="first")
+    second = bake(scene, shininess=9.0)
+    bpy.ops.ed.undo_push(message="second")
+    assert not (user_matcaps / first).exists()
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    undone = bpy.context.scene
+    settings = undone.matcap_creator
+    assert settings.material.shininess != 9.0, "the recipe is undone"
+    # The newer bake is kept and recorded: scene, studio lights, files and views agree.
+    assert settings.installed_name == second and (user_matcaps / second).is_file() and second in matcap_names()
+    assert undone.display.shading.studio_light == second
+    views = [s.shading for sc in bpy.data.screens for a in sc.areas for s in a.spaces if s.type == "VIEW_3D"]
+    assert all(v.studio_light == second for v in views if (v.type, v.light) == ("SOLID", "MATCAP"))
+    assert settings.owner.id == addon.naming.parse(second).owner, "undo did not orphan the owner id"
+    # Remove Old Versions now has nothing to take away from the views.
+    assert not bpy.ops.matcap.remove_old_versions.poll()
+    assert (user_matcaps / second).is_file()
+
+
+def test_the_installed_label_notices_a_missing_file(scene, user_matcaps, addon):
+    name = bake(scene)
+    assert addon.studio.is_installed(name)
+    (user_matcaps / name).unlink()
+    assert not addon.studio.is_installed(name)
+    labels = []
+    layout = _RecordingLayout(labels)
+    addon.ui.MATCAP_PT_main.draw(type("Panel", (), {"layout": layout})(), bpy.context)
+    assert any("missing" in text and "Bake & Apply" in text for text in labels), labels
+
+
+class _RecordingLayout:
+    """A stand-in layout that records the labels a panel draws."""
+
+    def __init__(self, labels):
+        self.labels = labels
+
+    def label(self, text="", **_):
+        self.labels.append(text)
+
+    def __getattr__(self, _name):
+        return lambda *args, **kwargs: self
+
+
+def test_the_default_lights_are_listed_from_the_start(scene):
+    assert len(scene.matcap_creator.lights) == 2 and scene.matcap_creator.initialized
+    bpy.ops.wm.read_homefile()
+    assert len(bpy.context.scene.matcap_creator.lights) == 2
+
+
+@pytest.fixture
+def preview(addon):
+    import preview_driver
+
+    preview_driver.unschedule(addon.preview)
+    return addon.preview
+
+
+def scheduled(preview):
+    return bpy.app.timers.is_registered(preview.tick)
+
+
+def test_the_preview_refreshes_on_load_undo_and_scene_switch(scene, preview, tmp_path, addon):
+    import preview_driver
+
+    preview_driver.run(preview)
+    preview_driver.unschedule(preview)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert scheduled(preview), "File > New"
+    preview_driver.run(preview)
+    shown = preview.pixels()
+    assert shown.max() > 0.1, "baked in the new file"
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "p.blend"))
+    preview_driver.unschedule(preview)
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "p.blend"))
+    assert scheduled(preview), "File > Open"
+    bpy.ops.ed.undo_push(message="a")
+    bpy.context.scene.matcap_creator.material.shininess = 3.0
+    bpy.ops.ed.undo_push(message="b")
+    preview_driver.unschedule(preview)
+    bpy.ops.ed.undo()
+    assert scheduled(preview), "Ctrl+Z"
+    preview_driver.unschedule(preview)
+    # Switching scenes evaluates the new scene's depsgraph; background Blender calls no
+    # handler for it, so the test calls the add-on's as the window's switch would.
+    other = bpy.data.scenes.new("other")
+    bpy.context.window.scene = other
+    addon.session._after_depsgraph_update(other, types.SimpleNamespace(updates=[]))
+    assert scheduled(preview), "a scene switch"
+    preview_driver.unschedule(preview)
+    addon.session._after_depsgraph_update(other, types.SimpleNamespace(updates=[]))
+    assert not scheduled(preview), "the same scene again: nothing to do"
+
+
+def test_the_preview_follows_painting_into_its_image_and_refused_colour_spaces(scene, preview):
+    import numpy as np
+    import preview_driver
+
+    image = bpy.data.images.new("paint", 16, 8)
+    settings = scene.matcap_creator
+    settings.texture_source, settings.image = "IMAGE", image
+    image.pixels.foreach_set(np.zeros(16 * 8 * 4, dtype=np.float32))
+    preview_driver.run(preview)
+    preview.watch_image()
+    dark = preview.pixels().copy()
+    # Painting: pixels change without any property of ours changing.
+    image.pixels.foreach_set(np.ones(16 * 8 * 4, dtype=np.float32))
+    preview_driver.unschedule(preview)
+    preview.watch_image()
+    assert scheduled(preview), "the timer saw the painted pixels"
+    preview_driver.run(preview)
+    assert preview.pixels().sum() > dark.sum() * 1.5, "the painted Image shows"
+    image.colorspace_settings.name = "Filmic Log" if "Filmic Log" in _spaces(image) else "AgX Log"
+    preview_driver.run(preview)
+    assert preview.error.startswith("texture: the Image 'paint' is in colour space"), preview.error
+    with pytest.raises(RuntimeError, match="is in colour space"):
+        bpy.ops.matcap.bake_and_apply()
+
+
+def _spaces(image):
+    return [item.identifier for item in image.colorspace_settings.bl_rna.properties["name"].enum_items]
