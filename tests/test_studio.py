@@ -161,10 +161,13 @@ def test_remove_this_matcap_and_old_versions(scene, user_matcaps, addon):
     scene.matcap_creator.name = "removable"
     assert not bpy.ops.matcap.remove.poll(), "nothing installed yet"
     assert not bpy.ops.matcap.remove_old_versions.poll(), "no matcap of this file's own yet"
+    with pytest.raises(RuntimeError, match="Nothing to remove: this file has not baked a matcap of its own yet"):
+        bpy.ops.matcap.remove_old_versions()
     bpy.ops.matcap.bake_and_apply()
     first = scene.matcap_creator.installed_name
     owner = scene.matcap_creator.owner.id
-    assert not bpy.ops.matcap.remove_old_versions.poll(), "nothing older to remove"
+    with pytest.raises(RuntimeError, match="Nothing to remove: no older version that nothing shows"):
+        bpy.ops.matcap.remove_old_versions()
     # An old version left behind (as by an earlier session) is cleaned up on request.
     stale = user_matcaps / f"mcc_removable_{owner}_v000.exr"
     stale.write_bytes((user_matcaps / first).read_bytes())
@@ -222,6 +225,7 @@ def test_the_export_dialog_starts_at_the_panels_format(scene, addon):
     op = types.SimpleNamespace()
     assert addon.operators.MATCAP_OT_export.invoke(op, context, None) == {"RUNNING_MODAL"}
     assert opened == [op] and op.format == "png16"
+    assert op.overwrite is True, "the file browser's own warning is the only confirmation"
     assert op.filepath == os.path.join(addon.preferences.output_folder(), "look_dev.png")
     before = addon.operators.recipe_of(scene)
     settings.format = "exr"

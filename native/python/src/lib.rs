@@ -12,7 +12,8 @@ use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{
-    PyBool, PyByteArray, PyBytes, PyFloat, PyFrozenSet, PyInt, PyMapping, PySequence, PySet, PyString,
+    PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PySequence, PySet, PyString,
+    PyTuple,
 };
 use serde_json::Value;
 
@@ -37,24 +38,35 @@ const MAX_DEPTH: usize = 32;
 /// arrays, text, os.PathLike, lists, tuples) as a JSON value, with errors that name the
 /// field as the core does. Text JSON cannot hold (a file name that is not UTF-8, decoded by
 /// Python with surrogate escapes) is kept aside in `os_paths` for the core's `set_path`.
-struct ToJson {
+struct ToJson<'py> {
     /// What the whole document is called in errors: "recipe" or "painting".
     root: &'static str,
+    /// `numpy.generic`, the type of numpy's scalars.
+    numpy_scalar: Bound<'py, PyAny>,
     /// The containers being converted, by address: meeting one again is a cycle.
     open: Vec<usize>,
     os_paths: Vec<(String, PathBuf)>,
 }
 
-impl ToJson {
-    fn new(root: &'static str) -> Self {
-        ToJson { root, open: Vec::new(), os_paths: Vec::new() }
+/// A container met by `ToJson`: a mapping's items, or a sequence (iterated in place).
+enum Container<'py> {
+    Object(Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>)>),
+    Array,
+}
+
+impl<'py> ToJson<'py> {
+    fn new(py: Python<'py>, root: &'static str) -> PyResult<Self> {
+        let numpy_scalar = py.import("numpy")?.getattr("generic")?;
+        Ok(ToJson { root, numpy_scalar, open: Vec::new(), os_paths: Vec::new() })
     }
 
     fn invalid(&self, path: &str, message: impl Into<String>) -> PyErr {
         to_py(Error::invalid(if path.is_empty() { self.root } else { path }, message))
     }
 
-    fn value(&mut self, obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    /// The common types first (exact checks), the abstract ones (numpy, os.PathLike, any
+    /// Mapping or Sequence) after: a recipe of 100,000 shapes converts at memory speed.
+    fn value(&mut self, obj: &Bound<'py, PyAny>, path: &str) -> PyResult<Value> {
         let py = obj.py();
         if obj.is_none() {
             return Ok(Value::Null);
@@ -62,9 +74,8 @@ impl ToJson {
         if obj.is_instance_of::<PyBool>() {
             return Ok(Value::Bool(obj.extract()?));
         }
-        // numpy scalars and arrays as the Python values they hold (a 0-d array: its scalar).
-        if obj.is_instance_of::<PyUntypedArray>() || obj.is_instance(&numpy_generic(py)?)? {
-            return self.value(&obj.call_method0("tolist")?, path);
+        if obj.is_instance_of::<PyFloat>() {
+            return self.number(obj.extract()?, path);
         }
         if obj.is_instance_of::<PyInt>() {
             return match obj.extract::<i64>() {
@@ -72,32 +83,33 @@ impl ToJson {
                 Err(_) => Err(self.invalid(path, format!("integer {obj} is out of range"))),
             };
         }
-        if obj.is_instance_of::<PyFloat>() {
-            return self.number(obj.extract()?, path);
-        }
         if let Ok(text) = obj.cast::<PyString>() {
             return self.text(text, path);
         }
-        if obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() {
+        let container = if let Ok(dict) = obj.cast::<PyDict>() {
+            Container::Object(dict.iter().collect())
+        } else if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+            Container::Array
+        } else if obj.is_instance_of::<PyUntypedArray>() || obj.is_instance(&self.numpy_scalar)? {
+            // numpy scalars and arrays as the Python values they hold (a 0-d array: its scalar).
+            return self.value(&obj.call_method0("tolist")?, path);
+        } else if obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() {
             return Err(self.invalid(path, "bytes are not text: give a str"));
-        }
-        if obj.hasattr("__fspath__")? {
+        } else if obj.hasattr("__fspath__")? {
             return self.text(&py.import("os")?.call_method1("fspath", (obj,))?.cast_into::<PyString>()?, path);
-        }
-        if obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() {
+        } else if obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() {
             return Err(self.invalid(path, "a set has no order: give a list"));
-        }
-        let mapping = obj.cast::<PyMapping>().ok();
-        let sequence = if mapping.is_none() { obj.cast::<PySequence>().ok() } else { None };
-        if mapping.is_none() && sequence.is_none() {
-            if obj.hasattr("__index__")? {
-                return self.value(&py.import("operator")?.call_method1("index", (obj,))?, path);
-            }
-            if obj.hasattr("__float__")? {
-                return self.number(obj.call_method0("__float__")?.extract()?, path);
-            }
+        } else if let Ok(mapping) = obj.cast::<PyMapping>() {
+            Container::Object(mapping.items()?.iter().map(|item| item.extract()).collect::<PyResult<_>>()?)
+        } else if obj.cast::<PySequence>().is_ok() {
+            Container::Array
+        } else if obj.hasattr("__index__")? {
+            return self.value(&py.import("operator")?.call_method1("index", (obj,))?, path);
+        } else if obj.hasattr("__float__")? {
+            return self.number(obj.call_method0("__float__")?.extract()?, path);
+        } else {
             return Err(self.invalid(path, format!("unsupported value of type {}", obj.get_type().name()?)));
-        }
+        };
         let address = obj.as_ptr() as usize;
         if self.open.contains(&address) {
             return Err(self.invalid(path, "contains itself"));
@@ -106,10 +118,9 @@ impl ToJson {
             return Err(self.invalid(path, format!("nested more than {MAX_DEPTH} levels deep")));
         }
         self.open.push(address);
-        let converted = match (mapping, sequence) {
-            (Some(mapping), _) => self.object(mapping, path),
-            (_, Some(sequence)) => self.array(sequence, path),
-            _ => unreachable!("one of them is set"),
+        let converted = match container {
+            Container::Object(items) => self.object(items, path),
+            Container::Array => self.array(obj, path),
         };
         self.open.pop();
         converted
@@ -131,10 +142,9 @@ impl ToJson {
         Ok(Value::String(shown))
     }
 
-    fn object(&mut self, mapping: &Bound<'_, PyMapping>, path: &str) -> PyResult<Value> {
+    fn object(&mut self, items: Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>)>, path: &str) -> PyResult<Value> {
         let mut map = serde_json::Map::new();
-        for item in mapping.items()?.iter() {
-            let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+        for (key, value) in items {
             let Some(key) = key.cast::<PyString>().ok().and_then(|k| k.to_str().ok()).map(str::to_owned) else {
                 return Err(self.invalid(path, format!("keys must be text (got {key:?})")));
             };
@@ -145,17 +155,13 @@ impl ToJson {
         Ok(Value::Object(map))
     }
 
-    fn array(&mut self, sequence: &Bound<'_, PySequence>, path: &str) -> PyResult<Value> {
+    fn array(&mut self, sequence: &Bound<'py, PyAny>, path: &str) -> PyResult<Value> {
         let mut items = Vec::with_capacity(sequence.len().unwrap_or_default());
         for (i, item) in sequence.try_iter()?.enumerate() {
             items.push(self.value(&item?, &format!("{path}[{i}]"))?);
         }
         Ok(Value::Array(items))
     }
-}
-
-fn numpy_generic(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    py.import("numpy")?.getattr("generic")
 }
 
 /// A recipe or painting given as JSON text or a Mapping, as a JSON value and the OS paths set
@@ -168,7 +174,7 @@ fn document_of(obj: &Bound<'_, PyAny>, root: &'static str) -> PyResult<(Value, V
     if obj.cast::<PyMapping>().is_err() {
         return Err(to_py(Error::invalid(root, "must be a mapping (a dict) or JSON text")));
     }
-    let mut convert = ToJson::new(root);
+    let mut convert = ToJson::new(obj.py(), root)?;
     let value = convert.value(obj, "")?;
     Ok((value, convert.os_paths))
 }
