@@ -18,6 +18,7 @@ import time
 
 import matcap_native
 
+from . import naming
 from .files import EXTENSIONS
 
 
@@ -65,18 +66,22 @@ def _read_preset(path: str) -> dict:
     return json.loads(matcap_native.normalize_recipe(presets.read_preset(path)))
 
 
-def _target(args, path) -> tuple[str, str]:
+def file_stem(path: str) -> str:
+    return os.path.splitext(os.path.basename(path))[0]
+
+
+def _target(args, path, name_of) -> tuple[str, str]:
     """The name and output file of the recipe file `path`."""
-    stem = os.path.splitext(os.path.basename(path))[0]
+    stem = name_of(path)
     return stem, os.path.join(args.out, stem + EXTENSIONS[args.format])
 
 
-def _collisions(args, paths) -> list[str]:
+def _collisions(args, paths, name_of) -> list[str]:
     """A message for each recipe file whose output file an earlier one of `paths` writes too."""
     first = {}
     clashes = []
     for path in paths:
-        target = _target(args, path)[1]
+        target = _target(args, path, name_of)[1]
         key = target.casefold()  # macOS and Windows folders ignore case
         if key in first:
             clashes.append(f"{first[key]} and {path} would both write {target}")
@@ -96,13 +101,14 @@ def _out_folder_problem(path: str):
     return None
 
 
-def bake_files(args, paths, read, install=None) -> int:
-    """Bake each file of `paths` (its recipe from `read(path)`) with parsed `args`;
-    `install(result, name, path)` registers a studio light."""
+def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
+    """Bake each file of `paths` (its recipe from `read(path)`, its output named
+    `name_of(path)`) with parsed `args`; `install(result, name, path)` registers a studio
+    light."""
     out, err = sys.stdout, sys.stderr
     # Checked before anything is written: with --overwrite the second would replace the
     # first's output, without it the batch would stop half done.
-    clashes = _collisions(args, paths)
+    clashes = _collisions(args, paths, name_of)
     for clash in clashes:
         print(f"matcap_creator: {clash}", file=err)
     if clashes:
@@ -114,7 +120,7 @@ def bake_files(args, paths, read, install=None) -> int:
     failures = 0
     total = len(paths)
     for i, path in enumerate(paths, 1):
-        stem, target = _target(args, path)
+        stem, target = _target(args, path, name_of)
         start = time.perf_counter()
         try:
             recipe = read(path)
@@ -143,7 +149,7 @@ def execute(argv) -> int:
         return done.status
     install = None
     if args.install:
-        from . import naming, studio
+        from . import studio
 
         # Each recipe file owns its installs: a re-run replaces its last one, and leaves the
         # other recipes' and every project's own alone.
@@ -151,5 +157,7 @@ def execute(argv) -> int:
     if args.command == "presets":
         from . import presets
 
-        return bake_files(args, presets.preset_files(), _read_preset, install)
+        # Named as the menu names them: a user preset named like a shipped one is "… (user)".
+        return bake_files(args, presets.preset_files(), _read_preset, install,
+                          lambda path: naming.slug(presets.preset_name(path)))
     return bake_files(args, args.recipes, _read_recipe_file, install)

@@ -122,7 +122,14 @@ def test_a_user_preset_named_like_a_shipped_one_gets_its_own_file_and_batch_outp
     assert bpy.types.MATCAP_MT_presets.bl_label == addon.presets.preset_name(mine) != "Clay"
     out = tmp_path / "presets"
     assert addon.batch.execute(["presets", "--out", str(out), "--size", "16", "--format", "png"]) == 0
-    assert {p.name for p in out.iterdir()} >= {"clay.png", "Clay_user.png"}
+    assert {p.name for p in out.iterdir()} >= {"clay.png", "clay_user.png"}
+
+
+def test_a_user_preset_copied_in_under_a_shipped_name_still_bakes_in_batch(addon, scene, user_presets, tmp_path):
+    (user_presets / "Clay.py").write_text(addon.presets.preset_text('{"size": 16}'))
+    out = tmp_path / "presets"
+    assert addon.batch.execute(["presets", "--out", str(out), "--format", "png"]) == 0
+    assert {"clay.png", "clay_user.png"} <= {p.name for p in out.iterdir()}
 
 
 def test_preset_recipes_are_read_without_running_them(addon, tmp_path):
