@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import operators, preview
+from . import bake_service, operators, preview
 
 # Which list an operator acts on: (the owner's path from the scene settings, the owner's
 # collection property, the owner's active-index property).
@@ -42,7 +42,7 @@ class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
     def execute(self, context):
         preview.schedule()
         owner_path, collection, index_name = LISTS[self.list]
-        index_owner = operators.settings_of(context.scene)
+        index_owner = bake_service.settings_of(context.scene)
         for name in owner_path:
             index_owner = getattr(index_owner, name)
         items = getattr(index_owner, collection)

@@ -8,53 +8,7 @@ import bpy
 import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import files, image_pixels, preferences, preview, properties, recipe_convert, studio
-
-
-def settings_of(scene):
-    """The scene's settings. Every property's default is the default recipe's value; only
-    the light list cannot have a default, so the default lights are added on first use, and
-    a size and sample count still at their defaults take the preferences' values then."""
-    settings = scene.matcap_creator
-    if not settings.initialized:
-        recipe_convert.add_lights(settings, properties.DEFAULT["lights"])
-        prefs = preferences.get()
-        if settings.size == properties.DEFAULT["size"]:
-            settings.size = prefs.default_size
-        if settings.samples == properties.DEFAULT["samples"]:
-            settings.samples = prefs.default_samples
-        settings.initialized = True
-    return settings
-
-
-def recipe_of(scene) -> dict:
-    """The scene's recipe as a recipe file holds it (an Image texture as its file's path)."""
-    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath)
-
-
-def bake_recipe(scene) -> dict:
-    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`."""
-    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
-
-
-def texture_of(scene) -> dict:
-    """`matcap_native.bake`'s texture keywords: an Image texture's pixels as Blender holds
-    them (unsaved painting included); none for the other sources."""
-    settings = settings_of(scene)
-    return image_pixels.bake_arguments(settings.image) if settings.texture_source == "IMAGE" else {}
-
-
-def bake_scene(scene):
-    """Bake the scene's recipe at its output settings. Raises ValueError or OSError."""
-    return matcap_native.bake(bake_recipe(scene), **texture_of(scene))
-
-
-def bake_and_install(scene) -> str:
-    """Bake the scene's recipe and install it as a studio light of the scene's own (shown in
-    `scene` and the 3D views that show a matcap); records and returns its name. Raises
-    ValueError or OSError."""
-    result = bake_scene(scene)
-    return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
+from . import bake_service, files, preferences, preview, recipe_convert, studio
 
 
 class _SceneOperator:
@@ -75,7 +29,7 @@ class MATCAP_OT_bake_and_apply(_SceneOperator, bpy.types.Operator):
 
     def execute(self, context):
         try:
-            name = bake_and_install(context.scene)
+            name = bake_service.bake_and_install(context.scene)
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -113,7 +67,7 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
 
     def execute(self, context):
         try:
-            text = matcap_native.normalize_recipe(recipe_of(context.scene))
+            text = matcap_native.normalize_recipe(bake_service.recipe_of(context.scene))
             # The file browser asked before an existing file is replaced (check_existing).
             files.write_text_atomic(self.filepath, text + "\n")
         except (ValueError, OSError) as error:
@@ -139,7 +93,7 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     )
 
     def invoke(self, context, event):
-        settings = settings_of(context.scene)
+        settings = bake_service.settings_of(context.scene)
         self.format = self.shown_format = settings.format
         self.filepath = os.path.join(preferences.output_folder(), studio.naming.slug(settings.name) + files.EXTENSIONS[self.format])
         # The file browser's own red warning is the confirmation for replacing a file.
@@ -158,7 +112,7 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     def execute(self, context):
         path = files.with_extension(self.filepath, self.format)
         try:
-            bake_scene(context.scene).save(path, self.format, overwrite=self.overwrite)
+            bake_service.bake_scene(context.scene).save(path, self.format, overwrite=self.overwrite)
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

@@ -5,7 +5,7 @@ this tool added. The logic lives in `canvas_tool` (no bpy)."""
 
 import bpy
 
-from . import canvas_tool, operators, preview, recipe_convert
+from . import bake_service, canvas_tool, operators, preview, recipe_convert
 
 # Shapes added while the texture comes from elsewhere would never show: the tool's poll
 # message and the Image Editor panel say so.
@@ -32,7 +32,7 @@ class MATCAP_OT_paint_tool(operators._SceneOperator, bpy.types.Operator):
         return True
 
     def invoke(self, context, event):
-        painting = operators.settings_of(context.scene).painting
+        painting = bake_service.settings_of(context.scene).painting
         self.session = canvas_tool.PaintSession(canvas_tool.ShapeBuilder(
             painting.tool_mode, painting.tool_color, painting.tool_edge_color, painting.tool_point_size, painting.tool_softness))
         context.window_manager.modal_handler_add(self)

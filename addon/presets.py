@@ -12,7 +12,7 @@ import bpy
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import files, operators, preview, recipe_convert, studio
+from . import bake_service, files, operators, preview, recipe_convert, studio
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -156,7 +156,7 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
         # The recipe first, so that a scene no recipe file can hold is reported, not written.
         if not self.remove_name:
             try:
-                self.recipe_json = matcap_native.normalize_recipe(operators.recipe_of(context.scene))
+                self.recipe_json = matcap_native.normalize_recipe(bake_service.recipe_of(context.scene))
             except ValueError as error:
                 self.report({"ERROR"}, str(error))
                 return {"CANCELLED"}

@@ -12,7 +12,7 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import image_pixels
+from . import bake_service, image_pixels
 
 SIZE = 256
 SAMPLES = 2  # 256² × 2×2: 3 ms plain, 6 ms textured (2 cores), on the speed/error front (docs/conventions.md)
@@ -83,9 +83,7 @@ WATCH_S = 1.0
 
 
 def preview_recipe(scene) -> dict:
-    from . import operators
-
-    return {**operators.bake_recipe(scene), "size": SIZE, "samples": SAMPLES}
+    return {**bake_service.bake_recipe(scene), "size": SIZE, "samples": SAMPLES}
 
 
 def _image_of(scene):
@@ -127,13 +125,11 @@ def tick():
     scene = bpy.context.scene
     if scene is None or _previews is None:
         return None
-    from . import operators
-
     try:
         recipe = preview_recipe(scene)
         key = (recipe, _texture_key(scene))
         if key != _submitted:
-            _baker.submit(recipe, operators.texture_of(scene))
+            _baker.submit(recipe, bake_service.texture_of(scene))
             _submitted = key
     except ValueError as problem:
         error = str(problem)

@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import operators, preview, recipe_convert, scene_lights, studio
+from . import bake_service, operators, preview, recipe_convert, scene_lights, studio
 
 
 def _image(name: str, width: int, height: int):
@@ -37,7 +37,7 @@ class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
     pack: bpy.props.BoolProperty(name="Pack", description="Pack the image into the .blend file", default=False)
 
     def execute(self, context):
-        settings = operators.settings_of(context.scene)
+        settings = bake_service.settings_of(context.scene)
         try:
             rgba = matcap_native.paint(recipe_convert.painting(settings.painting, bpy.path.abspath))
         except (ValueError, OSError) as error:
@@ -72,10 +72,10 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
 
     def execute(self, context):
         scene = context.scene
-        settings = operators.settings_of(scene)
+        settings = bake_service.settings_of(scene)
         if not studio.is_installed(settings.installed_name):
             try:
-                operators.bake_and_install(scene)
+                bake_service.bake_and_install(scene)
             except (ValueError, OSError) as error:
                 self.report({"ERROR"}, str(error))
                 return {"CANCELLED"}
@@ -139,7 +139,7 @@ class MATCAP_OT_use_scene_lights(operators._SceneOperator, bpy.types.Operator):
         if not lights:
             self.report({"ERROR"}, "The scene has no visible Sun or Point light")
             return {"CANCELLED"}
-        settings = operators.settings_of(scene)
+        settings = bake_service.settings_of(scene)
         settings.lights.clear()
         recipe_convert.add_lights(settings, scene_lights.view_lights(lights, view, centre, radius))
         preview.schedule()

@@ -5,13 +5,13 @@ scenes, editing the texture Image. All of the add-on's app handlers live here.""
 import bpy
 from bpy.app.handlers import persistent
 
-from . import operators, preview, studio
+from . import bake_service, preview, studio
 
 
 def initialize_scenes() -> None:
     """Give every scene its default lights now, so the light list shows them from the start."""
     for scene in bpy.data.scenes:
-        operators.settings_of(scene)
+        bake_service.settings_of(scene)
 
 
 @persistent
@@ -35,7 +35,7 @@ def _before_save(filepath, *_args) -> None:
 @persistent
 def _after_depsgraph_update(scene, depsgraph) -> None:
     if not scene.matcap_creator.initialized:
-        operators.settings_of(scene)  # a scene made since the last load
+        bake_service.settings_of(scene)  # a scene made since the last load
     preview.on_depsgraph_update(scene, depsgraph)
 
 

@@ -32,7 +32,7 @@ def byte_image(name, tmp_path, colorspace="sRGB"):
 
 
 def use_image(scene, addon, image):
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.size, settings.samples = 64, 2
     settings.texture_source = "IMAGE"
     settings.image = image
@@ -42,10 +42,10 @@ def use_image(scene, addon, image):
 def test_an_image_bakes_as_its_file_does_until_it_is_painted(scene, addon, tmp_path):
     image = byte_image("tex", tmp_path)
     settings = use_image(scene, addon, image)
-    from_image = addon.operators.bake_scene(scene).diffuse
+    from_image = addon.bake_service.bake_scene(scene).diffuse
     settings.texture_source = "FILE"
     settings.image_path = image.filepath_raw
-    from_file = addon.operators.bake_scene(scene).diffuse
+    from_file = addon.bake_service.bake_scene(scene).diffuse
     np.testing.assert_allclose(from_image, from_file, atol=1e-6)
     # The top of the texture is the north pole: green (rising upwards) is larger at the top.
     assert from_image[8, 32, 1] > from_image[56, 32, 1]
@@ -54,7 +54,7 @@ def test_an_image_bakes_as_its_file_does_until_it_is_painted(scene, addon, tmp_p
     pixels[..., 2] = 1.0
     image.pixels.foreach_set(pixels.ravel())
     settings.texture_source = "IMAGE"
-    painted = addon.operators.bake_scene(scene).diffuse
+    painted = addon.bake_service.bake_scene(scene).diffuse
     assert painted[32, 32, 2] > 2 * from_file[32, 32, 2]
 
 
@@ -64,11 +64,11 @@ def test_float_and_non_color_images_are_linear(scene, addon, tmp_path):
     floats = bpy.data.images.new("float", 64, 32, alpha=True, float_buffer=True)
     floats.pixels.foreach_set(linear.ravel())
     use_image(scene, addon, floats)
-    np.testing.assert_allclose(addon.operators.bake_scene(scene).diffuse, expected, atol=1e-6)
+    np.testing.assert_allclose(addon.bake_service.bake_scene(scene).diffuse, expected, atol=1e-6)
     data = byte_image("data", tmp_path, colorspace="Non-Color")
     use_image(scene, addon, data)
     # 8-bit quantisation of the pattern: within half a code.
-    np.testing.assert_allclose(addon.operators.bake_scene(scene).diffuse, expected, atol=2.5e-3)
+    np.testing.assert_allclose(addon.bake_service.bake_scene(scene).diffuse, expected, atol=2.5e-3)
 
 
 def test_recipe_files_refer_to_the_images_file(scene, addon, tmp_path):
@@ -132,4 +132,4 @@ def test_picking_an_image_refreshes_the_preview_and_is_saved_with_the_blend(scen
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     settings = bpy.context.scene.matcap_creator
     assert settings.texture_source == "IMAGE" and settings.image.name == "tex"
-    assert addon.operators.bake_scene(bpy.context.scene).size == 64
+    assert addon.bake_service.bake_scene(bpy.context.scene).size == 64

@@ -41,7 +41,7 @@ def test_three_clicks_make_a_triangle_and_cancel_drops_the_rest(addon):
 
 
 def test_tool_shapes_join_the_painting(scene, addon):
-    painting = addon.operators.settings_of(scene).painting
+    painting = addon.bake_service.settings_of(scene).painting
     shape = builder(addon, "POINT").gesture((5.0, 5.0), (5.0, 5.0), 0.0)
     addon.recipe_convert.add_shape(painting, shape)
     assert addon.recipe_convert.painting(painting)["shapes"] == [shape]
@@ -141,7 +141,7 @@ def test_the_modal_operator_applies_the_sessions_actions_to_the_scene(scene, add
     # The operator's own invoke and modal, driven with Blender-shaped events (background
     # Blender has no event loop to run a modal operator).
     tool = addon.paint_tool.MATCAP_OT_paint_tool
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.painting.tool_color = (0.0, 1.0, 0.0)
     status = []
     context = fake_context(scene, status)

@@ -29,7 +29,7 @@ def shipped(addon, stem):
 def baked_preset(addon, scene, path):
     assert bpy.ops.matcap.apply_preset(filepath=path) == {"FINISHED"}
     scene.matcap_creator.size = 96
-    return matcap_native.bake(addon.operators.recipe_of(scene)).combined
+    return matcap_native.bake(addon.bake_service.recipe_of(scene)).combined
 
 
 def test_shipped_presets_apply_and_bake_visibly_distinct_matcaps(addon, scene):
@@ -43,7 +43,7 @@ def test_shipped_presets_apply_and_bake_visibly_distinct_matcaps(addon, scene):
 
 
 def test_users_add_their_own_presets(addon, scene, user_presets):
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.material.shininess = 321.0
     assert bpy.ops.matcap.add_preset(name="My Look") == {"FINISHED"}
     (mine,) = [p for p in addon.presets.preset_files() if p.endswith("My_Look.py")]
@@ -57,7 +57,7 @@ def test_choosing_a_preset_names_the_matcap_in_one_undoable_operator(addon, scen
     # its own then. (Headless Blender has no undo stack to count the steps on.)
     assert bpy.types.MATCAP_MT_presets.preset_operator == "matcap.apply_preset"
     assert "UNDO" in addon.presets.MATCAP_OT_apply_preset.bl_options
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     for stem, name in (("glossy_plastic", "Glossy Plastic"), ("clay", "Clay")):
         assert bpy.ops.matcap.apply_preset(filepath=shipped(addon, stem)) == {"FINISHED"}
         assert settings.name == name and bpy.types.MATCAP_MT_presets.bl_label == name
@@ -153,7 +153,7 @@ def test_batch_bakes_every_preset(addon, tmp_path, capsys):
 
 
 def test_apply_recipe_reports_a_bad_recipe_and_changes_nothing(addon, scene):
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.material.shininess = 55.0
     with pytest.raises(RuntimeError, match=r"^Error: size: "):
         bpy.ops.matcap.apply_recipe(recipe='{"size": 0, "material": {"shininess": 2}}')

@@ -57,6 +57,11 @@ def test_a_property_change_schedules_the_preview_and_the_timer_shows_the_bake(sc
 
 def test_a_bad_value_shows_an_error_instead_of_a_preview(scene, addon):
     preview = addon.preview
-    addon.operators.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
+    addon.bake_service.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
     preview_driver.run(preview)
     assert preview.error.startswith("lights[0].direction: must be non-zero")
+
+
+def test_the_preview_gets_its_bake_from_the_bake_service_not_the_operators(addon):
+    assert not hasattr(addon.preview, "operators") and addon.preview.bake_service is addon.bake_service
+    assert not hasattr(addon.bake_service, "operators") and not hasattr(addon.bake_service, "preview")

@@ -52,10 +52,10 @@ def assert_same_recipe(a: dict, b: dict):
 
 
 def test_an_untouched_scene_bakes_the_default_recipe(scene, addon):
-    recipe = addon.operators.recipe_of(scene)
+    recipe = addon.bake_service.recipe_of(scene)
     assert_same_recipe(recipe, json.loads(matcap_native.default_recipe()))
     # The default lights are added once, not on every use.
-    addon.operators.recipe_of(scene)
+    addon.bake_service.recipe_of(scene)
     assert len(scene.matcap_creator.lights) == 2
 
 
@@ -80,7 +80,7 @@ def test_recipe_files_save_and_load(scene, addon, tmp_path):
 
 
 def test_a_bad_recipe_file_is_reported_and_changes_nothing(scene, addon, tmp_path):
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.material.shininess = 77.0
     bad = tmp_path / "bad.json"
     bad.write_text('{"material": {"shininess": -4}}')
@@ -96,7 +96,7 @@ def test_the_recipe_is_saved_with_the_blend_file(scene, addon, tmp_path):
     bpy.ops.wm.read_homefile(use_empty=True)
     assert len(bpy.context.scene.matcap_creator.lights) == 2, "a new file's scene has the default lights"
     bpy.ops.wm.open_mainfile(filepath=str(blend))
-    assert_same_recipe(addon.operators.recipe_of(bpy.context.scene), FULL)
+    assert_same_recipe(addon.bake_service.recipe_of(bpy.context.scene), FULL)
 
 
 def test_angles_are_stored_in_radians_and_shown_in_degrees(addon):
@@ -147,11 +147,11 @@ def test_blend_relative_texture_paths_resolve_next_to_the_blend_file(scene, addo
     image.save()
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "scene.blend"))
     scene = bpy.context.scene
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.size, settings.texture_source, settings.image_path = 16, "FILE", "//tex.png"
-    assert addon.operators.recipe_of(scene)["texture"] == {"image": str(tmp_path / "tex.png")}
-    addon.operators.bake_scene(scene)
+    assert addon.bake_service.recipe_of(scene)["texture"] == {"image": str(tmp_path / "tex.png")}
+    addon.bake_service.bake_scene(scene)
     settings.texture_source = "PAINT"
     settings.painting.use_image, settings.painting.image_path = True, "//tex.png"
-    assert addon.operators.recipe_of(scene)["texture"]["paint"]["image"] == str(tmp_path / "tex.png")
+    assert addon.bake_service.recipe_of(scene)["texture"]["paint"]["image"] == str(tmp_path / "tex.png")
     assert bpy.ops.matcap.paint_to_image() == {"FINISHED"}

@@ -9,7 +9,7 @@ import workbench
 
 
 def test_paint_to_image_makes_a_float_image_the_right_way_up(scene, addon):
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.name = "painted"
     settings.texture_source = "PAINT"
     painting = settings.painting
@@ -69,7 +69,7 @@ def test_use_scene_lights_converts_sun_and_point_lights_to_view_space(scene, add
         scene.collection.objects.link(obj)
     bpy.context.view_layer.update()
     assert bpy.ops.matcap.use_scene_lights() == {"FINISHED"}
-    recipe = addon.operators.recipe_of(scene)
+    recipe = addon.bake_service.recipe_of(scene)
     directional, positional = recipe["lights"]
     assert directional["type"] == "directional" and directional["intensity"] == pytest.approx(3.0)
     np.testing.assert_allclose(directional["direction"], [1.0, 0.0, 0.0], atol=1e-6)

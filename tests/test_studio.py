@@ -88,7 +88,7 @@ def test_other_scenes_showing_an_old_version_follow_the_new_one(scene):
 def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_path, addon):
     before_files = sorted(p.name for p in user_matcaps.iterdir())
     before_lights = matcap_names()
-    addon.operators.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
+    addon.bake_service.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
     # In background mode an operator's error report is raised as RuntimeError.
     with pytest.raises(RuntimeError, match=r"lights\[0\]\.direction: must be non-zero"):
         bpy.ops.matcap.bake_and_apply()
@@ -209,7 +209,7 @@ def test_preferences_defaults_and_output_folder(scene, addon, tmp_path):
         prefs.output_folder = ""
     prefs.default_size, prefs.default_samples = 256, 2
     try:
-        settings = addon.operators.settings_of(bpy.data.scenes.new("fresh"))
+        settings = addon.bake_service.settings_of(bpy.data.scenes.new("fresh"))
         assert (settings.size, settings.samples) == (256, 2), "a new scene starts at the preferred size"
     finally:
         prefs.default_size, prefs.default_samples = 512, 4
@@ -218,7 +218,7 @@ def test_preferences_defaults_and_output_folder(scene, addon, tmp_path):
 def test_the_export_dialog_starts_at_the_panels_format(scene, addon):
     # The operator's own invoke with a stand-in window manager: background Blender opens no
     # file browser.
-    settings = addon.operators.settings_of(scene)
+    settings = addon.bake_service.settings_of(scene)
     settings.name, settings.format = "Look Dev", "png16"
     opened = []
     context = types.SimpleNamespace(scene=scene, window_manager=types.SimpleNamespace(fileselect_add=opened.append))
@@ -227,9 +227,9 @@ def test_the_export_dialog_starts_at_the_panels_format(scene, addon):
     assert opened == [op] and op.format == "png16"
     assert op.overwrite is True, "the file browser's own warning is the only confirmation"
     assert op.filepath == os.path.join(addon.preferences.output_folder(), "look_dev.png")
-    before = addon.operators.recipe_of(scene)
+    before = addon.bake_service.recipe_of(scene)
     settings.format = "exr"
-    assert addon.operators.recipe_of(scene) == before, "the format is not part of the recipe"
+    assert addon.bake_service.recipe_of(scene) == before, "the format is not part of the recipe"
 
 
 def test_file_faults_are_reported_without_temporary_names_and_leave_nothing(scene, read_only_dir, full_disk_dir):

@@ -1,0 +1,54 @@
+"""From a scene to a bake: the scene's recipe and texture, the bake, the install. The one
+place the operators, the scene tools and the live preview get them from, so that none of
+them imports another (data flows properties → recipe → bake → install)."""
+
+import bpy
+import matcap_native
+
+from . import image_pixels, preferences, properties, recipe_convert, studio
+
+
+def settings_of(scene):
+    """The scene's settings. Every property's default is the default recipe's value; only
+    the light list cannot have a default, so the default lights are added on first use, and
+    a size and sample count still at their defaults take the preferences' values then."""
+    settings = scene.matcap_creator
+    if not settings.initialized:
+        recipe_convert.add_lights(settings, properties.DEFAULT["lights"])
+        prefs = preferences.get()
+        if settings.size == properties.DEFAULT["size"]:
+            settings.size = prefs.default_size
+        if settings.samples == properties.DEFAULT["samples"]:
+            settings.samples = prefs.default_samples
+        settings.initialized = True
+    return settings
+
+
+def recipe_of(scene) -> dict:
+    """The scene's recipe as a recipe file holds it (an Image texture as its file's path)."""
+    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath)
+
+
+def bake_recipe(scene) -> dict:
+    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`."""
+    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
+
+
+def texture_of(scene) -> dict:
+    """`matcap_native.bake`'s texture keywords: an Image texture's pixels as Blender holds
+    them (unsaved painting included); none for the other sources."""
+    settings = settings_of(scene)
+    return image_pixels.bake_arguments(settings.image) if settings.texture_source == "IMAGE" else {}
+
+
+def bake_scene(scene):
+    """Bake the scene's recipe at its output settings. Raises ValueError or OSError."""
+    return matcap_native.bake(bake_recipe(scene), **texture_of(scene))
+
+
+def bake_and_install(scene) -> str:
+    """Bake the scene's recipe and install it as a studio light of the scene's own (shown in
+    `scene` and the 3D views that show a matcap); records and returns its name. Raises
+    ValueError or OSError."""
+    result = bake_scene(scene)
+    return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
