@@ -64,6 +64,21 @@ def _raises(value) -> bool:
     return False
 
 
+def test_numpy_object_arrays_are_refused_even_inside_themselves():
+    looped = np.empty((), dtype=object)
+    looped[()] = looped
+    deep = np.empty((), dtype=object)
+    deep[()] = 1.0
+    for _ in range(200):
+        outer = np.empty((), dtype=object)
+        outer[()] = deep
+        deep = outer
+    for value in (looped, deep, np.array(["a", "b"]), np.array([1, None], dtype=object)):
+        for entry in ENTRY_POINTS.values():
+            with pytest.raises(ValueError, match=r"^(rotation|background): numpy values must be numbers"):
+                entry({"rotation": value, "background": value})
+
+
 def test_json_text_nested_too_deep_is_an_error():
     with pytest.raises(ValueError, match="recursion limit exceeded"):
         matcap_native.bake('{"rotation": ' + "[" * 6000 + "]" * 6000 + "}")
@@ -101,6 +116,8 @@ def test_a_painting_given_as_an_array_is_refused():
         (frozenset({1}), "a set has no order"),
         (b"abc", "bytes are not text"),
         (bytearray(b"abc"), "bytes are not text"),
+        (memoryview(b"abc"), "bytes are not text"),
+        ("x\ud800.png", "is not valid text"),
     ],
 )
 def test_sets_and_bytes_are_not_arrays(value, message):
@@ -181,6 +198,8 @@ def test_shapes_beyond_one_turn_are_drawn():
     assert base > 50
     for longitude in (360, 540, 720, -1080, 999720):
         assert lit({**cap, "longitude": longitude}) == pytest.approx(base, rel=1e-3), longitude
+    for far, near in ((538.5, 178.5), (-901.25, 178.75)):
+        assert lit({**cap, "longitude": far}) == pytest.approx(lit({**cap, "longitude": near}), rel=1e-3), far
     circle = {"type": "circle", "radius": 6}
     base = lit({**circle, "center": [10, 32]})
     for x in (128 + 10, 2 * 128 + 10, -5 * 128 + 10):
@@ -199,6 +218,13 @@ def test_texture_files_whose_names_are_not_utf8_are_read(tmp_path):
     np.testing.assert_array_equal(baked.combined, by_array.combined)
     by_pathlike = matcap_native.bake({"size": 8, "texture": {"image": pathlib.Path(path)}})
     np.testing.assert_array_equal(by_pathlike.combined, by_array.combined)
+
+    class BytesPath:
+        def __fspath__(self):
+            return os.fsencode(path)
+
+    by_bytes = matcap_native.bake({"size": 8, "texture": {"image": BytesPath()}})
+    np.testing.assert_array_equal(by_bytes.combined, by_array.combined)
     painted = matcap_native.paint({"width": 8, "height": 4, "image": path})
     assert painted.shape == (4, 8, 4)
     with pytest.raises(ValueError, match=r"^texture\.image: .* not UTF-8"):

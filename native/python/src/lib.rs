@@ -12,8 +12,8 @@ use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{
-    PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PySequence, PySet, PyString,
-    PyTuple,
+    PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PyMemoryView, PySequence, PySet,
+    PyString, PyTuple,
 };
 use serde_json::Value;
 
@@ -91,12 +91,22 @@ impl<'py> ToJson<'py> {
         } else if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
             Container::Array
         } else if obj.is_instance_of::<PyUntypedArray>() || obj.is_instance(&self.numpy_scalar)? {
-            // numpy scalars and arrays as the Python values they hold (a 0-d array: its scalar).
+            // numpy scalars and arrays of numbers as the Python values they hold (a 0-d array:
+            // its scalar). Only numbers: an object array may hold anything, itself included.
+            let kind: String = obj.getattr("dtype")?.getattr("kind")?.extract()?;
+            if !"biuf".contains(kind.as_str()) {
+                let dtype = obj.getattr("dtype")?.str()?.to_string();
+                return Err(self.invalid(path, format!("numpy values must be numbers or booleans (got dtype {dtype})")));
+            }
             return self.value(&obj.call_method0("tolist")?, path);
-        } else if obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() {
+        } else if obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() || obj.is_instance_of::<PyMemoryView>()
+        {
             return Err(self.invalid(path, "bytes are not text: give a str"));
         } else if obj.hasattr("__fspath__")? {
-            return self.text(&py.import("os")?.call_method1("fspath", (obj,))?.cast_into::<PyString>()?, path);
+            // A bytes path (os.fspath may return one) as Python decodes file names.
+            let os = py.import("os")?;
+            let name = os.call_method1("fsdecode", (os.call_method1("fspath", (obj,))?,))?;
+            return self.text(name.cast::<PyString>()?, path);
         } else if obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() {
             return Err(self.invalid(path, "a set has no order: give a list"));
         } else if let Ok(mapping) = obj.cast::<PyMapping>() {
@@ -136,7 +146,9 @@ impl<'py> ToJson<'py> {
         if let Ok(utf8) = text.to_str() {
             return Ok(Value::String(utf8.to_owned()));
         }
-        let os_path: PathBuf = text.extract()?;
+        // Not UTF-8: a file name decoded with surrogate escapes becomes its OS path; other
+        // lone surrogates name no file.
+        let os_path: PathBuf = text.extract().map_err(|_| self.invalid(path, "is not valid text (a lone surrogate)"))?;
         let shown = os_path.to_string_lossy().into_owned();
         self.os_paths.push((path.to_owned(), os_path));
         Ok(Value::String(shown))

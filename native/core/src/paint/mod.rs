@@ -73,7 +73,8 @@ fn instances(prepared: &[Prepared], width: usize, height: usize) -> Vec<Instance
         // is in [0, w) and the one a width to its left, which brings back what passes the
         // right edge. A shape wider than the canvas (only planar ones can be) is clipped, not
         // wrapped: the copy whose centre is on the canvas.
-        let (base, shifts): (f64, &[f64]) = if p.x1 - p.x0 > w {
+        // (The slack keeps a shape exactly one width wide, a cap, wrapped despite rounding.)
+        let (base, shifts): (f64, &[f64]) = if p.x1 - p.x0 > w * (1.0 + 1e-9) {
             (-((p.x0 + p.x1) / (2.0 * w)).floor() * w, &[0.0])
         } else {
             (-(p.x0 / w).floor() * w, &[0.0, -1.0])
@@ -549,8 +550,12 @@ mod tests {
             let p = cap(longitude);
             assert!((covered(&p) - covered(&centre)).abs() < 1e-2, "longitude {longitude}");
         }
-        // Half a turn more is the same cap on the far side: all of it, not half.
+        // Half a turn more is the same cap on the far side: all of it, not half; also where
+        // the placement rounds (538.5°).
         assert!((covered(&cap(540.0)) - covered(&cap(180.0))).abs() < 1e-2);
+        for (far, near) in [(538.5, 178.5), (-901.25, 178.75), (1e6 - 0.5, 1e6 % 360.0 - 0.5)] {
+            assert!((covered(&cap(far)) - covered(&cap(near))).abs() < 1e-2, "{far} vs {near}");
+        }
         assert!((covered(&cap(180.0)) - covered(&centre)).abs() < 0.5);
     }
 

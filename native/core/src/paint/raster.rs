@@ -205,7 +205,9 @@ impl Prepared {
                 let y1 = (90.0 - bottom) / 180.0 * h + MARGIN;
                 // Exactly one canvas width around the centre's column: `row_span` keeps each
                 // row's span inside it, and the two placements of `instances` tile the row.
-                let x_centre = (longitude / 360.0 + 0.5) * w;
+                // The longitude reduced to one turn first: the cap's placement is then exact
+                // (x_centre ± w/2 spans exactly one width, never a rounding more).
+                let x_centre = (longitude.rem_euclid(360.0) / 360.0 + 0.5) * w;
                 let pixel_angle = (std::f64::consts::TAU / w).max(std::f64::consts::PI / h);
                 let kind = Kind::Cap {
                     lat_sin_cos: (sp, cp),
