@@ -14,6 +14,7 @@ def settings_of(scene):
     a size and sample count still at their defaults take the preferences' values then."""
     settings = scene.matcap_creator
     if not settings.initialized:
+        settings.version = recipe_convert.SETTINGS_VERSION
         recipe_convert.add_lights(settings, properties.DEFAULT["lights"])
         prefs = preferences.get()
         if settings.size == properties.DEFAULT["size"]:

@@ -19,7 +19,7 @@ from typing import NamedTuple
 PREFIX = "mcc_"
 EXTENSION = ".exr"
 _MAX_SLUG = 48
-_OWNER_HEX = 6
+_OWNER_HEX = 8
 # The owner and version are anchored at the end, so a slug may hold anything of [a-z0-9_].
 _PATTERN = re.compile(rf"^mcc_(?P<slug>[a-z0-9_]+)_(?P<owner>[0-9a-f]{{{_OWNER_HEX}}})_v(?P<version>[0-9]+)\.exr$")
 

@@ -143,8 +143,8 @@ class MATCAP_OT_remove_old_versions(_SceneOperator, bpy.types.Operator):
         return context.window_manager.invoke_confirm(self, event, message=f"Remove {count} old version(s)?")
 
     def execute(self, context):
-        settings = context.scene.matcap_creator
-        removed = studio.remove_versions(studio.owner_of(context.scene), keep={settings.installed_name})
+        removed = studio.removable_versions(context.scene)
+        studio.remove_names(removed)
         self.report({"INFO"}, f"Removed {len(removed)} old version(s)")
         return {"FINISHED"}
 
@@ -164,10 +164,9 @@ class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
         if not settings.installed_name:
             cls.poll_message_set("Nothing installed yet: Bake & Apply first")
             return False
-        parsed = studio.naming.parse(settings.installed_name)
-        if parsed is None or parsed.owner != studio.owner_of(context.scene):
-            cls.poll_message_set("This matcap belongs to another file (or the one this was copied from): "
-                                 "Bake & Apply makes one of this file's own")
+        if not studio.removable_matcap(context.scene):
+            cls.poll_message_set("This matcap belongs to another file (or the one this was copied from), or another "
+                                 "scene shows it: Bake & Apply makes one of this scene's own")
             return False
         return True
 
@@ -176,9 +175,8 @@ class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
         return context.window_manager.invoke_confirm(self, event, message=f"Remove {name} and its older versions?")
 
     def execute(self, context):
-        settings = context.scene.matcap_creator
-        studio.remove_versions(studio.owner_of(context.scene), everything=True)
-        settings.installed_name = ""
+        studio.remove_names(studio.removable_matcap(context.scene))
+        context.scene.matcap_creator.installed_name = ""
         return {"FINISHED"}
 
 

@@ -112,8 +112,8 @@ class MATCAP_OT_apply_preset(operators._SceneOperator, bpy.types.Operator):
         except Exception as error:
             self.report({"ERROR"}, f"Preset '{name}' failed: {str(error).strip()}")
             return {"CANCELLED"}
-        context.scene.matcap_creator.name = name
         studio.start_matcap_for_preset(context.scene, name)
+        context.scene.matcap_creator.name = name
         MATCAP_MT_presets.bl_label = name
         MATCAP_MT_presets.active_path = self.filepath
         return {"FINISHED"}

@@ -74,12 +74,17 @@ _baker = LatestOnlyBaker()
 _previews = None
 _submitted = None
 error = ""
-# Edits of the scene's texture Image seen so far (depsgraph updates, pixel signatures), and
-# the last signature and scene seen: the preview follows painting and scene switches.
+# Edits of the scene's texture Image seen so far (depsgraph updates, the timer's checks), the
+# Image's state the timer last saw, and the last scene: the preview follows painting and
+# scene switches.
 _image_edits = 0
-_signature = None
+_watched = None
 _scene = None
 WATCH_S = 1.0
+# The largest texture Image whose pixels the timer reads and hashes each second: 1024² takes
+# about 7 ms here (2048² takes 83 ms, too long for the main thread). Larger ones are followed
+# by their first stroke and by depsgraph updates.
+HASHED_PIXELS = 1024 * 1024
 
 
 def preview_recipe(scene) -> dict:
@@ -191,17 +196,20 @@ def on_depsgraph_update(scene, depsgraph) -> None:
 
 
 def watch_image():
-    """Timer: painting in the Image Editor need not tell the depsgraph, so an edited (dirty)
-    texture Image's pixel signature is compared once a second."""
-    global _signature
+    """Timer: painting in the Image Editor need not tell the depsgraph, so once a second the
+    texture Image's state is compared: becoming dirty (the first stroke), and, for images
+    small enough to hash in a few milliseconds, the pixels of a dirty one (later strokes)."""
+    global _watched
     scene = bpy.context.scene
     image = _image_of(scene) if scene is not None else None
-    if image is not None and image.is_dirty:
-        signature = image_pixels.signature(image)
-        if signature != _signature:
-            if _signature is not None:
-                _image_edited()
-            _signature = signature
+    if image is None:
+        _watched = None
+        return WATCH_S
+    small = image.size[0] * image.size[1] <= HASHED_PIXELS
+    state = (image.name_full, image.is_dirty, image_pixels.signature(image) if image.is_dirty and small else None)
+    if _watched is not None and _watched[0] == state[0] and _watched != state:
+        _image_edited()
+    _watched = state
     return WATCH_S
 
 

@@ -27,7 +27,7 @@ LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensit
 
 # Settings that are not part of the recipe, so changing them need not refresh the preview.
 _NOT_RECIPE = {
-    "name", "initialized", "installed_name", "active_light", "active_shape", "format",
+    "name", "initialized", "version", "installed_name", "active_light", "active_shape", "format",
     "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness",
 }
 
@@ -165,14 +165,17 @@ class MATCAP_PG_owner(bpy.types.PropertyGroup):
                             options={"HIDDEN"})
     saved_names: StringProperty(name="Saved Names", description="Matcaps the file pointed at when last saved (JSON list)",
                                 options={"HIDDEN"})
-    presets: StringProperty(name="Preset Owners", description="The owner id of each preset's matcap (JSON object)",
-                            options={"HIDDEN"})
+    lineages: StringProperty(name="Former Owners",
+                             description="The owner id of each of the scene's other matcaps, by name (JSON object)",
+                             options={"HIDDEN"})
 
 
 @refreshes_preview
 class MATCAP_PG_settings(bpy.types.PropertyGroup):
     name: StringProperty(name="Name", description="Name of the matcap; each bake installs a new version of it", default="matcap")
     initialized: BoolProperty(default=False, options={"HIDDEN"})
+    version: IntProperty(name="Settings Version", description="Which add-on version's units the settings are in "
+                         "(recipe_convert.SETTINGS_VERSION)", default=0, options={"HIDDEN"})
     size: IntProperty(name="Size", description="Side of the baked matcap in pixels", min=1, max=8192, soft_max=2048, default=DEFAULT["size"])
     samples: IntProperty(name="Samples", description="Sub-samples per axis and pixel", min=1, max=16, default=DEFAULT["samples"])
     rotation: FloatVectorProperty(name="Rotation", description="Rotation of the textured sphere (Blender's XYZ Euler order)",

@@ -26,10 +26,25 @@ _ANGLE_RANGES = {"longitude": (-1e6, 1e6), "latitude": (-90.0, 90.0), "angular_r
 
 
 def _degrees(radians: float, field: str) -> float:
-    """An angle property (radians) in the recipe's degrees. Clamped: the float32 property holds
-    90° as a little more than π/2, which reads back as 90.0000025°, past the recipe's limit."""
+    """An angle property (radians) in the recipe's degrees, rounded to 1e-4° (a float32 of
+    radians holds 30° as 30.0000009°; within a turn it is off by at most 2e-5°) and clamped
+    (90° reads back as a little more than 90°, past the recipe's limit)."""
     low, high = _ANGLE_RANGES[field]
-    return min(max(math.degrees(radians), low), high)
+    return min(max(round(math.degrees(radians), 4), low), high)
+
+
+# The units the scene settings are in: 0, before the sphere circle's angles were angle
+# properties (degrees stored); 1, radians stored.
+SETTINGS_VERSION = 1
+
+
+def migrate(settings) -> None:
+    """Bring settings saved by an earlier version of the add-on to this one's units."""
+    if settings.version < 1:
+        for shape in settings.painting.shapes:
+            for field in _ANGLE_RANGES:
+                setattr(shape, field, math.radians(getattr(shape, field)))
+    settings.version = SETTINGS_VERSION
 
 
 def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:

@@ -5,31 +5,39 @@ scenes, editing the texture Image. All of the add-on's app handlers live here.""
 import bpy
 from bpy.app.handlers import persistent
 
-from . import bake_service, preview, studio
+from . import bake_service, preview, recipe_convert, studio
 
 
 def initialize_scenes() -> None:
-    """Give every scene its default lights now, so the light list shows them from the start."""
+    """Bring scenes saved by an earlier version to this one's units, and give every scene its
+    default lights now, so the light list shows them from the start."""
     for scene in bpy.data.scenes:
+        if scene.matcap_creator.initialized:
+            recipe_convert.migrate(scene.matcap_creator)
         bake_service.settings_of(scene)
 
 
 @persistent
 def _after_load(*_args) -> None:
     initialize_scenes()
-    studio.reconcile()
+    studio.reconcile(after_undo=False)
     preview.refresh()
 
 
 @persistent
 def _after_undo_or_redo(*_args) -> None:
-    studio.reconcile()
+    studio.reconcile(after_undo=True)
     preview.refresh()
 
 
 @persistent
 def _before_save(filepath, *_args) -> None:
     studio.record_save(filepath)
+
+
+@persistent
+def _after_save(filepath, *_args) -> None:
+    studio.after_save(filepath)
 
 
 @persistent
@@ -44,6 +52,7 @@ _HANDLERS = (
     ("undo_post", _after_undo_or_redo),
     ("redo_post", _after_undo_or_redo),
     ("save_pre", _before_save),
+    ("save_post", _after_save),
     ("depsgraph_update_post", _after_depsgraph_update),
 )
 

@@ -53,31 +53,61 @@ def is_installed(name: str) -> bool:
     return light is not None and os.path.isfile(light.path)
 
 
+def _new_owner() -> str:
+    """An owner id no installed matcap carries yet."""
+    taken = {parsed.owner for name in [*matcap_names(), *os.listdir(user_matcap_dir())]
+             if (parsed := naming.parse(name)) is not None}
+    while (owner := naming.new_owner()) in taken:
+        pass
+    return owner
+
+
+def _issue(scene, owner_id: str) -> str:
+    owner = scene.matcap_creator.owner
+    owner.id, owner.file, owner.session = owner_id, bpy.data.filepath, SESSION
+    _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+    return owner_id
+
+
 def owner_of(scene, create: bool = False) -> str | None:
     """The scene's owner id, or None when it has none of its own yet (never baked, or a copy:
-    naming.owns); with `create`, a new one is issued and recorded instead."""
+    naming.owns); with `create`, a new one is issued and recorded instead, also for a scene
+    that shares its id with another (Scene > Full Copy): the copy and the original part
+    there, each keeping what the other still points at."""
     owner = scene.matcap_creator.owner
-    if naming.owns(owner.id, owner.file, owner.session, bpy.data.filepath, SESSION):
-        return owner.id
+    owned = naming.owns(owner.id, owner.file, owner.session, bpy.data.filepath, SESSION)
     if not create:
-        return None
-    owner.id, owner.file, owner.session = naming.new_owner(), bpy.data.filepath, SESSION
-    _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
-    return owner.id
+        return owner.id if owned else None
+    shared = any(other != scene and other.matcap_creator.owner.id == owner.id for other in bpy.data.scenes)
+    if owned and not shared:
+        return owner.id
+    if not owned:
+        owner.lineages = ""
+    return _issue(scene, _new_owner())
+
+
+def owners_of(scene) -> set[str]:
+    """Every owner id of the scene's matcaps: the current one and those it had for other
+    presets (none without an owner of its own)."""
+    current = owner_of(scene)
+    if current is None:
+        return set()
+    return {current, *json.loads(scene.matcap_creator.owner.lineages or "{}").values()}
 
 
 def start_matcap_for_preset(scene, preset: str) -> None:
     """Make the scene's next bakes the matcap of `preset`: the one it had for that preset, else
-    a new one (a new owner id). The matcap it had keeps its versions, so baking presets one
-    after another keeps one matcap per preset; renaming, by contrast, keeps the owner."""
-    owner = scene.matcap_creator.owner
-    owned = owner_of(scene) is not None
-    ids = json.loads(owner.presets or "{}") if owned else {}
-    if not owned:
-        owner.file, owner.session = bpy.data.filepath, SESSION
-    owner.id = ids.setdefault(preset, naming.new_owner())
-    owner.presets = json.dumps(ids)
-    _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+    a new one (a new owner id). The matcap it had keeps its versions and stays the scene's,
+    recorded under its name, so baking presets one after another keeps one matcap per preset
+    and Remove Old Versions still finds them all; renaming, by contrast, keeps the owner."""
+    settings = scene.matcap_creator
+    current = owner_of(scene)
+    lineages = json.loads(settings.owner.lineages or "{}") if current is not None else {}
+    if current is not None:
+        lineages.setdefault(settings.name, current)
+    _issue(scene, lineages.get(preset) or _new_owner())
+    lineages[preset] = settings.owner.id
+    settings.owner.lineages = json.dumps(lineages)
 
 
 def _view_shadings():
@@ -90,11 +120,13 @@ def _shown(shading) -> str:
     return shading.studio_light if shading.light == "MATCAP" else ""
 
 
-def referenced_names(at_last_save: bool = True) -> set[str]:
-    """Every matcap an open scene or a 3D view points at, and, with `at_last_save`, what this
-    file pointed at when it was last saved."""
-    names = {_shown(shading) for shading in _view_shadings()}
+def referenced_names(at_last_save: bool = True, besides=None) -> set[str]:
+    """Every matcap an open scene (but `besides`) or a 3D view points at, and, with
+    `at_last_save`, what this file pointed at when it was last saved."""
+    names = {_shown(shading) for shading in _view_shadings()} if besides is None else set()
     for scene in bpy.data.scenes:
+        if scene == besides:
+            continue
         settings = scene.matcap_creator
         names |= {settings.installed_name, _shown(scene.display.shading)}
         if at_last_save:
@@ -156,65 +188,104 @@ def select(name: str, scenes) -> None:
         shading.studio_light = name
 
 
-def remove_versions(owner: str, keep=(), everything: bool = False) -> list[str]:
-    """Remove `owner`'s installed versions (the studio light and its file in the user
-    folder) but `keep` and, unless `everything`, those something points at (see
-    `referenced_names`). Returns the removed names."""
+def _all_names() -> set[str]:
+    return set(matcap_names()) | set(os.listdir(user_matcap_dir()))
+
+
+def remove_names(names) -> None:
+    """Remove installed matcaps: each one's studio light and file in the user folder."""
     folder = user_matcap_dir()
-    names = set(matcap_names()) | set(os.listdir(folder))
-    removed = naming.removable(owner, names, keep, () if everything else referenced_names())
-    for name in removed:
+    for name in names:
         while (light := find(name)) is not None:
             bpy.context.preferences.studio_lights.remove(light)
         path = os.path.join(folder, name)
         if os.path.isfile(path):
             os.remove(path)
+
+
+def remove_versions(owner: str, keep=()) -> list[str]:
+    """Remove `owner`'s installed versions but `keep` and those something points at (see
+    `referenced_names`). Returns the removed names."""
+    removed = naming.removable(owner, _all_names(), keep, referenced_names())
+    remove_names(removed)
     return removed
 
 
 def removable_versions(scene) -> list[str]:
-    """What Remove Old Versions would remove for `scene` (empty without an owner of its own)."""
-    owner = owner_of(scene)
-    if owner is None:
+    """What Remove Old Versions removes for `scene`: of each of its matcaps (owners_of), the
+    versions before the newest, but the installed one and any something points at."""
+    names = _all_names()
+    removable = []
+    for owner in owners_of(scene):
+        newest = naming.versions_of(owner, names)[-1:]
+        removable += naming.removable(owner, names, {scene.matcap_creator.installed_name, *newest}, referenced_names())
+    return sorted(removable)
+
+
+def removable_matcap(scene) -> list[str]:
+    """What Remove deletes for `scene`: every version of its installed matcap, but those
+    another scene points at (empty when the matcap is not the scene's own)."""
+    parsed = naming.parse(scene.matcap_creator.installed_name)
+    if parsed is None or parsed.owner not in owners_of(scene):
         return []
-    names = set(matcap_names()) | set(os.listdir(user_matcap_dir()))
-    return naming.removable(owner, names, {scene.matcap_creator.installed_name}, referenced_names())
+    return naming.removable(parsed.owner, _all_names(), (), referenced_names(besides=scene))
 
 
-def reconcile() -> None:
-    """Make scenes, views and files agree again after undo, redo or loading a file: put back
-    an owner id that undo took away, and point a scene whose matcap is gone at the newest of
-    its owner's versions that exists (or at none), with its render shading and the 3D views
-    that showed the missing one."""
+def reconcile(after_undo: bool) -> None:
+    """Make scenes, views and files agree again after undo or redo (`after_undo`) or loading
+    a file: put back an owner id that undo took away; point a scene whose matcap is gone at
+    the newest of its owner's versions that exists (or at none), and after undo also a scene
+    whose matcap an undone bake replaced (the newer one is kept); with it the render shading
+    and the 3D views that showed the old or missing one."""
     installed = [n for n in matcap_names() if is_installed(n)]
     fallback = min(matcap_names(), key=str.lower, default="")
     for scene in bpy.data.scenes:
         settings = scene.matcap_creator
         issued = _owners.get(scene.session_uid)
-        if issued is not None and not settings.owner.id and issued[1] == bpy.data.filepath:
+        if after_undo and issued is not None and not settings.owner.id and issued[1] == bpy.data.filepath:
             settings.owner.id, settings.owner.file, settings.owner.session = issued
-        if not settings.installed_name or settings.installed_name in installed:
-            continue
-        missing = settings.installed_name
+        recorded = settings.installed_name
         owner = owner_of(scene)
-        newest = naming.versions_of(owner, installed)[-1:] if owner else []
-        settings.installed_name = newest[0] if newest else ""
+        newest = naming.versions_of(owner, installed)[-1] if owner else ""
+        parsed = naming.parse(recorded)
+        replaced = (after_undo and newest and (parsed is None or parsed.owner == owner)
+                    and (not recorded or parsed.version < naming.parse(newest).version))
+        if recorded in installed and not replaced:
+            continue
+        if not recorded and not replaced:
+            continue
+        settings.installed_name = newest
         if not newest:
             continue
-        # A shading that showed the missing light now reads as Blender's fallback.
-        shadings = [scene.display.shading, *_view_shadings()]
-        for shading in shadings:
-            if shading.light == "MATCAP" and shading.studio_light in (missing, fallback):
-                shading.studio_light = newest[0]
+        # A shading that showed a missing light now reads as Blender's fallback.
+        for shading in [scene.display.shading, *_view_shadings()]:
+            if shading.light == "MATCAP" and shading.studio_light in (recorded, fallback):
+                shading.studio_light = newest
+
+
+# Scenes whose unsaved owner id the save under way adopted for its file (record_save), to
+# give back if the save turns out to be a copy (after_save).
+_adopted: list = []
 
 
 def record_save(filepath: str) -> None:
     """Before a save: record what the file points at (never removed while it may be
     reopened), and let a file's first save keep the owner id it had unsaved."""
     names = json.dumps(sorted(referenced_names(at_last_save=False)))
+    _adopted.clear()
     for scene in bpy.data.scenes:
         owner = scene.matcap_creator.owner
         if filepath and owner.id and not owner.file and owner.session == SESSION:
             owner.file = filepath
-            _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+            _adopted.append(scene)
         owner.saved_names = names
+
+
+def after_save(filepath: str) -> None:
+    """After a save: a copy (File > Save Copy) leaves the open, still unsaved file its owner."""
+    for scene in _adopted:
+        owner = scene.matcap_creator.owner
+        if bpy.data.filepath != filepath:
+            owner.file = ""
+        _owners[scene.session_uid] = (owner.id, owner.file, owner.session)
+    _adopted.clear()

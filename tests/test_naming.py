@@ -19,27 +19,28 @@ def test_slug_is_file_name_safe(naming):
 
 
 def test_versions_count_up_per_owner_past_existing_names_and_the_floor(naming):
-    names = ["mcc_clay_a1b2c3_v001.exr", "mcc_clay_a1b2c3_v007.exr", "mcc_clay_ffffff_v050.exr",
-             "mcc_renamed_a1b2c3_v009.exr", "basic_1.exr", "mcc_clay_a1b2c3_vx.exr", "mcc_clay_v003.exr"]
-    assert naming.next_file_name("clay", "a1b2c3", names) == "mcc_clay_a1b2c3_v010.exr", "renames keep counting"
-    assert naming.next_file_name("clay", "a1b2c3", names, floor=12) == "mcc_clay_a1b2c3_v013.exr"
-    assert naming.next_file_name("new", "0000aa", names) == "mcc_new_0000aa_v001.exr"
-    assert naming.versions_of("a1b2c3", names) == ["mcc_clay_a1b2c3_v001.exr", "mcc_clay_a1b2c3_v007.exr",
-                                                  "mcc_renamed_a1b2c3_v009.exr"]
-    assert naming.parse("mcc_my_clay_0a0b0c_v1000.exr") == ("my_clay", "0a0b0c", 1000)
-    assert naming.parse("mcc_a_123456_0a0b0c_v002.exr") == ("a_123456", "0a0b0c", 2), "owner and version anchor the end"
-    for foreign in ("clay_v001.exr", "mcc_clay_v001.exr", "mcc_clay_ABCDEF_v001.exr", "mcc_clay_a1b2c3_v001.png"):
+    names = ["mcc_clay_a1b2c3d4_v001.exr", "mcc_clay_a1b2c3d4_v007.exr", "mcc_clay_ffffffff_v050.exr",
+             "mcc_renamed_a1b2c3d4_v009.exr", "basic_1.exr", "mcc_clay_a1b2c3d4_vx.exr", "mcc_clay_v003.exr"]
+    assert naming.next_file_name("clay", "a1b2c3d4", names) == "mcc_clay_a1b2c3d4_v010.exr", "renames keep counting"
+    assert naming.next_file_name("clay", "a1b2c3d4", names, floor=12) == "mcc_clay_a1b2c3d4_v013.exr"
+    assert naming.next_file_name("new", "000000aa", names) == "mcc_new_000000aa_v001.exr"
+    assert naming.versions_of("a1b2c3d4", names) == ["mcc_clay_a1b2c3d4_v001.exr", "mcc_clay_a1b2c3d4_v007.exr",
+                                                  "mcc_renamed_a1b2c3d4_v009.exr"]
+    assert naming.parse("mcc_my_clay_0a0b0c0d_v1000.exr") == ("my_clay", "0a0b0c0d", 1000)
+    assert naming.parse("mcc_a_12345678_0a0b0c0d_v002.exr") == ("a_12345678", "0a0b0c0d", 2), "owner and version anchor the end"
+    assert naming.parse("mcc_clay_a1b2c3_v001.exr") is None, "owners have 8 hex digits"
+    for foreign in ("clay_v001.exr", "mcc_clay_v001.exr", "mcc_clay_ABCDEF01_v001.exr", "mcc_clay_a1b2c3d4_v001.png"):
         assert naming.parse(foreign) is None, foreign
 
 
 def test_only_the_owners_unreferenced_versions_are_removable(naming):
-    names = ["mcc_a_111111_v001.exr", "mcc_a_111111_v002.exr", "mcc_b_111111_v003.exr", "mcc_a_222222_v001.exr",
+    names = ["mcc_a_11111111_v001.exr", "mcc_a_11111111_v002.exr", "mcc_b_11111111_v003.exr", "mcc_a_22222222_v001.exr",
              "mcc_a_v001.exr"]
-    assert naming.removable("111111", names, keep={"mcc_b_111111_v003.exr"}, protected=set()) == [
-        "mcc_a_111111_v001.exr", "mcc_a_111111_v002.exr"]
-    assert naming.removable("111111", names, keep={"mcc_b_111111_v003.exr"},
-                            protected={"mcc_a_111111_v001.exr"}) == ["mcc_a_111111_v002.exr"]
-    assert naming.removable("333333", names, keep=(), protected=()) == []
+    assert naming.removable("11111111", names, keep={"mcc_b_11111111_v003.exr"}, protected=set()) == [
+        "mcc_a_11111111_v001.exr", "mcc_a_11111111_v002.exr"]
+    assert naming.removable("11111111", names, keep={"mcc_b_11111111_v003.exr"},
+                            protected={"mcc_a_11111111_v001.exr"}) == ["mcc_a_11111111_v002.exr"]
+    assert naming.removable("33333333", names, keep=(), protected=()) == []
 
 
 def test_an_owner_id_belongs_to_the_file_it_was_issued_for(naming):
@@ -58,5 +59,5 @@ def test_generated_names_sort_after_blenders_own(naming):
     bundled = sorted((p.name for p in bundled_dir.iterdir()), key=str.lower)
     assert bundled, "the bpy wheel ships its matcaps"
     for name in ("a", "0", "_", "AAA", "basic"):
-        generated = naming.next_file_name(naming.slug(name), "000000", [])
+        generated = naming.next_file_name(naming.slug(name), "00000000", [])
         assert generated.lower() > bundled[0].lower(), generated

@@ -257,3 +257,139 @@ def test_the_preview_follows_painting_into_its_image_and_refused_colour_spaces(s
 
 def _spaces(image):
     return [item.identifier for item in image.colorspace_settings.bl_rna.properties["name"].enum_items]
+
+
+def test_a_full_copy_of_a_scene_parts_from_the_original_at_its_first_bake(scene, user_matcaps, addon):
+    first = bake(scene)
+    bpy.ops.scene.new(type="FULL_COPY")
+    copy = bpy.context.scene
+    assert copy != scene and copy.matcap_creator.owner.id == scene.matcap_creator.owner.id
+    second = bake(copy, shininess=5.0)
+    assert addon.naming.parse(second).owner != addon.naming.parse(first).owner, "the copy baked under its own id"
+    assert (user_matcaps / first).is_file(), "the original still shows it"
+    # Remove in the copy takes its own matcap only, never what the original points at.
+    assert bpy.ops.matcap.remove() == {"FINISHED"}
+    assert not (user_matcaps / second).exists() and (user_matcaps / first).is_file()
+    assert scene.matcap_creator.installed_name == first
+
+
+def test_remove_spares_a_version_another_scene_shows(scene, user_matcaps, addon):
+    first = bake(scene)
+    other = bpy.data.scenes.new("other")
+    other.matcap_creator.installed_name = first
+    second = bake(scene, shininess=5.0)
+    assert (user_matcaps / first).is_file(), "the clean-up spared the other scene's"
+    assert bpy.ops.matcap.remove() == {"FINISHED"}
+    assert (user_matcaps / first).is_file() and not (user_matcaps / second).exists()
+
+
+def test_undo_past_the_first_bake_keeps_it_recorded(scene, user_matcaps, addon):
+    bpy.ops.ed.undo_push(message="start")
+    first = bake(scene)
+    bpy.ops.ed.undo_push(message="baked")
+    bpy.ops.ed.undo()
+    settings = bpy.context.scene.matcap_creator
+    assert settings.installed_name == first and settings.owner.id == addon.naming.parse(first).owner
+    assert bpy.ops.matcap.remove.poll(), "Remove sees the matcap the views show"
+
+
+def test_undo_after_a_save_shows_the_newer_matcap_everywhere(scene, user_matcaps, tmp_path):
+    bake(scene)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "a.blend"))
+    bpy.ops.ed.undo_push(message="saved")
+    second = bake(bpy.context.scene, shininess=5.0)
+    bpy.ops.ed.undo_push(message="second")
+    bpy.ops.ed.undo()
+    undone = bpy.context.scene
+    assert undone.matcap_creator.installed_name == second
+    assert undone.display.shading.studio_light == second
+    views = [s.shading for sc in bpy.data.screens for a in sc.areas for s in a.spaces if s.type == "VIEW_3D"]
+    assert all(v.studio_light == second for v in views if (v.type, v.light) == ("SOLID", "MATCAP"))
+
+
+def test_loading_a_file_keeps_its_saved_matcap_over_a_newer_unsaved_bake(scene, user_matcaps, tmp_path):
+    first = bake(scene)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "a.blend"))
+    second = bake(bpy.context.scene, shininess=5.0)
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "a.blend"))
+    assert bpy.context.scene.matcap_creator.installed_name == first, "the file's own recipe and matcap"
+    assert (user_matcaps / second).is_file()
+
+
+def test_save_copy_of_an_unsaved_file_keeps_the_open_files_owner(scene, tmp_path, addon):
+    bake(scene)
+    owner = scene.matcap_creator.owner.id
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "backup.blend"), copy=True)
+    assert bpy.data.filepath == "" and addon.studio.owner_of(scene) == owner
+    assert bpy.ops.matcap.remove.poll()
+
+
+def test_after_a_preset_the_earlier_matcap_stays_the_scenes_own(scene, user_matcaps, addon):
+    first = bake(scene)
+    stale = user_matcaps / first.replace("_v001", "_v000")
+    stale.write_bytes((user_matcaps / first).read_bytes())
+    clay = addon.presets.os.path.join(addon.presets.SHIPPED, "clay.py")
+    assert bpy.ops.matcap.apply_preset(filepath=clay) == {"FINISHED"}
+    assert bpy.ops.matcap.remove.poll(), "the installed matcap is still this scene's"
+    bake(scene)
+    assert (user_matcaps / first).is_file(), "each matcap keeps its newest version"
+    assert bpy.ops.matcap.remove_old_versions() == {"FINISHED"}
+    assert not stale.exists(), "the earlier matcap's old version is found and removed"
+
+
+def test_owner_ids_are_long_and_never_one_already_installed(addon, user_matcaps, monkeypatch):
+    draws = iter(["deadbeef", "deadbeef", "0badf00d"])
+    (user_matcaps / "mcc_x_deadbeef_v001.exr").write_bytes(b"")
+    monkeypatch.setattr(addon.naming, "new_owner", lambda: next(draws))
+    try:
+        assert addon.studio._new_owner() == "0badf00d"
+    finally:
+        (user_matcaps / "mcc_x_deadbeef_v001.exr").unlink()
+    monkeypatch.undo()
+    assert len(addon.naming.new_owner()) == 8
+
+
+def test_settings_saved_in_degrees_are_migrated_to_radians(scene, addon, tmp_path):
+    import math
+
+    settings = scene.matcap_creator
+    addon.recipe_convert.add_shape(settings.painting, {"type": "sphere_circle", "longitude": 30.0, "latitude": 45.0,
+                                                       "angular_radius": 10.0, "color": [1, 1, 1], "softness": 0,
+                                                       "opacity": 1})
+    shape = settings.painting.shapes[0]
+    # As a file from before angle properties holds it: the degrees themselves (written as raw
+    # ID properties, past the radian limits that setting the property would clamp to).
+    shape["longitude"], shape["latitude"], shape["angular_radius"] = 30.0, 45.0, 10.0
+    settings.version = 0
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "old.blend"))
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "old.blend"))
+    migrated = bpy.context.scene.matcap_creator
+    assert migrated.version == addon.recipe_convert.SETTINGS_VERSION
+    shape = migrated.painting.shapes[0]
+    assert (shape.longitude, shape.latitude, shape.angular_radius) == pytest.approx(
+        (math.radians(30), math.radians(45), math.radians(10)))
+    circle = addon.recipe_convert.painting(migrated.painting)["shapes"][0]
+    assert (circle["longitude"], circle["latitude"], circle["angular_radius"]) == (30.0, 45.0, 10.0)
+
+
+def test_the_preview_sees_the_first_stroke_into_a_clean_image(scene, preview, tmp_path):
+    import numpy as np
+    import preview_driver
+
+    image = bpy.data.images.new("clean", 16, 8)
+    image.filepath_raw, image.file_format = str(tmp_path / "clean.png"), "PNG"
+    image.save()
+    assert not image.is_dirty
+    scene.matcap_creator.texture_source, scene.matcap_creator.image = "IMAGE", image
+    preview_driver.run(preview)
+    preview.watch_image()
+    preview_driver.unschedule(preview)
+    image.pixels.foreach_set(np.ones(16 * 8 * 4, dtype=np.float32))
+    preview.watch_image()
+    assert scheduled(preview), "the first stroke"
+    preview_driver.run(preview)
+    preview.watch_image()
+    assert not scheduled(preview), "nothing changed since"
+    image.pixels.foreach_set(np.full(16 * 8 * 4, 0.5, dtype=np.float32))
+    preview.watch_image()
+    assert scheduled(preview), "a later stroke"

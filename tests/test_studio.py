@@ -69,7 +69,7 @@ def test_a_removed_version_number_is_not_reused_in_the_session(scene, addon):
     scene.matcap_creator.name = "reuse"
     bpy.ops.matcap.bake_and_apply()
     first = scene.matcap_creator.installed_name
-    addon.studio.remove_versions(scene.matcap_creator.owner.id, everything=True)
+    addon.studio.remove_names([first])
     assert "reuse" not in " ".join(matcap_names())
     bpy.ops.matcap.bake_and_apply()
     assert scene.matcap_creator.installed_name != first
