@@ -19,8 +19,8 @@ def settings_of(scene):
         prefs = preferences.get()
         if settings.size == properties.DEFAULT["size"]:
             settings.size = prefs.default_size
-        if settings.samples == properties.DEFAULT["samples"]:
-            settings.samples = prefs.default_samples
+        if (settings.sampling, settings.samples) == (properties.DEFAULT_SAMPLING, properties.FIXED_SAMPLES):
+            settings.sampling, settings.samples = prefs.default_sampling, prefs.default_samples
         settings.initialized = True
     return settings
 

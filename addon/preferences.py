@@ -20,9 +20,13 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
         name="Default Size", description="Matcap size new scenes start with", min=1, max=8192, soft_max=2048,
         default=properties.DEFAULT["size"],
     )
+    default_sampling: bpy.props.EnumProperty(
+        name="Default Sampling", description="The sampling new scenes start with", items=properties.SAMPLING,
+        default="ADAPTIVE",
+    )
     default_samples: bpy.props.IntProperty(
-        name="Default Samples", description="Sub-samples per axis new scenes start with", min=1, max=16,
-        default=properties.DEFAULT["samples"],
+        name="Default Samples", description="Sub-samples per axis new scenes start with, with Fixed sampling", min=1,
+        max=16, default=properties.FIXED_SAMPLES,
     )
     backend: bpy.props.EnumProperty(
         name="Backend",
@@ -39,6 +43,7 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
         layout.prop(self, "output_folder")
         row = layout.row()
         row.prop(self, "default_size")
+        row.prop(self, "default_sampling")
         row.prop(self, "default_samples")
         layout.prop(self, "backend")
 

@@ -23,6 +23,14 @@ from . import files, preview
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
 LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensities
+SAMPLING = [
+    ("ADAPTIVE", "Adaptive", "As many sub-samples as each pixel needs (the disk's edge, highlight cores, "
+     "terminators and texture edges get up to 16×16): the most accurate, and fast"),
+    ("FIXED", "Fixed", "The same k×k sub-samples in every pixel"),
+]
+DEFAULT_SAMPLING = "ADAPTIVE" if DEFAULT["samples"] == "adaptive" else "FIXED"
+# The sub-samples per axis of Fixed sampling until the user picks another count.
+FIXED_SAMPLES = 4
 
 
 # Settings that are not part of the recipe, so changing them need not refresh the preview.
@@ -177,7 +185,10 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
     version: IntProperty(name="Settings Version", description="Which add-on version's units the settings are in "
                          "(recipe_convert.SETTINGS_VERSION)", default=0, options={"HIDDEN"})
     size: IntProperty(name="Size", description="Side of the baked matcap in pixels", min=1, max=8192, soft_max=2048, default=DEFAULT["size"])
-    samples: IntProperty(name="Samples", description="Sub-samples per axis and pixel", min=1, max=16, default=DEFAULT["samples"])
+    sampling: EnumProperty(name="Sampling", description="How many sub-samples each pixel gets", items=SAMPLING,
+                           default=DEFAULT_SAMPLING)
+    samples: IntProperty(name="Samples", description="Sub-samples per axis and pixel, with Fixed sampling", min=1, max=16,
+                         default=FIXED_SAMPLES)
     rotation: FloatVectorProperty(name="Rotation", description="Rotation of the textured sphere (Blender's XYZ Euler order)",
                                   subtype="EULER", size=3, default=(0.0, 0.0, 0.0))
     flip: BoolProperty(name="Flip", description="Mirror left and right, as Blender's matcap flip does", default=False)

@@ -56,7 +56,7 @@ def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:
     return {
         "version": 1,
         "size": int(settings.size),
-        "samples": int(settings.samples),
+        "samples": "adaptive" if settings.sampling == "ADAPTIVE" else int(settings.samples),
         "rotation": [math.degrees(a) for a in settings.rotation],
         "flip": bool(settings.flip),
         "texture": _texture(settings, resolve_path, image_as_file),
@@ -131,7 +131,10 @@ def from_recipe(settings, recipe: dict) -> None:
     """Write a normalized recipe (every field present, `matcap_native.normalize_recipe`) into
     `settings`. Collections are emptied and refilled through their `clear()` and `add()`."""
     settings.size = recipe["size"]
-    settings.samples = recipe["samples"]
+    if recipe["samples"] == "adaptive":
+        settings.sampling = "ADAPTIVE"
+    else:
+        settings.sampling, settings.samples = "FIXED", recipe["samples"]
     settings.rotation = [math.radians(a) for a in recipe["rotation"]]
     settings.flip = recipe["flip"]
     m, r = settings.material, recipe["material"]

@@ -172,7 +172,11 @@ class MATCAP_PT_sphere_output(_Section, bpy.types.Panel):
         column = self.layout.column()
         column.prop(settings, "rotation")
         column.prop(settings, "size")
-        column.prop(settings, "samples")
+        row = column.row(align=True)
+        row.prop(settings, "sampling", expand=True)
+        fixed = row.row(align=True)
+        fixed.enabled = settings.sampling == "FIXED"
+        fixed.prop(settings, "samples", text="")
         column.prop(settings, "flip")
         column.prop(settings, "format")
         column.operator("matcap.export", icon="EXPORT")

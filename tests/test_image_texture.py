@@ -33,7 +33,7 @@ def byte_image(name, tmp_path, colorspace="sRGB"):
 
 def use_image(scene, addon, image):
     settings = addon.bake_service.settings_of(scene)
-    settings.size, settings.samples = 64, 2
+    settings.size, settings.sampling, settings.samples = 64, "FIXED", 2
     settings.texture_source = "IMAGE"
     settings.image = image
     return settings

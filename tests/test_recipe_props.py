@@ -155,3 +155,16 @@ def test_blend_relative_texture_paths_resolve_next_to_the_blend_file(scene, addo
     settings.painting.use_image, settings.painting.image_path = True, "//tex.png"
     assert addon.bake_service.recipe_of(scene)["texture"]["paint"]["image"] == str(tmp_path / "tex.png")
     assert bpy.ops.matcap.paint_to_image() == {"FINISHED"}
+
+
+def test_sampling_is_adaptive_unless_fixed(scene, addon):
+    settings = addon.bake_service.settings_of(scene)
+    assert settings.sampling == "ADAPTIVE"
+    assert addon.bake_service.recipe_of(scene)["samples"] == "adaptive"
+    assert json.loads(matcap_native.normalize_recipe({}))["samples"] == "adaptive", "the native default"
+    settings.sampling, settings.samples = "FIXED", 6
+    assert addon.bake_service.recipe_of(scene)["samples"] == 6
+    addon.recipe_convert.from_recipe(settings, json.loads(matcap_native.normalize_recipe({"samples": "adaptive"})))
+    assert settings.sampling == "ADAPTIVE"
+    addon.recipe_convert.from_recipe(settings, json.loads(matcap_native.normalize_recipe({"samples": 4})))
+    assert (settings.sampling, settings.samples) == ("FIXED", 4), "an old file's 4 keeps meaning 4×4"

@@ -196,7 +196,7 @@ def test_preferences_defaults_and_output_folder(scene, addon, tmp_path):
     from blender_dev import ADDON_MODULE
 
     prefs = bpy.context.preferences.addons[ADDON_MODULE].preferences
-    assert (prefs.default_size, prefs.default_samples, prefs.backend) == (512, 4, "AUTO")
+    assert (prefs.default_size, prefs.default_sampling, prefs.default_samples, prefs.backend) == (512, "ADAPTIVE", 4, "AUTO")
     assert addon.preferences.output_folder() == os.path.expanduser("~"), "an unsaved file: the home folder"
     blend = tmp_path / "project" / "look.blend"
     blend.parent.mkdir()
@@ -207,12 +207,12 @@ def test_preferences_defaults_and_output_folder(scene, addon, tmp_path):
         assert addon.preferences.output_folder() == str(tmp_path / "exports") and (tmp_path / "exports").is_dir()
     finally:
         prefs.output_folder = ""
-    prefs.default_size, prefs.default_samples = 256, 2
+    prefs.default_size, prefs.default_sampling, prefs.default_samples = 256, "FIXED", 2
     try:
         settings = addon.bake_service.settings_of(bpy.data.scenes.new("fresh"))
-        assert (settings.size, settings.samples) == (256, 2), "a new scene starts at the preferred size"
+        assert (settings.size, settings.sampling, settings.samples) == (256, "FIXED", 2), "a new scene starts so"
     finally:
-        prefs.default_size, prefs.default_samples = 512, 4
+        prefs.default_size, prefs.default_sampling, prefs.default_samples = 512, "ADAPTIVE", 4
 
 
 def test_the_export_dialog_starts_at_the_panels_format(scene, addon):

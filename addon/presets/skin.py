@@ -4,7 +4,7 @@ bpy.ops.matcap.apply_recipe(recipe=r'''
 {
   "version": 1,
   "size": 512,
-  "samples": 4,
+  "samples": "adaptive",
   "rotation": [
     0.0,
     0.0,

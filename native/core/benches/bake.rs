@@ -7,12 +7,20 @@
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use matcap_core::recipe::Samples;
 use matcap_core::reference::{bake_reference, linear_error, recipes, srgb8_error};
 use matcap_core::texture::Texture;
 use matcap_core::{bake_with_texture, Recipe};
 
 const SIZES: [u32; 3] = [256, 512, 1024];
-const SAMPLES: [u32; 3] = [1, 2, 4];
+const SAMPLES: [Samples; 4] = [Samples::Fixed(1), Samples::Fixed(2), Samples::Fixed(4), Samples::Adaptive];
+
+fn label(samples: Samples) -> String {
+    match samples {
+        Samples::Fixed(k) => k.to_string(),
+        Samples::Adaptive => "adaptive".into(),
+    }
+}
 
 fn cases() -> Vec<(&'static str, Recipe, Option<Texture>)> {
     vec![
@@ -28,7 +36,7 @@ fn print_errors() {
     println!("\nerror against the f64 reference over the pixels inside the disk: combined in 8-bit sRGB");
     println!("steps (rmse, p99, max), and the passes in linear light (rmse / max)");
     println!(
-        "{:<14} {:>5} {:>7} {:>8} {:>8} {:>8}  {:>19}  {:>19}",
+        "{:<14} {:>5} {:>8} {:>8} {:>8} {:>8}  {:>19}  {:>19}",
         "recipe", "size", "samples", "rmse", "p99", "max", "diffuse lin", "specular lin"
     );
     for (name, recipe, texture) in cases() {
@@ -42,8 +50,15 @@ fn print_errors() {
                 let d = linear_error(&m.diffuse, &reference.diffuse, size as usize);
                 let s = linear_error(&m.specular, &reference.specular, size as usize);
                 println!(
-                    "{name:<14} {size:>5} {samples:>7} {:>8.3} {:>8.3} {:>8.3}  {:>9.2e}/{:>9.2e}  {:>9.2e}/{:>9.2e}",
-                    e.rmse, e.p99, e.max, d.rmse, d.max, s.rmse, s.max
+                    "{name:<14} {size:>5} {:>8} {:>8.3} {:>8.3} {:>8.3}  {:>9.2e}/{:>9.2e}  {:>9.2e}/{:>9.2e}",
+                    label(samples),
+                    e.rmse,
+                    e.p99,
+                    e.max,
+                    d.rmse,
+                    d.max,
+                    s.rmse,
+                    s.max
                 );
             }
         }
@@ -62,22 +77,24 @@ fn bench(c: &mut Criterion) {
     for size in SIZES {
         for samples in SAMPLES {
             let recipe = Recipe { size, samples, ..recipes::plain() };
-            group.bench_with_input(BenchmarkId::new(format!("plain/{size}"), samples), &recipe, |b, r| {
+            group.bench_with_input(BenchmarkId::new(format!("plain/{size}"), label(samples)), &recipe, |b, r| {
                 b.iter(|| bake_with_texture(r, None))
             });
         }
     }
     let checker = recipes::checker_texture();
     for (name, recipe, _) in cases() {
-        let recipe = Recipe { size: 512, samples: 4, ..recipe };
         let texture = if name == "checker" { Some(&checker) } else { None };
-        group.bench_with_input(BenchmarkId::new(format!("512x4/{name}"), 4), &recipe, |b, r| {
-            b.iter(|| bake_with_texture(r, texture))
-        });
+        for samples in [Samples::Fixed(4), Samples::Adaptive] {
+            let recipe = Recipe { size: 512, samples, ..recipe.clone() };
+            group.bench_with_input(BenchmarkId::new(format!("512/{name}"), label(samples)), &recipe, |b, r| {
+                b.iter(|| bake_with_texture(r, texture))
+            });
+        }
     }
     // The add-on's live preview: 256², 2×2 samples (issue target ≤ 8 ms median).
     for (name, recipe, _) in cases() {
-        let recipe = Recipe { size: 256, samples: 2, ..recipe };
+        let recipe = Recipe { size: 256, samples: Samples::Fixed(2), ..recipe };
         let texture = if name == "checker" { Some(&checker) } else { None };
         group.bench_with_input(BenchmarkId::new(format!("preview_256x2/{name}"), 2), &recipe, |b, r| {
             b.iter(|| bake_with_texture(r, texture))

@@ -6,7 +6,9 @@ use rayon::prelude::*;
 use crate::error::Result;
 use crate::geometry::{equirect_uv, matcap_normal, Rotation};
 use crate::real::{Real, V3};
-use crate::recipe::{Recipe, TextureSource};
+use crate::recipe::{Recipe, Samples, TextureSource};
+
+mod adaptive;
 use crate::shading::Lighting;
 use crate::texture::Texture;
 
@@ -42,15 +44,24 @@ impl<'a, T: Real> Setup<'a, T> {
         }
     }
 
-    /// Pixel row `r` into `diffuse` and `specular` (`size` RGB triples each): every pixel the
-    /// mean of `k`×`k` stratified sub-samples, one at the centre of each stratum, (i + ½)/k
-    /// (conventions §2); the 32×32 reference uses the same pattern. The row is worked one
-    /// sub-sample row at a time in stages over whole arrays: normals, then texture
-    /// coordinates (branch-free, so the compiler vectorises them), then texture and light.
-    fn row(&self, r: usize, k: usize, scratch: &mut RowScratch<T>, diffuse: &mut [T], specular: &mut [T]) {
+    /// Pixels `cols` of row `r` into `diffuse` and `specular` (an RGB triple each per column
+    /// of `cols`): every pixel the mean of `k`×`k` stratified sub-samples, one at the centre of
+    /// each stratum, (i + ½)/k (conventions §2); the 32×32 reference uses the same pattern.
+    /// The pixels are worked one sub-sample row at a time in stages over whole arrays: normals,
+    /// then texture coordinates (branch-free, so the compiler vectorises them), then texture
+    /// and light.
+    pub(crate) fn pixels(
+        &self,
+        r: usize,
+        cols: &[u32],
+        k: usize,
+        scratch: &mut RowScratch<T>,
+        diffuse: &mut [T],
+        specular: &mut [T],
+    ) {
         let size = self.size;
-        let n = size * k;
-        scratch.resize(n, size);
+        let n = cols.len() * k;
+        scratch.resize(n, cols.len());
         let RowScratch { nx, ny, nz, u, v, diffuse_sum, specular_sum } = scratch;
         diffuse_sum.fill(V3::splat(T::ZERO));
         specular_sum.fill(V3::splat(T::ZERO));
@@ -59,11 +70,11 @@ impl<'a, T: Real> Setup<'a, T> {
         let size_t = T::of(size as f64);
         for j in 0..k {
             let y = T::of(r as f64) + (T::of(j as f64) + half) * inv_k;
-            for c in 0..size {
+            for (p, &c) in cols.iter().enumerate() {
                 for i in 0..k {
                     let x = T::of(c as f64) + (T::of(i as f64) + half) * inv_k;
                     let normal = matcap_normal(x, y, size_t, self.flip);
-                    (nx[c * k + i], ny[c * k + i], nz[c * k + i]) = (normal.x, normal.y, normal.z);
+                    (nx[p * k + i], ny[p * k + i], nz[p * k + i]) = (normal.x, normal.y, normal.z);
                 }
             }
             if self.texture.is_some() {
@@ -73,23 +84,23 @@ impl<'a, T: Real> Setup<'a, T> {
                     (u[at], v[at]) = equirect_uv(self.rotation.apply_transpose(V3::new(nx[at], ny[at], nz[at])));
                 }
             }
-            for c in 0..size {
-                for at in c * k..(c + 1) * k {
+            for p in 0..cols.len() {
+                for at in p * k..(p + 1) * k {
                     let shade = self.lighting.shade(V3::new(nx[at], ny[at], nz[at]));
                     let lit = match self.texture {
                         Some(texture) => texture.sample(u[at], v[at]).hadamard(shade.diffuse),
                         None => shade.diffuse,
                     };
-                    diffuse_sum[c] = diffuse_sum[c] + lit;
-                    specular_sum[c] = specular_sum[c] + shade.specular;
+                    diffuse_sum[p] = diffuse_sum[p] + lit;
+                    specular_sum[p] = specular_sum[p] + shade.specular;
                 }
             }
         }
         let w = inv_k * inv_k;
-        for c in 0..size {
-            let (d, s) = (diffuse_sum[c].scale(w), specular_sum[c].scale(w));
-            diffuse[c * 3..c * 3 + 3].copy_from_slice(&[d.x, d.y, d.z]);
-            specular[c * 3..c * 3 + 3].copy_from_slice(&[s.x, s.y, s.z]);
+        for p in 0..cols.len() {
+            let (d, s) = (diffuse_sum[p].scale(w), specular_sum[p].scale(w));
+            diffuse[p * 3..p * 3 + 3].copy_from_slice(&[d.x, d.y, d.z]);
+            specular[p * 3..p * 3 + 3].copy_from_slice(&[s.x, s.y, s.z]);
         }
     }
 
@@ -98,11 +109,14 @@ impl<'a, T: Real> Setup<'a, T> {
         let row = self.size * 3;
         let mut diffuse = vec![T::ZERO; self.size * row];
         let mut specular = vec![T::ZERO; self.size * row];
+        let all: Vec<u32> = (0..self.size as u32).collect();
         diffuse
             .par_chunks_mut(row)
             .zip(specular.par_chunks_mut(row))
             .enumerate()
-            .for_each_init(RowScratch::default, |scratch, (r, (d_row, s_row))| self.row(r, k, scratch, d_row, s_row));
+            .for_each_init(RowScratch::default, |scratch, (r, (d_row, s_row))| {
+                self.pixels(r, &all, k, scratch, d_row, s_row)
+            });
         (diffuse, specular)
     }
 }
@@ -162,7 +176,10 @@ pub fn load_texture(recipe: &Recipe) -> Result<Option<Texture>> {
 /// Bake a validated recipe with an already decoded texture (which replaces the recipe's own).
 pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
     let setup = Setup::<f32>::new(recipe, texture);
-    let (diffuse, specular) = setup.passes(recipe.samples as usize);
+    let (diffuse, specular) = match recipe.samples {
+        Samples::Adaptive => setup.adaptive_passes(),
+        Samples::Fixed(k) => setup.passes(k as usize),
+    };
     let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
     Matcap { size: setup.size, diffuse, specular, combined }
 }
@@ -171,7 +188,7 @@ pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
 mod tests {
     use super::*;
     use crate::geometry::pixel_centre_in_disk;
-    use crate::recipe::{Light, Material};
+    use crate::recipe::{Light, Material, Samples};
 
     fn luminance(m: &Matcap, c: usize, r: usize) -> f32 {
         let i = (r * m.size + c) * 3;
@@ -188,7 +205,7 @@ mod tests {
     fn one_light(light: Light, shininess: f64) -> Recipe {
         Recipe {
             size: 64,
-            samples: 2,
+            samples: Samples::Fixed(2),
             material: Material { shininess, ..Material::default() },
             lights: vec![light],
             ..Recipe::default()
@@ -280,14 +297,14 @@ mod tests {
 
     #[test]
     fn one_by_one() {
-        let m = bake(&Recipe { size: 1, samples: 16, ..Recipe::default() }).unwrap();
+        let m = bake(&Recipe { size: 1, samples: Samples::Fixed(16), ..Recipe::default() }).unwrap();
         assert_finite_and_bounded(&m, 10.0);
         assert!(m.combined[0] > 0.0);
     }
 
     #[test]
     fn largest_size() {
-        let m = bake(&Recipe { size: 8192, samples: 1, ..Recipe::default() }).unwrap();
+        let m = bake(&Recipe { size: 8192, samples: Samples::Fixed(1), ..Recipe::default() }).unwrap();
         assert_finite_and_bounded(&m, 10.0);
     }
 

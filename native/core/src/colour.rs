@@ -47,6 +47,39 @@ impl Default for SrgbDecoder {
     }
 }
 
+/// `encode_srgb` on [0, 1] through a 4096-interval table with linear interpolation (under
+/// 2e-5 off, 0.005 of an 8-bit step), for judging code-value differences per pixel where the
+/// curve's `powf` would dominate; values past 1 read as 1.
+#[derive(Clone, Copy)]
+pub struct SrgbEncoder {
+    table: &'static [f32; SrgbEncoder::STEPS + 2],
+}
+
+impl SrgbEncoder {
+    const STEPS: usize = 4096;
+
+    pub fn new() -> Self {
+        static TABLE: std::sync::OnceLock<[f32; SrgbEncoder::STEPS + 2]> = std::sync::OnceLock::new();
+        let table =
+            TABLE.get_or_init(|| std::array::from_fn(|i| encode_srgb(i.min(Self::STEPS) as f32 / Self::STEPS as f32)));
+        SrgbEncoder { table }
+    }
+
+    #[inline(always)]
+    pub fn encode(&self, l: f32) -> f32 {
+        let x = l.clamp(0.0, 1.0) * Self::STEPS as f32;
+        let i = x as i32 as usize;
+        let (a, b) = (self.table[i], self.table[i + 1]);
+        a + (b - a) * (x - i as f32)
+    }
+}
+
+impl Default for SrgbEncoder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// Linear light → sRGB-encoded value, clamped to [0, 1] first (PNG outputs, conventions §5).
 #[inline]
 pub fn linear_to_srgb(l: f32) -> f32 {
@@ -76,6 +109,16 @@ pub fn linear_to_srgb16(l: f32) -> u16 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_encoding_table_follows_the_curve() {
+        let table = SrgbEncoder::new();
+        for i in 0..=20000 {
+            let l = i as f32 / 20000.0;
+            assert!((table.encode(l) - encode_srgb(l)).abs() < 2e-5, "{l}");
+        }
+        assert_eq!((table.encode(0.0), table.encode(1.0), table.encode(7.0), table.encode(-1.0)), (0.0, 1.0, 1.0, 0.0));
+    }
 
     #[test]
     fn blender_linearises_128_to_0_2158() {

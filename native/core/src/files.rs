@@ -253,11 +253,12 @@ pub fn write_atomic(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::recipe::Samples;
     use crate::{bake, Recipe};
     use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
 
     fn small() -> Matcap {
-        bake(&Recipe { size: 16, samples: 1, ..Recipe::default() }).unwrap()
+        bake(&Recipe { size: 16, samples: Samples::Fixed(1), ..Recipe::default() }).unwrap()
     }
 
     #[test]

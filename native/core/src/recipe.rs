@@ -27,8 +27,9 @@ pub struct Recipe {
     pub version: u32,
     /// Side of the square matcap in pixels, 1..=8192.
     pub size: u32,
-    /// Stratified sub-samples per axis and pixel (4 → 16 a pixel), 1..=16.
-    pub samples: u32,
+    /// How many sub-samples each pixel gets: `"adaptive"` (the default: as many as it needs,
+    /// docs/conventions.md §6) or a fixed k×k, k in 1..=16.
+    pub samples: Samples,
     /// Sphere rotation, Euler degrees in Blender's 'XYZ' order (conventions §1).
     pub rotation: [f64; 3],
     /// Mirror the matcap left/right, as Blender's flip does.
@@ -39,6 +40,31 @@ pub struct Recipe {
     pub ambient_light: [f64; 3],
     /// View-space lights, at most 16.
     pub lights: Vec<Light>,
+}
+
+/// A pixel's sub-samples. JSON: the string `"adaptive"` or an integer k (k×k stratified).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged, expecting = "\"adaptive\" or a whole number of sub-samples per axis")]
+pub enum Samples {
+    Fixed(u32),
+    #[serde(with = "adaptive_word")]
+    Adaptive,
+}
+
+/// `Samples::Adaptive` as the word "adaptive".
+mod adaptive_word {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str("adaptive")
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<(), D::Error> {
+        match String::deserialize(d)?.as_str() {
+            "adaptive" => Ok(()),
+            other => Err(serde::de::Error::custom(format!("unknown sampling {other:?}"))),
+        }
+    }
 }
 
 /// Where the sphere's texture comes from.
@@ -137,7 +163,7 @@ impl Default for Recipe {
         Recipe {
             version: RECIPE_VERSION,
             size: 512,
-            samples: 4,
+            samples: Samples::Adaptive,
             rotation: [0.0; 3],
             flip: false,
             texture: None,
@@ -220,7 +246,9 @@ impl Recipe {
             )));
         }
         check_int(&root.field("size"), self.size, 1, MAX_SIZE)?;
-        check_int(&root.field("samples"), self.samples, 1, MAX_SAMPLES)?;
+        if let Samples::Fixed(k) = self.samples {
+            check_int(&root.field("samples"), k, 1, MAX_SAMPLES)?;
+        }
         check_each(&root.field("rotation"), self.rotation, -MAX_COORDINATE, MAX_COORDINATE)?;
         let texture = root.field("texture");
         match &self.texture {
@@ -321,7 +349,10 @@ fn objects_are_objects(given: &serde_json::Value, written: &serde_json::Value, a
         (other, Value::Object(_)) => {
             let got = if other.is_array() { "an array" } else { "not an object" };
             let field = at.to_string();
-            return Err(Error::invalid(if field.is_empty() { root } else { &field }, format!("must be an object ({got})")));
+            return Err(Error::invalid(
+                if field.is_empty() { root } else { &field },
+                format!("must be an object ({got})"),
+            ));
         }
         _ => {}
     }
@@ -342,6 +373,14 @@ mod tests {
     }
 
     #[test]
+    fn samples_are_adaptive_by_default_or_a_fixed_count() {
+        assert_eq!(Recipe::default().samples, Samples::Adaptive);
+        assert!(Recipe::default().to_json().unwrap().contains(r#""samples": "adaptive""#));
+        assert_eq!(Recipe::from_json(r#"{"samples": 4}"#).unwrap().samples, Samples::Fixed(4));
+        assert_eq!(Recipe::from_json(r#"{"samples": "adaptive"}"#).unwrap().samples, Samples::Adaptive);
+    }
+
+    #[test]
     fn round_trips_through_json() {
         let mut r = Recipe::default();
         r.texture = Some(TextureSource::Image("checker.png".into()));
@@ -355,6 +394,9 @@ mod tests {
         assert!(err(r#"{"size": 9000}"#).starts_with("size: "));
         assert!(err(r#"{"size": -3}"#).starts_with("size: "));
         assert!(err(r#"{"samples": 17}"#).starts_with("samples: "));
+        assert!(err(r#"{"samples": 0}"#).starts_with("samples: "));
+        let word = err(r#"{"samples": "fast"}"#);
+        assert!(word.starts_with("samples: ") && word.contains("adaptive"), "{word}");
         assert!(err(r#"{"material": {"shininess": -1}}"#).starts_with("material.shininess: "));
         assert!(err(r#"{"material": {"ks": 1e400}}"#).starts_with("material.ks: "));
         assert!(err(r#"{"wat": 1}"#).contains("unknown field `wat`"));
@@ -379,7 +421,8 @@ mod tests {
         assert_eq!(err("[]"), "recipe: must be an object (an array)");
         assert_eq!(err(r#"{"material": [2.0, 1, 0.5, 40]}"#), "material: must be an object (an array)");
         assert_eq!(err(r#"{"lights": [{}, []]}"#), "lights[1]: must be an object (an array)");
-        let shape = r#"{"texture": {"paint": {"shapes": [{"type": "point", "position": [1, 1]}, ["circle", [5, 5], 3]]}}}"#;
+        let shape =
+            r#"{"texture": {"paint": {"shapes": [{"type": "point", "position": [1, 1]}, ["circle", [5, 5], 3]]}}}"#;
         assert_eq!(err(shape), "texture.paint.shapes[1]: must be an object (an array)");
         assert_eq!(err(r#"{"texture": {"paint": [8, 4]}}"#), "texture.paint: must be an object (an array)");
         // Arrays stay arrays.

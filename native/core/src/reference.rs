@@ -123,12 +123,13 @@ pub mod recipes {
 mod tests {
     use super::*;
     use crate::bake_with_texture;
+    use crate::recipe::{Light, Material, Samples};
 
-    /// The default CPU mode (f32, 512², samples 4) against the reference (RMSE ≤ 0.5,
-    /// p99 ≤ 2 in 8-bit sRGB steps). The checker's worst pixels are at the rim, where the
-    /// texture is squeezed past what 4×4 samples resolve; they show in `max`, not in p99.
+    /// Fixed 4×4 (f32, 512²) against the reference (RMSE ≤ 0.5, p99 ≤ 2 in 8-bit sRGB steps).
+    /// The checker's worst pixels are at the rim, where the texture is squeezed past what 4×4
+    /// samples resolve; they show in `max`, not in p99.
     #[test]
-    fn default_mode_is_within_tolerance_of_the_reference() {
+    fn fixed_4x4_is_within_its_tolerance_of_the_reference() {
         let checker = recipes::checker_texture();
         let cases: [(&str, Recipe, Option<&Texture>); 3] = [
             ("plain", recipes::plain(), None),
@@ -136,14 +137,63 @@ mod tests {
             ("three lights", recipes::three_lights(), None),
         ];
         for (name, recipe, texture) in cases {
-            assert_eq!((recipe.size, recipe.samples), (512, 4), "the default mode");
-            let m = bake_with_texture(&recipe, texture);
-            let r = bake_reference(&recipe, texture);
-            let e = srgb8_error(&m.combined, &r.combined, recipe.size as usize);
-            eprintln!("{name}: rmse {:.3} p99 {:.3} max {:.3}", e.rmse, e.p99, e.max);
+            let recipe = Recipe { samples: Samples::Fixed(4), ..recipe };
+            let e = error_of(&recipe, texture);
             assert!(e.rmse <= 0.5, "{name}: rmse {}", e.rmse);
             assert!(e.p99 <= 2.0, "{name}: p99 {}", e.p99);
         }
+    }
+
+    fn error_of(recipe: &Recipe, texture: Option<&Texture>) -> ErrorStats {
+        let m = bake_with_texture(recipe, texture);
+        let r = bake_reference(recipe, texture);
+        assert!(m.combined.iter().all(|v| v.is_finite()), "no NaN or Inf");
+        srgb8_error(&m.combined, &r.combined, recipe.size as usize)
+    }
+
+    /// The default mode, adaptive at 512², on one recipe: RMSE ≤ 0.25 and p99 ≤ 1 (8-bit sRGB
+    /// steps) against the reference (docs/conventions.md §6).
+    fn assert_adaptive_within_bounds(recipe: Recipe, texture: Option<&Texture>) {
+        assert_eq!((recipe.size, recipe.samples), (512, Samples::Adaptive), "the default mode");
+        let e = error_of(&recipe, texture);
+        eprintln!("rmse {:.3} p99 {:.3} max {:.3}", e.rmse, e.p99, e.max);
+        assert!(e.rmse <= 0.25 && e.p99 <= 1.0, "rmse {:.3} p99 {:.3} (max {:.3})", e.rmse, e.p99, e.max);
+    }
+
+    fn one_light(light: Light, shininess: f64) -> Recipe {
+        Recipe {
+            material: Material { shininess, ks: 1.0, ..Material::default() },
+            lights: vec![light],
+            ..Recipe::default()
+        }
+    }
+
+    /// One test per case, so that each under-sampled case fails by name.
+    macro_rules! adaptive_cases {
+        ($($name:ident: $recipe:expr, $textured:expr;)*) => {$(
+            #[test]
+            fn $name() {
+                let checker = recipes::checker_texture();
+                assert_adaptive_within_bounds($recipe, $textured.then_some(&checker));
+            }
+        )*};
+    }
+
+    adaptive_cases! {
+        adaptive_plain: recipes::plain(), false;
+        adaptive_checker: recipes::plain(), true;
+        adaptive_high_shininess: recipes::high_shininess(), false;
+        adaptive_three_lights: recipes::three_lights(), false;
+        adaptive_three_lights_textured: recipes::three_lights(), true;
+        adaptive_hdr: recipes::hdr(), false;
+        adaptive_light_behind: one_light(Light::directional([0.0, 0.3, -1.0], [1.0; 3], 1.0), 30.0), false;
+        adaptive_shininess_zero: one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 1.0), 0.0), false;
+        adaptive_shininess_1e4: one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 3.0), 1e4), false;
+        adaptive_point_light_on_the_surface: one_light(Light::point([0.6, 0.0, 0.8], [1.0; 3], 1.0), 50.0), false;
+        adaptive_point_light_inside: one_light(Light::point([0.1, 0.2, 0.3], [1.0; 3], 1.0), 50.0), false;
+        adaptive_point_light_near_the_rim: one_light(Light::point([0.9, 0.3, 0.6], [1.0; 3], 2.0), 80.0), false;
+        adaptive_poles: Recipe { rotation: [-90.0, 0.0, 0.0], ..recipes::plain() }, true;
+        adaptive_seam: Recipe { rotation: [0.0, 180.0, 0.0], ..recipes::plain() }, true;
     }
 
     #[test]

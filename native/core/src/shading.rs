@@ -15,6 +15,26 @@ enum Source<T> {
     Position(V3<T>),
 }
 
+impl<T: Real> PreparedLight<T> {
+    /// L at surface point (and normal) `n`: the direction towards the light; a point light on
+    /// the surface lights it head-on (L = N).
+    #[inline(always)]
+    fn towards(&self, n: V3<T>) -> V3<T> {
+        match self.source {
+            Source::Towards(l) => l,
+            Source::Position(p) => {
+                let d = p - n;
+                let len = d.length();
+                if len < T::of(DEGENERATE) {
+                    n
+                } else {
+                    d.scale(T::ONE / len)
+                }
+            }
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct PreparedLight<T> {
     source: Source<T>,
@@ -99,6 +119,41 @@ impl<T: Real> Lighting<T> {
         }
     }
 
+    /// Where directional lights' highlights peak (N = H, the unit half vector, in view space)
+    /// and how wide their cores are (radians, where the lobe falls below about a quarter):
+    /// for the adaptive bake's criterion. Point lights' peaks move with the surface point.
+    pub fn highlight_cores(&self) -> Vec<(V3<T>, T)> {
+        if self.shininess <= T::ZERO {
+            return Vec::new();
+        }
+        let width = T::of(2.0) / self.shininess.sqrt();
+        self.lights
+            .iter()
+            .filter_map(|light| match light.source {
+                Source::Towards(l) if light.specular.dot(V3::splat(T::ONE)) > T::ZERO => {
+                    let h = V3::new(l.x, l.y, l.z + T::ONE);
+                    let len = h.length();
+                    (len >= T::of(DEGENERATE)).then(|| (h.scale(T::ONE / len), width))
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Whether some light's terminator (N·L = 0, where its diffuse bends and its highlight is
+    /// cut off) may cross the pixel whose sub-sample normals are `normals`: N·L's range over
+    /// them, widened by `pad` times itself (to the pixel's whole extent), holds 0.
+    pub fn terminator_near(&self, normals: &[V3<T>], pad: T) -> bool {
+        self.lights.iter().any(|light| {
+            let (lo, hi) = normals.iter().fold((T::of(f64::MAX), T::of(f64::MIN)), |(lo, hi), n| {
+                let d = n.dot(light.towards(*n));
+                (lo.min(d), hi.max(d))
+            });
+            let widen = (hi - lo) * pad;
+            lo - widen <= T::ZERO && hi + widen >= T::ZERO
+        })
+    }
+
     /// Phong at view-space unit normal `n` (which is also the surface point).
     #[inline(always)]
     pub fn shade(&self, n: V3<T>) -> Shade<T> {
@@ -106,18 +161,7 @@ impl<T: Real> Lighting<T> {
         let mut specular = V3::splat(T::ZERO);
         let eps = T::of(DEGENERATE);
         for light in &self.lights {
-            let l = match light.source {
-                Source::Towards(l) => l,
-                Source::Position(p) => {
-                    let d = p - n;
-                    let len = d.length();
-                    if len < eps {
-                        n
-                    } else {
-                        d.scale(T::ONE / len)
-                    }
-                }
-            };
+            let l = light.towards(n);
             let n_dot_l = n.dot(l);
             if n_dot_l <= T::ZERO {
                 continue;

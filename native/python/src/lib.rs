@@ -12,8 +12,8 @@ use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedA
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{
-    PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PyMemoryView, PySequence, PySet,
-    PyString, PyTuple,
+    PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PyMemoryView, PySequence,
+    PySet, PyString, PyTuple,
 };
 use serde_json::Value;
 
@@ -24,7 +24,9 @@ fn to_py(e: Error) -> PyErr {
     match e {
         Error::Invalid { .. } => PyValueError::new_err(e.to_string()),
         Error::Exists { .. } => PyFileExistsError::new_err(e.to_string()),
-        Error::File { path, message, errno: Some(errno) } => PyOSError::new_err((errno, message, path.into_os_string())),
+        Error::File { path, message, errno: Some(errno) } => {
+            PyOSError::new_err((errno, message, path.into_os_string()))
+        }
         Error::File { errno: None, .. } => PyOSError::new_err(e.to_string()),
     }
 }
@@ -99,7 +101,9 @@ impl<'py> ToJson<'py> {
                 return Err(self.invalid(path, format!("numpy values must be numbers or booleans (got dtype {dtype})")));
             }
             return self.value(&obj.call_method0("tolist")?, path);
-        } else if obj.is_instance_of::<PyBytes>() || obj.is_instance_of::<PyByteArray>() || obj.is_instance_of::<PyMemoryView>()
+        } else if obj.is_instance_of::<PyBytes>()
+            || obj.is_instance_of::<PyByteArray>()
+            || obj.is_instance_of::<PyMemoryView>()
         {
             return Err(self.invalid(path, "bytes are not text: give a str"));
         } else if obj.hasattr("__fspath__")? {
@@ -148,7 +152,8 @@ impl<'py> ToJson<'py> {
         }
         // Not UTF-8: a file name decoded with surrogate escapes becomes its OS path; other
         // lone surrogates name no file.
-        let os_path: PathBuf = text.extract().map_err(|_| self.invalid(path, "is not valid text (a lone surrogate)"))?;
+        let os_path: PathBuf =
+            text.extract().map_err(|_| self.invalid(path, "is not valid text (a lone surrogate)"))?;
         let shown = os_path.to_string_lossy().into_owned();
         self.os_paths.push((path.to_owned(), os_path));
         Ok(Value::String(shown))

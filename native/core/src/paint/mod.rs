@@ -32,7 +32,8 @@ impl Painting {
     /// round trip may add.)
     pub fn to_texture(&self) -> Texture {
         let texels = self.rgba.chunks_exact(4).map(|p| [p[0], p[1], p[2]].map(|v| v.min(MAX_TEXEL))).collect();
-        Texture::new(self.width, self.height, texels).expect("a painting is finite, non-negative, bounded and non-empty")
+        Texture::new(self.width, self.height, texels)
+            .expect("a painting is finite, non-negative, bounded and non-empty")
     }
 
     /// 8-bit sRGB RGBA, what a PNG of the painting holds.
@@ -498,13 +499,17 @@ mod tests {
     fn resized_image_backgrounds_keep_hdr_values() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("rgb.exr");
-        exr::prelude::write_rgb_file(&path, 16, 8, |x, _| (2.0f32, 60000.0f32, if x < 8 { 0.0f32 } else { 4.0 })).unwrap();
+        exr::prelude::write_rgb_file(&path, 16, 8, |x, _| (2.0f32, 60000.0f32, if x < 8 { 0.0f32 } else { 4.0 }))
+            .unwrap();
         for interpolation in [Interpolation::Srgb, Interpolation::Linear] {
             for (w, h) in [(8, 4), (16, 8), (40, 20), (1, 1)] {
                 let spec = PaintSpec { image: Some(path.clone()), ..canvas(w, h, interpolation, vec![]) };
                 let p = paint(&spec).unwrap();
                 let c = px(&p, 0, 0);
-                assert!((c[0] - 2.0).abs() < 1e-3 && (c[1] / 60000.0 - 1.0).abs() < 1e-5, "{interpolation:?} {w}×{h}: {c:?}");
+                assert!(
+                    (c[0] - 2.0).abs() < 1e-3 && (c[1] / 60000.0 - 1.0).abs() < 1e-5,
+                    "{interpolation:?} {w}×{h}: {c:?}"
+                );
                 // Blue's mean is 2 whatever the size: an area filter, HDR not clipped.
                 let blue: f32 = (0..w as usize).map(|x| px(&p, x, 0)[2]).sum::<f32>() / w as f32;
                 assert!((blue - 2.0).abs() < 1e-3, "{interpolation:?} {w}×{h}: mean blue {blue}");
@@ -526,7 +531,8 @@ mod tests {
 
     #[test]
     fn shapes_wrap_by_the_period_whatever_the_multiple() {
-        let at = |x: f64| paint(&canvas(64, 32, Interpolation::Linear, vec![circle([x, 16.0], 6.0, [1.0; 3])])).unwrap();
+        let at =
+            |x: f64| paint(&canvas(64, 32, Interpolation::Linear, vec![circle([x, 16.0], 6.0, [1.0; 3])])).unwrap();
         let home = at(10.0);
         for turns in [1.0, 2.0, 5.0, -1.0, -3.0, 15000.0] {
             assert_eq!(at(10.0 + turns * 64.0), home, "{turns} turns");
@@ -574,12 +580,12 @@ mod tests {
 
     mod on_the_sphere {
         use super::*;
-        use crate::recipe::{Light, Material, Recipe, TextureSource};
+        use crate::recipe::{Light, Material, Recipe, Samples, TextureSource};
 
         fn bake_painting(spec: PaintSpec, rotation: [f64; 3], size: u32) -> crate::Matcap {
             let recipe = Recipe {
                 size,
-                samples: 2,
+                samples: Samples::Fixed(2),
                 rotation,
                 texture: Some(TextureSource::Paint(spec)),
                 material: Material { ks: 0.0, ..Material::default() },

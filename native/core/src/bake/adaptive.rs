@@ -1,0 +1,353 @@
+//! Adaptive sampling, the default bake (docs/conventions.md §6): a pixel gets as many
+//! sub-samples as it needs. Every pixel first gets 2×2 stratified sub-samples and one at its
+//! centre; one that the criterion does not find converged is baked again with `REFINED`²
+//! sub-samples, or `FINEST`² where a texture is squeezed at the rim. The 2×2 mean is exact for
+//! colour that varies linearly across the pixel, so the criterion looks for what is not
+//! linear, each part a bound in 8-bit sRGB code values (`SPREAD_CODES`):
+//! - curvature: the 2×2 mean and the centre differ (for a quadratic, by three times the 2×2
+//!   mean's error);
+//! - a terminator (N·L = 0, where diffuse bends and the highlight is cut off) that may cross
+//!   the pixel;
+//! - texture detail under the pixel: the min/max pyramid of the texture over the sub-samples'
+//!   footprint (widened to the whole pixel and the bilinear taps), lit as at the pixel, spans
+//!   more than `SPREAD_CODES`, so an edge between the sub-samples is not missed;
+//! - the rim with a texture: the texture is squeezed without bound there;
+//! - a narrow highlight's core (a directional light's half vector, where the lobe is under
+//!   `NARROW_LOBE_PX` pixels wide) inside or next to the pixel.
+
+use rayon::prelude::*;
+
+use super::{RowScratch, Setup};
+use crate::colour::SrgbEncoder;
+use crate::geometry::{equirect_uv, matcap_normal, BLENDER_MATCAP_SCALE};
+use crate::real::V3;
+use crate::texture::Texture;
+
+const FIRST: usize = 2;
+/// Sub-samples per axis for texture edges where the texture is magnified.
+const MAGNIFIED: usize = 4;
+const REFINED: usize = 8;
+const FINEST: usize = 16;
+/// A pixel whose 2×2 mean may be off by about this many 8-bit code values is refined.
+const SPREAD_CODES: f32 = 0.5;
+/// A highlight lobe narrower than this many pixels is refined around its core: 2×2
+/// sub-samples half a pixel apart may miss its peak.
+const NARROW_LOBE_PX: f32 = 8.0;
+
+/// One sub-sample: its normal, the lit colour (texture ⊙ (ambient + diffuse)), the specular,
+/// the light alone (ambient + diffuse) and the texture coordinate.
+struct Sample {
+    n: V3<f32>,
+    lit: V3<f32>,
+    specular: V3<f32>,
+    shade: V3<f32>,
+    uv: (f32, f32),
+}
+
+impl Sample {
+    fn combined(&self) -> V3<f32> {
+        self.lit + self.specular
+    }
+}
+
+impl Setup<'_, f32> {
+    fn sample(&self, x: f32, y: f32) -> Sample {
+        let n = matcap_normal(x, y, self.size as f32, self.flip);
+        let shade = self.lighting.shade(n);
+        let (lit, uv) = match self.texture {
+            Some(texture) => {
+                let uv = equirect_uv(self.rotation.apply_transpose(n));
+                (texture.sample(uv.0, uv.1).hadamard(shade.diffuse), uv)
+            }
+            None => (shade.diffuse, (0.0, 0.0)),
+        };
+        Sample { n, lit, specular: shade.specular, shade: shade.diffuse, uv }
+    }
+
+    /// Both passes of the whole image, adaptively sampled, rows in parallel.
+    pub fn adaptive_passes(&self) -> (Vec<f32>, Vec<f32>) {
+        let criterion = Criterion::new(self);
+        let row = self.size * 3;
+        let mut diffuse = vec![0.0; self.size * row];
+        let mut specular = vec![0.0; self.size * row];
+        diffuse.par_chunks_mut(row).zip(specular.par_chunks_mut(row)).enumerate().for_each_init(
+            Refinement::default,
+            |work, (r, (d_row, s_row))| {
+                work.clear();
+                for c in 0..self.size {
+                    let first: [Sample; FIRST * FIRST] = std::array::from_fn(|at| {
+                        let (i, j) = (at % FIRST, at / FIRST);
+                        self.sample(
+                            c as f32 + (i as f32 + 0.5) / FIRST as f32,
+                            r as f32 + (j as f32 + 0.5) / FIRST as f32,
+                        )
+                    });
+                    let centre = self.sample(c as f32 + 0.5, r as f32 + 0.5);
+                    let w = 1.0 / first.len() as f32;
+                    let mean = |f: fn(&Sample) -> V3<f32>| first.iter().fold(V3::splat(0.0), |a, x| a + f(x)).scale(w);
+                    match criterion.refine(self, c, r, &first, &centre, mean(Sample::combined)) {
+                        Some(k) => work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32),
+                        None => {
+                            let (d, s) = (mean(|x| x.lit), mean(|x| x.specular));
+                            d_row[c * 3..c * 3 + 3].copy_from_slice(&[d.x, d.y, d.z]);
+                            s_row[c * 3..c * 3 + 3].copy_from_slice(&[s.x, s.y, s.z]);
+                        }
+                    }
+                }
+                // The refined pixels of the row together, through the bake's staged path.
+                let Refinement { columns, scratch, diffuse, specular } = work;
+                for (cols, k) in columns.iter().zip(LEVELS) {
+                    diffuse.resize(cols.len() * 3, 0.0);
+                    specular.resize(cols.len() * 3, 0.0);
+                    self.pixels(r, cols, k, scratch, diffuse, specular);
+                    for (p, &c) in cols.iter().enumerate() {
+                        let c = c as usize;
+                        d_row[c * 3..c * 3 + 3].copy_from_slice(&diffuse[p * 3..p * 3 + 3]);
+                        s_row[c * 3..c * 3 + 3].copy_from_slice(&specular[p * 3..p * 3 + 3]);
+                    }
+                }
+            },
+        );
+        (diffuse, specular)
+    }
+}
+
+/// The sub-samples per axis a pixel may be refined to.
+const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
+
+/// One thread's lists of a row's pixels to refine, per level, and the working arrays to
+/// refine them.
+#[derive(Default)]
+struct Refinement {
+    columns: [Vec<u32>; LEVELS.len()],
+    scratch: RowScratch<f32>,
+    diffuse: Vec<f32>,
+    specular: Vec<f32>,
+}
+
+impl Refinement {
+    fn clear(&mut self) {
+        self.columns.iter_mut().for_each(Vec::clear);
+    }
+}
+
+/// What the criterion needs beyond the samples, prepared once per bake.
+struct Criterion<'a> {
+    size: f32,
+    flip: bool,
+    /// One pixel in matcap coordinates m.
+    pixel_m: f32,
+    texture: Option<(&'a Texture, MinMaxPyramid)>,
+    /// Normal-space positions (N.xy) of narrow highlights' cores, and their reach.
+    cores: Vec<([f32; 2], f32)>,
+}
+
+impl<'a> Criterion<'a> {
+    fn new(setup: &Setup<'a, f32>) -> Self {
+        let size = setup.size as f32;
+        let pixel_m = 1.0 / (BLENDER_MATCAP_SCALE as f32 * size);
+        let cores = setup
+            .lighting
+            .highlight_cores()
+            .into_iter()
+            .filter(|(_, width)| width / pixel_m < NARROW_LOBE_PX)
+            .map(|(half, width)| ([half.x, half.y], width + 2.0 * pixel_m))
+            .collect();
+        Criterion { size, flip: setup.flip, pixel_m, texture: setup.texture.map(|t| (t, MinMaxPyramid::new(t))), cores }
+    }
+
+    /// The sub-samples per axis pixel (`c`, `r`) needs, or None when its first ones (whose
+    /// combined mean is `mean`) suffice.
+    fn refine(
+        &self,
+        setup: &Setup<'_, f32>,
+        c: usize,
+        r: usize,
+        first: &[Sample],
+        centre: &Sample,
+        mean: V3<f32>,
+    ) -> Option<usize> {
+        let inv = 1.0 / BLENDER_MATCAP_SCALE as f32;
+        let mut mx = ((c as f32 + 0.5) / self.size - 0.5) * inv;
+        let my = (0.5 - (r as f32 + 0.5) / self.size) * inv;
+        if self.flip {
+            mx = -mx;
+        }
+        if let Some((texture, pyramid)) = &self.texture {
+            if ((mx * mx + my * my).sqrt() - 1.0).abs() <= 1.5 * self.pixel_m {
+                return Some(FINEST);
+            }
+            if let Some(k) = self.texture_varies(texture, pyramid, first, centre) {
+                return Some(k);
+            }
+        }
+        let curved = spread_codes([mean, centre.combined()].into_iter()) > SPREAD_CODES;
+        let normals = [first[0].n, first[1].n, first[2].n, first[3].n, centre.n];
+        // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
+        let near_core =
+            || self.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
+        (curved || setup.lighting.terminator_near(&normals, 0.5) || near_core()).then_some(REFINED)
+    }
+
+    /// The sub-samples per axis the texture under the pixel needs (the sub-samples' footprint
+    /// widened to the whole pixel and the bilinear taps, lit as at the centre), where it spans
+    /// more than `SPREAD_CODES`.
+    fn texture_varies(
+        &self,
+        texture: &Texture,
+        pyramid: &MinMaxPyramid,
+        first: &[Sample],
+        centre: &Sample,
+    ) -> Option<usize> {
+        let (u0, v0) = centre.uv;
+        // u relative to the centre, across the seam the short way.
+        let (du_lo, du_hi, v_lo, v_hi) = first.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), s| {
+            let d = s.uv.0 - u0;
+            let d = d - d.round();
+            (a.min(d), b.max(d), lo.min(s.uv.1), hi.max(s.uv.1))
+        });
+        // The sub-samples span half the pixel: widen by as much again on each side.
+        let (w, h) = (texture.width as f32, texture.height as f32);
+        let (span_u, span_v) = ((du_hi - du_lo) * 2.0 * w, (v_hi - v_lo) * 2.0 * h);
+        let (pad_u, pad_v) = ((du_hi - du_lo) * 0.5, (v_hi - v_lo) * 0.5);
+        // A bilinear lookup at x reads the texels at floor(x·w − ½) and the next.
+        let x0 = (u0 + du_lo - pad_u) * w - 0.5;
+        let x1 = (u0 + du_hi + pad_u) * w + 0.5;
+        let y0 = (v_lo - pad_v) * h - 0.5;
+        let y1 = (v_hi + pad_v) * h + 0.5;
+        let (t_lo, t_hi) = pyramid.range(x0, x1, y0, y1);
+        let lo = t_lo.hadamard(centre.shade) + centre.specular;
+        let hi = t_hi.hadamard(centre.shade) + centre.specular;
+        if codes(hi.x, lo.x).max(codes(hi.y, lo.y)).max(codes(hi.z, lo.z)) <= SPREAD_CODES {
+            return None;
+        }
+        // Magnified (the pixel within a texel), the texture is a bilinear ramp across the
+        // pixel, which fewer sub-samples integrate; minified, detail may be anywhere in it.
+        Some(if span_u < 1.0 && span_v < 1.0 { MAGNIFIED } else { REFINED })
+    }
+}
+
+fn min3(a: V3<f32>, b: V3<f32>) -> V3<f32> {
+    V3::new(a.x.min(b.x), a.y.min(b.y), a.z.min(b.z))
+}
+
+fn max3(a: V3<f32>, b: V3<f32>) -> V3<f32> {
+    V3::new(a.x.max(b.x), a.y.max(b.y), a.z.max(b.z))
+}
+
+/// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;
+/// half-float files keep it, and there a code value is far under the eye's threshold).
+fn codes(hi: f32, lo: f32) -> f32 {
+    static ENCODER: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
+    let encoder = ENCODER.get_or_init(SrgbEncoder::new);
+    255.0 * (encoder.encode(hi) - encoder.encode(lo)).abs()
+}
+
+/// The largest difference, in code values, between the colours' channels.
+fn spread_codes(colours: impl Iterator<Item = V3<f32>>) -> f32 {
+    let (lo, hi) = colours.fold((V3::splat(f32::MAX), V3::splat(f32::MIN)), |(lo, hi), c| (min3(lo, c), max3(hi, c)));
+    codes(hi.x, lo.x).max(codes(hi.y, lo.y)).max(codes(hi.z, lo.z))
+}
+
+/// Each level holds the per-channel minimum and maximum of 2×2 cells of the level below
+/// (level 0: the texels), so the range of any box of texels is read from at most 2×2 cells.
+struct MinMaxPyramid {
+    levels: Vec<Level>,
+}
+
+struct Level {
+    width: usize,
+    height: usize,
+    lo: Vec<V3<f32>>,
+    hi: Vec<V3<f32>>,
+}
+
+impl MinMaxPyramid {
+    fn new(texture: &Texture) -> Self {
+        let texels: Vec<V3<f32>> = texture.texels.iter().map(|t| V3::new(t[0], t[1], t[2])).collect();
+        let mut levels = vec![Level { width: texture.width, height: texture.height, lo: texels.clone(), hi: texels }];
+        while let Some(below) = levels.last().filter(|l| l.width > 1 || l.height > 1) {
+            let (width, height) = (below.width.div_ceil(2), below.height.div_ceil(2));
+            let mut lo = vec![V3::splat(f32::MAX); width * height];
+            let mut hi = vec![V3::splat(f32::MIN); width * height];
+            for y in 0..below.height {
+                for x in 0..below.width {
+                    let (from, to) = (y * below.width + x, (y / 2) * width + x / 2);
+                    lo[to] = min3(lo[to], below.lo[from]);
+                    hi[to] = max3(hi[to], below.hi[from]);
+                }
+            }
+            levels.push(Level { width, height, lo, hi });
+        }
+        MinMaxPyramid { levels }
+    }
+
+    /// The per-channel range of the texels in columns [x0, x1] (wrapping) and rows [y0, y1]
+    /// (clamped), in texel units at level 0.
+    fn range(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> (V3<f32>, V3<f32>) {
+        let base = &self.levels[0];
+        let (w, h) = (base.width as i64, base.height as i64);
+        let rows = ((y0.floor() as i64).clamp(0, h - 1), (y1.floor() as i64).clamp(0, h - 1));
+        let (c0, c1) = (x0.floor() as i64, x1.floor() as i64);
+        // The columns as one or two spans that do not wrap.
+        let (a, b) = (c0.rem_euclid(w), c1.rem_euclid(w));
+        let spans = if c1 - c0 + 1 >= w {
+            [(0, w - 1), (1, 0)]
+        } else if a <= b {
+            [(a, b), (1, 0)]
+        } else {
+            [(a, w - 1), (0, b)]
+        };
+        let mut out = (V3::splat(f32::MAX), V3::splat(f32::MIN));
+        for (a, b) in spans.into_iter().filter(|(a, b)| a <= b) {
+            let extent = (b - a + 1).max(rows.1 - rows.0 + 1);
+            let level = (64 - (extent as u64 - 1).leading_zeros()) as usize;
+            let at = &self.levels[level.min(self.levels.len() - 1)];
+            let shift = level.min(self.levels.len() - 1);
+            for y in (rows.0 >> shift)..=(rows.1 >> shift) {
+                for x in (a >> shift)..=(b >> shift) {
+                    let i = y as usize * at.width + x as usize;
+                    out = (min3(out.0, at.lo[i]), max3(out.1, at.hi[i]));
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_pyramid_range_holds_every_texel_of_the_box() {
+        let (w, h) = (37usize, 11usize);
+        let texels: Vec<[f32; 3]> =
+            (0..w * h).map(|i| [((i * 7919) % 101) as f32, (i % w) as f32, (i / w) as f32]).collect();
+        let texture = Texture::new(w, h, texels.clone()).unwrap();
+        let pyramid = MinMaxPyramid::new(&texture);
+        let boxes = [
+            (0, 0, 0, 0),
+            (3, 9, 2, 5),
+            (30, 40, 0, 10),
+            (-5, 2, 4, 4),
+            (0, 36, 0, 10),
+            (12, 80, 1, 2),
+            (5, 5, -3, 20),
+        ];
+        for (x0, x1, y0, y1) in boxes {
+            let (lo, hi) = pyramid.range(x0 as f32, x1 as f32, y0 as f32, y1 as f32);
+            for y in y0.max(0)..=y1.min(h as i64 - 1) {
+                for x in x0..=x1.min(x0 + w as i64 - 1) {
+                    let t = texels[y as usize * w + x.rem_euclid(w as i64) as usize];
+                    let inside = (0..3).all(|k| [lo.x, lo.y, lo.z][k] <= t[k] && t[k] <= [hi.x, hi.y, hi.z][k]);
+                    assert!(inside, "box {x0}..{x1} × {y0}..{y1}: texel ({x}, {y}) {t:?} outside {lo:?}..{hi:?}");
+                }
+            }
+        }
+        // One texel is read exactly, at level 0.
+        let (lo, hi) = pyramid.range(4.0, 4.0, 3.0, 3.0);
+        assert_eq!([lo.x, lo.y, lo.z], texels[3 * w + 4]);
+        assert_eq!([hi.x, hi.y, hi.z], texels[3 * w + 4]);
+    }
+}
