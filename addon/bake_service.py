@@ -37,9 +37,13 @@ def bake_recipe(scene) -> dict:
 
 def texture_of(scene) -> dict:
     """`matcap_native.bake`'s texture keywords: an Image texture's pixels as Blender holds
-    them (unsaved painting included); none for the other sources."""
+    them (unsaved painting included), decoded once into a `matcap_native.Texture` that bakes
+    may share; none for the other sources."""
     settings = settings_of(scene)
-    return image_pixels.bake_arguments(settings.image) if settings.texture_source == "IMAGE" else {}
+    if settings.texture_source != "IMAGE":
+        return {}
+    pixels = image_pixels.bake_arguments(settings.image)
+    return {"texture": matcap_native.Texture(pixels["texture"], srgb=pixels["texture_srgb"])}
 
 
 def bake_scene(scene):

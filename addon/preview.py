@@ -73,6 +73,8 @@ class LatestOnlyBaker:
 _baker = LatestOnlyBaker()
 _previews = None
 _submitted = None
+# (texture key, bake keywords) of the decoded texture the preview bakes with.
+_texture = None
 error = ""
 # Edits of the scene's texture Image seen so far (depsgraph updates, the timer's checks), the
 # Image's state the timer last saw, and the last scene: the preview follows painting and
@@ -126,7 +128,7 @@ def _show(result) -> None:
 def tick():
     """The timer: submit the scene's current recipe if it changed, show a finished bake.
     Returns the next interval, or None when idle (the timer then stops)."""
-    global _submitted, error
+    global _submitted, _texture, error
     scene = bpy.context.scene
     if scene is None or _previews is None:
         return None
@@ -134,7 +136,10 @@ def tick():
         recipe = preview_recipe(scene)
         key = (recipe, _texture_key(scene))
         if key != _submitted:
-            _baker.submit(recipe, bake_service.texture_of(scene))
+            # The Image's pixels are read and decoded when they change, not with each recipe.
+            if _texture is None or _texture[0] != key[1]:
+                _texture = (key[1], bake_service.texture_of(scene))
+            _baker.submit(recipe, _texture[1])
             _submitted = key
     except ValueError as problem:
         error = str(problem)
@@ -172,8 +177,8 @@ def on_change(_settings, _context) -> None:
 def refresh() -> None:
     """Bake the preview again soon even if the recipe looks unchanged: after loading a file,
     undo or redo, and in a fresh session."""
-    global _submitted
-    _submitted = None
+    global _submitted, _texture
+    _submitted = _texture = None
     schedule()
 
 
@@ -221,7 +226,7 @@ def register() -> None:
 
 
 def unregister() -> None:
-    global _previews, _submitted
+    global _previews, _submitted, _texture
     for timer in (tick, watch_image):
         if bpy.app.timers.is_registered(timer):
             bpy.app.timers.unregister(timer)
@@ -229,4 +234,4 @@ def unregister() -> None:
     _baker.take()
     bpy.utils.previews.remove(_previews)
     _previews = None
-    _submitted = None
+    _submitted = _texture = None

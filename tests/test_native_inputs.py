@@ -262,3 +262,31 @@ def test_a_full_disk_leaves_nothing_behind(full_disk_dir):
     assert full.value.errno == errno.ENOSPC
     assert "No space left on device" in str(full.value) and ".part" not in str(full.value)
     assert list(full_disk_dir.iterdir()) == []
+
+
+def test_a_texture_decoded_once_bakes_as_its_array_does(tmp_path):
+    rgba = np.random.default_rng(3).random((32, 64, 4), dtype=np.float32)
+    for srgb in (False, True):
+        texture = matcap_native.Texture(rgba, srgb=srgb)
+        assert (texture.width, texture.height) == (64, 32)
+        by_object = matcap_native.bake({"size": 32}, texture=texture)
+        by_array = matcap_native.bake({"size": 32}, texture=rgba, texture_srgb=srgb)
+        np.testing.assert_array_equal(by_object.combined, by_array.combined)
+    matcap_native.save_image(np.ascontiguousarray(rgba[..., :3]), tmp_path / "t.exr", "exr")
+    loaded = matcap_native.Texture.load(tmp_path / "t.exr")
+    by_file = matcap_native.bake({"size": 32, "texture": {"image": str(tmp_path / "t.exr")}})
+    np.testing.assert_array_equal(matcap_native.bake({"size": 32}, texture=loaded).combined, by_file.combined)
+    with pytest.raises(ValueError, match="^texture: "):
+        matcap_native.Texture(rgba[..., :2])
+    with pytest.raises(FileNotFoundError):
+        matcap_native.Texture.load(tmp_path / "missing.exr")
+
+
+def test_a_texture_file_changed_on_disk_is_read_again(tmp_path):
+    path = tmp_path / "t.exr"
+    matcap_native.save_image(np.full((4, 8, 3), 0.25, dtype=np.float32), path, "exr")
+    dark = matcap_native.bake({"size": 16, "texture": {"image": str(path)}}).diffuse
+    matcap_native.save_image(np.full((4, 8, 3), 1.0, dtype=np.float32), path, "exr", overwrite=True)
+    os.utime(path, ns=(0, 10**18))  # a different modification time, whatever the clock's resolution
+    bright = matcap_native.bake({"size": 16, "texture": {"image": str(path)}}).diffuse
+    assert bright.mean() > 3 * dark.mean()

@@ -65,3 +65,21 @@ def test_a_bad_value_shows_an_error_instead_of_a_preview(scene, addon):
 def test_the_preview_gets_its_bake_from_the_bake_service_not_the_operators(addon):
     assert not hasattr(addon.preview, "operators") and addon.preview.bake_service is addon.bake_service
     assert not hasattr(addon.bake_service, "operators") and not hasattr(addon.bake_service, "preview")
+
+
+def test_the_preview_decodes_its_image_once_while_the_recipe_changes(scene, addon, monkeypatch):
+    import preview_driver
+
+    preview = addon.preview
+    settings = scene.matcap_creator
+    settings.texture_source, settings.image = "IMAGE", bpy.data.images.new("tex", 32, 16)
+    reads = []
+    real = addon.bake_service.texture_of
+    monkeypatch.setattr(addon.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
+    for shininess in (10.0, 20.0, 30.0):
+        settings.material.shininess = shininess
+        preview_driver.run(preview)
+    assert len(reads) == 1 and preview.error == ""
+    settings.image.colorspace_settings.name = "Non-Color"
+    preview_driver.run(preview)
+    assert len(reads) == 2, "a change in how the pixels read decodes them again"

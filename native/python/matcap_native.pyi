@@ -40,12 +40,28 @@ class BakeResult:
         """Write atomically as "png" (8-bit sRGB), "png16", "exr" (linear combined) or "exr2"
         (Blender's two-pass diffuse + specular, half float)."""
 
+class Texture:
+    """A texture decoded to linear light once, for ``bake(recipe, texture=...)`` to use again
+    without decoding: from a float32 (height, width, 3 or 4) array with row 0 = the top (alpha
+    ignored; linear, or sRGB-encoded values in [0, 1] with ``srgb``), or from a file."""
+
+    def __init__(self, pixels: npt.NDArray[np.float32], srgb: bool = False) -> None: ...
+    @staticmethod
+    def load(path: str | PathLike[str]) -> Texture:
+        """Decode an image file (PNG/JPEG as sRGB, EXR/HDR linear), once while the file is
+        unchanged (a bounded cache, also used for files named in recipes)."""
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+
 def bake(
-    recipe: Mapping[str, Any] | str, texture: npt.NDArray[np.float32] | None = None, texture_srgb: bool = False
+    recipe: Mapping[str, Any] | str, texture: Texture | npt.NDArray[np.float32] | None = None, texture_srgb: bool = False
 ) -> BakeResult:
-    """Validate and bake a recipe; the GIL is released while baking. ``texture``, a float32
-    (height, width, 3 or 4) array with row 0 = the top (alpha ignored), replaces the recipe's
-    own texture: linear light, or sRGB-encoded values in [0, 1] with ``texture_srgb``."""
+    """Validate and bake a recipe; the GIL is released while baking. ``texture`` (a
+    ``Texture``, or a float32 array decoded for this bake only: linear light, or sRGB-encoded
+    values in [0, 1] with ``texture_srgb``) replaces the recipe's own texture. Files named in
+    the recipe are decoded once while unchanged."""
 
 @overload
 def paint(spec: Mapping[str, Any] | str, srgb8: Literal[False] = False) -> npt.NDArray[np.float32]: ...

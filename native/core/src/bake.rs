@@ -1,6 +1,8 @@
 //! The bake: every matcap pixel is the average of k×k stratified sub-samples (conventions §2),
 //! each a view normal whose sphere-space twin looks the texture up (§3) and is lit (§4).
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use crate::error::Result;
@@ -161,15 +163,15 @@ impl<T: Real> RowScratch<T> {
 pub fn bake(recipe: &Recipe) -> Result<Matcap> {
     recipe.validate()?;
     let texture = load_texture(recipe)?;
-    Ok(bake_with_texture(recipe, texture.as_ref()))
+    Ok(bake_with_texture(recipe, texture.as_deref()))
 }
 
-/// The recipe's texture, decoded to linear light once.
-pub fn load_texture(recipe: &Recipe) -> Result<Option<Texture>> {
+/// The recipe's texture, decoded to linear light (a file: once, while it is unchanged).
+pub fn load_texture(recipe: &Recipe) -> Result<Option<Arc<Texture>>> {
     match &recipe.texture {
         None => Ok(None),
-        Some(TextureSource::Image(path)) => Texture::load(path).map(Some),
-        Some(TextureSource::Paint(spec)) => Ok(Some(crate::paint::paint(spec)?.to_texture())),
+        Some(TextureSource::Image(path)) => crate::texture_cache::load(path).map(Some),
+        Some(TextureSource::Paint(spec)) => Ok(Some(Arc::new(crate::paint::paint(spec)?.to_texture()))),
     }
 }
 

@@ -13,6 +13,7 @@ pub mod recipe;
 pub mod reference;
 pub mod shading;
 pub mod texture;
+pub mod texture_cache;
 mod validate;
 
 pub use bake::{bake, bake_with_texture, Matcap};

@@ -2,6 +2,7 @@
 //! releases the GIL, runs the core and converts results and errors back; no logic lives here.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use matcap_core::files::{self, Format, ImageRef, Passes};
 use matcap_core::paint::PaintSpec;
@@ -289,9 +290,53 @@ fn pixels_of(texture: &Bound<'_, PyAny>) -> PyResult<Pixels> {
     Ok(Pixels { width: shape[1], height: shape[0], channels: shape[2], data })
 }
 
+/// A texture decoded to linear light once, from a float32 (height, width, 3 or 4) array
+/// (row 0 = the top; linear, or sRGB-encoded values in [0, 1] with `srgb`) or an image file
+/// (`Texture.load`), for `bake(recipe, texture=...)` to use again without decoding.
+#[pyclass(frozen, module = "matcap_native", name = "Texture")]
+struct PyTexture {
+    texture: Arc<Texture>,
+}
+
+#[pymethods]
+impl PyTexture {
+    #[new]
+    #[pyo3(signature = (pixels, srgb = false))]
+    fn new(py: Python<'_>, pixels: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Self> {
+        let p = pixels_of(pixels)?;
+        let encoding = if srgb { Encoding::Srgb } else { Encoding::Linear };
+        let texture =
+            py.detach(|| Texture::from_pixels(p.width, p.height, p.channels, &p.data, encoding)).map_err(to_py)?;
+        Ok(PyTexture { texture: Arc::new(texture) })
+    }
+
+    /// Decode an image file (PNG and JPEG as sRGB, EXR and HDR linear), once while it is
+    /// unchanged: decoded files are kept in a bounded cache.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let texture = py.detach(|| matcap_core::texture_cache::load(&path)).map_err(to_py)?;
+        Ok(PyTexture { texture })
+    }
+
+    #[getter]
+    fn width(&self) -> usize {
+        self.texture.width
+    }
+
+    #[getter]
+    fn height(&self) -> usize {
+        self.texture.height
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<Texture {}×{}>", self.texture.width, self.texture.height)
+    }
+}
+
 /// Bake a recipe (dict or JSON string); the GIL is released while baking. `texture`, a
-/// float32 (height, width, 3 or 4) array with row 0 = the top, replaces the recipe's own:
-/// linear light, or sRGB-encoded values in [0, 1] with `texture_srgb`.
+/// `Texture` or a float32 (height, width, 3 or 4) array with row 0 = the top, replaces the
+/// recipe's own; an array is linear light, or sRGB-encoded values in [0, 1] with
+/// `texture_srgb`, and is decoded for this bake only.
 #[pyfunction]
 #[pyo3(signature = (recipe, texture = None, texture_srgb = false))]
 fn bake(
@@ -301,12 +346,16 @@ fn bake(
     texture_srgb: bool,
 ) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
-    let pixels = texture.filter(|t| !t.is_none()).map(pixels_of).transpose()?;
-    let encoding = if texture_srgb { Encoding::Srgb } else { Encoding::Linear };
+    let texture = match texture.filter(|t| !t.is_none()) {
+        None => None,
+        Some(t) => match t.cast::<PyTexture>() {
+            Ok(decoded) => Some(decoded.get().texture.clone()),
+            Err(_) => Some(PyTexture::new(py, t, texture_srgb)?.texture),
+        },
+    };
     let m = py
-        .detach(|| match &pixels {
-            Some(p) => Texture::from_pixels(p.width, p.height, p.channels, &p.data, encoding)
-                .map(|texture| matcap_core::bake_with_texture(&recipe, Some(&texture))),
+        .detach(|| match &texture {
+            Some(texture) => Ok(matcap_core::bake_with_texture(&recipe, Some(texture))),
             None => matcap_core::bake(&recipe),
         })
         .map_err(to_py)?;
@@ -389,6 +438,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FORMATS", ("png", "png16", "exr", "exr2"))?;
     m.add("MAX_SIZE", matcap_core::recipe::MAX_SIZE)?;
     m.add_class::<BakeResult>()?;
+    m.add_class::<PyTexture>()?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(paint, m)?)?;
     m.add_function(wrap_pyfunction!(save_image, m)?)?;

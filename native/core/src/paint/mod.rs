@@ -101,7 +101,7 @@ pub fn paint(spec: &PaintSpec) -> Result<Painting> {
     let encode = |c: [f64; 3]| c.map(|v| encode_one(v as f32));
 
     let image = match &spec.image {
-        Some(path) => Some(resample(&Texture::load(path)?, width, height)),
+        Some(path) => Some(resample(&*crate::texture_cache::load(path)?, width, height)),
         None => None,
     };
     let background = encode(spec.background);
