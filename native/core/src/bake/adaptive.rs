@@ -23,7 +23,6 @@ use crate::geometry::{equirect_uv, matcap_normal, BLENDER_MATCAP_SCALE};
 use crate::real::V3;
 use crate::texture::Texture;
 
-const FIRST: usize = 2;
 /// Sub-samples per axis for texture edges where the texture is magnified.
 const MAGNIFIED: usize = 4;
 const REFINED: usize = 8;
@@ -34,8 +33,17 @@ const SPREAD_CODES: f32 = 0.5;
 /// sub-samples half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
 
+/// One row's first sub-samples, with the stages' working arrays.
+#[derive(Default)]
+struct Line {
+    normals: Vec<V3<f32>>,
+    uv: Vec<(f32, f32)>,
+    samples: Vec<Sample>,
+}
+
 /// One sub-sample: its normal, the lit colour (texture ⊙ (ambient + diffuse)), the specular,
 /// the light alone (ambient + diffuse) and the texture coordinate.
+#[derive(Clone)]
 struct Sample {
     n: V3<f32>,
     lit: V3<f32>,
@@ -51,17 +59,32 @@ impl Sample {
 }
 
 impl Setup<'_, f32> {
-    fn sample(&self, x: f32, y: f32) -> Sample {
-        let n = matcap_normal(x, y, self.size as f32, self.flip);
-        let shade = self.lighting.shade(n);
-        let (lit, uv) = match self.texture {
-            Some(texture) => {
-                let uv = equirect_uv(self.rotation.apply_transpose(n));
-                (texture.sample(uv.0, uv.1).hadamard(shade.diffuse), uv)
+    /// The first sub-samples of one row of pixels, in stages over the whole row (as `pixels`
+    /// does): at height `y`, `offsets.len()` sub-samples a pixel at x = c + offset.
+    fn line(&self, y: f32, offsets: &[f32], line: &mut Line) {
+        let n = self.size * offsets.len();
+        line.normals.clear();
+        line.normals
+            .extend((0..self.size).flat_map(|c| {
+                offsets.iter().map(move |o| matcap_normal(c as f32 + o, y, self.size as f32, self.flip))
+            }));
+        line.uv.resize(n, (0.0, 0.0));
+        if self.texture.is_some() {
+            // Equal-length slices let the compiler drop the bounds checks and vectorise.
+            let (normals, uv) = (&line.normals[..n], &mut line.uv[..n]);
+            for at in 0..n {
+                uv[at] = equirect_uv(self.rotation.apply_transpose(normals[at]));
             }
-            None => (shade.diffuse, (0.0, 0.0)),
-        };
-        Sample { n, lit, specular: shade.specular, shade: shade.diffuse, uv }
+        }
+        line.samples.clear();
+        line.samples.extend(line.normals.iter().zip(&line.uv).map(|(&n, &uv)| {
+            let shade = self.lighting.shade(n);
+            let lit = match self.texture {
+                Some(texture) => texture.sample(uv.0, uv.1).hadamard(shade.diffuse),
+                None => shade.diffuse,
+            };
+            Sample { n, lit, specular: shade.specular, shade: shade.diffuse, uv }
+        }));
     }
 
     /// Both passes of the whole image, adaptively sampled, rows in parallel.
@@ -74,18 +97,19 @@ impl Setup<'_, f32> {
             Refinement::default,
             |work, (r, (d_row, s_row))| {
                 work.clear();
+                // The 2×2 sub-samples at (i + ½)/2, and the centres.
+                let [top, bottom, centres] = &mut work.lines;
+                self.line(r as f32 + 0.25, &[0.25, 0.75], top);
+                self.line(r as f32 + 0.75, &[0.25, 0.75], bottom);
+                self.line(r as f32 + 0.5, &[0.5], centres);
                 for c in 0..self.size {
-                    let first: [Sample; FIRST * FIRST] = std::array::from_fn(|at| {
-                        let (i, j) = (at % FIRST, at / FIRST);
-                        self.sample(
-                            c as f32 + (i as f32 + 0.5) / FIRST as f32,
-                            r as f32 + (j as f32 + 0.5) / FIRST as f32,
-                        )
-                    });
-                    let centre = self.sample(c as f32 + 0.5, r as f32 + 0.5);
+                    let [a, b] = [&top.samples[2 * c], &top.samples[2 * c + 1]];
+                    let [d, e] = [&bottom.samples[2 * c], &bottom.samples[2 * c + 1]];
+                    let first = [a.clone(), b.clone(), d.clone(), e.clone()];
+                    let centre = &centres.samples[c];
                     let w = 1.0 / first.len() as f32;
                     let mean = |f: fn(&Sample) -> V3<f32>| first.iter().fold(V3::splat(0.0), |a, x| a + f(x)).scale(w);
-                    match criterion.refine(self, c, r, &first, &centre, mean(Sample::combined)) {
+                    match criterion.refine(self, c, r, &first, centre, mean(Sample::combined)) {
                         Some(k) => work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32),
                         None => {
                             let (d, s) = (mean(|x| x.lit), mean(|x| x.specular));
@@ -95,7 +119,7 @@ impl Setup<'_, f32> {
                     }
                 }
                 // The refined pixels of the row together, through the bake's staged path.
-                let Refinement { columns, scratch, diffuse, specular } = work;
+                let Refinement { columns, scratch, diffuse, specular, .. } = work;
                 for (cols, k) in columns.iter().zip(LEVELS) {
                     diffuse.resize(cols.len() * 3, 0.0);
                     specular.resize(cols.len() * 3, 0.0);
@@ -119,6 +143,8 @@ const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
 /// refine them.
 #[derive(Default)]
 struct Refinement {
+    /// A row's first sub-samples: the upper and lower 2×2 pairs and the centres.
+    lines: [Line; 3],
     columns: [Vec<u32>; LEVELS.len()],
     scratch: RowScratch<f32>,
     diffuse: Vec<f32>,
