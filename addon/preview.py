@@ -136,8 +136,9 @@ def tick():
         recipe = preview_recipe(scene)
         key = (recipe, _texture_key(scene))
         if key != _submitted:
-            # The Image's pixels are read and decoded when they change, not with each recipe.
-            if _texture is None or _texture[0] != key[1]:
+            # The Image's pixels are read and decoded when they change, not with each recipe;
+            # an edited Image too large for the timer to hash is read again each time.
+            if _texture is None or _texture[0] != key[1] or _unwatched(scene):
                 _texture = (key[1], bake_service.texture_of(scene))
             _baker.submit(recipe, _texture[1])
             _submitted = key
@@ -198,6 +199,11 @@ def on_depsgraph_update(scene, depsgraph) -> None:
     if image is not None and any(isinstance(u.id, bpy.types.Image) and u.id.name_full == image.name_full
                                  for u in depsgraph.updates):
         _image_edited()
+
+
+def _unwatched(scene) -> bool:
+    image = _image_of(scene)
+    return image is not None and image.is_dirty and image.size[0] * image.size[1] > HASHED_PIXELS
 
 
 def watch_image():

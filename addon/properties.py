@@ -24,8 +24,8 @@ DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
 LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensities
 SAMPLING = [
-    ("ADAPTIVE", "Adaptive", "As many sub-samples as each pixel needs (the disk's edge, highlight cores, "
-     "terminators and texture edges get up to 16×16): the most accurate, and fast"),
+    ("ADAPTIVE", "Adaptive", "As many sub-samples as each pixel needs: 2×2 where colour is smooth, 4×4 to "
+     "16×16 at texture edges, highlight cores, terminators and the textured rim"),
     ("FIXED", "Fixed", "The same k×k sub-samples in every pixel"),
 ]
 DEFAULT_SAMPLING = "ADAPTIVE" if DEFAULT["samples"] == "adaptive" else "FIXED"

@@ -33,9 +33,10 @@ def _degrees(radians: float, field: str) -> float:
     return min(max(round(math.degrees(radians), 4), low), high)
 
 
-# The units the scene settings are in: 0, before the sphere circle's angles were angle
-# properties (degrees stored); 1, radians stored.
-SETTINGS_VERSION = 1
+# What the scene settings mean: 0, before the sphere circle's angles were angle properties
+# (degrees stored); 1, radians stored; 2, with Sampling (Adaptive by default, where earlier
+# scenes baked a fixed count).
+SETTINGS_VERSION = 2
 
 
 def migrate(settings) -> None:
@@ -44,6 +45,8 @@ def migrate(settings) -> None:
         for shape in settings.painting.shapes:
             for field in _ANGLE_RANGES:
                 setattr(shape, field, math.radians(getattr(shape, field)))
+    if settings.version < 2:
+        settings.sampling = "FIXED"
     settings.version = SETTINGS_VERSION
 
 

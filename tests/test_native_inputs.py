@@ -278,6 +278,8 @@ def test_a_texture_decoded_once_bakes_as_its_array_does(tmp_path):
     np.testing.assert_array_equal(matcap_native.bake({"size": 32}, texture=loaded).combined, by_file.combined)
     with pytest.raises(ValueError, match="^texture: "):
         matcap_native.Texture(rgba[..., :2])
+    with pytest.raises(ValueError, match="^texture_srgb: a Texture is decoded already"):
+        matcap_native.bake({"size": 8}, texture=texture, texture_srgb=True)
     with pytest.raises(FileNotFoundError):
         matcap_native.Texture.load(tmp_path / "missing.exr")
 

@@ -365,6 +365,7 @@ def test_settings_saved_in_degrees_are_migrated_to_radians(scene, addon, tmp_pat
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "old.blend"))
     migrated = bpy.context.scene.matcap_creator
     assert migrated.version == addon.recipe_convert.SETTINGS_VERSION
+    assert migrated.sampling == "FIXED", "a scene from before Sampling bakes its fixed count, as it did"
     shape = migrated.painting.shapes[0]
     assert (shape.longitude, shape.latitude, shape.angular_radius) == pytest.approx(
         (math.radians(30), math.radians(45), math.radians(10)))

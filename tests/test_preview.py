@@ -83,3 +83,22 @@ def test_the_preview_decodes_its_image_once_while_the_recipe_changes(scene, addo
     settings.image.colorspace_settings.name = "Non-Color"
     preview_driver.run(preview)
     assert len(reads) == 2, "a change in how the pixels read decodes them again"
+
+
+def test_an_edited_image_too_large_to_hash_is_read_again_with_each_recipe(scene, addon, monkeypatch):
+    import numpy as np
+    import preview_driver
+
+    preview = addon.preview
+    monkeypatch.setattr(preview, "HASHED_PIXELS", 16 * 8 - 1)
+    settings = scene.matcap_creator
+    image = bpy.data.images.new("big", 16, 8)
+    settings.texture_source, settings.image = "IMAGE", image
+    image.pixels.foreach_set(np.zeros(16 * 8 * 4, dtype=np.float32))
+    reads = []
+    real = addon.bake_service.texture_of
+    monkeypatch.setattr(addon.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
+    for shininess in (10.0, 20.0):
+        settings.material.shininess = shininess
+        preview_driver.run(preview)
+    assert image.is_dirty and len(reads) == 2, "strokes the timer cannot see still reach the preview"

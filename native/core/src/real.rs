@@ -232,6 +232,15 @@ impl<T: Real> V3<T> {
     pub fn scale(self, s: T) -> Self {
         V3::new(self.x * s, self.y * s, self.z * s)
     }
+    /// Component-wise minimum and maximum.
+    #[inline(always)]
+    pub fn min(self, o: Self) -> Self {
+        V3::new(self.x.min(o.x), self.y.min(o.y), self.z.min(o.z))
+    }
+    #[inline(always)]
+    pub fn max(self, o: Self) -> Self {
+        V3::new(self.x.max(o.x), self.y.max(o.y), self.z.max(o.z))
+    }
 }
 
 impl<T: Real> Add for V3<T> {

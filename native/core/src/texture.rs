@@ -2,6 +2,7 @@
 //! (texel centres at i + 0.5, u wraps, v clamps).
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use crate::colour::SrgbDecoder;
 use crate::error::{Error, Result};
@@ -28,12 +29,21 @@ pub enum Encoding {
 pub const MAX_TEXEL: f32 = crate::files::HALF_MAX;
 
 /// An equirectangular texture in linear light, row 0 = the north pole.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Texture {
     pub width: usize,
     pub height: usize,
     /// `width·height` linear RGB texels, rows from the top.
     pub texels: Vec<[f32; 3]>,
+    /// The min/max pyramid, built at its first use and kept with the texture (so a texture
+    /// shared by bakes, a `matcap_native.Texture` or a cached file, builds it once).
+    pyramid: OnceLock<MinMaxPyramid>,
+}
+
+impl PartialEq for Texture {
+    fn eq(&self, o: &Self) -> bool {
+        (self.width, self.height, &self.texels) == (o.width, o.height, &o.texels)
+    }
 }
 
 impl Texture {
@@ -53,7 +63,7 @@ impl Texture {
             let i = texels.iter().position(|t| !t.iter().all(|c| valid(*c))).unwrap_or_default();
             return Err(Error::invalid("texture", format!("texel {i} is negative, above {MAX_TEXEL} or not finite")));
         }
-        Ok(Texture { width, height, texels })
+        Ok(Texture { width, height, texels, pyramid: Default::default() })
     }
 
     /// Decode an image file: 8/16-bit files are taken as sRGB and linearised, float files
@@ -112,7 +122,7 @@ impl Texture {
             }
         };
         // Decoded values are finite and non-negative: what `new` checks.
-        Ok(Texture { width, height, texels })
+        Ok(Texture { width, height, texels, pyramid: Default::default() })
     }
 
     /// Bilinear lookup at texture coordinate (`u`, `v`) in [0, 1]: u wraps, v clamps.
@@ -144,6 +154,85 @@ impl Texture {
         let top = t(x0, y0).scale(T::ONE - tx) + t(x1, y0).scale(tx);
         let bottom = t(x0, y1).scale(T::ONE - tx) + t(x1, y1).scale(tx);
         top.scale(T::ONE - ty) + bottom.scale(ty)
+    }
+}
+
+/// The min/max pyramid of a texture: each level holds the per-channel minimum and maximum of
+/// 2×2 cells of the level below (level 0: the texels themselves, not copied), so the range of
+/// any box of texels is read from at most 2×2 cells. Built once per texture, when the adaptive
+/// bake first asks.
+#[derive(Clone, Debug)]
+pub(crate) struct MinMaxPyramid {
+    /// Levels 1, 2, …: (width, height, minima, maxima).
+    levels: Vec<(usize, usize, Vec<V3<f32>>, Vec<V3<f32>>)>,
+}
+
+impl MinMaxPyramid {
+    fn new(texture: &Texture) -> Self {
+        let texel = |t: &[f32; 3]| V3::new(t[0], t[1], t[2]);
+        let mut levels: Vec<(usize, usize, Vec<V3<f32>>, Vec<V3<f32>>)> = Vec::new();
+        let (mut width, mut height) = (texture.width, texture.height);
+        while width > 1 || height > 1 {
+            let (w, h) = (width.div_ceil(2), height.div_ceil(2));
+            let mut lo = vec![V3::splat(f32::MAX); w * h];
+            let mut hi = vec![V3::splat(f32::MIN); w * h];
+            for y in 0..height {
+                for x in 0..width {
+                    let to = (y / 2) * w + x / 2;
+                    let (below_lo, below_hi) = match levels.last() {
+                        None => (texel(&texture.texels[y * width + x]), texel(&texture.texels[y * width + x])),
+                        Some((_, _, l, h)) => (l[y * width + x], h[y * width + x]),
+                    };
+                    lo[to] = lo[to].min(below_lo);
+                    hi[to] = hi[to].max(below_hi);
+                }
+            }
+            levels.push((w, h, lo, hi));
+            (width, height) = (w, h);
+        }
+        MinMaxPyramid { levels }
+    }
+}
+
+impl Texture {
+    /// The per-channel range of the texels in columns [x0, x1] (wrapping, as u does) and rows
+    /// [y0, y1] (clamped), in texel units: a bound read from the min/max pyramid.
+    pub(crate) fn range(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> (V3<f32>, V3<f32>) {
+        let pyramid = self.pyramid.get_or_init(|| MinMaxPyramid::new(self));
+        let (w, h) = (self.width as i64, self.height as i64);
+        let rows = ((y0.floor() as i64).clamp(0, h - 1), (y1.floor() as i64).clamp(0, h - 1));
+        let (c0, c1) = (x0.floor() as i64, x1.floor() as i64);
+        // The columns as one or two spans that do not wrap.
+        let (a, b) = (c0.rem_euclid(w), c1.rem_euclid(w));
+        let spans = if c1 - c0 + 1 >= w {
+            [(0, w - 1), (1, 0)]
+        } else if a <= b {
+            [(a, b), (1, 0)]
+        } else {
+            [(a, w - 1), (0, b)]
+        };
+        let mut out = (V3::splat(f32::MAX), V3::splat(f32::MIN));
+        for (a, b) in spans.into_iter().filter(|(a, b)| a <= b) {
+            let extent = (b - a + 1).max(rows.1 - rows.0 + 1);
+            let level = ((64 - (extent as u64 - 1).leading_zeros()) as usize).min(pyramid.levels.len());
+            for y in (rows.0 >> level)..=(rows.1 >> level) {
+                for x in (a >> level)..=(b >> level) {
+                    let (y, x) = (y as usize, x as usize);
+                    let (lo, hi) = match level {
+                        0 => {
+                            let t = self.texels[y * self.width + x];
+                            (V3::new(t[0], t[1], t[2]), V3::new(t[0], t[1], t[2]))
+                        }
+                        _ => {
+                            let (width, _, lo, hi) = &pyramid.levels[level - 1];
+                            (lo[y * width + x], hi[y * width + x])
+                        }
+                    };
+                    out = (out.0.min(lo), out.1.max(hi));
+                }
+            }
+        }
+        out
     }
 }
 
@@ -284,6 +373,37 @@ mod tests {
         }
         // NaN alpha does not matter: alpha is ignored.
         assert!(Texture::from_pixels(1, 1, 4, &[0.0, 0.0, 0.0, f32::NAN], Encoding::Linear).is_ok());
+    }
+
+    #[test]
+    fn the_pyramid_range_holds_every_texel_of_the_box() {
+        let (w, h) = (37usize, 11usize);
+        let texels: Vec<[f32; 3]> =
+            (0..w * h).map(|i| [((i * 7919) % 101) as f32, (i % w) as f32, (i / w) as f32]).collect();
+        let texture = Texture::new(w, h, texels.clone()).unwrap();
+        let boxes = [
+            (0, 0, 0, 0),
+            (3, 9, 2, 5),
+            (30, 40, 0, 10),
+            (-5, 2, 4, 4),
+            (0, 36, 0, 10),
+            (12, 80, 1, 2),
+            (5, 5, -3, 20),
+        ];
+        for (x0, x1, y0, y1) in boxes {
+            let (lo, hi) = texture.range(x0 as f32, x1 as f32, y0 as f32, y1 as f32);
+            for y in y0.max(0)..=y1.min(h as i64 - 1) {
+                for x in x0..=x1.min(x0 + w as i64 - 1) {
+                    let t = texels[y as usize * w + x.rem_euclid(w as i64) as usize];
+                    let inside = (0..3).all(|k| [lo.x, lo.y, lo.z][k] <= t[k] && t[k] <= [hi.x, hi.y, hi.z][k]);
+                    assert!(inside, "box {x0}..{x1} × {y0}..{y1}: texel ({x}, {y}) {t:?} outside {lo:?}..{hi:?}");
+                }
+            }
+        }
+        // One texel is read exactly, at level 0.
+        let (lo, hi) = texture.range(4.0, 4.0, 3.0, 3.0);
+        assert_eq!([lo.x, lo.y, lo.z], texels[3 * w + 4]);
+        assert_eq!([hi.x, hi.y, hi.z], texels[3 * w + 4]);
     }
 
     #[test]

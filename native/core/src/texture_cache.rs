@@ -1,6 +1,7 @@
-//! Texture files decoded once: a bounded cache of decoded textures keyed by the file's path,
-//! size and modification time, so a recipe baked again (the live preview, a batch of recipes
-//! sharing a texture) does not decode its file again, and an edited file is read anew.
+//! Texture files decoded once: a bounded cache of decoded textures keyed by the file's
+//! absolute path, size, modification time and (on Unix) inode and change time, so a recipe
+//! baked again (the live preview, a batch of recipes sharing a texture) does not decode its
+//! file again, and a file edited or replaced, even with its old size and time, is read anew.
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -18,6 +19,24 @@ struct Key {
     path: PathBuf,
     len: u64,
     modified: Option<SystemTime>,
+    /// Device, inode and change time (seconds, nanoseconds): a copy that kept the old file's
+    /// time (`cp -p`, `rsync -t`) is another inode, or changed the change time.
+    identity: [i64; 4],
+}
+
+impl Key {
+    fn of(path: &Path, meta: &std::fs::Metadata) -> Key {
+        #[cfg(unix)]
+        let identity = {
+            use std::os::unix::fs::MetadataExt;
+            [meta.dev() as i64, meta.ino() as i64, meta.ctime(), meta.ctime_nsec()]
+        };
+        #[cfg(not(unix))]
+        let identity = [0; 4];
+        // Absolute, so a relative name means the same file whatever the working folder.
+        let path = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        Key { path, len: meta.len(), modified: meta.modified().ok(), identity }
+    }
 }
 
 /// Most recently used last.
@@ -31,7 +50,7 @@ fn bytes(texture: &Texture) -> usize {
 /// file's size and modification time are unchanged.
 pub fn load(path: &Path) -> Result<Arc<Texture>> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, "cannot open the texture", &e))?;
-    let key = Key { path: path.to_path_buf(), len: meta.len(), modified: meta.modified().ok() };
+    let key = Key::of(path, &meta);
     // A poisoned lock only means another thread panicked mid-update: the entries are whole.
     let mut cache = CACHE.lock().unwrap_or_else(|p| p.into_inner());
     if let Some(at) = cache.iter().position(|(k, _)| *k == key) {
@@ -72,6 +91,13 @@ mod tests {
         image::save_buffer(&path, &[255; 8 * 2 * 3], 8, 2, image::ExtendedColorType::Rgb8).unwrap();
         let second = load(&path).unwrap();
         assert!(!Arc::ptr_eq(&first, &second) && second.width == 8 && second.texels[0][0] == 1.0);
+        // Replaced by a copy with the same size and modification time (as `cp -p` makes).
+        let copy = dir.path().join("copy.png");
+        image::save_buffer(&copy, &[0; 8 * 2 * 3], 8, 2, image::ExtendedColorType::Rgb8).unwrap();
+        let when = std::fs::metadata(&path).unwrap().modified().unwrap();
+        std::fs::File::options().write(true).open(&copy).unwrap().set_modified(when).unwrap();
+        std::fs::rename(&copy, &path).unwrap();
+        assert_eq!(load(&path).unwrap().texels[0][0], 0.0, "the replacement, not the cached texture");
         std::fs::remove_file(&path).unwrap();
         assert!(matches!(load(&path), Err(Error::File { .. })), "a missing file is an error, cached or not");
     }

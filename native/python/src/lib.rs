@@ -349,6 +349,12 @@ fn bake(
     let texture = match texture.filter(|t| !t.is_none()) {
         None => None,
         Some(t) => match t.cast::<PyTexture>() {
+            Ok(_) if texture_srgb => {
+                return Err(to_py(Error::invalid(
+                    "texture_srgb",
+                    "a Texture is decoded already: give srgb to Texture(...) instead",
+                )))
+            }
             Ok(decoded) => Some(decoded.get().texture.clone()),
             Err(_) => Some(PyTexture::new(py, t, texture_srgb)?.texture),
         },

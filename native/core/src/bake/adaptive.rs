@@ -163,7 +163,7 @@ struct Criterion<'a> {
     flip: bool,
     /// One pixel in matcap coordinates m.
     pixel_m: f32,
-    texture: Option<(&'a Texture, MinMaxPyramid)>,
+    texture: Option<&'a Texture>,
     /// Normal-space positions (N.xy) of narrow highlights' cores, and their reach.
     cores: Vec<([f32; 2], f32)>,
 }
@@ -179,7 +179,7 @@ impl<'a> Criterion<'a> {
             .filter(|(_, width)| width / pixel_m < NARROW_LOBE_PX)
             .map(|(half, width)| ([half.x, half.y], width + 2.0 * pixel_m))
             .collect();
-        Criterion { size, flip: setup.flip, pixel_m, texture: setup.texture.map(|t| (t, MinMaxPyramid::new(t))), cores }
+        Criterion { size, flip: setup.flip, pixel_m, texture: setup.texture, cores }
     }
 
     /// The sub-samples per axis pixel (`c`, `r`) needs, or None when its first ones (whose
@@ -199,32 +199,28 @@ impl<'a> Criterion<'a> {
         if self.flip {
             mx = -mx;
         }
-        if let Some((texture, pyramid)) = &self.texture {
+        let mut texture_level = None;
+        if let Some(texture) = self.texture {
             if ((mx * mx + my * my).sqrt() - 1.0).abs() <= 1.5 * self.pixel_m {
                 return Some(FINEST);
             }
-            if let Some(k) = self.texture_varies(texture, pyramid, first, centre) {
-                return Some(k);
-            }
+            texture_level = self.texture_varies(texture, first, centre);
         }
         let curved = spread_codes([mean, centre.combined()].into_iter()) > SPREAD_CODES;
         let normals = [first[0].n, first[1].n, first[2].n, first[3].n, centre.n];
         // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
         let near_core =
             || self.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
-        (curved || setup.lighting.terminator_near(&normals, 0.5) || near_core()).then_some(REFINED)
+        // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
+        let lighting_level =
+            (curved || setup.lighting.terminator_near(&normals, 0.5) || near_core()).then_some(REFINED);
+        texture_level.max(lighting_level)
     }
 
     /// The sub-samples per axis the texture under the pixel needs (the sub-samples' footprint
     /// widened to the whole pixel and the bilinear taps, lit as at the centre), where it spans
     /// more than `SPREAD_CODES`.
-    fn texture_varies(
-        &self,
-        texture: &Texture,
-        pyramid: &MinMaxPyramid,
-        first: &[Sample],
-        centre: &Sample,
-    ) -> Option<usize> {
+    fn texture_varies(&self, texture: &Texture, first: &[Sample], centre: &Sample) -> Option<usize> {
         let (u0, v0) = centre.uv;
         // u relative to the centre, across the seam the short way.
         let (du_lo, du_hi, v_lo, v_hi) = first.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), s| {
@@ -241,7 +237,7 @@ impl<'a> Criterion<'a> {
         let x1 = (u0 + du_hi + pad_u) * w + 0.5;
         let y0 = (v_lo - pad_v) * h - 0.5;
         let y1 = (v_hi + pad_v) * h + 0.5;
-        let (t_lo, t_hi) = pyramid.range(x0, x1, y0, y1);
+        let (t_lo, t_hi) = texture.range(x0, x1, y0, y1);
         let lo = t_lo.hadamard(centre.shade) + centre.specular;
         let hi = t_hi.hadamard(centre.shade) + centre.specular;
         if codes(hi.x, lo.x).max(codes(hi.y, lo.y)).max(codes(hi.z, lo.z)) <= SPREAD_CODES {
@@ -251,14 +247,6 @@ impl<'a> Criterion<'a> {
         // pixel, which fewer sub-samples integrate; minified, detail may be anywhere in it.
         Some(if span_u < 1.0 && span_v < 1.0 { MAGNIFIED } else { REFINED })
     }
-}
-
-fn min3(a: V3<f32>, b: V3<f32>) -> V3<f32> {
-    V3::new(a.x.min(b.x), a.y.min(b.y), a.z.min(b.z))
-}
-
-fn max3(a: V3<f32>, b: V3<f32>) -> V3<f32> {
-    V3::new(a.x.max(b.x), a.y.max(b.y), a.z.max(b.z))
 }
 
 /// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;
@@ -271,109 +259,6 @@ fn codes(hi: f32, lo: f32) -> f32 {
 
 /// The largest difference, in code values, between the colours' channels.
 fn spread_codes(colours: impl Iterator<Item = V3<f32>>) -> f32 {
-    let (lo, hi) = colours.fold((V3::splat(f32::MAX), V3::splat(f32::MIN)), |(lo, hi), c| (min3(lo, c), max3(hi, c)));
+    let (lo, hi) = colours.fold((V3::splat(f32::MAX), V3::splat(f32::MIN)), |(lo, hi), c| (lo.min(c), hi.max(c)));
     codes(hi.x, lo.x).max(codes(hi.y, lo.y)).max(codes(hi.z, lo.z))
-}
-
-/// Each level holds the per-channel minimum and maximum of 2×2 cells of the level below
-/// (level 0: the texels), so the range of any box of texels is read from at most 2×2 cells.
-struct MinMaxPyramid {
-    levels: Vec<Level>,
-}
-
-struct Level {
-    width: usize,
-    height: usize,
-    lo: Vec<V3<f32>>,
-    hi: Vec<V3<f32>>,
-}
-
-impl MinMaxPyramid {
-    fn new(texture: &Texture) -> Self {
-        let texels: Vec<V3<f32>> = texture.texels.iter().map(|t| V3::new(t[0], t[1], t[2])).collect();
-        let mut levels = vec![Level { width: texture.width, height: texture.height, lo: texels.clone(), hi: texels }];
-        while let Some(below) = levels.last().filter(|l| l.width > 1 || l.height > 1) {
-            let (width, height) = (below.width.div_ceil(2), below.height.div_ceil(2));
-            let mut lo = vec![V3::splat(f32::MAX); width * height];
-            let mut hi = vec![V3::splat(f32::MIN); width * height];
-            for y in 0..below.height {
-                for x in 0..below.width {
-                    let (from, to) = (y * below.width + x, (y / 2) * width + x / 2);
-                    lo[to] = min3(lo[to], below.lo[from]);
-                    hi[to] = max3(hi[to], below.hi[from]);
-                }
-            }
-            levels.push(Level { width, height, lo, hi });
-        }
-        MinMaxPyramid { levels }
-    }
-
-    /// The per-channel range of the texels in columns [x0, x1] (wrapping) and rows [y0, y1]
-    /// (clamped), in texel units at level 0.
-    fn range(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> (V3<f32>, V3<f32>) {
-        let base = &self.levels[0];
-        let (w, h) = (base.width as i64, base.height as i64);
-        let rows = ((y0.floor() as i64).clamp(0, h - 1), (y1.floor() as i64).clamp(0, h - 1));
-        let (c0, c1) = (x0.floor() as i64, x1.floor() as i64);
-        // The columns as one or two spans that do not wrap.
-        let (a, b) = (c0.rem_euclid(w), c1.rem_euclid(w));
-        let spans = if c1 - c0 + 1 >= w {
-            [(0, w - 1), (1, 0)]
-        } else if a <= b {
-            [(a, b), (1, 0)]
-        } else {
-            [(a, w - 1), (0, b)]
-        };
-        let mut out = (V3::splat(f32::MAX), V3::splat(f32::MIN));
-        for (a, b) in spans.into_iter().filter(|(a, b)| a <= b) {
-            let extent = (b - a + 1).max(rows.1 - rows.0 + 1);
-            let level = (64 - (extent as u64 - 1).leading_zeros()) as usize;
-            let at = &self.levels[level.min(self.levels.len() - 1)];
-            let shift = level.min(self.levels.len() - 1);
-            for y in (rows.0 >> shift)..=(rows.1 >> shift) {
-                for x in (a >> shift)..=(b >> shift) {
-                    let i = y as usize * at.width + x as usize;
-                    out = (min3(out.0, at.lo[i]), max3(out.1, at.hi[i]));
-                }
-            }
-        }
-        out
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_pyramid_range_holds_every_texel_of_the_box() {
-        let (w, h) = (37usize, 11usize);
-        let texels: Vec<[f32; 3]> =
-            (0..w * h).map(|i| [((i * 7919) % 101) as f32, (i % w) as f32, (i / w) as f32]).collect();
-        let texture = Texture::new(w, h, texels.clone()).unwrap();
-        let pyramid = MinMaxPyramid::new(&texture);
-        let boxes = [
-            (0, 0, 0, 0),
-            (3, 9, 2, 5),
-            (30, 40, 0, 10),
-            (-5, 2, 4, 4),
-            (0, 36, 0, 10),
-            (12, 80, 1, 2),
-            (5, 5, -3, 20),
-        ];
-        for (x0, x1, y0, y1) in boxes {
-            let (lo, hi) = pyramid.range(x0 as f32, x1 as f32, y0 as f32, y1 as f32);
-            for y in y0.max(0)..=y1.min(h as i64 - 1) {
-                for x in x0..=x1.min(x0 + w as i64 - 1) {
-                    let t = texels[y as usize * w + x.rem_euclid(w as i64) as usize];
-                    let inside = (0..3).all(|k| [lo.x, lo.y, lo.z][k] <= t[k] && t[k] <= [hi.x, hi.y, hi.z][k]);
-                    assert!(inside, "box {x0}..{x1} × {y0}..{y1}: texel ({x}, {y}) {t:?} outside {lo:?}..{hi:?}");
-                }
-            }
-        }
-        // One texel is read exactly, at level 0.
-        let (lo, hi) = pyramid.range(4.0, 4.0, 3.0, 3.0);
-        assert_eq!([lo.x, lo.y, lo.z], texels[3 * w + 4]);
-        assert_eq!([hi.x, hi.y, hi.z], texels[3 * w + 4]);
-    }
 }
