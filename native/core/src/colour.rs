@@ -8,24 +8,40 @@ pub fn srgb_to_linear(e: f32) -> f32 {
     (if e <= 0.04045 { e / 12.92 } else { ((e + 0.055) / 1.055).powf(2.4) }) as f32
 }
 
-/// `srgb_to_linear` through a 4096-interval table with linear interpolation (error below
-/// 2e-7, far under one 16-bit step) on [0, 1], and the exact curve outside it (HDR): for
-/// decoding whole canvases, where the exact curve's `powf` per channel would dominate.
+/// A curve on [0, 1] through a 4096-interval table with linear interpolation: STEPS + 1
+/// samples, plus a copy of the last so that x = 1 interpolates from index STEPS with weight 0
+/// (exactly the curve's value at 1, no clamp needed).
 #[derive(Clone, Copy)]
-pub struct SrgbDecoder {
-    /// STEPS + 1 samples of the curve on [0, 1], plus a copy of the last so that e = 1
-    /// interpolates from index STEPS with weight 0 (exactly 1.0, no clamp needed).
-    table: &'static [f32; SrgbDecoder::STEPS + 2],
-}
+struct CurveTable(&'static [f32; CurveTable::STEPS + 2]);
 
-impl SrgbDecoder {
+impl CurveTable {
     const STEPS: usize = 4096;
 
+    fn of(cell: &'static std::sync::OnceLock<[f32; CurveTable::STEPS + 2]>, curve: fn(f32) -> f32) -> Self {
+        CurveTable(cell.get_or_init(|| std::array::from_fn(|i| curve(i.min(Self::STEPS) as f32 / Self::STEPS as f32))))
+    }
+
+    /// The curve at `x` in [0, 1].
+    #[inline(always)]
+    fn at(&self, x: f32) -> f32 {
+        let x = x * Self::STEPS as f32;
+        // i32, not usize: one instruction on x86-64. 0 ≤ x ≤ STEPS here.
+        let i = x as i32 as usize;
+        let (a, b) = (self.0[i], self.0[i + 1]);
+        a + (b - a) * (x - i as f32)
+    }
+}
+
+/// `srgb_to_linear` through a table (error below 2e-7, far under one 16-bit step) on [0, 1],
+/// and the exact curve outside it (HDR): for decoding whole canvases, where the exact curve's
+/// `powf` per channel would dominate.
+#[derive(Clone, Copy)]
+pub struct SrgbDecoder(CurveTable);
+
+impl SrgbDecoder {
     pub fn new() -> Self {
-        static TABLE: std::sync::OnceLock<[f32; SrgbDecoder::STEPS + 2]> = std::sync::OnceLock::new();
-        let table = TABLE
-            .get_or_init(|| std::array::from_fn(|i| srgb_to_linear(i.min(Self::STEPS) as f32 / Self::STEPS as f32)));
-        SrgbDecoder { table }
+        static TABLE: std::sync::OnceLock<[f32; CurveTable::STEPS + 2]> = std::sync::OnceLock::new();
+        SrgbDecoder(CurveTable::of(&TABLE, srgb_to_linear))
     }
 
     #[inline(always)]
@@ -33,11 +49,7 @@ impl SrgbDecoder {
         if !(0.0..=1.0).contains(&e) {
             return srgb_to_linear(e);
         }
-        let x = e * Self::STEPS as f32;
-        // i32, not usize: one instruction on x86-64. 0 ≤ x ≤ STEPS here.
-        let i = x as i32 as usize;
-        let (a, b) = (self.table[i], self.table[i + 1]);
-        a + (b - a) * (x - i as f32)
+        self.0.at(e)
     }
 }
 
@@ -47,30 +59,21 @@ impl Default for SrgbDecoder {
     }
 }
 
-/// `encode_srgb` on [0, 1] through a 4096-interval table with linear interpolation (under
-/// 2e-5 off, 0.005 of an 8-bit step), for judging code-value differences per pixel where the
-/// curve's `powf` would dominate; values past 1 read as 1.
+/// `encode_srgb` on [0, 1] through a table (under 2e-5 off, 0.005 of an 8-bit step), for
+/// judging code-value differences per pixel where the curve's `powf` would dominate; values
+/// past 1 read as 1, below 0 as 0.
 #[derive(Clone, Copy)]
-pub struct SrgbEncoder {
-    table: &'static [f32; SrgbEncoder::STEPS + 2],
-}
+pub struct SrgbEncoder(CurveTable);
 
 impl SrgbEncoder {
-    const STEPS: usize = 4096;
-
     pub fn new() -> Self {
-        static TABLE: std::sync::OnceLock<[f32; SrgbEncoder::STEPS + 2]> = std::sync::OnceLock::new();
-        let table =
-            TABLE.get_or_init(|| std::array::from_fn(|i| encode_srgb(i.min(Self::STEPS) as f32 / Self::STEPS as f32)));
-        SrgbEncoder { table }
+        static TABLE: std::sync::OnceLock<[f32; CurveTable::STEPS + 2]> = std::sync::OnceLock::new();
+        SrgbEncoder(CurveTable::of(&TABLE, encode_srgb))
     }
 
     #[inline(always)]
     pub fn encode(&self, l: f32) -> f32 {
-        let x = l.clamp(0.0, 1.0) * Self::STEPS as f32;
-        let i = x as i32 as usize;
-        let (a, b) = (self.table[i], self.table[i + 1]);
-        a + (b - a) * (x - i as f32)
+        self.0.at(l.clamp(0.0, 1.0))
     }
 }
 

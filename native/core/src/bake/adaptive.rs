@@ -252,8 +252,8 @@ impl<'a> Criterion<'a> {
 /// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;
 /// half-float files keep it, and there a code value is far under the eye's threshold).
 fn codes(hi: f32, lo: f32) -> f32 {
-    static ENCODER: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
-    let encoder = ENCODER.get_or_init(SrgbEncoder::new);
+    // (SrgbEncoder::new is a look-up of a table built once.)
+    let encoder = SrgbEncoder::new();
     255.0 * (encoder.encode(hi) - encoder.encode(lo)).abs()
 }
 
