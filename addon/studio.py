@@ -53,9 +53,14 @@ def is_installed(name: str) -> bool:
     return light is not None and os.path.isfile(light.path)
 
 
+def _all_names() -> set[str]:
+    """Every installed matcap's name: the studio lights and the user folder's files."""
+    return set(matcap_names()) | set(os.listdir(user_matcap_dir()))
+
+
 def _new_owner() -> str:
     """An owner id no installed matcap carries yet."""
-    taken = {parsed.owner for name in [*matcap_names(), *os.listdir(user_matcap_dir())]
+    taken = {parsed.owner for name in _all_names()
              if (parsed := naming.parse(name)) is not None}
     while (owner := naming.new_owner()) in taken:
         pass
@@ -140,7 +145,7 @@ def install(result, display_name: str, owner: str, scene=None) -> str:
     that show a matcap (or the active view) and in other scenes that showed an older version,
     then remove the owner's older versions that nothing points at. Returns the name."""
     folder = user_matcap_dir()
-    name = naming.next_file_name(naming.slug(display_name), owner, [*matcap_names(), *os.listdir(folder)],
+    name = naming.next_file_name(naming.slug(display_name), owner, _all_names(),
                                  _issued.get(owner, 0))
     path = os.path.join(folder, name)
     result.save(path, "exr2")
@@ -188,10 +193,6 @@ def select(name: str, scenes) -> None:
         shading.studio_light = name
 
 
-def _all_names() -> set[str]:
-    return set(matcap_names()) | set(os.listdir(user_matcap_dir()))
-
-
 def remove_names(names) -> None:
     """Remove installed matcaps: each one's studio light and file in the user folder."""
     folder = user_matcap_dir()
@@ -214,11 +215,11 @@ def remove_versions(owner: str, keep=()) -> list[str]:
 def removable_versions(scene) -> list[str]:
     """What Remove Old Versions removes for `scene`: of each of its matcaps (owners_of), the
     versions before the newest, but the installed one and any something points at."""
-    names = _all_names()
+    names, protected = _all_names(), referenced_names()
     removable = []
     for owner in owners_of(scene):
         newest = naming.versions_of(owner, names)[-1:]
-        removable += naming.removable(owner, names, {scene.matcap_creator.installed_name, *newest}, referenced_names())
+        removable += naming.removable(owner, names, {scene.matcap_creator.installed_name, *newest}, protected)
     return sorted(removable)
 
 

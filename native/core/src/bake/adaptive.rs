@@ -43,7 +43,6 @@ struct Line {
 
 /// One sub-sample: its normal, the lit colour (texture ⊙ (ambient + diffuse)), the specular,
 /// the light alone (ambient + diffuse) and the texture coordinate.
-#[derive(Clone)]
 struct Sample {
     n: V3<f32>,
     lit: V3<f32>,
@@ -103,9 +102,12 @@ impl Setup<'_, f32> {
                 self.line(r as f32 + 0.75, &[0.25, 0.75], bottom);
                 self.line(r as f32 + 0.5, &[0.5], centres);
                 for c in 0..self.size {
-                    let [a, b] = [&top.samples[2 * c], &top.samples[2 * c + 1]];
-                    let [d, e] = [&bottom.samples[2 * c], &bottom.samples[2 * c + 1]];
-                    let first = [a.clone(), b.clone(), d.clone(), e.clone()];
+                    let first = [
+                        &top.samples[2 * c],
+                        &top.samples[2 * c + 1],
+                        &bottom.samples[2 * c],
+                        &bottom.samples[2 * c + 1],
+                    ];
                     let centre = &centres.samples[c];
                     let w = 1.0 / first.len() as f32;
                     let mean = |f: fn(&Sample) -> V3<f32>| first.iter().fold(V3::splat(0.0), |a, x| a + f(x)).scale(w);
@@ -189,7 +191,7 @@ impl<'a> Criterion<'a> {
         setup: &Setup<'_, f32>,
         c: usize,
         r: usize,
-        first: &[Sample],
+        first: &[&Sample],
         centre: &Sample,
         mean: V3<f32>,
     ) -> Option<usize> {
@@ -220,7 +222,7 @@ impl<'a> Criterion<'a> {
     /// The sub-samples per axis the texture under the pixel needs (the sub-samples' footprint
     /// widened to the whole pixel and the bilinear taps, lit as at the centre), where it spans
     /// more than `SPREAD_CODES`.
-    fn texture_varies(&self, texture: &Texture, first: &[Sample], centre: &Sample) -> Option<usize> {
+    fn texture_varies(&self, texture: &Texture, first: &[&Sample], centre: &Sample) -> Option<usize> {
         let (u0, v0) = centre.uv;
         // u relative to the centre, across the seam the short way.
         let (du_lo, du_hi, v_lo, v_hi) = first.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), s| {
@@ -240,7 +242,7 @@ impl<'a> Criterion<'a> {
         let (t_lo, t_hi) = texture.range(x0, x1, y0, y1);
         let lo = t_lo.hadamard(centre.shade) + centre.specular;
         let hi = t_hi.hadamard(centre.shade) + centre.specular;
-        if codes(hi.x, lo.x).max(codes(hi.y, lo.y)).max(codes(hi.z, lo.z)) <= SPREAD_CODES {
+        if spread_codes([lo, hi].into_iter()) <= SPREAD_CODES {
             return None;
         }
         // Magnified (the pixel within a texel), the texture is a bilinear ramp across the
