@@ -1,6 +1,7 @@
 //! The bake: every matcap pixel is the average of k×k stratified sub-samples (conventions §2),
 //! each a view normal whose sphere-space twin looks the texture up (§3) and is lit (§4).
 
+use std::ops::Range;
 use std::sync::Arc;
 
 use rayon::prelude::*;
@@ -106,20 +107,18 @@ impl<'a, T: Real> Setup<'a, T> {
         }
     }
 
-    /// Both passes of the whole image, rows in parallel (`size`² RGB triples each).
-    pub fn passes(&self, k: usize) -> (Vec<T>, Vec<T>) {
+    /// Rows `rows` of both passes (RGB triples, rows from the top) into `diffuse` and
+    /// `specular`, rows in parallel.
+    pub fn band(&self, k: usize, rows: Range<usize>, diffuse: &mut [T], specular: &mut [T]) {
         let row = self.size * 3;
-        let mut diffuse = vec![T::ZERO; self.size * row];
-        let mut specular = vec![T::ZERO; self.size * row];
         let all: Vec<u32> = (0..self.size as u32).collect();
         diffuse
             .par_chunks_mut(row)
             .zip(specular.par_chunks_mut(row))
-            .enumerate()
-            .for_each_init(RowScratch::default, |scratch, (r, (d_row, s_row))| {
+            .zip(rows)
+            .for_each_init(RowScratch::default, |scratch, ((d_row, s_row), r)| {
                 self.pixels(r, &all, k, scratch, d_row, s_row)
             });
-        (diffuse, specular)
     }
 }
 
@@ -177,13 +176,32 @@ pub fn load_texture(recipe: &Recipe) -> Result<Option<Arc<Texture>>> {
 
 /// Bake a validated recipe with an already decoded texture (which replaces the recipe's own).
 pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let setup = Setup::<f32>::new(recipe, texture);
-    let (diffuse, specular) = match recipe.samples {
-        Samples::Adaptive => setup.adaptive_passes(),
-        Samples::Fixed(k) => setup.passes(k as usize),
-    };
+    let Band { diffuse, specular, .. } = bake_rows(recipe, texture, 0..recipe.size as usize);
     let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
-    Matcap { size: setup.size, diffuse, specular, combined }
+    Matcap { size: recipe.size as usize, diffuse, specular, combined }
+}
+
+/// Some rows of a matcap's two passes: what a writer that streams bands of rows holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Band {
+    pub rows: Range<usize>,
+    /// `rows.len()` rows of `size` RGB triples, T ⊙ (ambient + diffuse).
+    pub diffuse: Vec<f32>,
+    pub specular: Vec<f32>,
+}
+
+/// Rows `rows` (within 0..size) of a validated recipe's bake, each exactly as the whole
+/// bake's.
+pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>) -> Band {
+    let setup = Setup::<f32>::new(recipe, texture);
+    let rows = rows.start.min(setup.size)..rows.end.min(setup.size);
+    let len = rows.len() * setup.size * 3;
+    let (mut diffuse, mut specular) = (vec![0.0; len], vec![0.0; len]);
+    match recipe.samples {
+        Samples::Adaptive => setup.adaptive_band(rows.clone(), &mut diffuse, &mut specular),
+        Samples::Fixed(k) => setup.band(k as usize, rows.clone(), &mut diffuse, &mut specular),
+    }
+    Band { rows, diffuse, specular }
 }
 
 #[cfg(test)]
@@ -343,6 +361,20 @@ mod tests {
         // Flip mirrors it.
         let flipped = bake_with_texture(&Recipe { flip: true, ..r }, Some(&texture));
         assert!(flipped.diffuse[at(16) + 2] > 0.3 && flipped.diffuse[at(48)] > 0.3);
+    }
+
+    #[test]
+    fn bands_of_rows_are_the_whole_bake_s_rows() {
+        for samples in [Samples::Adaptive, Samples::Fixed(3)] {
+            let r = Recipe { size: 40, samples, ..Recipe::default() };
+            let whole = bake(&r).unwrap();
+            for rows in [0..1, 7..23, 39..40, 30..40] {
+                let band = bake_rows(&r, None, rows.clone());
+                let at = rows.start * 40 * 3..rows.end * 40 * 3;
+                assert_eq!(band.diffuse, whole.diffuse[at.clone()], "{samples:?} {rows:?}");
+                assert_eq!(band.specular, whole.specular[at], "{samples:?} {rows:?}");
+            }
+        }
     }
 
     #[test]

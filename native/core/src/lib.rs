@@ -16,6 +16,6 @@ pub mod texture;
 pub mod texture_cache;
 mod validate;
 
-pub use bake::{bake, bake_with_texture, Matcap};
+pub use bake::{bake, bake_rows, bake_with_texture, Band, Matcap};
 pub use error::{Error, Result};
 pub use recipe::Recipe;

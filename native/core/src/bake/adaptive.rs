@@ -15,6 +15,8 @@
 //! - a narrow highlight's core (a directional light's half vector, where the lobe is under
 //!   `NARROW_LOBE_PX` pixels wide) inside or next to the pixel.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use super::{RowScratch, Setup};
@@ -86,15 +88,13 @@ impl Setup<'_, f32> {
         }));
     }
 
-    /// Both passes of the whole image, adaptively sampled, rows in parallel.
-    pub fn adaptive_passes(&self) -> (Vec<f32>, Vec<f32>) {
+    /// Rows `rows` of both passes, adaptively sampled, rows in parallel (as `band`).
+    pub fn adaptive_band(&self, rows: Range<usize>, diffuse: &mut [f32], specular: &mut [f32]) {
         let criterion = Criterion::new(self);
         let row = self.size * 3;
-        let mut diffuse = vec![0.0; self.size * row];
-        let mut specular = vec![0.0; self.size * row];
-        diffuse.par_chunks_mut(row).zip(specular.par_chunks_mut(row)).enumerate().for_each_init(
+        diffuse.par_chunks_mut(row).zip(specular.par_chunks_mut(row)).zip(rows).for_each_init(
             Refinement::default,
-            |work, (r, (d_row, s_row))| {
+            |work, ((d_row, s_row), r)| {
                 work.clear();
                 // The 2×2 sub-samples at (i + ½)/2, and the centres.
                 let [top, bottom, centres] = &mut work.lines;
@@ -134,7 +134,6 @@ impl Setup<'_, f32> {
                 }
             },
         );
-        (diffuse, specular)
     }
 }
 
