@@ -12,8 +12,10 @@ use crate::real::{Real, V3};
 use crate::recipe::{Recipe, Samples, TextureSource};
 
 mod adaptive;
+mod lanes;
 use crate::shading::Lighting;
 use crate::texture::Texture;
+use lanes::RowScratch;
 
 /// A baked matcap: three `size`×`size` linear RGB float images, rows from the top.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,23 +51,23 @@ impl<'a, T: Real> Setup<'a, T> {
 
     /// Pixels `cols` of row `r` into `diffuse` and `specular` (an RGB triple each per column
     /// of `cols`): every pixel the mean of `k`×`k` stratified sub-samples, one at the centre of
-    /// each stratum, (i + ½)/k (conventions §2); the 32×32 reference uses the same pattern.
-    /// The pixels are worked one sub-sample row at a time in stages over whole arrays: normals,
-    /// then texture coordinates (branch-free, so the compiler vectorises them), then texture
-    /// and light.
-    pub(crate) fn pixels(
+    /// each stratum, (i + ½)/k (conventions §2). The reference's path, in the formulas' own
+    /// scalar form (the product's is `pixels`, its twin on the vector units). The pixels are
+    /// worked one sub-sample row at a time in stages over whole arrays: normals, then texture
+    /// coordinates, then texture and light.
+    pub(crate) fn scalar_pixels(
         &self,
         r: usize,
         cols: &[u32],
         k: usize,
-        scratch: &mut RowScratch<T>,
+        scratch: &mut ScalarScratch<T>,
         diffuse: &mut [T],
         specular: &mut [T],
     ) {
         let size = self.size;
         let n = cols.len() * k;
         scratch.resize(n, cols.len());
-        let RowScratch { nx, ny, nz, u, v, diffuse_sum, specular_sum } = scratch;
+        let ScalarScratch { nx, ny, nz, u, v, diffuse_sum, specular_sum } = scratch;
         diffuse_sum.fill(V3::splat(T::ZERO));
         specular_sum.fill(V3::splat(T::ZERO));
         let inv_k = T::ONE / T::of(k as f64);
@@ -107,24 +109,46 @@ impl<'a, T: Real> Setup<'a, T> {
         }
     }
 
-    /// Rows `rows` of both passes (RGB triples, rows from the top) into `diffuse` and
-    /// `specular`, rows in parallel.
-    pub fn band(&self, k: usize, rows: Range<usize>, diffuse: &mut [T], specular: &mut [T]) {
-        let row = self.size * 3;
+    /// `band` in the formulas' scalar form, at precision `T`: the reference's.
+    pub fn scalar_band(&self, k: usize, rows: Range<usize>, diffuse: &mut [T], specular: &mut [T]) {
         let all: Vec<u32> = (0..self.size as u32).collect();
-        diffuse
-            .par_chunks_mut(row)
-            .zip(specular.par_chunks_mut(row))
-            .zip(rows)
-            .for_each_init(RowScratch::default, |scratch, ((d_row, s_row), r)| {
-                self.pixels(r, &all, k, scratch, d_row, s_row)
-            });
+        par_rows(self.size, rows, diffuse, specular, ScalarScratch::default, |scratch, r, d_row, s_row| {
+            self.scalar_pixels(r, &all, k, scratch, d_row, s_row)
+        });
     }
 }
 
-/// One thread's working arrays for `Setup::row`: a sub-sample row's normals and texture
-/// coordinates as separate arrays, and the row's per-pixel sums.
-pub(crate) struct RowScratch<T> {
+impl Setup<'_, f32> {
+    /// Rows `rows` of both passes (RGB triples, rows from the top) into `diffuse` and
+    /// `specular`, `k`×`k` sub-samples a pixel.
+    pub fn band(&self, k: usize, rows: Range<usize>, diffuse: &mut [f32], specular: &mut [f32]) {
+        let all: Vec<u32> = (0..self.size as u32).collect();
+        par_rows(self.size, rows, diffuse, specular, RowScratch::default, |scratch, r, d_row, s_row| {
+            self.pixels(r, &all, k, scratch, d_row, s_row)
+        });
+    }
+}
+
+/// Rows `rows` of a `size`-wide image's two passes, in parallel: `row` fills row r's RGB
+/// triples of each, with a working state `S` per thread.
+fn par_rows<T: Send, S>(
+    size: usize,
+    rows: Range<usize>,
+    diffuse: &mut [T],
+    specular: &mut [T],
+    init: impl Fn() -> S + Send + Sync,
+    row: impl Fn(&mut S, usize, &mut [T], &mut [T]) + Send + Sync,
+) {
+    diffuse
+        .par_chunks_mut(size * 3)
+        .zip(specular.par_chunks_mut(size * 3))
+        .zip(rows)
+        .for_each_init(init, |state, ((d_row, s_row), r)| row(state, r, d_row, s_row));
+}
+
+/// One thread's working arrays for `Setup::scalar_pixels`: a sub-sample row's normals and
+/// texture coordinates as separate arrays, and the row's per-pixel sums.
+pub(crate) struct ScalarScratch<T> {
     nx: Vec<T>,
     ny: Vec<T>,
     nz: Vec<T>,
@@ -134,9 +158,9 @@ pub(crate) struct RowScratch<T> {
     specular_sum: Vec<V3<T>>,
 }
 
-impl<T: Real> Default for RowScratch<T> {
+impl<T: Real> Default for ScalarScratch<T> {
     fn default() -> Self {
-        RowScratch {
+        ScalarScratch {
             nx: vec![],
             ny: vec![],
             nz: vec![],
@@ -148,7 +172,7 @@ impl<T: Real> Default for RowScratch<T> {
     }
 }
 
-impl<T: Real> RowScratch<T> {
+impl<T: Real> ScalarScratch<T> {
     fn resize(&mut self, samples: usize, pixels: usize) {
         for a in [&mut self.nx, &mut self.ny, &mut self.nz, &mut self.u, &mut self.v] {
             a.resize(samples, T::ZERO);

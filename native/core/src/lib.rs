@@ -6,6 +6,7 @@ pub mod colour;
 pub mod error;
 pub mod files;
 pub mod geometry;
+mod lanes;
 pub mod paint;
 pub mod real;
 pub mod recipe;

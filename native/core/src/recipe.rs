@@ -382,8 +382,7 @@ mod tests {
 
     #[test]
     fn round_trips_through_json() {
-        let mut r = Recipe::default();
-        r.texture = Some(TextureSource::Image("checker.png".into()));
+        let mut r = Recipe { texture: Some(TextureSource::Image("checker.png".into())), ..Recipe::default() };
         r.lights.push(Light::point([0.0, 2.0, 2.0], [1.0, 0.5, 0.0], 3.0));
         assert_eq!(Recipe::from_json(&r.to_json().unwrap()).unwrap(), r);
     }

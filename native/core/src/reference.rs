@@ -21,7 +21,7 @@ pub fn bake_reference(recipe: &Recipe, texture: Option<&Texture>) -> Reference {
     let setup = Setup::<f64>::new(recipe, texture);
     let len = setup.size * setup.size * 3;
     let (mut diffuse, mut specular) = (vec![0.0; len], vec![0.0; len]);
-    setup.band(REFERENCE_SAMPLES, 0..setup.size, &mut diffuse, &mut specular);
+    setup.scalar_band(REFERENCE_SAMPLES, 0..setup.size, &mut diffuse, &mut specular);
     let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
     Reference { size: setup.size, diffuse, specular, combined }
 }

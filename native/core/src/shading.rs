@@ -1,6 +1,7 @@
 //! The lighting conventions (docs/conventions.md §4): Phong per normal, in linear light, with
 //! the viewer at infinity (V = +z) and the sphere of radius 1 at the origin (P = N).
 
+use crate::lanes::{pow_unit, Lanes, Lanes3, LANES};
 use crate::real::{Real, V3};
 use crate::recipe::{LightKind, Recipe, DEFAULT_DIRECTION, DEFAULT_POSITION};
 
@@ -140,20 +141,6 @@ impl<T: Real> Lighting<T> {
             .collect()
     }
 
-    /// Whether some light's terminator (N·L = 0, where its diffuse bends and its highlight is
-    /// cut off) may cross the pixel whose sub-sample normals are `normals`: N·L's range over
-    /// them, widened by `pad` times itself (to the pixel's whole extent), holds 0.
-    pub fn terminator_near(&self, normals: &[V3<T>], pad: T) -> bool {
-        self.lights.iter().any(|light| {
-            let (lo, hi) = normals.iter().fold((T::of(f64::MAX), T::of(f64::MIN)), |(lo, hi), n| {
-                let d = n.dot(light.towards(*n));
-                (lo.min(d), hi.max(d))
-            });
-            let widen = (hi - lo) * pad;
-            lo - widen <= T::ZERO && hi + widen >= T::ZERO
-        })
-    }
-
     /// Phong at view-space unit normal `n` (which is also the surface point).
     #[inline(always)]
     pub fn shade(&self, n: V3<T>) -> Shade<T> {
@@ -179,6 +166,100 @@ impl<T: Real> Lighting<T> {
             specular = specular + light.specular.scale(n_dot_h.powf(self.shininess));
         }
         Shade { diffuse, specular }
+    }
+}
+
+impl Lighting<f32> {
+    /// `shade` for a chunk of normals, its twin on the fast path: branch-free (a light's terms
+    /// are masked, not skipped) and with `pow_unit` for `powf`. Returns (diffuse, specular).
+    #[inline(always)]
+    pub(crate) fn shade_lanes(&self, n: &Lanes3) -> (Lanes3, Lanes3) {
+        let mut diffuse = [[self.ambient.x; LANES], [self.ambient.y; LANES], [self.ambient.z; LANES]];
+        let mut specular = [[0.0; LANES]; 3];
+        for light in &self.lights {
+            // One loop per kind, so that a directional light's L and H stay loop constants.
+            match light.source {
+                Source::Towards(l) => light.add_lanes(n, |_| l, self.shininess, &mut diffuse, &mut specular),
+                Source::Position(_) => {
+                    light.add_lanes(n, |n| light.towards(n), self.shininess, &mut diffuse, &mut specular)
+                }
+            }
+        }
+        (diffuse, specular)
+    }
+}
+
+impl Lighting<f32> {
+    /// Per lane: whether some light's terminator (N·L = 0, where its diffuse bends and its
+    /// highlight is cut off) may cross the pixel whose sub-sample normals are that lane of
+    /// `normals`: N·L's range over them, widened by `pad` times itself (to the pixel's whole
+    /// extent), holds 0.
+    #[inline(always)]
+    pub(crate) fn terminators_near(&self, normals: &[Lanes3], pad: f32) -> [bool; LANES] {
+        let mut near = [false; LANES];
+        for light in &self.lights {
+            let (lo, hi) = match light.source {
+                Source::Towards(l) => n_dot_l_range(normals, |_| l),
+                Source::Position(_) => n_dot_l_range(normals, |n| light.towards(n)),
+            };
+            for i in 0..LANES {
+                let widen = (hi[i] - lo[i]) * pad;
+                near[i] |= (lo[i] - widen <= 0.0) & (hi[i] + widen >= 0.0);
+            }
+        }
+        near
+    }
+}
+
+/// Per lane, the least and greatest N·L over `normals`, L being `towards(N)`.
+#[inline(always)]
+fn n_dot_l_range(normals: &[Lanes3], towards: impl Fn(V3<f32>) -> V3<f32>) -> (Lanes, Lanes) {
+    let (mut lo, mut hi) = ([f32::MAX; LANES], [f32::MIN; LANES]);
+    for n in normals {
+        for i in 0..LANES {
+            let normal = V3::new(n[0][i], n[1][i], n[2][i]);
+            let d = normal.dot(towards(normal));
+            (lo[i], hi[i]) = (lo[i].min(d), hi[i].max(d));
+        }
+    }
+    (lo, hi)
+}
+
+impl PreparedLight<f32> {
+    /// Add this light's diffuse and specular terms at normals `n`, whose L is `towards(N)`.
+    #[inline(always)]
+    fn add_lanes(
+        &self,
+        n: &Lanes3,
+        towards: impl Fn(V3<f32>) -> V3<f32>,
+        shininess: f32,
+        diffuse: &mut Lanes3,
+        specular: &mut Lanes3,
+    ) {
+        let eps = DEGENERATE as f32;
+        for i in 0..LANES {
+            let normal = V3::new(n[0][i], n[1][i], n[2][i]);
+            let l = towards(normal);
+            let n_dot_l = normal.dot(l);
+            let lit = n_dot_l > 0.0;
+            let h = V3::new(l.x, l.y, l.z + 1.0);
+            let h_len = h.length();
+            let n_dot_h = (normal.dot(h) / h_len.max(eps)).max(0.0);
+            let highlight = lit & (h_len >= eps) & (n_dot_h >= self.n_dot_h_cutoff);
+            let d = if lit { n_dot_l } else { 0.0 };
+            let p = if highlight { pow_unit(n_dot_h, shininess) } else { 0.0 };
+            for (c, (light_d, light_s)) in [
+                (self.diffuse.x, self.specular.x),
+                (self.diffuse.y, self.specular.y),
+                (self.diffuse.z, self.specular.z),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                diffuse[c][i] += light_d * d;
+                specular[c][i] += light_s * p;
+            }
+        }
     }
 }
 

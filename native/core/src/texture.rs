@@ -6,6 +6,7 @@ use std::sync::OnceLock;
 
 use crate::colour::SrgbDecoder;
 use crate::error::{Error, Result};
+use crate::lanes::{Lanes, Lanes3, LANES};
 use crate::real::{Real, V3};
 
 /// Largest texture side accepted from a file.
@@ -157,20 +158,77 @@ impl Texture {
     }
 }
 
+impl Texture {
+    /// `sample` for a chunk of texture coordinates, its twin on the fast path: the texel
+    /// indices and weights computed branch-free over the lanes, then the texels read one lane
+    /// at a time. Returns RGB per lane.
+    #[inline(always)]
+    pub(crate) fn sample_lanes(&self, u: &Lanes, v: &Lanes) -> Lanes3 {
+        let (w, h) = (self.width as i32, self.height as i32);
+        let (mut x0, mut x1, mut row0, mut row1) = ([0i32; LANES], [0i32; LANES], [0i32; LANES], [0i32; LANES]);
+        let (mut tx, mut ty) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for i in 0..LANES {
+            let fx = u[i] * w as f32 - 0.5;
+            let fy = v[i] * h as f32 - 0.5;
+            let (xi, yi) = (floor_i32(fx), floor_i32(fy));
+            tx[i] = fx - xi as f32;
+            ty[i] = fy - yi as f32;
+            // u in [0, 1] puts x0 in [−1, w − 1]; a rounding past either end wraps too.
+            let xi = if xi < 0 {
+                xi + w
+            } else if xi >= w {
+                xi - w
+            } else {
+                xi
+            };
+            let xi = xi.clamp(0, w - 1);
+            x0[i] = xi;
+            x1[i] = if xi + 1 == w { 0 } else { xi + 1 };
+            row0[i] = yi.clamp(0, h - 1) * w;
+            row1[i] = (yi + 1).clamp(0, h - 1) * w;
+        }
+        let mut rgb = [[0.0; LANES]; 3];
+        for i in 0..LANES {
+            let t = |row: i32, x: i32| self.texels[(row + x) as usize];
+            let (a, b, c, d) = (t(row0[i], x0[i]), t(row0[i], x1[i]), t(row1[i], x0[i]), t(row1[i], x1[i]));
+            for ch in 0..3 {
+                let top = a[ch] * (1.0 - tx[i]) + b[ch] * tx[i];
+                let bottom = c[ch] * (1.0 - tx[i]) + d[ch] * tx[i];
+                rgb[ch][i] = top * (1.0 - ty[i]) + bottom * ty[i];
+            }
+        }
+        rgb
+    }
+}
+
+/// ⌊x⌋ for |x| < 2³¹, branch-free (truncation, less one below a negative non-integer).
+#[inline(always)]
+fn floor_i32(x: f32) -> i32 {
+    let t = x as i32;
+    if (t as f32) > x {
+        t - 1
+    } else {
+        t
+    }
+}
+
 /// The min/max pyramid of a texture: each level holds the per-channel minimum and maximum of
 /// 2×2 cells of the level below (level 0: the texels themselves, not copied), so the range of
 /// any box of texels is read from at most 2×2 cells. Built once per texture, when the adaptive
 /// bake first asks.
 #[derive(Clone, Debug)]
 pub(crate) struct MinMaxPyramid {
-    /// Levels 1, 2, …: (width, height, minima, maxima).
-    levels: Vec<(usize, usize, Vec<V3<f32>>, Vec<V3<f32>>)>,
+    /// Levels 1, 2, ….
+    levels: Vec<Level>,
 }
+
+/// (width, height, minima, maxima).
+type Level = (usize, usize, Vec<V3<f32>>, Vec<V3<f32>>);
 
 impl MinMaxPyramid {
     fn new(texture: &Texture) -> Self {
         let texel = |t: &[f32; 3]| V3::new(t[0], t[1], t[2]);
-        let mut levels: Vec<(usize, usize, Vec<V3<f32>>, Vec<V3<f32>>)> = Vec::new();
+        let mut levels: Vec<Level> = Vec::new();
         let (mut width, mut height) = (texture.width, texture.height);
         while width > 1 || height > 1 {
             let (w, h) = (width.div_ceil(2), height.div_ceil(2));

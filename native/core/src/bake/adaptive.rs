@@ -19,9 +19,10 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
-use super::{RowScratch, Setup};
+use super::lanes::{terminators_near, RowScratch, SubSampleRow};
+use super::Setup;
 use crate::colour::SrgbEncoder;
-use crate::geometry::{equirect_uv, matcap_normal, BLENDER_MATCAP_SCALE};
+use crate::geometry::BLENDER_MATCAP_SCALE;
 use crate::real::V3;
 use crate::texture::Texture;
 
@@ -35,18 +36,9 @@ const SPREAD_CODES: f32 = 0.5;
 /// sub-samples half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
 
-/// One row's first sub-samples, with the stages' working arrays.
-#[derive(Default)]
-struct Line {
-    normals: Vec<V3<f32>>,
-    uv: Vec<(f32, f32)>,
-    samples: Vec<Sample>,
-}
-
-/// One sub-sample: its normal, the lit colour (texture ⊙ (ambient + diffuse)), the specular,
+/// One sub-sample: the lit colour (texture ⊙ (ambient + diffuse)), the specular,
 /// the light alone (ambient + diffuse) and the texture coordinate.
 struct Sample {
-    n: V3<f32>,
     lit: V3<f32>,
     specular: V3<f32>,
     shade: V3<f32>,
@@ -54,38 +46,26 @@ struct Sample {
 }
 
 impl Sample {
+    fn of(row: &SubSampleRow, at: usize) -> Sample {
+        Sample {
+            lit: row.lit(at),
+            specular: row.specular(at),
+            shade: row.light(at),
+            uv: (row.uv[0][at], row.uv[1][at]),
+        }
+    }
+
     fn combined(&self) -> V3<f32> {
         self.lit + self.specular
     }
 }
 
 impl Setup<'_, f32> {
-    /// The first sub-samples of one row of pixels, in stages over the whole row (as `pixels`
-    /// does): at height `y`, `offsets.len()` sub-samples a pixel at x = c + offset.
-    fn line(&self, y: f32, offsets: &[f32], line: &mut Line) {
-        let n = self.size * offsets.len();
-        line.normals.clear();
-        line.normals
-            .extend((0..self.size).flat_map(|c| {
-                offsets.iter().map(move |o| matcap_normal(c as f32 + o, y, self.size as f32, self.flip))
-            }));
-        line.uv.resize(n, (0.0, 0.0));
-        if self.texture.is_some() {
-            // Equal-length slices let the compiler drop the bounds checks and vectorise.
-            let (normals, uv) = (&line.normals[..n], &mut line.uv[..n]);
-            for at in 0..n {
-                uv[at] = equirect_uv(self.rotation.apply_transpose(normals[at]));
-            }
-        }
-        line.samples.clear();
-        line.samples.extend(line.normals.iter().zip(&line.uv).map(|(&n, &uv)| {
-            let shade = self.lighting.shade(n);
-            let lit = match self.texture {
-                Some(texture) => texture.sample(uv.0, uv.1).hadamard(shade.diffuse),
-                None => shade.diffuse,
-            };
-            Sample { n, lit, specular: shade.specular, shade: shade.diffuse, uv }
-        }));
+    /// The first sub-samples of one row of pixels: at height `y`, `offsets.len()` sub-samples
+    /// a pixel at x = c + offset.
+    fn line(&self, y: f32, offsets: &[f32], row: &mut SubSampleRow) {
+        row.place(0..self.size as u32, offsets);
+        self.evaluate(y, row);
     }
 
     /// Rows `rows` of both passes, adaptively sampled, rows in parallel (as `band`).
@@ -101,17 +81,18 @@ impl Setup<'_, f32> {
                 self.line(r as f32 + 0.25, &[0.25, 0.75], top);
                 self.line(r as f32 + 0.75, &[0.25, 0.75], bottom);
                 self.line(r as f32 + 0.5, &[0.5], centres);
+                terminators_near(&self.lighting, top, bottom, centres, &mut work.terminators);
                 for c in 0..self.size {
                     let first = [
-                        &top.samples[2 * c],
-                        &top.samples[2 * c + 1],
-                        &bottom.samples[2 * c],
-                        &bottom.samples[2 * c + 1],
+                        &Sample::of(top, 2 * c),
+                        &Sample::of(top, 2 * c + 1),
+                        &Sample::of(bottom, 2 * c),
+                        &Sample::of(bottom, 2 * c + 1),
                     ];
-                    let centre = &centres.samples[c];
+                    let centre = &Sample::of(centres, c);
                     let w = 1.0 / first.len() as f32;
                     let mean = |f: fn(&Sample) -> V3<f32>| first.iter().fold(V3::splat(0.0), |a, x| a + f(x)).scale(w);
-                    match criterion.refine(self, c, r, &first, centre, mean(Sample::combined)) {
+                    match criterion.refine(c, r, &first, centre, mean(Sample::combined), work.terminators[c]) {
                         Some(k) => work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32),
                         None => {
                             let (d, s) = (mean(|x| x.lit), mean(|x| x.specular));
@@ -145,9 +126,11 @@ const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
 #[derive(Default)]
 struct Refinement {
     /// A row's first sub-samples: the upper and lower 2×2 pairs and the centres.
-    lines: [Line; 3],
+    lines: [SubSampleRow; 3],
+    /// Per pixel of the row: whether a terminator may cross it.
+    terminators: Vec<bool>,
     columns: [Vec<u32>; LEVELS.len()],
-    scratch: RowScratch<f32>,
+    scratch: RowScratch,
     diffuse: Vec<f32>,
     specular: Vec<f32>,
 }
@@ -184,15 +167,15 @@ impl<'a> Criterion<'a> {
     }
 
     /// The sub-samples per axis pixel (`c`, `r`) needs, or None when its first ones (whose
-    /// combined mean is `mean`) suffice.
+    /// combined mean is `mean`) suffice; `terminator_near` is `terminators_near`'s answer.
     fn refine(
         &self,
-        setup: &Setup<'_, f32>,
         c: usize,
         r: usize,
         first: &[&Sample],
         centre: &Sample,
         mean: V3<f32>,
+        terminator_near: bool,
     ) -> Option<usize> {
         let inv = 1.0 / BLENDER_MATCAP_SCALE as f32;
         let mut mx = ((c as f32 + 0.5) / self.size - 0.5) * inv;
@@ -208,13 +191,11 @@ impl<'a> Criterion<'a> {
             texture_level = self.texture_varies(texture, first, centre);
         }
         let curved = spread_codes([mean, centre.combined()].into_iter()) > SPREAD_CODES;
-        let normals = [first[0].n, first[1].n, first[2].n, first[3].n, centre.n];
         // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
         let near_core =
             || self.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
         // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
-        let lighting_level =
-            (curved || setup.lighting.terminator_near(&normals, 0.5) || near_core()).then_some(REFINED);
+        let lighting_level = (curved || terminator_near || near_core()).then_some(REFINED);
         texture_level.max(lighting_level)
     }
 

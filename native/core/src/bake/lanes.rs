@@ -1,0 +1,240 @@
+//! The bake's fast path (issue: the vector units). A row of sub-samples is worked a chunk of
+//! `LANES` at a time, every stage (normal, texture coordinate, texture, light) a branch-free
+//! loop over the chunk, so the whole kernel is vector code. It is compiled once per vector
+//! extension and the best one the CPU has is picked at run time (`multiversion`), so one
+//! portable wheel runs AVX-512 or AVX2+FMA on x86-64 and NEON on arm64, and SSE2 or scalar
+//! code elsewhere. No step fuses a multiply and an add or approximates a division or square
+//! root, so every target gives the same bits. The f64 reference keeps the scalar formulas
+//! (`Setup::scalar_pixels`), which are this path's twin.
+
+use multiversion::multiversion;
+
+use super::Setup;
+use crate::geometry::{equirect_uv, matcap_normal};
+use crate::lanes::{Lanes, Lanes3, LANES};
+use crate::real::V3;
+use crate::shading::Lighting;
+
+/// One row of sub-samples, all at one height, in structure-of-arrays form: positions in, and
+/// what each stage leaves for the caller (the adaptive criterion reads all of it). Padded to
+/// whole chunks; the padding's results are never read.
+#[derive(Default)]
+pub(crate) struct SubSampleRow {
+    /// Positions along the row, in pixels.
+    x: Vec<f32>,
+    pub normal: [Vec<f32>; 3],
+    pub uv: [Vec<f32>; 2],
+    /// ambient + diffuse light, what the texture tints.
+    pub light: [Vec<f32>; 3],
+    /// texture ⊙ light: the diffuse pass.
+    pub lit: [Vec<f32>; 3],
+    pub specular: [Vec<f32>; 3],
+}
+
+impl SubSampleRow {
+    /// Sub-samples at x = c + offset for every column c of `columns`, each offset in turn.
+    pub fn place(&mut self, columns: impl Iterator<Item = u32>, offsets: &[f32]) {
+        self.x.clear();
+        self.x.extend(columns.flat_map(|c| offsets.iter().map(move |o| c as f32 + o)));
+        let padded = self.x.len().div_ceil(LANES) * LANES;
+        self.x.resize(padded, 0.0);
+        let outputs = self.normal.iter_mut().chain(&mut self.uv).chain(&mut self.light);
+        for a in outputs.chain(&mut self.lit).chain(&mut self.specular) {
+            a.resize(padded, 0.0);
+        }
+    }
+
+    pub fn light(&self, at: usize) -> V3<f32> {
+        V3::new(self.light[0][at], self.light[1][at], self.light[2][at])
+    }
+
+    pub fn lit(&self, at: usize) -> V3<f32> {
+        V3::new(self.lit[0][at], self.lit[1][at], self.lit[2][at])
+    }
+
+    pub fn specular(&self, at: usize) -> V3<f32> {
+        V3::new(self.specular[0][at], self.specular[1][at], self.specular[2][at])
+    }
+}
+
+/// One thread's working arrays for `Setup::pixels`: a sub-sample row and the row's per-pixel
+/// sums (diffuse RGB, specular RGB).
+#[derive(Default)]
+pub(crate) struct RowScratch {
+    row: SubSampleRow,
+    sums: Vec<f32>,
+}
+
+impl Setup<'_, f32> {
+    /// Every sub-sample of `row`, at height `y` (pixels from the top).
+    pub(crate) fn evaluate(&self, y: f32, row: &mut SubSampleRow) {
+        evaluate_row(self, y, row)
+    }
+
+    /// `scalar_pixels` on the fast path: pixels `cols` of row `r`, each the mean of `k`×`k`
+    /// sub-samples at the strata's centres, into `diffuse` and `specular` (RGB per column).
+    pub(crate) fn pixels(
+        &self,
+        r: usize,
+        cols: &[u32],
+        k: usize,
+        scratch: &mut RowScratch,
+        diffuse: &mut [f32],
+        specular: &mut [f32],
+    ) {
+        let inv_k = 1.0 / k as f32;
+        let offsets: Vec<f32> = (0..k).map(|i| (i as f32 + 0.5) * inv_k).collect();
+        let sums = &mut scratch.sums;
+        sums.clear();
+        sums.resize(cols.len() * 6, 0.0);
+        for j in 0..k {
+            let row = &mut scratch.row;
+            row.place(cols.iter().copied(), &offsets);
+            self.evaluate(r as f32 + offsets[j], row);
+            for (p, sum) in sums.chunks_exact_mut(6).enumerate() {
+                for at in p * k..(p + 1) * k {
+                    for c in 0..3 {
+                        sum[c] += row.lit[c][at];
+                        sum[3 + c] += row.specular[c][at];
+                    }
+                }
+            }
+        }
+        let w = inv_k * inv_k;
+        for (p, sum) in sums.chunks_exact(6).enumerate() {
+            for c in 0..3 {
+                diffuse[p * 3 + c] = sum[c] * w;
+                specular[p * 3 + c] = sum[3 + c] * w;
+            }
+        }
+    }
+}
+
+/// Per pixel of a row whose first sub-samples are `top` and `bottom` (two a pixel) and
+/// `centres` (one), whether a light's terminator may cross it (`Lighting::terminators_near`).
+// (Lane loops index several arrays at once.)
+#[allow(clippy::needless_range_loop)]
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+pub(crate) fn terminators_near(
+    lighting: &Lighting<f32>,
+    top: &SubSampleRow,
+    bottom: &SubSampleRow,
+    centres: &SubSampleRow,
+    near: &mut Vec<bool>,
+) {
+    near.clear();
+    for chunk in 0..centres.x.len() / LANES {
+        let mut normals: [Lanes3; 5] = [[[0.0; LANES]; 3]; 5];
+        for i in 0..LANES {
+            let c = chunk * LANES + i;
+            for axis in 0..3 {
+                // Past the row's end (the padding) the indices stay inside the padded arrays.
+                let (left, right) = ((2 * c).min(top.x.len() - 2), (2 * c + 1).min(top.x.len() - 1));
+                normals[0][axis][i] = top.normal[axis][left];
+                normals[1][axis][i] = top.normal[axis][right];
+                normals[2][axis][i] = bottom.normal[axis][left];
+                normals[3][axis][i] = bottom.normal[axis][right];
+                normals[4][axis][i] = centres.normal[axis][c];
+            }
+        }
+        near.extend(lighting.terminators_near(&normals, 0.5));
+    }
+}
+
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
+    let size = setup.size as f32;
+    for chunk in 0..row.x.len() / LANES {
+        let at = chunk * LANES..(chunk + 1) * LANES;
+        let x: &Lanes = row.x[at.clone()].try_into().expect("a whole chunk");
+        let mut n: Lanes3 = [[0.0; LANES]; 3];
+        for i in 0..LANES {
+            let normal = matcap_normal(x[i], y, size, setup.flip);
+            (n[0][i], n[1][i], n[2][i]) = (normal.x, normal.y, normal.z);
+        }
+        let (light, specular) = setup.lighting.shade_lanes(&n);
+        let lit = match setup.texture {
+            None => light,
+            Some(texture) => {
+                let (mut u, mut v): (Lanes, Lanes) = ([0.0; LANES], [0.0; LANES]);
+                for i in 0..LANES {
+                    let sphere = setup.rotation.apply_transpose(V3::new(n[0][i], n[1][i], n[2][i]));
+                    (u[i], v[i]) = equirect_uv(sphere);
+                }
+                row.uv[0][at.clone()].copy_from_slice(&u);
+                row.uv[1][at.clone()].copy_from_slice(&v);
+                let t = texture.sample_lanes(&u, &v);
+                let mut lit = light;
+                for c in 0..3 {
+                    for i in 0..LANES {
+                        lit[c][i] = t[c][i] * light[c][i];
+                    }
+                }
+                lit
+            }
+        };
+        for c in 0..3 {
+            row.normal[c][at.clone()].copy_from_slice(&n[c]);
+            row.light[c][at.clone()].copy_from_slice(&light[c]);
+            row.lit[c][at.clone()].copy_from_slice(&lit[c]);
+            row.specular[c][at.clone()].copy_from_slice(&specular[c]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bake::ScalarScratch;
+    use crate::recipe::{Light, Material, Recipe, Samples};
+    use crate::texture::Texture;
+
+    /// The fast path against its scalar twin at f32: the same formulas, so the same values to
+    /// within the approximations' rounding (`pow_unit`'s 4e-6 relative).
+    #[test]
+    fn pixels_match_the_scalar_formulas() {
+        let texture = Texture::new(
+            37,
+            19,
+            (0..37 * 19)
+                .map(|i| [(i % 37) as f32 / 37.0, (i / 37) as f32 / 19.0, ((i * 7) % 11) as f32 / 11.0])
+                .collect(),
+        )
+        .unwrap();
+        let lights = vec![
+            Light::directional([-0.6, 0.6, 0.5], [1.0, 0.9, 0.8], 1.0),
+            Light::directional([0.0, 0.0, -1.0], [1.0; 3], 2.0),
+            Light::point([0.2, -1.5, 1.5], [1.0, 0.4, 0.2], 0.8),
+            Light::point([0.6, 0.0, 0.8], [0.5; 3], 3.0),
+            Light::point([0.0, 0.0, 0.0], [0.5; 3], 1.0),
+        ];
+        for (shininess, flip, rotation) in
+            [(0.0, false, [0.0; 3]), (37.0, true, [20.0, -70.0, 5.0]), (1e4, false, [-90.0, 0.0, 0.0])]
+        {
+            let recipe = Recipe {
+                size: 45,
+                samples: Samples::Fixed(3),
+                flip,
+                rotation,
+                material: Material { shininess, ..Material::default() },
+                lights: lights.clone(),
+                ..Recipe::default()
+            };
+            for texture in [None, Some(&texture)] {
+                let setup = Setup::<f32>::new(&recipe, texture);
+                let cols: Vec<u32> = (0..45).collect();
+                let (mut fast, mut slow) =
+                    ([vec![0.0; 45 * 3], vec![0.0; 45 * 3]], [vec![0.0; 45 * 3], vec![0.0; 45 * 3]]);
+                for r in 0..45 {
+                    let [fd, fs] = &mut fast;
+                    setup.pixels(r, &cols, 3, &mut RowScratch::default(), fd, fs);
+                    let [sd, ss] = &mut slow;
+                    setup.scalar_pixels(r, &cols, 3, &mut ScalarScratch::default(), sd, ss);
+                    for (f, s) in fast.iter().flatten().zip(slow.iter().flatten()) {
+                        assert!(f.is_finite() && (f - s).abs() <= 1e-5 * (1.0 + s.abs()), "row {r}: {f} vs {s}");
+                    }
+                }
+            }
+        }
+    }
+}
