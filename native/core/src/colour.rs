@@ -1,5 +1,7 @@
 //! The colour conventions (docs/conventions.md §5): the exact sRGB curve, nothing else.
 
+use crate::lanes::floor_i32;
+
 /// sRGB-encoded value in [0, 1] → linear light.
 #[inline]
 pub fn srgb_to_linear(e: f32) -> f32 {
@@ -25,8 +27,9 @@ impl CurveTable {
     #[inline(always)]
     fn at(&self, x: f32) -> f32 {
         let x = x * Self::STEPS as f32;
-        // i32, not usize: one instruction on x86-64. 0 ≤ x ≤ STEPS here.
-        let i = x as i32 as usize;
+        // 0 ≤ x ≤ STEPS here; the clamp lets the compiler drop the bounds checks, and
+        // `floor_i32`, unlike `as`, keeps loops over lanes vector code.
+        let i = floor_i32(x).clamp(0, Self::STEPS as i32) as usize;
         let (a, b) = (self.0[i], self.0[i + 1]);
         a + (b - a) * (x - i as f32)
     }

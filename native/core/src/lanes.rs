@@ -28,16 +28,38 @@ fn log2(x: f32) -> f32 {
     exponent as f32 + t * series * (2.0 / std::f32::consts::LN_2)
 }
 
-/// 2^y for y ≤ 0 (or a rounding above), to within 2e-7 relative; 0 below 2⁻¹²⁶ (no subnormals): 2^trunc(y) from the
-/// bits times e^(f ln 2) for the fraction f in (−1, 0] by its Taylor series to f⁹.
+/// The nearest integer to x (ties to even) for |x| < 2²², as a float and as an integer: adding
+/// 1.5·2²³ leaves it in the mantissa's low bits. Unlike a saturating `as i32`, which the
+/// compiler does one lane at a time, this is vector code.
+#[inline(always)]
+pub fn round_i32(x: f32) -> (f32, i32) {
+    const MAGIC: f32 = 12_582_912.0;
+    let t = x + MAGIC;
+    (t - MAGIC, t.to_bits() as i32 - MAGIC.to_bits() as i32)
+}
+
+/// ⌊x⌋ for |x| < 2²², as vector code (`round_i32`).
+#[inline(always)]
+pub fn floor_i32(x: f32) -> i32 {
+    let (nearest, i) = round_i32(x);
+    if nearest > x {
+        i - 1
+    } else {
+        i
+    }
+}
+
+/// 2^y for y ≤ 0 (or a rounding above), to within 2e-7 relative; 0 below 2⁻¹²⁶ (no
+/// subnormals): 2^round(y) from the bits times e^(f ln 2) for the rest f in [−½, ½] by its
+/// Taylor series to f⁷.
 #[inline(always)]
 fn exp2_nonpositive(y: f32) -> f32 {
     let tiny = y < -126.0;
     let y = if tiny { 0.0 } else { y };
-    let whole = y as i32;
-    let g = (y - whole as f32) * std::f32::consts::LN_2;
-    // e^g = 1 + g(1 + g/2(1 + g/3(… (1 + g/9)))).
-    let series = INVERSES.iter().rev().fold(1.0, |s, inv| 1.0 + g * s * inv);
+    let (nearest, whole) = round_i32(y);
+    // 2^f = Σ (f ln 2)^k / k!, to f⁷ (the next term is under 5e-9 for |f| ≤ ½).
+    let f = y - nearest;
+    let series = EXP2_TAYLOR.iter().rev().fold(0.0, |s, c| s * f + c);
     let scale = f32::from_bits(((whole + 127) as u32) << 23);
     if tiny {
         0.0
@@ -46,9 +68,17 @@ fn exp2_nonpositive(y: f32) -> f32 {
     }
 }
 
-/// 1/k for k = 1..9.
-const INVERSES: [f32; 9] =
-    [1.0, 1.0 / 2.0, 1.0 / 3.0, 1.0 / 4.0, 1.0 / 5.0, 1.0 / 6.0, 1.0 / 7.0, 1.0 / 8.0, 1.0 / 9.0];
+/// (ln 2)^k / k! for k = 0..7.
+const EXP2_TAYLOR: [f32; 8] = [
+    1.0,
+    std::f32::consts::LN_2,
+    0.240_226_5,
+    0.055_504_11,
+    0.009_618_129,
+    0.001_333_355_8,
+    0.000_154_035_3,
+    0.000_015_252_73,
+];
 
 /// x^e for x in [0, 1] and e ≥ 0 (a Phong lobe), to within 4e-6 relative wherever the result
 /// is above 1e-7; 0^0 = 1 as `powf` has it. Branch-free.
@@ -85,5 +115,16 @@ mod tests {
         }
         assert_eq!(pow_unit(0.0, 0.0), 1.0);
         assert_eq!(pow_unit(0.0, 1e-3), 0.0);
+    }
+
+    #[test]
+    fn floor_i32_is_floor() {
+        for x in [0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e-9, -1e-9, 4_194_303.5, -4_194_303.5, 16383.999] {
+            assert_eq!(floor_i32(x), x.floor() as i32, "{x}");
+        }
+        for i in 0..100_000 {
+            let x = (i as f32 - 50_000.0) * 0.0137;
+            assert_eq!(floor_i32(x), x.floor() as i32, "{x}");
+        }
     }
 }

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use crate::colour::SrgbDecoder;
 use crate::error::{Error, Result};
-use crate::lanes::{Lanes, Lanes3, LANES};
+use crate::lanes::{floor_i32, Lanes, Lanes3, LANES};
 use crate::real::{Real, V3};
 
 /// Largest texture side accepted from a file.
@@ -187,28 +187,25 @@ impl Texture {
             row0[i] = yi.clamp(0, h - 1) * w;
             row1[i] = (yi + 1).clamp(0, h - 1) * w;
         }
-        let mut rgb = [[0.0; LANES]; 3];
+        // The four taps' texels, gathered a lane at a time, then blended as vector code.
+        let mut taps = [[[0.0f32; LANES]; 3]; 4];
         for i in 0..LANES {
-            let t = |row: i32, x: i32| self.texels[(row + x) as usize];
-            let (a, b, c, d) = (t(row0[i], x0[i]), t(row0[i], x1[i]), t(row1[i], x0[i]), t(row1[i], x1[i]));
-            for ch in 0..3 {
-                let top = a[ch] * (1.0 - tx[i]) + b[ch] * tx[i];
-                let bottom = c[ch] * (1.0 - tx[i]) + d[ch] * tx[i];
+            let at = [row0[i] + x0[i], row0[i] + x1[i], row1[i] + x0[i], row1[i] + x1[i]];
+            for (tap, at) in taps.iter_mut().zip(at) {
+                let texel = self.texels[at as usize];
+                (tap[0][i], tap[1][i], tap[2][i]) = (texel[0], texel[1], texel[2]);
+            }
+        }
+        let mut rgb = [[0.0; LANES]; 3];
+        for ch in 0..3 {
+            let [a, b, c, d] = [&taps[0][ch], &taps[1][ch], &taps[2][ch], &taps[3][ch]];
+            for i in 0..LANES {
+                let top = a[i] * (1.0 - tx[i]) + b[i] * tx[i];
+                let bottom = c[i] * (1.0 - tx[i]) + d[i] * tx[i];
                 rgb[ch][i] = top * (1.0 - ty[i]) + bottom * ty[i];
             }
         }
         rgb
-    }
-}
-
-/// ⌊x⌋ for |x| < 2³¹, branch-free (truncation, less one below a negative non-integer).
-#[inline(always)]
-fn floor_i32(x: f32) -> i32 {
-    let t = x as i32;
-    if (t as f32) > x {
-        t - 1
-    } else {
-        t
     }
 }
 

@@ -17,13 +17,15 @@
 
 use std::ops::Range;
 
-use rayon::prelude::*;
+use multiversion::multiversion;
 
-use super::lanes::{terminators_near, RowScratch, SubSampleRow};
-use super::Setup;
+use super::lanes::{RowScratch, SubSampleRow};
+use super::{par_rows, Setup};
 use crate::colour::SrgbEncoder;
 use crate::geometry::BLENDER_MATCAP_SCALE;
+use crate::lanes::{Lanes, Lanes3, LANES};
 use crate::real::V3;
+use crate::shading::Lighting;
 use crate::texture::Texture;
 
 /// Sub-samples per axis for texture edges where the texture is magnified.
@@ -36,10 +38,9 @@ const SPREAD_CODES: f32 = 0.5;
 /// sub-samples half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
 
-/// One sub-sample: the lit colour (texture ⊙ (ambient + diffuse)), the specular,
-/// the light alone (ambient + diffuse) and the texture coordinate.
+/// One sub-sample, what the texture criterion reads: the specular, the light alone (ambient +
+/// diffuse) and the texture coordinate.
 struct Sample {
-    lit: V3<f32>,
     specular: V3<f32>,
     shade: V3<f32>,
     uv: (f32, f32),
@@ -47,76 +48,108 @@ struct Sample {
 
 impl Sample {
     fn of(row: &SubSampleRow, at: usize) -> Sample {
-        Sample {
-            lit: row.lit(at),
-            specular: row.specular(at),
-            shade: row.light(at),
-            uv: (row.uv[0][at], row.uv[1][at]),
-        }
-    }
-
-    fn combined(&self) -> V3<f32> {
-        self.lit + self.specular
+        Sample { specular: row.specular(at), shade: row.light(at), uv: (row.uv[0][at], row.uv[1][at]) }
     }
 }
 
 impl Setup<'_, f32> {
-    /// The first sub-samples of one row of pixels: at height `y`, `offsets.len()` sub-samples
-    /// a pixel at x = c + offset.
-    fn line(&self, y: f32, offsets: &[f32], row: &mut SubSampleRow) {
-        row.place(0..self.size as u32, offsets);
+    /// The sub-samples at (c + `dx`, `y`) for every column c.
+    fn line(&self, y: f32, dx: f32, row: &mut SubSampleRow) {
+        row.place(0..self.size as u32, &[dx]);
         self.evaluate(y, row);
     }
 
     /// Rows `rows` of both passes, adaptively sampled, rows in parallel (as `band`).
     pub fn adaptive_band(&self, rows: Range<usize>, diffuse: &mut [f32], specular: &mut [f32]) {
         let criterion = Criterion::new(self);
-        let row = self.size * 3;
-        diffuse.par_chunks_mut(row).zip(specular.par_chunks_mut(row)).zip(rows).for_each_init(
-            Refinement::default,
-            |work, ((d_row, s_row), r)| {
-                work.clear();
-                // The 2×2 sub-samples at (i + ½)/2, and the centres.
-                let [top, bottom, centres] = &mut work.lines;
-                self.line(r as f32 + 0.25, &[0.25, 0.75], top);
-                self.line(r as f32 + 0.75, &[0.25, 0.75], bottom);
-                self.line(r as f32 + 0.5, &[0.5], centres);
-                terminators_near(&self.lighting, top, bottom, centres, &mut work.terminators);
-                for c in 0..self.size {
-                    let first = [
-                        &Sample::of(top, 2 * c),
-                        &Sample::of(top, 2 * c + 1),
-                        &Sample::of(bottom, 2 * c),
-                        &Sample::of(bottom, 2 * c + 1),
-                    ];
-                    let centre = &Sample::of(centres, c);
-                    let w = 1.0 / first.len() as f32;
-                    let mean = |f: fn(&Sample) -> V3<f32>| first.iter().fold(V3::splat(0.0), |a, x| a + f(x)).scale(w);
-                    match criterion.refine(c, r, &first, centre, mean(Sample::combined), work.terminators[c]) {
-                        Some(k) => work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32),
-                        None => {
-                            let (d, s) = (mean(|x| x.lit), mean(|x| x.specular));
-                            d_row[c * 3..c * 3 + 3].copy_from_slice(&[d.x, d.y, d.z]);
-                            s_row[c * 3..c * 3 + 3].copy_from_slice(&[s.x, s.y, s.z]);
-                        }
-                    }
+        par_rows(self.size, rows, diffuse, specular, Refinement::default, |work, r, d_row, s_row| {
+            work.clear();
+            // The 2×2 sub-samples at (i + ½)/2, each a line of its own, and the centres, so that
+            // a pixel's first sub-samples share its index in every line.
+            for (line, (dx, dy)) in work.lines.iter_mut().zip(FIRST_SUBSAMPLES) {
+                self.line(r as f32 + dy, dx, line);
+            }
+            first_pass(&criterion, &self.lighting, &work.lines, r, d_row, s_row, &mut work.lighting_unconverged);
+            for c in 0..self.size {
+                let texture_level =
+                    self.texture.and_then(|texture| criterion.texture_level(texture, c, r, &work.lines));
+                // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
+                if let Some(k) = texture_level.max(work.lighting_unconverged[c].then_some(REFINED)) {
+                    work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32);
                 }
-                // The refined pixels of the row together, through the bake's staged path.
-                let Refinement { columns, scratch, diffuse, specular, .. } = work;
-                for (cols, k) in columns.iter().zip(LEVELS) {
-                    diffuse.resize(cols.len() * 3, 0.0);
-                    specular.resize(cols.len() * 3, 0.0);
-                    self.pixels(r, cols, k, scratch, diffuse, specular);
-                    for (p, &c) in cols.iter().enumerate() {
-                        let c = c as usize;
-                        d_row[c * 3..c * 3 + 3].copy_from_slice(&diffuse[p * 3..p * 3 + 3]);
-                        s_row[c * 3..c * 3 + 3].copy_from_slice(&specular[p * 3..p * 3 + 3]);
-                    }
+            }
+            // The refined pixels of the row together, through the bake's fast path.
+            let Refinement { columns, scratch, diffuse, specular, .. } = work;
+            for (cols, k) in columns.iter().zip(LEVELS) {
+                diffuse.resize(cols.len() * 3, 0.0);
+                specular.resize(cols.len() * 3, 0.0);
+                self.pixels(r, cols, k, scratch, diffuse, specular);
+                for (p, &c) in cols.iter().enumerate() {
+                    let c = c as usize;
+                    d_row[c * 3..c * 3 + 3].copy_from_slice(&diffuse[p * 3..p * 3 + 3]);
+                    s_row[c * 3..c * 3 + 3].copy_from_slice(&specular[p * 3..p * 3 + 3]);
                 }
-            },
-        );
+            }
+        });
     }
 }
+
+/// The first pass over row `r`, a chunk of pixels at a time: every pixel's 2×2 means (its
+/// answer unless it is refined) into `d_row` and `s_row`, and per pixel whether its lighting
+/// may not have converged (curvature, a terminator, a narrow highlight's core) into
+/// `unconverged`.
+// (Lane loops index several arrays at once.)
+#[allow(clippy::needless_range_loop)]
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+fn first_pass(
+    criterion: &Criterion,
+    lighting: &Lighting<f32>,
+    lines: &[SubSampleRow; 5],
+    r: usize,
+    d_row: &mut [f32],
+    s_row: &mut [f32],
+    unconverged: &mut Vec<bool>,
+) {
+    let size = d_row.len() / 3;
+    let encoder = SrgbEncoder::new();
+    unconverged.clear();
+    for chunk in 0..size.div_ceil(LANES) {
+        let at = chunk * LANES..(chunk + 1) * LANES;
+        let lanes = |values: &[f32]| -> Lanes { values[at.clone()].try_into().expect("a whole chunk") };
+        let normals: [Lanes3; 5] = std::array::from_fn(|k| std::array::from_fn(|axis| lanes(&lines[k].normal[axis])));
+        let (mut lit, mut specular): (Lanes3, Lanes3) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+        let mut curved = [false; LANES];
+        for axis in 0..3 {
+            let [a, b, c, d, centre] = std::array::from_fn(|k| lanes(&lines[k].lit[axis]));
+            let [sa, sb, sc, sd, s_centre] = std::array::from_fn(|k| lanes(&lines[k].specular[axis]));
+            for i in 0..LANES {
+                lit[axis][i] = (a[i] + b[i] + c[i] + d[i]) * 0.25;
+                specular[axis][i] = (sa[i] + sb[i] + sc[i] + sd[i]) * 0.25;
+                let (mean, centre) = (lit[axis][i] + specular[axis][i], centre[i] + s_centre[i]);
+                curved[i] |= 255.0 * (encoder.encode(mean) - encoder.encode(centre)).abs() > SPREAD_CODES;
+            }
+        }
+        let terminators = lighting.terminators_near(&normals, 0.5);
+        for i in 0..LANES {
+            let c = chunk * LANES + i;
+            if c < size {
+                let (mx, my) = criterion.m(c, r);
+                // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
+                let near_core =
+                    criterion.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
+                unconverged.push(curved[i] | terminators[i] | near_core);
+                for axis in 0..3 {
+                    d_row[c * 3 + axis] = lit[axis][i];
+                    s_row[c * 3 + axis] = specular[axis][i];
+                }
+            }
+        }
+    }
+}
+
+/// A pixel's first sub-samples, (x, y) offsets from its corner: the 2×2 strata's centres, then
+/// the pixel's centre.
+const FIRST_SUBSAMPLES: [(f32, f32); 5] = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75), (0.5, 0.5)];
 
 /// The sub-samples per axis a pixel may be refined to.
 const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
@@ -125,10 +158,10 @@ const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
 /// refine them.
 #[derive(Default)]
 struct Refinement {
-    /// A row's first sub-samples: the upper and lower 2×2 pairs and the centres.
-    lines: [SubSampleRow; 3],
-    /// Per pixel of the row: whether a terminator may cross it.
-    terminators: Vec<bool>,
+    /// A row's first sub-samples, a line per `FIRST_SUBSAMPLES`.
+    lines: [SubSampleRow; 5],
+    /// Per pixel of the row: whether its lighting may not have converged.
+    lighting_unconverged: Vec<bool>,
     columns: [Vec<u32>; LEVELS.len()],
     scratch: RowScratch,
     diffuse: Vec<f32>,
@@ -142,18 +175,17 @@ impl Refinement {
 }
 
 /// What the criterion needs beyond the samples, prepared once per bake.
-struct Criterion<'a> {
+struct Criterion {
     size: f32,
     flip: bool,
     /// One pixel in matcap coordinates m.
     pixel_m: f32,
-    texture: Option<&'a Texture>,
     /// Normal-space positions (N.xy) of narrow highlights' cores, and their reach.
     cores: Vec<([f32; 2], f32)>,
 }
 
-impl<'a> Criterion<'a> {
-    fn new(setup: &Setup<'a, f32>) -> Self {
+impl Criterion {
+    fn new(setup: &Setup<'_, f32>) -> Self {
         let size = setup.size as f32;
         let pixel_m = 1.0 / (BLENDER_MATCAP_SCALE as f32 * size);
         let cores = setup
@@ -163,40 +195,27 @@ impl<'a> Criterion<'a> {
             .filter(|(_, width)| width / pixel_m < NARROW_LOBE_PX)
             .map(|(half, width)| ([half.x, half.y], width + 2.0 * pixel_m))
             .collect();
-        Criterion { size, flip: setup.flip, pixel_m, texture: setup.texture, cores }
+        Criterion { size, flip: setup.flip, pixel_m, cores }
     }
 
-    /// The sub-samples per axis pixel (`c`, `r`) needs, or None when its first ones (whose
-    /// combined mean is `mean`) suffice; `terminator_near` is `terminators_near`'s answer.
-    fn refine(
-        &self,
-        c: usize,
-        r: usize,
-        first: &[&Sample],
-        centre: &Sample,
-        mean: V3<f32>,
-        terminator_near: bool,
-    ) -> Option<usize> {
+    /// Matcap coordinates m of pixel (`c`, `r`)'s centre.
+    #[inline(always)]
+    fn m(&self, c: usize, r: usize) -> (f32, f32) {
         let inv = 1.0 / BLENDER_MATCAP_SCALE as f32;
-        let mut mx = ((c as f32 + 0.5) / self.size - 0.5) * inv;
+        let mx = ((c as f32 + 0.5) / self.size - 0.5) * inv;
         let my = (0.5 - (r as f32 + 0.5) / self.size) * inv;
-        if self.flip {
-            mx = -mx;
+        (if self.flip { -mx } else { mx }, my)
+    }
+
+    /// The sub-samples per axis pixel (`c`, `r`) needs for its texture, or None when its first
+    /// ones (in `lines`, as the first pass has them) suffice.
+    fn texture_level(&self, texture: &Texture, c: usize, r: usize, lines: &[SubSampleRow; 5]) -> Option<usize> {
+        let (mx, my) = self.m(c, r);
+        if ((mx * mx + my * my).sqrt() - 1.0).abs() <= 1.5 * self.pixel_m {
+            return Some(FINEST);
         }
-        let mut texture_level = None;
-        if let Some(texture) = self.texture {
-            if ((mx * mx + my * my).sqrt() - 1.0).abs() <= 1.5 * self.pixel_m {
-                return Some(FINEST);
-            }
-            texture_level = self.texture_varies(texture, first, centre);
-        }
-        let curved = spread_codes([mean, centre.combined()].into_iter()) > SPREAD_CODES;
-        // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
-        let near_core =
-            || self.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
-        // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
-        let lighting_level = (curved || terminator_near || near_core()).then_some(REFINED);
-        texture_level.max(lighting_level)
+        let [a, b, d, e, centre] = lines.each_ref().map(|line| Sample::of(line, c));
+        self.texture_varies(texture, &[&a, &b, &d, &e], &centre)
     }
 
     /// The sub-samples per axis the texture under the pixel needs (the sub-samples' footprint

@@ -13,7 +13,6 @@ use super::Setup;
 use crate::geometry::{equirect_uv, matcap_normal};
 use crate::lanes::{Lanes, Lanes3, LANES};
 use crate::real::V3;
-use crate::shading::Lighting;
 
 /// One row of sub-samples, all at one height, in structure-of-arrays form: positions in, and
 /// what each stage leaves for the caller (the adaptive criterion reads all of it). Padded to
@@ -46,10 +45,6 @@ impl SubSampleRow {
 
     pub fn light(&self, at: usize) -> V3<f32> {
         V3::new(self.light[0][at], self.light[1][at], self.light[2][at])
-    }
-
-    pub fn lit(&self, at: usize) -> V3<f32> {
-        V3::new(self.lit[0][at], self.lit[1][at], self.lit[2][at])
     }
 
     pub fn specular(&self, at: usize) -> V3<f32> {
@@ -110,37 +105,6 @@ impl Setup<'_, f32> {
     }
 }
 
-/// Per pixel of a row whose first sub-samples are `top` and `bottom` (two a pixel) and
-/// `centres` (one), whether a light's terminator may cross it (`Lighting::terminators_near`).
-// (Lane loops index several arrays at once.)
-#[allow(clippy::needless_range_loop)]
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-pub(crate) fn terminators_near(
-    lighting: &Lighting<f32>,
-    top: &SubSampleRow,
-    bottom: &SubSampleRow,
-    centres: &SubSampleRow,
-    near: &mut Vec<bool>,
-) {
-    near.clear();
-    for chunk in 0..centres.x.len() / LANES {
-        let mut normals: [Lanes3; 5] = [[[0.0; LANES]; 3]; 5];
-        for i in 0..LANES {
-            let c = chunk * LANES + i;
-            for axis in 0..3 {
-                // Past the row's end (the padding) the indices stay inside the padded arrays.
-                let (left, right) = ((2 * c).min(top.x.len() - 2), (2 * c + 1).min(top.x.len() - 1));
-                normals[0][axis][i] = top.normal[axis][left];
-                normals[1][axis][i] = top.normal[axis][right];
-                normals[2][axis][i] = bottom.normal[axis][left];
-                normals[3][axis][i] = bottom.normal[axis][right];
-                normals[4][axis][i] = centres.normal[axis][c];
-            }
-        }
-        near.extend(lighting.terminators_near(&normals, 0.5));
-    }
-}
-
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
     let size = setup.size as f32;
@@ -185,7 +149,7 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bake::ScalarScratch;
+    use crate::bake::scalar::ScalarScratch;
     use crate::recipe::{Light, Material, Recipe, Samples};
     use crate::texture::Texture;
 
