@@ -22,7 +22,7 @@ use multiversion::multiversion;
 use super::lanes::{RowScratch, SubSampleRow};
 use super::{par_rows, Setup};
 use crate::colour::SrgbEncoder;
-use crate::geometry::BLENDER_MATCAP_SCALE;
+use crate::geometry::{equirect_uv, Rotation, BLENDER_MATCAP_SCALE};
 use crate::lanes::{Lanes, Lanes3, LANES};
 use crate::real::V3;
 use crate::shading::Lighting;
@@ -40,6 +40,7 @@ const NARROW_LOBE_PX: f32 = 8.0;
 
 /// One sub-sample, what the texture criterion reads: the specular, the light alone (ambient +
 /// diffuse) and the texture coordinate.
+#[derive(Clone, Copy)]
 struct Sample {
     specular: V3<f32>,
     shade: V3<f32>,
@@ -180,6 +181,7 @@ struct Criterion {
     flip: bool,
     /// One pixel in matcap coordinates m.
     pixel_m: f32,
+    rotation: Rotation<f32>,
     /// Normal-space positions (N.xy) of narrow highlights' cores, and their reach.
     cores: Vec<([f32; 2], f32)>,
 }
@@ -195,7 +197,7 @@ impl Criterion {
             .filter(|(_, width)| width / pixel_m < NARROW_LOBE_PX)
             .map(|(half, width)| ([half.x, half.y], width + 2.0 * pixel_m))
             .collect();
-        Criterion { size, flip: setup.flip, pixel_m, cores }
+        Criterion { size, flip: setup.flip, pixel_m, rotation: setup.rotation, cores }
     }
 
     /// Matcap coordinates m of pixel (`c`, `r`)'s centre.
@@ -211,10 +213,15 @@ impl Criterion {
     /// ones (in `lines`, as the first pass has them) suffice.
     fn texture_level(&self, texture: &Texture, c: usize, r: usize, lines: &[SubSampleRow; 5]) -> Option<usize> {
         let (mx, my) = self.m(c, r);
-        if ((mx * mx + my * my).sqrt() - 1.0).abs() <= 1.5 * self.pixel_m {
-            return Some(FINEST);
-        }
         let [a, b, d, e, centre] = lines.each_ref().map(|line| Sample::of(line, c));
+        let radius = (mx * mx + my * my).sqrt();
+        if (radius - 1.0).abs() <= 1.5 * self.pixel_m {
+            // At the rim the texture is squeezed without bound: the pixel's normals run out to
+            // the silhouette's, whose texel joins the footprint; detail there needs the most.
+            let silhouette = self.rotation.apply_transpose(V3::new(mx / radius, my / radius, 0.0));
+            let rim = Sample { uv: equirect_uv(silhouette), ..centre };
+            return self.texture_varies(texture, &[&a, &b, &d, &e, &rim], &centre).map(|_| FINEST);
+        }
         self.texture_varies(texture, &[&a, &b, &d, &e], &centre)
     }
 

@@ -53,11 +53,11 @@ impl SubSampleRow {
 }
 
 /// One thread's working arrays for `Setup::pixels`: a sub-sample row and the row's per-pixel
-/// sums (diffuse RGB, specular RGB).
+/// sums (diffuse R, G, B, specular R, G, B).
 #[derive(Default)]
 pub(crate) struct RowScratch {
     row: SubSampleRow,
-    sums: Vec<f32>,
+    sums: [Vec<f32>; 6],
 }
 
 impl Setup<'_, f32> {
@@ -79,27 +79,27 @@ impl Setup<'_, f32> {
     ) {
         let inv_k = 1.0 / k as f32;
         let offsets: Vec<f32> = (0..k).map(|i| (i as f32 + 0.5) * inv_k).collect();
-        let sums = &mut scratch.sums;
-        sums.clear();
-        sums.resize(cols.len() * 6, 0.0);
-        for j in 0..k {
-            let row = &mut scratch.row;
+        let RowScratch { row, sums } = scratch;
+        for sum in sums.iter_mut() {
+            sum.clear();
+            sum.resize(cols.len(), 0.0);
+        }
+        let n = cols.len() * k;
+        for dy in &offsets {
             row.place(cols.iter().copied(), &offsets);
-            self.evaluate(r as f32 + offsets[j], row);
-            for (p, sum) in sums.chunks_exact_mut(6).enumerate() {
-                for at in p * k..(p + 1) * k {
-                    for c in 0..3 {
-                        sum[c] += row.lit[c][at];
-                        sum[3 + c] += row.specular[c][at];
-                    }
+            self.evaluate(r as f32 + dy, row);
+            // A pixel's k sub-samples of this row are consecutive.
+            for (sum, pass) in sums.iter_mut().zip(row.lit.iter().chain(&row.specular)) {
+                for (total, samples) in sum.iter_mut().zip(pass[..n].chunks_exact(k)) {
+                    *total += samples.iter().sum::<f32>();
                 }
             }
         }
         let w = inv_k * inv_k;
-        for (p, sum) in sums.chunks_exact(6).enumerate() {
-            for c in 0..3 {
-                diffuse[p * 3 + c] = sum[c] * w;
-                specular[p * 3 + c] = sum[3 + c] * w;
+        for c in 0..3 {
+            for (p, (d, s)) in sums[c].iter().zip(&sums[3 + c]).enumerate() {
+                diffuse[p * 3 + c] = d * w;
+                specular[p * 3 + c] = s * w;
             }
         }
     }
