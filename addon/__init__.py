@@ -3,7 +3,7 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, lists, operators, paint_tool, preferences, presets, preview, properties, scene_tools, session, ui
+from . import batch, changes, lists, operators, paint_tool, preferences, presets, preview, properties, scene_tools, session, ui
 
 classes = (
     *preferences.classes,
@@ -23,6 +23,7 @@ def register():
     for cls in classes:
         bpy.utils.register_class(cls)
     properties.attach()
+    changes.register()
     preview.register()
     session.register()
     _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
@@ -34,6 +35,7 @@ def unregister():
     _command = None
     session.unregister()
     preview.unregister()
+    changes.unregister()
     properties.detach()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

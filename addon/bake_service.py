@@ -1,11 +1,11 @@
 """From a scene to a bake: the scene's recipe and texture, the bake, the install. The one
-place the operators, the scene tools and the live preview get them from, so that none of
-them imports another (data flows properties → recipe → bake → install)."""
+place the operators, the scene tools, the live preview and the live viewport get them from,
+so that none of them imports another (data flows properties → recipe → bake → install)."""
 
 import bpy
 import matcap_native
 
-from . import image_pixels, preferences, properties, recipe_convert, studio
+from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio
 
 
 def settings_of(scene):
@@ -57,3 +57,51 @@ def bake_and_install(scene) -> str:
     ValueError or OSError."""
     result = bake_scene(scene)
     return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
+
+
+class BackgroundBake:
+    """The scene's recipe baked on a worker thread whenever it or the texture changes, the
+    newest only (bake_worker); the texture's pixels are read and decoded when they change,
+    not with each recipe. `then(result)`, if given, runs on the worker thread after the bake
+    (the live viewport writes its file there) and its value is what `take` returns."""
+
+    def __init__(self, thread_name: str, then=None):
+        self._baker = bake_worker.LatestOnlyBaker(self._bake, thread_name)
+        self._then = then
+        self._submitted = None
+        # (texture key, bake keywords) of the decoded texture the bakes share.
+        self._texture = None
+
+    def _bake(self, recipe, **texture):
+        result = matcap_native.bake(recipe, **texture)
+        return result if self._then is None else self._then(result)
+
+    def submit(self, scene, recipe: dict) -> None:
+        """Bake `recipe` with the scene's texture unless that is what was submitted last.
+        Raises ValueError when the texture cannot be read."""
+        key = (recipe, changes.texture_key(scene))
+        if key == self._submitted:
+            return
+        # An edited Image too large for the timer to hash is read again each time.
+        if self._texture is None or self._texture[0] != key[1] or changes.unhashed_edit(scene):
+            self._texture = (key[1], texture_of(scene))
+        self._baker.submit(recipe, self._texture[1])
+        self._submitted = key
+
+    def forget(self) -> None:
+        """Bake the next recipe submitted even if it looks unchanged, its texture read again."""
+        self._submitted = self._texture = None
+
+    def busy(self) -> bool:
+        return self._baker.busy()
+
+    def take(self):
+        """The newest finished bake's result (or `then`'s value), or the ValueError or OSError
+        it raised, once; else None."""
+        finished = self._baker.take()
+        return None if finished is None else finished[1]
+
+    def wait(self) -> None:
+        """Let a bake under way finish (its result is dropped)."""
+        self._baker.wait()
+        self._baker.take()

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import bake_service, operators, preview
+from . import bake_service, changes, operators
 
 # Which list an operator acts on: (the owner's path from the scene settings, the owner's
 # collection property, the owner's active-index property).
@@ -40,7 +40,7 @@ class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
         return f"{properties.action.title()} ({properties.list.lower()})"
 
     def execute(self, context):
-        preview.schedule()
+        changes.notify()
         owner_path, collection, index_name = LISTS[self.list]
         index_owner = bake_service.settings_of(context.scene)
         for name in owner_path:

@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import bake_service, files, preferences, preview, recipe_convert, studio
+from . import bake_service, changes, files, preferences, recipe_convert, studio
 
 
 class _SceneOperator:
@@ -53,7 +53,7 @@ class MATCAP_OT_load_recipe(_SceneOperator, bpy.types.Operator, ImportHelper):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
-        preview.schedule()
+        changes.notify()
         return {"FINISHED"}
 
 

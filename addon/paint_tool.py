@@ -5,7 +5,7 @@ this tool added. The logic lives in `canvas_tool` (no bpy)."""
 
 import bpy
 
-from . import bake_service, canvas_tool, operators, preview, recipe_convert
+from . import bake_service, canvas_tool, changes, operators, recipe_convert
 
 # Shapes added while the texture comes from elsewhere would never show: the tool's poll
 # message and the Image Editor panel say so.
@@ -65,9 +65,9 @@ def _canvas(context, region_xy):
 
 
 def _refresh():
-    """Show the new shapes: repaint the texture Image and the live preview."""
+    """Show the new shapes: repaint the texture Image, the live preview and the live viewport."""
     bpy.ops.matcap.paint_to_image()
-    preview.schedule()
+    changes.notify()
 
 
 classes = (MATCAP_OT_paint_tool,)

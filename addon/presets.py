@@ -12,7 +12,7 @@ import bpy
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import bake_service, files, operators, preview, recipe_convert, studio
+from . import bake_service, changes, files, operators, recipe_convert, studio
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -88,7 +88,7 @@ class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
-        preview.schedule()
+        changes.notify()
         return {"FINISHED"}
 
 

@@ -18,7 +18,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from . import files, preview
+from . import changes, files
 
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
@@ -33,23 +33,23 @@ DEFAULT_SAMPLING = "ADAPTIVE" if DEFAULT["samples"] == "adaptive" else "FIXED"
 FIXED_SAMPLES = 4
 
 
-# Settings that are not part of the recipe, so changing them need not refresh the preview.
+# Settings that are not part of the recipe, so changing them need not bake again.
 _NOT_RECIPE = {
     "name", "initialized", "version", "installed_name", "active_light", "active_shape", "format",
     "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness",
 }
 
 
-def refreshes_preview(cls):
-    """Class decorator: every recipe property of `cls` refreshes the live preview when it
-    changes (nested groups have their own; collections are refreshed by the operators that
-    edit them)."""
+def notifies_changes(cls):
+    """Class decorator: every recipe property of `cls` tells the followers of changes (the
+    live preview, the live viewport; addon/changes.py) when it changes (nested groups have
+    their own; the operators that edit collections tell them)."""
     for name, prop in list(cls.__annotations__.items()):
         nested = prop.function is CollectionProperty or (
             prop.function is PointerProperty and issubclass(prop.keywords["type"], bpy.types.PropertyGroup))
         if name in _NOT_RECIPE or nested:
             continue
-        cls.__annotations__[name] = prop.function(**{**prop.keywords, "update": preview.on_change})
+        cls.__annotations__[name] = prop.function(**{**prop.keywords, "update": changes.on_update})
     return cls
 
 
@@ -76,7 +76,7 @@ def canvas_point(name, description, default):
                                default=default, min=-1e6, max=1e6)
 
 
-@refreshes_preview
+@notifies_changes
 class MATCAP_PG_light(bpy.types.PropertyGroup):
     type: EnumProperty(name="Type", description="How the light reaches the sphere", items=[
         ("DIRECTIONAL", "Directional", "Light from a direction, as from far away"),
@@ -91,7 +91,7 @@ class MATCAP_PG_light(bpy.types.PropertyGroup):
                              min=0.0, max=LEVEL, soft_max=10.0, default=1.0)
 
 
-@refreshes_preview
+@notifies_changes
 class MATCAP_PG_material(bpy.types.PropertyGroup):
     ka: FloatProperty(name="Ambient", description="Ambient coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["ka"])
     kd: FloatProperty(name="Diffuse", description="Diffuse coefficient", min=0.0, max=LEVEL, soft_max=1.0, default=_M["kd"])
@@ -103,7 +103,7 @@ class MATCAP_PG_material(bpy.types.PropertyGroup):
     specular: colour("Specular Color", _M["specular"], "Colour of the highlights (the texture never tints them)")
 
 
-@refreshes_preview
+@notifies_changes
 class MATCAP_PG_shape(bpy.types.PropertyGroup):
     type: EnumProperty(name="Type", description="Kind of shape", items=[
         ("POINT", "Point", "A round or square dot"),
@@ -136,7 +136,7 @@ class MATCAP_PG_shape(bpy.types.PropertyGroup):
                                   subtype="ANGLE", min=0.0, max=math.pi, default=math.radians(10.0))
 
 
-@refreshes_preview
+@notifies_changes
 class MATCAP_PG_painting(bpy.types.PropertyGroup):
     width: IntProperty(name="Width", description="Canvas width in pixels (longitude across)", min=1, max=8192, default=1024)
     height: IntProperty(name="Height", description="Canvas height in pixels (north pole at the top)", min=1, max=8192, default=512)
@@ -178,7 +178,7 @@ class MATCAP_PG_owner(bpy.types.PropertyGroup):
                              options={"HIDDEN"})
 
 
-@refreshes_preview
+@notifies_changes
 class MATCAP_PG_settings(bpy.types.PropertyGroup):
     name: StringProperty(name="Name", description="Name of the matcap; each bake installs a new version of it", default="matcap")
     initialized: BoolProperty(default=False, options={"HIDDEN"})

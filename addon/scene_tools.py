@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import bake_service, operators, preview, recipe_convert, scene_lights, studio
+from . import bake_service, changes, operators, recipe_convert, scene_lights, studio
 
 
 def _image(name: str, width: int, height: int):
@@ -142,7 +142,7 @@ class MATCAP_OT_use_scene_lights(operators._SceneOperator, bpy.types.Operator):
         settings = bake_service.settings_of(scene)
         settings.lights.clear()
         recipe_convert.add_lights(settings, scene_lights.view_lights(lights, view, centre, radius))
-        preview.schedule()
+        changes.notify()
         self.report({"INFO"}, f"Using {len(lights)} scene light(s)")
         return {"FINISHED"}
 

@@ -5,7 +5,7 @@ scenes, editing the texture Image. All of the add-on's app handlers live here.""
 import bpy
 from bpy.app.handlers import persistent
 
-from . import bake_service, preview, recipe_convert, studio
+from . import bake_service, changes, recipe_convert, studio
 
 
 def initialize_scenes() -> None:
@@ -21,13 +21,13 @@ def initialize_scenes() -> None:
 def _after_load(*_args) -> None:
     initialize_scenes()
     studio.reconcile(after_undo=False)
-    preview.refresh()
+    changes.refresh()
 
 
 @persistent
 def _after_undo_or_redo(*_args) -> None:
     studio.reconcile(after_undo=True)
-    preview.refresh()
+    changes.refresh()
 
 
 @persistent
@@ -44,7 +44,7 @@ def _after_save(filepath, *_args) -> None:
 def _after_depsgraph_update(scene, depsgraph) -> None:
     if not scene.matcap_creator.initialized:
         bake_service.settings_of(scene)  # a scene made since the last load
-    preview.on_depsgraph_update(scene, depsgraph)
+    changes.on_depsgraph_update(scene, depsgraph)
 
 
 _HANDLERS = (
@@ -64,7 +64,7 @@ def register() -> None:
     # written; load_post initialises those scenes.
     if isinstance(bpy.data, bpy.types.BlendData):
         initialize_scenes()
-    preview.refresh()
+    changes.refresh()
 
 
 def unregister() -> None:

@@ -193,6 +193,14 @@ def select(name: str, scenes) -> None:
         shading.studio_light = name
 
 
+def redraw_3d_views() -> None:
+    """Redraw the 3D views (their sidebar shows the preview and messages)."""
+    for window in bpy.context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+
+
 def remove_names(names) -> None:
     """Remove installed matcaps: each one's studio light and file in the user folder."""
     folder = user_matcap_dir()

@@ -230,7 +230,7 @@ def test_the_preview_refreshes_on_load_undo_and_scene_switch(scene, preview, tmp
     assert not scheduled(preview), "the same scene again: nothing to do"
 
 
-def test_the_preview_follows_painting_into_its_image_and_refused_colour_spaces(scene, preview):
+def test_the_preview_follows_painting_into_its_image_and_refused_colour_spaces(scene, preview, addon):
     import numpy as np
     import preview_driver
 
@@ -239,12 +239,12 @@ def test_the_preview_follows_painting_into_its_image_and_refused_colour_spaces(s
     settings.texture_source, settings.image = "IMAGE", image
     image.pixels.foreach_set(np.zeros(16 * 8 * 4, dtype=np.float32))
     preview_driver.run(preview)
-    preview.watch_image()
+    addon.changes.watch_image()
     dark = preview.pixels().copy()
     # Painting: pixels change without any property of ours changing.
     image.pixels.foreach_set(np.ones(16 * 8 * 4, dtype=np.float32))
     preview_driver.unschedule(preview)
-    preview.watch_image()
+    addon.changes.watch_image()
     assert scheduled(preview), "the timer saw the painted pixels"
     preview_driver.run(preview)
     assert preview.pixels().sum() > dark.sum() * 1.5, "the painted Image shows"
@@ -373,7 +373,7 @@ def test_settings_saved_in_degrees_are_migrated_to_radians(scene, addon, tmp_pat
     assert (circle["longitude"], circle["latitude"], circle["angular_radius"]) == (30.0, 45.0, 10.0)
 
 
-def test_the_preview_sees_the_first_stroke_into_a_clean_image(scene, preview, tmp_path):
+def test_the_preview_sees_the_first_stroke_into_a_clean_image(scene, preview, tmp_path, addon):
     import numpy as np
     import preview_driver
 
@@ -383,14 +383,14 @@ def test_the_preview_sees_the_first_stroke_into_a_clean_image(scene, preview, tm
     assert not image.is_dirty
     scene.matcap_creator.texture_source, scene.matcap_creator.image = "IMAGE", image
     preview_driver.run(preview)
-    preview.watch_image()
+    addon.changes.watch_image()
     preview_driver.unschedule(preview)
     image.pixels.foreach_set(np.ones(16 * 8 * 4, dtype=np.float32))
-    preview.watch_image()
+    addon.changes.watch_image()
     assert scheduled(preview), "the first stroke"
     preview_driver.run(preview)
-    preview.watch_image()
+    addon.changes.watch_image()
     assert not scheduled(preview), "nothing changed since"
     image.pixels.foreach_set(np.full(16 * 8 * 4, 0.5, dtype=np.float32))
-    preview.watch_image()
+    addon.changes.watch_image()
     assert scheduled(preview), "a later stroke"

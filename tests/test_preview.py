@@ -19,7 +19,7 @@ def test_the_baker_skips_to_the_newest_recipe(addon):
             release.wait(5)
         return recipe["n"]
 
-    baker = addon.preview.LatestOnlyBaker(slow_bake)
+    baker = addon.bake_worker.LatestOnlyBaker(slow_bake)
     baker.submit({"n": 0})
     assert started.wait(5)
     for n in range(1, 6):  # arrive while the first bake runs, as a dragged slider does
@@ -35,7 +35,7 @@ def test_errors_come_back_as_values_not_exceptions(addon):
     def failing(recipe):
         raise ValueError("material.shininess: must be between 0 and 1000000 (got -1)")
 
-    baker = addon.preview.LatestOnlyBaker(failing)
+    baker = addon.bake_worker.LatestOnlyBaker(failing)
     baker.submit({})
     baker.wait()
     _, outcome = baker.take()
@@ -90,7 +90,7 @@ def test_an_edited_image_too_large_to_hash_is_read_again_with_each_recipe(scene,
     import preview_driver
 
     preview = addon.preview
-    monkeypatch.setattr(preview, "HASHED_PIXELS", 16 * 8 - 1)
+    monkeypatch.setattr(addon.changes, "HASHED_PIXELS", 16 * 8 - 1)
     settings = scene.matcap_creator
     image = bpy.data.images.new("big", 16, 8)
     settings.texture_source, settings.image = "IMAGE", image
