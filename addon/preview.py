@@ -41,7 +41,9 @@ def _show(result) -> None:
     rgba = np.concatenate([srgb, np.ones((*srgb.shape[:2], 1), dtype=np.float32)], axis=-1)
     preview = _previews["matcap"]
     preview.image_size = (result.size, result.size)
-    preview.image_pixels_float = np.ascontiguousarray(rgba[::-1], dtype=np.float32).ravel()
+    # foreach_set copies the buffer at once; assigning the array converts it value by value
+    # (25 ms for 256², on the main thread).
+    preview.image_pixels_float.foreach_set(np.ascontiguousarray(rgba[::-1], dtype=np.float32).ravel())
 
 
 def tick():
