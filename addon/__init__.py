@@ -3,12 +3,15 @@ as Blender studio lights."""
 
 import bpy
 
-from . import batch, changes, lists, operators, paint_tool, preferences, presets, preview, properties, scene_tools, session, ui
+from . import (
+    batch, changes, lists, live, operators, paint_tool, preferences, presets, preview, properties, scene_tools, session, ui,
+)
 
 classes = (
     *preferences.classes,
     *properties.classes,
     *operators.classes,
+    *live.classes,
     *scene_tools.classes,
     *paint_tool.classes,
     *presets.classes,
@@ -25,6 +28,7 @@ def register():
     properties.attach()
     changes.register()
     preview.register()
+    live.register()
     session.register()
     _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
 
@@ -34,6 +38,7 @@ def unregister():
     bpy.utils.unregister_cli_command(_command)
     _command = None
     session.unregister()
+    live.unregister()
     preview.unregister()
     changes.unregister()
     properties.detach()

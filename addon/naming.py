@@ -20,6 +20,7 @@ PREFIX = "mcc_"
 EXTENSION = ".exr"
 _MAX_SLUG = 48
 _OWNER_HEX = 8
+_LIVE_PATTERN = re.compile(r"^mcc_live_[0-9a-f]{8}_[0-9]{6}\.exr$")
 # The owner and version are anchored at the end, so a slug may hold anything of [a-z0-9_].
 _PATTERN = re.compile(rf"^mcc_(?P<slug>[a-z0-9_]+)_(?P<owner>[0-9a-f]{{{_OWNER_HEX}}})_v(?P<version>[0-9]+)\.exr$")
 
@@ -53,6 +54,19 @@ def file_name(slug_text: str, owner: str, version: int) -> str:
     if version < 1:
         raise ValueError(f"version: must be at least 1 (got {version})")
     return f"{PREFIX}{slug_text}_{owner}_v{version:03d}{EXTENSION}"
+
+
+def live_file_name(run: str, number: int) -> str:
+    """The file name of the live viewport's `number`th temporary matcap in the Blender session
+    `run` (a new_owner id): a fresh name per update, since Blender caches images by name.
+    Never one of a baked version's names (`parse` gives None), and it sorts after Blender's
+    own matcaps like those."""
+    return f"{PREFIX}live_{run}_{number:06d}{EXTENSION}"
+
+
+def is_live(name: str) -> bool:
+    """Whether `name` is one of the live viewport's temporary matcaps (`live_file_name`)."""
+    return _LIVE_PATTERN.match(name) is not None
 
 
 def parse(name: str) -> Name | None:

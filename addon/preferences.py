@@ -1,11 +1,11 @@
 """The add-on's preferences: where exports go by default, the size and samples new scenes
-start with, and the bake backend."""
+start with, the live viewport's size, and the bake backend."""
 
 import os
 
 import bpy
 
-from . import properties
+from . import changes, properties
 
 
 class MATCAP_AP_preferences(bpy.types.AddonPreferences):
@@ -28,6 +28,11 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
         name="Default Samples", description="Sub-samples per axis new scenes start with, with Fixed sampling", min=1,
         max=16, default=properties.FIXED_SAMPLES,
     )
+    live_size: bpy.props.IntProperty(
+        name="Live Size", description="Side in pixels of the matcap Live shows in the 3D views while you edit "
+        "(larger is sharper but updates less often; Bake & Apply bakes at the scene's Size)", min=16, max=2048,
+        default=512, update=changes.on_update,
+    )
     backend: bpy.props.EnumProperty(
         name="Backend",
         description="Where bakes run",
@@ -45,6 +50,7 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
         row.prop(self, "default_size")
         row.prop(self, "default_sampling")
         row.prop(self, "default_samples")
+        layout.prop(self, "live_size")
         layout.prop(self, "backend")
 
 

@@ -1,11 +1,12 @@
-"""Keeping scenes, installed matcaps and the live preview in step with what Blender does
-around them: loading a file (File > New, File > Open), undo and redo, saving, switching
-scenes, editing the texture Image. All of the add-on's app handlers live here."""
+"""Keeping scenes, installed matcaps, the live preview and the live viewport in step with
+what Blender does around them: loading a file (File > New, File > Open), undo and redo,
+saving, switching scenes, editing the texture Image. All of the add-on's app handlers live
+here."""
 
 import bpy
 from bpy.app.handlers import persistent
 
-from . import bake_service, changes, recipe_convert, studio
+from . import bake_service, changes, live, recipe_convert, studio
 
 
 def initialize_scenes() -> None:
@@ -15,6 +16,12 @@ def initialize_scenes() -> None:
         if scene.matcap_creator.initialized:
             recipe_convert.migrate(scene.matcap_creator)
         bake_service.settings_of(scene)
+
+
+@persistent
+def _before_load(*_args) -> None:
+    # The temporary lights are this file's views' only: gone before another file opens.
+    live.stop()
 
 
 @persistent
@@ -32,12 +39,14 @@ def _after_undo_or_redo(*_args) -> None:
 
 @persistent
 def _before_save(filepath, *_args) -> None:
+    live.before_save(bpy.context.scene)
     studio.record_save(filepath)
 
 
 @persistent
 def _after_save(filepath, *_args) -> None:
     studio.after_save(filepath)
+    live.after_save()
 
 
 @persistent
@@ -48,6 +57,7 @@ def _after_depsgraph_update(scene, depsgraph) -> None:
 
 
 _HANDLERS = (
+    ("load_pre", _before_load),
     ("load_post", _after_load),
     ("undo_post", _after_undo_or_redo),
     ("redo_post", _after_undo_or_redo),

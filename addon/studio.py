@@ -47,6 +47,12 @@ def find(name: str):
     return None
 
 
+def fallback_matcap() -> str:
+    """The matcap Blender shows (and writes back) where one is missing: the first in
+    case-insensitive name order."""
+    return min(matcap_names(), key=str.lower, default="")
+
+
 def is_installed(name: str) -> bool:
     """Whether matcap `name` is a studio light whose file still exists."""
     light = find(name)
@@ -115,25 +121,27 @@ def start_matcap_for_preset(scene, preset: str) -> None:
     settings.owner.lineages = json.dumps(lineages)
 
 
-def _view_shadings():
+def view_shadings():
     for screen in bpy.data.screens:
         for area in screen.areas:
             yield from (space.shading for space in area.spaces if space.type == "VIEW_3D")
 
 
-def _shown(shading) -> str:
-    return shading.studio_light if shading.light == "MATCAP" else ""
+def shown(shading) -> str:
+    """The matcap a 3D view's or a scene's render shading shows, or '' (another lighting, or
+    Material Preview or Rendered mode, whose studio_light is a world's)."""
+    return shading.studio_light if (shading.type, shading.light) == ("SOLID", "MATCAP") else ""
 
 
 def referenced_names(at_last_save: bool = True, besides=None) -> set[str]:
     """Every matcap an open scene (but `besides`) or a 3D view points at, and, with
     `at_last_save`, what this file pointed at when it was last saved."""
-    names = {_shown(shading) for shading in _view_shadings()} if besides is None else set()
+    names = {shown(shading) for shading in view_shadings()} if besides is None else set()
     for scene in bpy.data.scenes:
         if scene == besides:
             continue
         settings = scene.matcap_creator
-        names |= {settings.installed_name, _shown(scene.display.shading)}
+        names |= {settings.installed_name, shown(scene.display.shading)}
         if at_last_save:
             names |= set(json.loads(settings.owner.saved_names or "[]"))
     return names - {""}
@@ -155,7 +163,7 @@ def install(result, display_name: str, owner: str, scene=None) -> str:
         raise OSError(f"{name}: Blender did not accept the matcap file")
     if scene is not None:
         older = set(naming.versions_of(owner, matcap_names())) - {name}
-        select(name, [s for s in bpy.data.scenes if s == scene or _shown(s.display.shading) in older])
+        select(name, [s for s in bpy.data.scenes if s == scene or shown(s.display.shading) in older])
         scene.matcap_creator.installed_name = name
     remove_versions(owner, keep={name})
     return name
@@ -175,22 +183,34 @@ def _active_view_shading():
     return None
 
 
-def select(name: str, scenes) -> None:
-    """Show matcap `name` in the render shading of `scenes` and in the 3D views that show a
-    matcap already, or, when none does, in the active view. A view in
-    Material Preview or Rendered mode is never switched. (Select before removing the light a
-    view shows: reading a missing one writes Blender's fallback back.)"""
-    solid = [s for s in _view_shadings() if s.type == "SOLID"]
+def matcap_views() -> list:
+    """The shadings of the 3D views a new matcap is shown in: those in Solid mode that show a
+    matcap already, or, when none does, the active view's if it is in Solid mode. A view in
+    Material Preview or Rendered mode is never switched, nor one that shows the live
+    viewport's matcap (Live puts the newest bake there when it is turned off)."""
+    solid = [s for s in view_shadings() if s.type == "SOLID"]
     views = [s for s in solid if s.light == "MATCAP"]
     if not views:
         active = _active_view_shading()
         views = [active] if active is not None and active.type == "SOLID" else []
-    for shading in [scene.display.shading for scene in scenes] + views:
-        if getattr(shading, "type", "SOLID") != "SOLID":
-            shading.type = "SOLID"
-        # studio_light only accepts a matcap name while the light mode is MATCAP.
-        shading.light = "MATCAP"
-        shading.studio_light = name
+    return [s for s in views if not naming.is_live(shown(s))]
+
+
+def show(shading, name: str) -> None:
+    """Show matcap `name` in a 3D view's or a scene's render shading."""
+    if shading.type != "SOLID":
+        shading.type = "SOLID"
+    # studio_light only accepts a matcap name while the light mode is MATCAP.
+    shading.light = "MATCAP"
+    shading.studio_light = name
+
+
+def select(name: str, scenes) -> None:
+    """Show matcap `name` in the render shading of `scenes` and in the `matcap_views`.
+    (Select before removing the light a view shows: reading a missing one writes Blender's
+    fallback back.)"""
+    for shading in [scene.display.shading for scene in scenes] + matcap_views():
+        show(shading, name)
 
 
 def redraw_3d_views() -> None:
@@ -201,12 +221,18 @@ def redraw_3d_views() -> None:
                 area.tag_redraw()
 
 
+def remove_lights(names) -> None:
+    """Remove the studio lights of these names (their files stay)."""
+    for name in names:
+        while (light := find(name)) is not None:
+            bpy.context.preferences.studio_lights.remove(light)
+
+
 def remove_names(names) -> None:
     """Remove installed matcaps: each one's studio light and file in the user folder."""
     folder = user_matcap_dir()
     for name in names:
-        while (light := find(name)) is not None:
-            bpy.context.preferences.studio_lights.remove(light)
+        remove_lights([name])
         path = os.path.join(folder, name)
         if os.path.isfile(path):
             os.remove(path)
@@ -247,7 +273,7 @@ def reconcile(after_undo: bool) -> None:
     whose matcap an undone bake replaced (the newer one is kept); with it the render shading
     and the 3D views that showed the old or missing one."""
     installed = [n for n in matcap_names() if is_installed(n)]
-    fallback = min(matcap_names(), key=str.lower, default="")
+    fallback = fallback_matcap()
     for scene in bpy.data.scenes:
         settings = scene.matcap_creator
         issued = _owners.get(scene.session_uid)
@@ -267,7 +293,7 @@ def reconcile(after_undo: bool) -> None:
         if not newest:
             continue
         # A shading that showed a missing light now reads as Blender's fallback.
-        for shading in [scene.display.shading, *_view_shadings()]:
+        for shading in [scene.display.shading, *view_shadings()]:
             if shading.light == "MATCAP" and shading.studio_light in (recorded, fallback):
                 shading.studio_light = newest
 

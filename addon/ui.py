@@ -1,9 +1,9 @@
 """The 3D Viewport sidebar's "MatCap" tab: collapsible sections for the texture, material,
-lights, sphere and output, and the Bake & Apply button."""
+lights, sphere and output, and the Bake & Apply and Live buttons."""
 
 import bpy
 
-from . import paint_tool, preview, studio
+from . import live, paint_tool, preview, studio
 
 
 class MATCAP_UL_lights(bpy.types.UIList):
@@ -52,7 +52,11 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         if preview.error:
             layout.label(text=preview.error, icon="ERROR")
         layout.prop(settings, "name")
-        layout.operator("matcap.bake_and_apply", icon="SHADING_SOLID")
+        row = layout.row(align=True)
+        row.operator("matcap.bake_and_apply", icon="SHADING_SOLID")
+        row.operator("matcap.live_toggle", text="Live", icon="REC", depress=live.is_on())
+        if live.error() and live.error() != preview.error:
+            layout.label(text=live.error(), icon="ERROR")
         if studio.is_installed(settings.installed_name):
             layout.label(text=settings.installed_name, icon="CHECKMARK")
         elif settings.installed_name:
