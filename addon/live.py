@@ -6,8 +6,9 @@ hands the recipe, at the preferences' Live Size with the recipe's own sampling, 
 thread (bake_service.BackgroundBake) that bakes it and writes it as a two-pass EXR into a
 temporary folder of its own (never the user's studio-light folder). Back on the main thread
 the file is loaded as a studio light under a fresh name (Blender caches a matcap's image by
-name), the 3D views that show the live matcap switch to it, and the previous light and its
-file are removed. Turning Live off, unregistering the add-on and loading a .blend remove
+name), the 3D views that show the live matcap switch to it, the previous light and its file
+are removed, and the sidebar's preview shows the same bake (it bakes none of its own while
+Live is on). Turning Live off, unregistering the add-on and loading a .blend remove
 every temporary light and the folder, and put the views back; quitting Blender removes the
 folder (docs/blender.md)."""
 
@@ -19,7 +20,7 @@ import tempfile
 
 import bpy
 
-from . import bake_service, changes, naming, operators, preferences, studio
+from . import bake_service, changes, naming, operators, preferences, preview, studio
 
 DEBOUNCE_S = 0.05
 POLL_S = 0.02
@@ -46,11 +47,12 @@ class _Session:
         # The shadings pointed elsewhere while the file is saved (before_save).
         self.saving: list[int] = []
 
-    def _write(self, result) -> str:
-        """On the worker thread: the bake as a new file in the folder (written atomically)."""
+    def _write(self, result):
+        """On the worker thread: the bake as a new file in the folder (written atomically).
+        Returns (the bake, the file's path)."""
         path = os.path.join(self.folder, naming.live_file_name(_RUN, next(_numbers)))
         result.save(path, "exr2")
-        return path
+        return result, path
 
 
 _session: _Session | None = None
@@ -116,17 +118,19 @@ def tick():
         session.bakes.submit(scene, live_recipe(scene))
     except ValueError as problem:
         session.error = str(problem)
+        preview.show_bake(problem)
     outcome = session.bakes.take()
     if isinstance(outcome, Exception):
         session.error = str(outcome)
+        preview.show_bake(outcome)
     elif outcome is not None:
+        result, path = outcome
         try:
-            _show(session, outcome)
+            _show(session, path)
             session.error = ""
         except OSError as problem:
             session.error = str(problem)
-    if outcome is not None:
-        studio.redraw_3d_views()
+        preview.show_bake(result)
     return POLL_S if session.bakes.busy() else None
 
 
@@ -149,6 +153,7 @@ def start(scene) -> None:
     global _session
     if _session is None:
         _session = _Session(scene)
+        preview.show_live_bakes(True)
         schedule()
 
 
@@ -194,6 +199,7 @@ def stop() -> None:
     _remove(session, [entry.name for entry in bpy.context.preferences.studio_lights
                       if entry.type == "MATCAP" and os.path.dirname(entry.path) == session.folder])
     shutil.rmtree(session.folder, ignore_errors=True)
+    preview.show_live_bakes(False)
     studio.redraw_3d_views()
 
 

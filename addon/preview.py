@@ -21,6 +21,10 @@ POLL_S = 0.02
 _bakes = bake_service.BackgroundBake("matcap-preview")
 _previews = None
 error = ""
+# While Live is on the preview shows the live viewport's bakes and bakes none of its own: one
+# bake per change serves both, and the live bakes get the machine (the preview's own, 3 to 4
+# of them to each live one while a slider is dragged, took 40 % of the live rate).
+_shows_live = False
 
 
 def preview_recipe(scene) -> dict:
@@ -36,43 +40,76 @@ def pixels() -> np.ndarray:
     return np.array(_previews["matcap"].image_pixels_float[:], dtype=np.float32)
 
 
+def _at_preview_size(linear: np.ndarray) -> np.ndarray:
+    """A bake of a multiple of SIZE (the live viewport's) averaged down to SIZE²; others as
+    they are (the icon is drawn at any size)."""
+    factor = linear.shape[0] // SIZE
+    if factor < 2 or linear.shape[0] != factor * SIZE:
+        return linear
+    # A sum of strided views: ten times faster here than a mean over two axes of a reshape.
+    total = np.zeros((SIZE, SIZE, 3), dtype=np.float32)
+    for row in range(factor):
+        for column in range(factor):
+            total += linear[row::factor, column::factor]
+    return total / (factor * factor)
+
+
 def _show(result) -> None:
-    srgb = matcap_native.linear_to_srgb(result.combined)
-    rgba = np.concatenate([srgb, np.ones((*srgb.shape[:2], 1), dtype=np.float32)], axis=-1)
+    linear = _at_preview_size(result.combined)
+    size = linear.shape[0]
+    rgba = np.ones((size, size, 4), dtype=np.float32)
+    rgba[..., :3] = matcap_native.linear_to_srgb(linear)[::-1]
     preview = _previews["matcap"]
-    preview.image_size = (result.size, result.size)
+    preview.image_size = (size, size)
     # foreach_set copies the buffer at once; assigning the array converts it value by value
     # (25 ms for 256², on the main thread).
-    preview.image_pixels_float.foreach_set(np.ascontiguousarray(rgba[::-1], dtype=np.float32).ravel())
+    preview.image_pixels_float.foreach_set(rgba.ravel())
+
+
+def show_bake(outcome) -> None:
+    """Show a finished bake, or the ValueError or OSError that came instead."""
+    global error
+    if isinstance(outcome, Exception):
+        error = str(outcome)
+    else:
+        error = ""
+        _show(outcome)
+    studio.redraw_3d_views()
 
 
 def tick():
     """The timer: submit the scene's current recipe if it changed, show a finished bake.
     Returns the next interval, or None when idle (the timer then stops)."""
-    global error
     scene = bpy.context.scene
-    if scene is None or _previews is None:
+    if scene is None or _previews is None or _shows_live:
         return None
     try:
         _bakes.submit(scene, preview_recipe(scene))
     except ValueError as problem:
-        error = str(problem)
-        studio.redraw_3d_views()
+        show_bake(problem)
     outcome = _bakes.take()
     if outcome is not None:
-        if isinstance(outcome, Exception):
-            error = str(outcome)
-        else:
-            error = ""
-            _show(outcome)
-        studio.redraw_3d_views()
+        show_bake(outcome)
     return POLL_S if _bakes.busy() else None
 
 
 def schedule() -> None:
     """Refresh the preview soon (after DEBOUNCE_S), unless a refresh is already on its way."""
-    if _previews is not None and not bpy.app.timers.is_registered(tick):
+    if _previews is not None and not _shows_live and not bpy.app.timers.is_registered(tick):
         bpy.app.timers.register(tick, first_interval=DEBOUNCE_S)
+
+
+def show_live_bakes(on: bool) -> None:
+    """With `on` (Live on), show only the bakes handed to `show_bake` and bake none; else
+    bake the preview's own again, starting now."""
+    global _shows_live
+    _shows_live = on
+    if on:
+        if bpy.app.timers.is_registered(tick):
+            bpy.app.timers.unregister(tick)
+        _bakes.wait()
+    else:
+        refresh()
 
 
 def refresh() -> None:

@@ -101,7 +101,8 @@ def _bake_and_write_ms(addon, scene) -> tuple[float, float]:
 
 def measure(updates: int = UPDATES, runs: int = RUNS) -> dict:
     """Live updates a second (median of `runs` drags of `updates` updates), untextured and
-    textured, at 512², with the main thread's share and the worker's steps in milliseconds."""
+    textured, at 512², with the main thread's share and the worker's steps in milliseconds.
+    Loads an empty home file first; Live is off and the Live Size as it was afterwards."""
     import bpy
 
     addon = _addon()

@@ -8,6 +8,7 @@ import tempfile
 import addon_utils
 import bpy
 import matcap_native
+import numpy as np
 import preview_driver
 import pytest
 from blender_dev import ADDON_MODULE, raise_error
@@ -269,6 +270,28 @@ def test_a_textured_recipe_decodes_its_image_once_while_the_recipe_changes(live,
         settings.material.shininess = shininess
         preview_driver.run(live)
     assert len(reads) == 1 and live.error() == ""
+
+
+def test_while_live_is_on_the_preview_shows_the_live_bake_and_bakes_none_of_its_own(live, views, addon, scene):
+    preview, settings = addon.preview, addon.bake_service.settings_of(scene)
+    turn_on(live)
+    preview_driver.unschedule(preview)
+    settings.material.shininess = 13.0
+    assert not bpy.app.timers.is_registered(preview.tick), "one bake serves both"
+    preview_driver.run(live)
+    live_bake = matcap_native.bake({**addon.bake_service.bake_recipe(scene), "size": 512})
+    averaged = live_bake.combined.reshape(256, 2, 256, 2, 3).mean(axis=(1, 3))
+    shown = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)[::-1, :, :3]
+    # The preview icon holds 8-bit values.
+    assert np.abs(shown - matcap_native.linear_to_srgb(averaged)).max() <= 1 / 255 and preview.error == ""
+    settings.lights[0].direction = (0.0, 0.0, 0.0)
+    preview_driver.run(live)
+    assert preview.error.startswith("lights[0].direction: must be non-zero") and preview.error == live.error()
+    settings.lights[0].direction = (0.0, 0.0, 1.0)
+    bpy.ops.matcap.live_toggle()
+    assert bpy.app.timers.is_registered(preview.tick), "Live off: the preview bakes its own again"
+    preview_driver.run(preview)
+    assert preview.error == "" and preview.pixels().size == preview.SIZE * preview.SIZE * 4
 
 
 def test_the_toggle_says_why_it_cannot_start_and_the_panel_shows_its_state(live, views, addon, scene):
