@@ -1,4 +1,5 @@
-"""The live preview: a 256² matcap in the sidebar that follows every property change.
+"""The live preview: a 256² matcap in the sidebar that follows every property change (while
+Live is on, it shows the live viewport's bakes instead of baking its own).
 
 Changes (addon/changes.py) only schedule a timer (debounce); the timer builds the recipe on
 the main thread and hands it to a background thread that bakes with the GIL released, always
