@@ -1,11 +1,12 @@
-"""Keeping scenes, installed matcaps and the live preview in step with what Blender does
-around them: loading a file (File > New, File > Open), undo and redo, saving, switching
-scenes, editing the texture Image. All of the add-on's app handlers live here."""
+"""Keeping scenes, installed matcaps, the live preview and the live viewport in step with
+what Blender does around them: loading a file (File > New, File > Open), undo and redo,
+saving, switching scenes, editing the texture Image. All of the add-on's app handlers live
+here."""
 
 import bpy
 from bpy.app.handlers import persistent
 
-from . import bake_service, preview, recipe_convert, studio
+from . import bake_service, changes, live, recipe_convert, studio
 
 
 def initialize_scenes() -> None:
@@ -18,36 +19,45 @@ def initialize_scenes() -> None:
 
 
 @persistent
+def _before_load(*_args) -> None:
+    # The temporary lights are this file's views' only: gone before another file opens.
+    live.stop()
+
+
+@persistent
 def _after_load(*_args) -> None:
     initialize_scenes()
     studio.reconcile(after_undo=False)
-    preview.refresh()
+    changes.refresh()
 
 
 @persistent
 def _after_undo_or_redo(*_args) -> None:
     studio.reconcile(after_undo=True)
-    preview.refresh()
+    changes.refresh()
 
 
 @persistent
 def _before_save(filepath, *_args) -> None:
+    live.before_save(bpy.context.scene)
     studio.record_save(filepath)
 
 
 @persistent
 def _after_save(filepath, *_args) -> None:
     studio.after_save(filepath)
+    live.after_save()
 
 
 @persistent
 def _after_depsgraph_update(scene, depsgraph) -> None:
     if not scene.matcap_creator.initialized:
         bake_service.settings_of(scene)  # a scene made since the last load
-    preview.on_depsgraph_update(scene, depsgraph)
+    changes.on_depsgraph_update(scene, depsgraph)
 
 
 _HANDLERS = (
+    ("load_pre", _before_load),
     ("load_post", _after_load),
     ("undo_post", _after_undo_or_redo),
     ("redo_post", _after_undo_or_redo),
@@ -64,7 +74,7 @@ def register() -> None:
     # written; load_post initialises those scenes.
     if isinstance(bpy.data, bpy.types.BlendData):
         initialize_scenes()
-    preview.refresh()
+    changes.refresh()
 
 
 def unregister() -> None:
