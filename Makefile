@@ -7,7 +7,7 @@ LTS_VENV := .venv-lts
 WHEEL_DIR := addon/wheels
 NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi')
 
-.PHONY: demo test wheel extension bench system-deps clean
+.PHONY: demo test wheel extension bench report system-deps clean
 
 demo: $(VENV)/.wheel system-deps
 	$(VPY) scripts/demo.py
@@ -20,6 +20,15 @@ test: $(VENV)/.wheel $(LTS_VENV)/.wheel system-deps
 bench:
 	cargo bench -p matcap_core --features reference
 	python3 scripts/bench_table.py
+
+# Speed against error, the seed's Gouraud sphere and Blender's renders, measured in one run on this
+# machine (about ten minutes): docs/speed.md, docs/images/speed_vs_error.png, the README's line.
+report: $(VENV)/.wheel $(VENV)/.report system-deps
+	$(VPY) scripts/report.py
+
+$(VENV)/.report: $(VENV)/.installed requirements-report.txt
+	$(VPY) -m pip install --quiet -r requirements-report.txt
+	touch $@
 
 wheel: $(VENV)/.wheel
 
