@@ -22,7 +22,7 @@ bench:
 	python3 scripts/bench_table.py
 
 # Speed against error, the seed's Gouraud sphere and Blender's renders, measured in one run on this
-# machine (about ten minutes): docs/speed.md, docs/images/speed_vs_error.png, the README's line.
+# machine (10–20 minutes on 2 cores): docs/speed.md, docs/images/speed_vs_error.png, the README's line.
 report: $(VENV)/.wheel $(VENV)/.report system-deps
 	$(VPY) scripts/report.py
 

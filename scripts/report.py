@@ -9,7 +9,7 @@ It measures, in this order (the phases never overlap, so none slows another):
 - what a Blender user does instead: a lit sphere rendered with Cycles and Workbench;
 - any section another part of the project measures, through a hook (`HOOKS`).
 
-    .venv/bin/python scripts/report.py            # measure everything (about 10 minutes on 2 cores)
+    .venv/bin/python scripts/report.py            # measure everything (10–20 minutes on 2 cores)
     .venv/bin/python scripts/report.py --redraw   # rewrite the docs from the last run's figures
 
 Run under the venv's Python (bpy, matcap_native and matplotlib); `make report` sets it up.
@@ -374,8 +374,8 @@ def how_measured(figures: dict) -> str:
   (RMSE ≤ 0.25, p99 ≤ 1 at 512²) is held by one test per case (`reference::tests::adaptive_*`)."""
 
 
-def fmt(value: float, digits: int = 3) -> str:
-    return f"{value:.{digits}f}"
+def fmt(error: float) -> str:
+    return f"{error:.3f}" if error >= 0.01 else f"{error:.1e}"
 
 
 def ms(value: float) -> str:
