@@ -242,7 +242,6 @@ def lit_sphere_scene():
     scene.world = bpy.data.worlds.new("ambient")
     scene.world.color = (0.05, 0.05, 0.06)
     material = bpy.data.materials.new("grey")
-    material.use_nodes = True
     bsdf = material.node_tree.nodes["Principled BSDF"]
     bsdf.inputs["Base Color"].default_value = (0.8, 0.78, 0.75, 1.0)
     bsdf.inputs["Roughness"].default_value = 0.3  # about Phong's shininess 200
