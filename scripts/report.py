@@ -240,7 +240,7 @@ def lit_sphere_scene():
     point.location = (0.2, -1.5, 1.5)
     scene.collection.objects.link(point)
     scene.world = bpy.data.worlds.new("ambient")
-    scene.world.color = (0.05, 0.05, 0.06)
+    scene.world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.05, 0.05, 0.06, 1.0)
     material = bpy.data.materials.new("grey")
     bsdf = material.node_tree.nodes["Principled BSDF"]
     bsdf.inputs["Base Color"].default_value = (0.8, 0.78, 0.75, 1.0)
