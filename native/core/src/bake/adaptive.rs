@@ -215,12 +215,16 @@ impl Criterion {
         let (mx, my) = self.m(c, r);
         let [a, b, d, e, centre] = lines.each_ref().map(|line| Sample::of(line, c));
         let radius = (mx * mx + my * my).sqrt();
-        if (radius - 1.0).abs() <= 1.5 * self.pixel_m {
+        let to_rim_px = (radius - 1.0).abs() / self.pixel_m;
+        if to_rim_px <= 1.5 {
             // At the rim the texture is squeezed without bound: the pixel's normals run out to
-            // the silhouette's, whose texel joins the footprint; detail there needs the most.
+            // the silhouette's, whose texel joins the footprint. Detail there needs the most
+            // sub-samples where the pixel holds the silhouette itself (its centre within about
+            // half a diagonal of it), and 8×8 next to it.
             let silhouette = self.rotation.apply_transpose(V3::new(mx / radius, my / radius, 0.0));
             let rim = Sample { uv: equirect_uv(silhouette), ..centre };
-            return self.texture_varies(texture, &[&a, &b, &d, &e, &rim], &centre).map(|_| FINEST);
+            let level = if to_rim_px <= 0.75 { FINEST } else { REFINED };
+            return self.texture_varies(texture, &[&a, &b, &d, &e, &rim], &centre).map(|_| level);
         }
         self.texture_varies(texture, &[&a, &b, &d, &e], &centre)
     }
@@ -241,11 +245,14 @@ impl Criterion {
         let (span_u, span_v) = ((du_hi - du_lo) * 2.0 * w, (v_hi - v_lo) * 2.0 * h);
         let (pad_u, pad_v) = ((du_hi - du_lo) * 0.5, (v_hi - v_lo) * 0.5);
         // A bilinear lookup at x reads the texels at floor(x·w − ½) and the next.
-        let x0 = (u0 + du_lo - pad_u) * w - 0.5;
-        let x1 = (u0 + du_hi + pad_u) * w + 0.5;
-        let y0 = (v_lo - pad_v) * h - 0.5;
-        let y1 = (v_hi + pad_v) * h + 0.5;
-        let (t_lo, t_hi) = texture.range(x0, x1, y0, y1);
+        let (x0, x1) = ((u0 + du_lo - pad_u) * w - 0.5, (u0 + du_hi + pad_u) * w - 0.5);
+        let (y0, y1) = ((v_lo - pad_v) * h - 0.5, (v_hi + pad_v) * h - 0.5);
+        if x0.floor() == x1.floor() && y0.floor() == y1.floor() {
+            // One bilinear cell holds the footprint (no texel centre inside it): there the
+            // texture is a smooth polynomial, which the curvature part judges with the light.
+            return None;
+        }
+        let (t_lo, t_hi) = texture.range(x0, x1 + 1.0, y0, y1 + 1.0);
         let lo = t_lo.hadamard(centre.shade) + centre.specular;
         let hi = t_hi.hadamard(centre.shade) + centre.specular;
         if spread_codes([lo, hi].into_iter()) <= SPREAD_CODES {
