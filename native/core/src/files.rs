@@ -1,22 +1,31 @@
 //! Matcap files (docs/conventions.md §5): PNG 8/16-bit sRGB, single-layer linear EXR, and the
-//! Blender two-pass EXR. Every write is atomic and never replaces a file unless asked.
+//! Blender two-pass EXR. Every file is written a band of rows at a time, so a recipe can be
+//! baked straight into one without its whole float passes in memory (`bake_to_file`); a
+//! whole bake (`save`) or image (`save_image`) is written the same way, from slices. Every
+//! write is atomic and never replaces a file unless asked.
 
+mod exr_writer;
+mod png_writer;
+
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
+use std::ops::Range;
 use std::path::Path;
 use std::str::FromStr;
 
-use exr::prelude::{
-    f16, AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, SpecificChannels, WritableImage,
-};
-use image::ImageEncoder;
-
-use crate::bake::Matcap;
-use crate::colour::{linear_to_srgb16, linear_to_srgb8};
+use crate::bake::{bake_rows, load_texture, Band, Matcap};
 use crate::error::{Error, Result};
+use crate::texture::Texture;
+use crate::Recipe;
+use exr_writer::Channel;
 
 /// The largest finite half float; brighter values are clamped to it in half-float files.
 pub(crate) const HALF_MAX: f32 = 65504.0;
+
+/// About how many floats of each image a band holds: 4 MiB, a few dozen rows of an 8192²
+/// matcap, where the whole image is 805 MB (RGB f32).
+const BAND_FLOATS: usize = 1 << 20;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
@@ -71,6 +80,82 @@ pub struct ImageRef<'a> {
     pub data: &'a [f32],
 }
 
+/// The size of the image (or images) a file holds: `channels` floats a pixel, 3 (RGB) or 4
+/// (RGBA).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Shape {
+    pub width: usize,
+    pub height: usize,
+    pub channels: usize,
+}
+
+impl Shape {
+    fn square_rgb(size: usize) -> Shape {
+        Shape { width: size, height: size, channels: 3 }
+    }
+
+    fn row_floats(self) -> usize {
+        self.width * self.channels
+    }
+
+    /// The floats of rows `rows`, in an image of this shape.
+    fn floats_of(self, rows: Range<usize>) -> Range<usize> {
+        rows.start * self.row_floats()..rows.end * self.row_floats()
+    }
+
+    /// How many rows a band holds: about `BAND_FLOATS` floats of an image, but at least four
+    /// rows for each thread, so that baking a band keeps them all busy (rows near the rim take
+    /// longer than others).
+    fn band_rows(self) -> usize {
+        (BAND_FLOATS / self.row_floats().max(1)).max(4 * rayon::current_num_threads())
+    }
+}
+
+/// Where a matcap file's rows come from, a band at a time.
+#[derive(Clone, Copy)]
+enum MatcapRows<'a> {
+    /// A whole bake in memory: its rows are borrowed.
+    Passes(Passes<'a>),
+    /// A validated recipe, each band baked when the file needs it (`bake_rows`).
+    Recipe(&'a Recipe, Option<&'a Texture>),
+}
+
+impl<'a> MatcapRows<'a> {
+    fn size(self) -> usize {
+        match self {
+            MatcapRows::Passes(passes) => passes.size,
+            MatcapRows::Recipe(recipe, _) => recipe.size as usize,
+        }
+    }
+
+    /// Rows `rows` of the diffuse and specular passes.
+    fn passes(self, rows: Range<usize>) -> [Cow<'a, [f32]>; 2] {
+        match self {
+            MatcapRows::Passes(p) => {
+                let at = Shape::square_rgb(p.size).floats_of(rows);
+                [Cow::Borrowed(&p.diffuse[at.clone()]), Cow::Borrowed(&p.specular[at])]
+            }
+            MatcapRows::Recipe(recipe, texture) => {
+                let Band { diffuse, specular, .. } = bake_rows(recipe, texture, rows);
+                [Cow::Owned(diffuse), Cow::Owned(specular)]
+            }
+        }
+    }
+
+    /// Rows `rows` of the combined image.
+    fn combined(self, rows: Range<usize>) -> Cow<'a, [f32]> {
+        match self {
+            MatcapRows::Passes(p) => Cow::Borrowed(&p.combined[Shape::square_rgb(p.size).floats_of(rows)]),
+            MatcapRows::Recipe(..) => {
+                let [diffuse, specular] = self.passes(rows);
+                let mut combined = diffuse.into_owned();
+                combined.iter_mut().zip(specular.iter()).for_each(|(c, s)| *c += s);
+                Cow::Owned(combined)
+            }
+        }
+    }
+}
+
 /// Write `passes` to `path` as `format`, atomically; an existing file is replaced only when
 /// `overwrite` is set. PNG and single-layer EXR hold the combined image.
 pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) -> Result<()> {
@@ -83,31 +168,37 @@ pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) ->
             ));
         }
     }
-    let size = passes.size;
+    write_matcap(MatcapRows::Passes(passes), path, format, overwrite, Shape::square_rgb(passes.size).band_rows())
+}
+
+/// Validate `recipe` and bake it straight into `path` as `format`, a band of rows at a time,
+/// atomically (as `save`): only a band of its passes is ever in memory. `texture`, when given,
+/// replaces the recipe's own. An existing file is refused before anything is baked.
+pub fn bake_to_file(
+    recipe: &Recipe,
+    texture: Option<&Texture>,
+    path: &Path,
+    format: Format,
+    overwrite: bool,
+) -> Result<()> {
+    recipe.validate()?;
+    let own = if texture.is_none() { load_texture(recipe)? } else { None };
+    let rows = MatcapRows::Recipe(recipe, texture.or(own.as_deref()));
+    write_matcap(rows, path, format, overwrite, Shape::square_rgb(recipe.size as usize).band_rows())
+}
+
+/// Write a matcap's rows as `format`, `band_rows` rows at a time.
+fn write_matcap(rows: MatcapRows<'_>, path: &Path, format: Format, overwrite: bool, band_rows: usize) -> Result<()> {
+    let shape = Shape::square_rgb(rows.size());
     if format != Format::BlenderExr {
-        let combined = ImageRef { width: size, height: size, channels: 3, data: passes.combined };
-        return save_image(combined, path, format, overwrite);
+        return write_image(shape, path, format, overwrite, band_rows, |r| rows.combined(r));
     }
-    write_atomic(path, overwrite, |out| {
-        let channel = |name: &str, buf: &[f32], c: usize| {
-            let half = buf.iter().skip(c).step_by(3).map(|v| f16::from_f32(v.clamp(0.0, HALF_MAX))).collect();
-            AnyChannel::new(name, FlatSamples::F16(half))
-        };
-        let channels = AnyChannels::sort(
-            ["R", "G", "B"]
-                .iter()
-                .enumerate()
-                .flat_map(|(c, rgb)| {
-                    [
-                        channel(&format!("diffuse.{rgb}"), passes.diffuse, c),
-                        channel(&format!("specular.{rgb}"), passes.specular, c),
-                    ]
-                })
-                .collect(),
-        );
-        let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
-        Image::from_layer(layer).write().to_buffered(out).map_err(Failure::from)
-    })
+    let channels = ["diffuse", "specular"]
+        .into_iter()
+        .enumerate()
+        .flat_map(|(image, pass)| Channel::rgb(image, shape.channels, move |rgb| format!("{pass}.{rgb}"), true))
+        .collect();
+    write_atomic(path, overwrite, |out| exr_writer::write(out, shape, channels, band_rows, |r| rows.passes(r).into()))
 }
 
 /// Write a linear image as PNG (sRGB-encoded colour, linear alpha) or single-layer float EXR.
@@ -129,54 +220,28 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
     if format == Format::BlenderExr {
         return Err(Error::invalid("format", "exr2 (two-pass) needs a matcap's diffuse and specular passes"));
     }
-    let alpha = |i: usize| channels == 4 && i % 4 == 3;
-    write_atomic(path, overwrite, |out| match format {
-        Format::Png8 => {
-            let bytes: Vec<u8> = data
-                .iter()
-                .enumerate()
-                .map(|(i, v)| if alpha(i) { (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8 } else { linear_to_srgb8(*v) })
-                .collect();
-            let colour = if channels == 4 { image::ExtendedColorType::Rgba8 } else { image::ExtendedColorType::Rgb8 };
-            write_png(out, width, height, &bytes, colour)
-        }
-        Format::Png16 => {
-            let bytes: Vec<u8> = data
-                .iter()
-                .enumerate()
-                .map(|(i, v)| if alpha(i) { (v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16 } else { linear_to_srgb16(*v) })
-                .flat_map(u16::to_ne_bytes)
-                .collect();
-            let colour = if channels == 4 { image::ExtendedColorType::Rgba16 } else { image::ExtendedColorType::Rgb16 };
-            write_png(out, width, height, &bytes, colour)
-        }
-        Format::Exr => {
-            let at = |p: exr::math::Vec2<usize>, c: usize| data[(p.y() * width + p.x()) * channels + c];
-            let result = if channels == 4 {
-                let pixels =
-                    SpecificChannels::rgba(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2), at(p, 3)));
-                let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
-                Image::from_layer(layer).write().to_buffered(out)
-            } else {
-                let pixels = SpecificChannels::rgb(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2)));
-                let layer = Layer::new((width, height), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
-                Image::from_layer(layer).write().to_buffered(out)
-            };
-            result.map_err(Failure::from)
-        }
-        Format::BlenderExr => unreachable!("rejected above"),
-    })
+    let shape = Shape { width, height, channels };
+    write_image(shape, path, format, overwrite, shape.band_rows(), |rows| Cow::Borrowed(&data[shape.floats_of(rows)]))
 }
 
-fn write_png(
-    out: &mut BufWriter<File>,
-    width: usize,
-    height: usize,
-    bytes: &[u8],
-    colour: image::ExtendedColorType,
-) -> std::result::Result<(), Failure> {
-    let encoder = image::codecs::png::PngEncoder::new(out);
-    encoder.write_image(bytes, width as u32, height as u32, colour).map_err(Failure::from)
+/// Write one image as PNG or single-layer EXR, `band_rows` rows at a time from `band(rows)`.
+fn write_image<'a>(
+    shape: Shape,
+    path: &Path,
+    format: Format,
+    overwrite: bool,
+    band_rows: usize,
+    mut band: impl FnMut(Range<usize>) -> Cow<'a, [f32]>,
+) -> Result<()> {
+    write_atomic(path, overwrite, |out| match format {
+        Format::Png8 => png_writer::write(out, shape, png::BitDepth::Eight, band_rows, band),
+        Format::Png16 => png_writer::write(out, shape, png::BitDepth::Sixteen, band_rows, band),
+        Format::Exr => {
+            let channels = Channel::rgb(0, shape.channels, str::to_owned, false).collect();
+            exr_writer::write(out, shape, channels, band_rows, |rows| vec![band(rows)])
+        }
+        Format::BlenderExr => unreachable!("a two-pass file holds two images: write_matcap writes it"),
+    })
 }
 
 /// Why writing a file's content failed: the system refused (a full disk), or the encoder did.
@@ -184,15 +249,6 @@ fn write_png(
 pub enum Failure {
     Io(std::io::Error),
     Encode(String),
-}
-
-impl From<image::ImageError> for Failure {
-    fn from(e: image::ImageError) -> Self {
-        match e {
-            image::ImageError::IoError(io) => Failure::Io(io),
-            other => Failure::Encode(other.to_string()),
-        }
-    }
 }
 
 impl From<exr::error::Error> for Failure {
@@ -253,12 +309,193 @@ pub fn write_atomic(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::recipe::Samples;
-    use crate::{bake, Recipe};
-    use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
+    use crate::colour::{linear_to_srgb16, linear_to_srgb8};
+    use crate::recipe::{Light, Samples};
+    use crate::{bake, bake_with_texture, Recipe};
+    use exr::prelude::{f16, read_all_flat_layers_from_file, AnyChannel, AnyChannels, FlatSamples, Image, Layer};
+    use exr::prelude::{Encoding, LayerAttributes, SpecificChannels, WritableImage};
+    use image::ImageEncoder;
+
+    const FORMATS: [Format; 4] = [Format::Png8, Format::Png16, Format::Exr, Format::BlenderExr];
 
     fn small() -> Matcap {
         bake(&Recipe { size: 16, samples: Samples::Fixed(1), ..Recipe::default() }).unwrap()
+    }
+
+    /// A matcap with HDR highlights (clamped in PNGs, kept in EXRs) and a texture.
+    fn textured(size: u32) -> (Recipe, Texture) {
+        let texels = (0..64).map(|i| [(i % 8) as f32 / 8.0, (i / 8) as f32 / 8.0, 0.25]).collect();
+        let recipe =
+            Recipe { size, lights: vec![Light::directional([0.3, 0.5, 1.0], [1.0; 3], 40.0)], ..Recipe::default() };
+        (recipe, Texture::new(8, 8, texels).unwrap())
+    }
+
+    /// The whole-image writers the streamed ones replace (the `image` crate's PNG encoder,
+    /// the `exr` crate's image writer), as `save` wrote every file before it streamed.
+    fn whole_image_file(m: &Matcap, path: &Path, format: Format) {
+        let mut out = BufWriter::new(File::create(path).unwrap());
+        let (size, data) = (m.size, &m.combined);
+        let png = |out: &mut BufWriter<File>, bytes: &[u8], colour| {
+            let encoder = image::codecs::png::PngEncoder::new(out);
+            encoder.write_image(bytes, size as u32, size as u32, colour).unwrap()
+        };
+        match format {
+            Format::Png8 => {
+                let bytes: Vec<u8> = data.iter().map(|v| linear_to_srgb8(*v)).collect();
+                png(&mut out, &bytes, image::ExtendedColorType::Rgb8)
+            }
+            Format::Png16 => {
+                let bytes: Vec<u8> = data.iter().flat_map(|v| linear_to_srgb16(*v).to_ne_bytes()).collect();
+                png(&mut out, &bytes, image::ExtendedColorType::Rgb16)
+            }
+            Format::Exr => {
+                let at = |p: exr::math::Vec2<usize>, c: usize| data[(p.y() * size + p.x()) * 3 + c];
+                let pixels = SpecificChannels::rgb(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2)));
+                let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
+                Image::from_layer(layer).write().to_buffered(&mut out).unwrap()
+            }
+            Format::BlenderExr => {
+                let channel = |name: String, buf: &[f32], c: usize| {
+                    let half = buf.iter().skip(c).step_by(3).map(|v| f16::from_f32(v.clamp(0.0, HALF_MAX))).collect();
+                    AnyChannel::new(name.as_str(), FlatSamples::F16(half))
+                };
+                let channels = AnyChannels::sort(
+                    ["R", "G", "B"]
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(c, rgb)| {
+                            [
+                                channel(format!("diffuse.{rgb}"), &m.diffuse, c),
+                                channel(format!("specular.{rgb}"), &m.specular, c),
+                            ]
+                        })
+                        .collect(),
+                );
+                let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
+                Image::from_layer(layer).write().to_buffered(&mut out).unwrap()
+            }
+        }
+        out.flush().unwrap();
+    }
+
+    /// Whether two files hold the same image: EXRs the same bytes, PNGs the same samples at
+    /// the same depth (the stream writer cuts the compressed data into other IDAT chunks).
+    fn assert_same_file(a: &Path, b: &Path, format: Format, case: &str) {
+        let (a_bytes, b_bytes) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+        if matches!(format, Format::Exr | Format::BlenderExr) {
+            assert!(a_bytes == b_bytes, "{case}: {format:?} files differ");
+            return;
+        }
+        let decode = |bytes: &[u8]| image::load_from_memory_with_format(bytes, image::ImageFormat::Png).unwrap();
+        let (a_image, b_image) = (decode(&a_bytes), decode(&b_bytes));
+        assert_eq!(a_image.color(), b_image.color(), "{case}");
+        assert!(a_image.as_bytes() == b_image.as_bytes(), "{case}: {format:?} pixels differ");
+    }
+
+    #[test]
+    fn every_format_is_the_whole_image_writers_file() {
+        let dir = tempfile::tempdir().unwrap();
+        for size in [1, 15, 40] {
+            let (recipe, texture) = textured(size);
+            let m = bake_with_texture(&recipe, Some(&texture));
+            for format in FORMATS {
+                let (whole, saved) = (dir.path().join("whole"), dir.path().join("saved"));
+                whole_image_file(&m, &whole, format);
+                save(m.passes(), &saved, format, true).unwrap();
+                assert_same_file(&whole, &saved, format, &format!("{size}²"));
+            }
+        }
+    }
+
+    #[test]
+    fn a_recipe_baked_band_by_band_writes_the_whole_bake_s_file() {
+        // Sizes that are and are not whole bands (and EXR blocks of 16 rows), one row, and bands
+        // of one row, of less than a block, and of more rows than the image.
+        let dir = tempfile::tempdir().unwrap();
+        for size in [1, 15, 16, 40] {
+            let (recipe, texture) = textured(size);
+            let m = bake_with_texture(&recipe, Some(&texture));
+            for format in FORMATS {
+                let whole = dir.path().join("whole");
+                save(m.passes(), &whole, format, true).unwrap();
+                for band_rows in [1, 7, 16, 17, 64] {
+                    let streamed = dir.path().join("streamed");
+                    write_matcap(MatcapRows::Recipe(&recipe, Some(&texture)), &streamed, format, true, band_rows)
+                        .unwrap();
+                    let case = format!("{size}², bands of {band_rows} rows");
+                    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap(), "{case}: {format:?}");
+                    write_matcap(MatcapRows::Passes(m.passes()), &streamed, format, true, band_rows).unwrap();
+                    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap(), "{case}: {format:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bake_to_file_writes_what_save_does_and_refuses_before_baking() {
+        let dir = tempfile::tempdir().unwrap();
+        let recipe = Recipe { size: 24, ..Recipe::default() };
+        for format in FORMATS {
+            let (saved, baked) = (dir.path().join("saved"), dir.path().join("baked"));
+            save(bake(&recipe).unwrap().passes(), &saved, format, true).unwrap();
+            bake_to_file(&recipe, None, &baked, format, true).unwrap();
+            assert!(std::fs::read(&saved).unwrap() == std::fs::read(&baked).unwrap(), "{format:?}");
+        }
+        let kept = dir.path().join("kept.png");
+        std::fs::write(&kept, b"precious").unwrap();
+        // Refused before the bake: a recipe whose texture file is missing fails on the texture
+        // first, so here the texture is valid and the file is what stops it.
+        let err = bake_to_file(&recipe, None, &kept, Format::Png8, false).unwrap_err();
+        assert!(matches!(err, Error::Exists { .. }), "{err}");
+        assert_eq!(std::fs::read(&kept).unwrap(), b"precious");
+        let bad = Recipe { size: 0, ..Recipe::default() };
+        let err = bake_to_file(&bad, None, &dir.path().join("bad.png"), Format::Png8, false).unwrap_err();
+        assert!(err.to_string().starts_with("size: "), "{err}");
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert!(!names.iter().any(|n| n.to_string_lossy().ends_with(".part")), "{names:?}");
+    }
+
+    #[test]
+    fn writers_ask_for_each_band_once_top_to_bottom() {
+        let dir = tempfile::tempdir().unwrap();
+        let shape = Shape { width: 3, height: 40, channels: 4 };
+        let data = vec![0.5; 3 * 40 * 4];
+        for (format, band_rows, expected) in [
+            (Format::Png8, 7, vec![0..7, 7..14, 14..21, 21..28, 28..35, 35..40]),
+            (Format::Exr, 7, vec![0..16, 16..32, 32..40]),
+            (Format::Exr, 17, vec![0..32, 32..40]),
+        ] {
+            let mut asked = Vec::new();
+            let path = dir.path().join("m");
+            write_image(shape, &path, format, true, band_rows, |rows| {
+                asked.push(rows.clone());
+                Cow::Borrowed(&data[shape.floats_of(rows)])
+            })
+            .unwrap();
+            assert_eq!(asked, expected, "{format:?}");
+        }
+        // An 8192² band is a few MB of each pass, not the 805 MB image.
+        let rows = Shape::square_rgb(8192).band_rows();
+        let band_bytes = rows * 8192 * 3 * 4;
+        assert!(band_bytes <= 8 << 20 || rows == 4 * rayon::current_num_threads(), "{rows} rows");
+    }
+
+    #[test]
+    fn rgba_images_stream_as_the_whole_image_writers_wrote_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let (width, height) = (5, 19);
+        let data: Vec<f32> = (0..width * height * 4).map(|i| (i % 23) as f32 / 11.0).collect();
+        let image = ImageRef { width, height, channels: 4, data: &data };
+        let png = dir.path().join("m.png");
+        save_image(image, &png, Format::Png16, false).unwrap();
+        let decoded = image::open(&png).unwrap().into_rgba16();
+        for (i, (got, v)) in decoded.as_raw().iter().zip(&data).enumerate() {
+            let want = if i % 4 == 3 { (v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16 } else { linear_to_srgb16(*v) };
+            assert_eq!(*got, want, "sample {i}");
+        }
+        let exr = dir.path().join("m.exr");
+        save_image(image, &exr, Format::Exr, false).unwrap();
+        assert_eq!(image::open(&exr).unwrap().into_rgba32f().as_raw(), &data);
     }
 
     #[test]
