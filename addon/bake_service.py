@@ -51,6 +51,13 @@ def bake_scene(scene):
     return matcap_native.bake(bake_recipe(scene), **texture_of(scene))
 
 
+def export_scene(scene, path: str, format: str, overwrite: bool) -> None:
+    """Bake the scene's recipe straight into the file `path` as `format`, a band of rows at a
+    time (the whole float passes are never in memory). Raises ValueError or OSError
+    (FileExistsError for an existing file unless `overwrite`)."""
+    matcap_native.bake_to_file(bake_recipe(scene), path, format, overwrite=overwrite, **texture_of(scene))
+
+
 def bake_and_install(scene) -> str:
     """Bake the scene's recipe and install it as a studio light of the scene's own (shown in
     `scene` and the 3D views that show a matcap); records and returns its name. Raises

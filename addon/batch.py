@@ -101,10 +101,22 @@ def _out_folder_problem(path: str):
     return None
 
 
+class _Recipe:
+    """A recipe standing in for the bake `studio.install` saves: its `save` bakes the recipe
+    straight into the file, as the batch writes every file, so no whole bake is ever held."""
+
+    def __init__(self, recipe: dict):
+        self.recipe = recipe
+
+    def save(self, path, format="png", overwrite=False):
+        matcap_native.bake_to_file(self.recipe, path, format, overwrite=overwrite)
+
+
 def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
     """Bake each file of `paths` (its recipe from `read(path)`, its output named
-    `name_of(path)`) with parsed `args`; `install(result, name, path)` registers a studio
-    light."""
+    `name_of(path)`) with parsed `args`, straight into its file (the whole float passes of an
+    8192² bake are never in memory); `install(bake, name, path)` registers a studio light from
+    `bake`, which saves as a BakeResult does."""
     out, err = sys.stdout, sys.stderr
     # Checked before anything is written: with --overwrite the second would replace the
     # first's output, without it the batch would stop half done.
@@ -126,9 +138,8 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
             recipe = read(path)
             if args.size is not None:
                 recipe["size"] = args.size
-            result = matcap_native.bake(recipe)
-            result.save(target, args.format, overwrite=args.overwrite)
-            installed = f", installed as {install(result, stem, path)}" if install else ""
+            matcap_native.bake_to_file(recipe, target, args.format, overwrite=args.overwrite)
+            installed = f", installed as {install(_Recipe(recipe), stem, path)}" if install else ""
         except (ValueError, OSError) as error:
             failures += 1
             print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
@@ -153,7 +164,7 @@ def execute(argv) -> int:
 
         # Each recipe file owns its installs: a re-run replaces its last one, and leaves the
         # other recipes' and every project's own alone.
-        install = lambda result, name, path: studio.install(result, name, naming.owner_of_file(path))  # noqa: E731
+        install = lambda bake, name, path: studio.install(bake, name, naming.owner_of_file(path))  # noqa: E731
     if args.command == "presets":
         from . import presets
 

@@ -112,7 +112,7 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     def execute(self, context):
         path = files.with_extension(self.filepath, self.format)
         try:
-            bake_service.bake_scene(context.scene).save(path, self.format, overwrite=self.overwrite)
+            bake_service.export_scene(context.scene, path, self.format, self.overwrite)
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

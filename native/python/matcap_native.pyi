@@ -63,6 +63,20 @@ def bake(
     values in [0, 1] with ``texture_srgb``) replaces the recipe's own texture. Files named in
     the recipe are decoded once while unchanged."""
 
+def bake_to_file(
+    recipe: Mapping[str, Any] | str,
+    path: str | PathLike[str],
+    format: Format = "png",
+    overwrite: bool = False,
+    texture: Texture | npt.NDArray[np.float32] | None = None,
+    texture_srgb: bool = False,
+) -> None:
+    """Validate a recipe and bake it straight into a file, a band of rows at a time: the file
+    ``bake(recipe).save(path, format, overwrite)`` writes, without the whole float passes in
+    memory (an 8192² two-pass EXR needs tens of MB, not three 805 MB arrays). Written
+    atomically; FileExistsError, before anything is baked, unless ``overwrite``. ``texture``
+    and ``texture_srgb`` are as for ``bake``. The GIL is released while baking and writing."""
+
 @overload
 def paint(spec: Mapping[str, Any] | str, srgb8: Literal[False] = False) -> npt.NDArray[np.float32]: ...
 @overload

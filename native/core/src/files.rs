@@ -268,6 +268,9 @@ pub fn write_atomic(
     overwrite: bool,
     write: impl FnOnce(&mut BufWriter<File>) -> std::result::Result<(), Failure>,
 ) -> Result<()> {
+    if path.as_os_str().is_empty() {
+        return Err(Error::invalid("path", "is empty: name the file to write"));
+    }
     if path.is_dir() {
         let errno = crate::error::errno_of(std::io::ErrorKind::IsADirectory);
         return Err(Error::File { path: path.to_path_buf(), message: "is a folder, not a file".into(), errno });
@@ -640,5 +643,7 @@ mod tests {
             .to_string()
             .starts_with("combined: "));
         assert!("tiff".parse::<Format>().unwrap_err().to_string().starts_with("format: unknown format"));
+        let err = save(m.passes(), Path::new(""), Format::Png8, false).unwrap_err();
+        assert!(matches!(err, Error::Invalid { .. }) && err.to_string().starts_with("path: "), "{err}");
     }
 }

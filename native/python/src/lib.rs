@@ -333,6 +333,25 @@ impl PyTexture {
     }
 }
 
+/// A bake's `texture` argument: a `Texture`, or a float32 (height, width, 3 or 4) array with
+/// row 0 = the top, linear light or sRGB-encoded values in [0, 1] with `texture_srgb`, decoded
+/// for this bake only. None: the recipe's own texture.
+fn texture_argument(
+    py: Python<'_>,
+    texture: Option<&Bound<'_, PyAny>>,
+    texture_srgb: bool,
+) -> PyResult<Option<Arc<Texture>>> {
+    let Some(t) = texture.filter(|t| !t.is_none()) else { return Ok(None) };
+    match t.cast::<PyTexture>() {
+        Ok(_) if texture_srgb => Err(to_py(Error::invalid(
+            "texture_srgb",
+            "a Texture is decoded already: give srgb to Texture(...) instead",
+        ))),
+        Ok(decoded) => Ok(Some(decoded.get().texture.clone())),
+        Err(_) => Ok(Some(PyTexture::new(py, t, texture_srgb)?.texture)),
+    }
+}
+
 /// Bake a recipe (dict or JSON string); the GIL is released while baking. `texture`, a
 /// `Texture` or a float32 (height, width, 3 or 4) array with row 0 = the top, replaces the
 /// recipe's own; an array is linear light, or sRGB-encoded values in [0, 1] with
@@ -346,19 +365,7 @@ fn bake(
     texture_srgb: bool,
 ) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
-    let texture = match texture.filter(|t| !t.is_none()) {
-        None => None,
-        Some(t) => match t.cast::<PyTexture>() {
-            Ok(_) if texture_srgb => {
-                return Err(to_py(Error::invalid(
-                    "texture_srgb",
-                    "a Texture is decoded already: give srgb to Texture(...) instead",
-                )))
-            }
-            Ok(decoded) => Some(decoded.get().texture.clone()),
-            Err(_) => Some(PyTexture::new(py, t, texture_srgb)?.texture),
-        },
-    };
+    let texture = texture_argument(py, texture, texture_srgb)?;
     let m = py
         .detach(|| match &texture {
             Some(texture) => Ok(matcap_core::bake_with_texture(&recipe, Some(texture))),
@@ -371,6 +378,27 @@ fn bake(
         specular: read_only_array(py, m.size, m.specular)?,
         combined: read_only_array(py, m.size, m.combined)?,
     })
+}
+
+/// Bake a recipe straight into a file, a band of rows at a time, so that its whole float
+/// passes are never in memory; the file is as `bake(recipe).save(path, format, overwrite)`
+/// writes it. `texture` and `texture_srgb` are as for `bake`. The GIL is released while
+/// baking and writing.
+#[pyfunction]
+#[pyo3(signature = (recipe, path, format = "png", overwrite = false, texture = None, texture_srgb = false))]
+fn bake_to_file(
+    py: Python<'_>,
+    recipe: &Bound<'_, PyAny>,
+    path: PathBuf,
+    format: &str,
+    overwrite: bool,
+    texture: Option<&Bound<'_, PyAny>>,
+    texture_srgb: bool,
+) -> PyResult<()> {
+    let recipe = recipe_of(recipe)?;
+    let format: Format = format.parse().map_err(to_py)?;
+    let texture = texture_argument(py, texture, texture_srgb)?;
+    py.detach(|| files::bake_to_file(&recipe, texture.as_deref(), &path, format, overwrite)).map_err(to_py)
 }
 
 /// Paint a texture: float32 (height, width, 4), linear light, straight alpha, row 0 = top;
@@ -446,6 +474,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<BakeResult>()?;
     m.add_class::<PyTexture>()?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
+    m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;
     m.add_function(wrap_pyfunction!(paint, m)?)?;
     m.add_function(wrap_pyfunction!(save_image, m)?)?;
     m.add_function(wrap_pyfunction!(linear_to_srgb, m)?)?;

@@ -22,6 +22,21 @@ pub(super) fn write<'a>(
     shape: Shape,
     depth: BitDepth,
     band_rows: usize,
+    band: impl FnMut(Range<usize>) -> Cow<'a, [f32]>,
+) -> Result<(), Failure> {
+    let mut file = FirstError { out, error: None };
+    let written = write_rows(&mut file, shape, depth, band_rows, band);
+    match file.error {
+        Some(system) if written.is_err() => Err(Failure::Io(system)),
+        _ => written,
+    }
+}
+
+fn write_rows<'a>(
+    out: impl Write,
+    shape: Shape,
+    depth: BitDepth,
+    band_rows: usize,
     mut band: impl FnMut(Range<usize>) -> Cow<'a, [f32]>,
 ) -> Result<(), Failure> {
     let mut encoder = png::Encoder::new(out, shape.width as u32, shape.height as u32);
@@ -41,6 +56,32 @@ pub(super) fn write<'a>(
     stream.finish()?;
     writer.finish()?;
     Ok(())
+}
+
+/// The file under the encoder, keeping the first error the system gave: the png crate's
+/// stream writer hands write errors back re-made, without the system's error number (a full
+/// disk must still say ENOSPC).
+struct FirstError<W> {
+    out: W,
+    error: Option<std::io::Error>,
+}
+
+impl<W> FirstError<W> {
+    fn keep(&mut self, error: std::io::Error) -> std::io::Error {
+        let passed_on = std::io::Error::from(error.kind());
+        self.error.get_or_insert(error);
+        passed_on
+    }
+}
+
+impl<W: Write> Write for FirstError<W> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.out.write(bytes).map_err(|e| self.keep(e))
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush().map_err(|e| self.keep(e))
+    }
 }
 
 /// A band's floats as PNG sample bytes: colour sRGB-encoded, alpha (the 4th of 4 channels)
