@@ -55,6 +55,18 @@ def test_install_registers_studio_lights_owned_by_each_recipe_file(addon, recipe
     assert f"mcc_clay_{owner}_v002.exr" in names and f"mcc_clay_{owner}_v001.exr" not in names and gloss in names
 
 
+def test_install_beside_another_format_installs_the_two_pass_file(addon, recipes, tmp_path, scene, user_matcaps, capsys):
+    import matcap_native
+
+    good, _, _ = recipes
+    out = tmp_path / "o"
+    assert addon.batch.execute(["bake", str(good), "--out", str(out), "--format", "png", "--install"]) == 0
+    installed = capsys.readouterr().out.split("installed as ")[1].split(")")[0]
+    assert (out / "clay.png").read_bytes()[:4] == b"\x89PNG"
+    matcap_native.bake(json.loads(matcap_native.read_recipe(good))).save(tmp_path / "whole.exr", "exr2")
+    assert (user_matcaps / installed).read_bytes() == (tmp_path / "whole.exr").read_bytes()
+
+
 def test_the_add_ons_formats_are_the_native_ones(addon):
     import matcap_native
 

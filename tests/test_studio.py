@@ -116,10 +116,13 @@ def test_register_and_unregister_repeatedly(scene):
     assert matcap_native.__version__
 
 
-def test_export_writes_each_format_and_never_overwrites_unasked(scene, tmp_path):
+def test_export_writes_each_format_and_never_overwrites_unasked(scene, tmp_path, addon):
     for fmt, name in (("exr2", "m.exr"), ("exr", "single.exr"), ("png", "m.png"), ("png16", "m16.png")):
         assert bpy.ops.matcap.export(filepath=str(tmp_path / name), format=fmt) == {"FINISHED"}
-        assert (tmp_path / name).stat().st_size > 0
+        # Baked straight into the file, band by band: the file a whole bake saves.
+        addon.bake_service.bake_scene(scene).save(tmp_path / "whole", fmt, overwrite=True)
+        assert (tmp_path / name).read_bytes() == (tmp_path / "whole").read_bytes(), fmt
+    (tmp_path / "whole").unlink()
     (tmp_path / "mine.png").write_bytes(b"mine")
     # Called from a script, without the file browser's warning, nothing is replaced unasked.
     with pytest.raises(RuntimeError, match=r"mine\.png: already exists"):
