@@ -102,12 +102,20 @@ def test_read_recipe_resolves_textures_next_to_the_file(tmp_path):
     assert recipe["texture"]["image"] == str(tmp_path / "tex.png")
 
 
-def test_the_gil_is_released_while_baking():
+@pytest.mark.parametrize(
+    "bake_1024",
+    [
+        lambda folder: matcap_native.bake({"size": 1024, "samples": 4}),
+        lambda folder: matcap_native.bake_to_file({"size": 1024, "samples": 4}, folder / "m.exr", "exr2"),
+    ],
+    ids=["bake", "bake_to_file"],
+)
+def test_the_gil_is_released_while_baking(tmp_path, bake_1024):
     ticks = 0
     done = threading.Event()
 
     def bake():
-        matcap_native.bake({"size": 1024, "samples": 4})
+        bake_1024(tmp_path)
         done.set()
 
     thread = threading.Thread(target=bake)

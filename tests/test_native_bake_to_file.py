@@ -1,8 +1,6 @@
 """`matcap_native.bake_to_file`: a recipe baked straight into a file, a band of rows at a time."""
 
 import errno
-import threading
-import time
 
 import matcap_native
 import numpy as np
@@ -90,19 +88,3 @@ def test_a_disk_filling_up_mid_write_leaves_nothing_behind(full_disk_dir, format
     assert "No space left on device" in str(full.value) and ".part" not in str(full.value)
     assert list(full_disk_dir.iterdir()) == []
 
-
-def test_the_gil_is_released_while_baking_and_writing(tmp_path):
-    ticks = 0
-    done = threading.Event()
-
-    def bake():
-        matcap_native.bake_to_file({"size": 1024, "samples": 4}, tmp_path / "m.exr", "exr2")
-        done.set()
-
-    thread = threading.Thread(target=bake)
-    thread.start()
-    while not done.is_set():
-        ticks += 1
-        time.sleep(0.001)
-    thread.join()
-    assert ticks > 20, "the main thread should run while the bake does"
