@@ -80,6 +80,12 @@ pub struct ImageRef<'a> {
     pub data: &'a [f32],
 }
 
+impl ImageRef<'_> {
+    fn shape(self) -> Shape {
+        Shape { width: self.width, height: self.height, channels: self.channels }
+    }
+}
+
 /// The size of the image (or images) a file holds: `channels` floats a pixel, 3 (RGB) or 4
 /// (RGBA).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -220,7 +226,7 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
     if format == Format::BlenderExr {
         return Err(Error::invalid("format", "exr2 (two-pass) needs a matcap's diffuse and specular passes"));
     }
-    let shape = Shape { width, height, channels };
+    let shape = image.shape();
     write_image(shape, path, format, overwrite, shape.band_rows(), |rows| Cow::Borrowed(&data[shape.floats_of(rows)]))
 }
 
@@ -334,51 +340,76 @@ mod tests {
     }
 
     /// The whole-image writers the streamed ones replace (the `image` crate's PNG encoder,
-    /// the `exr` crate's image writer), as `save` wrote every file before it streamed.
-    fn whole_image_file(m: &Matcap, path: &Path, format: Format) {
-        let mut out = BufWriter::new(File::create(path).unwrap());
-        let (size, data) = (m.size, &m.combined);
-        let png = |out: &mut BufWriter<File>, bytes: &[u8], colour| {
-            let encoder = image::codecs::png::PngEncoder::new(out);
-            encoder.write_image(bytes, size as u32, size as u32, colour).unwrap()
+    /// the `exr` crate's image writer), as `save` and `save_image` wrote every file before
+    /// they streamed.
+    fn whole_matcap_file(m: &Matcap, path: &Path, format: Format) {
+        if format != Format::BlenderExr {
+            let combined = ImageRef { width: m.size, height: m.size, channels: 3, data: &m.combined };
+            return whole_image_file(combined, path, format);
+        }
+        let channel = |name: String, buf: &[f32], c: usize| {
+            let half = buf.iter().skip(c).step_by(3).map(|v| f16::from_f32(v.clamp(0.0, HALF_MAX))).collect();
+            AnyChannel::new(name.as_str(), FlatSamples::F16(half))
+        };
+        let channels = ["R", "G", "B"]
+            .iter()
+            .enumerate()
+            .flat_map(|(c, rgb)| {
+                [channel(format!("diffuse.{rgb}"), &m.diffuse, c), channel(format!("specular.{rgb}"), &m.specular, c)]
+            })
+            .collect();
+        let size = (m.size, m.size);
+        let layer = Layer::new(size, LayerAttributes::default(), Encoding::SMALL_LOSSLESS, AnyChannels::sort(channels));
+        Image::from_layer(layer).write().to_file(path).unwrap();
+    }
+
+    fn whole_image_file(image: ImageRef<'_>, path: &Path, format: Format) {
+        let ImageRef { width, height, channels, data } = image;
+        let alpha = |i: usize| channels == 4 && i % 4 == 3;
+        let rgba = channels == 4;
+        let png = |bytes: &[u8], colour| {
+            let out = BufWriter::new(File::create(path).unwrap());
+            image::codecs::png::PngEncoder::new(out).write_image(bytes, width as u32, height as u32, colour).unwrap()
         };
         match format {
             Format::Png8 => {
-                let bytes: Vec<u8> = data.iter().map(|v| linear_to_srgb8(*v)).collect();
-                png(&mut out, &bytes, image::ExtendedColorType::Rgb8)
+                let code = |(i, v): (usize, &f32)| {
+                    if alpha(i) {
+                        (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+                    } else {
+                        linear_to_srgb8(*v)
+                    }
+                };
+                let bytes: Vec<u8> = data.iter().enumerate().map(code).collect();
+                png(&bytes, if rgba { image::ExtendedColorType::Rgba8 } else { image::ExtendedColorType::Rgb8 })
             }
             Format::Png16 => {
-                let bytes: Vec<u8> = data.iter().flat_map(|v| linear_to_srgb16(*v).to_ne_bytes()).collect();
-                png(&mut out, &bytes, image::ExtendedColorType::Rgb16)
+                let code = |(i, v): (usize, &f32)| {
+                    if alpha(i) {
+                        (v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16
+                    } else {
+                        linear_to_srgb16(*v)
+                    }
+                };
+                let bytes: Vec<u8> = data.iter().enumerate().map(code).flat_map(u16::to_ne_bytes).collect();
+                png(&bytes, if rgba { image::ExtendedColorType::Rgba16 } else { image::ExtendedColorType::Rgb16 })
             }
             Format::Exr => {
-                let at = |p: exr::math::Vec2<usize>, c: usize| data[(p.y() * size + p.x()) * 3 + c];
-                let pixels = SpecificChannels::rgb(|p: exr::math::Vec2<usize>| (at(p, 0), at(p, 1), at(p, 2)));
-                let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, pixels);
-                Image::from_layer(layer).write().to_buffered(&mut out).unwrap()
+                let at = |p: exr::math::Vec2<usize>, c: usize| data[(p.y() * width + p.x()) * channels + c];
+                let size = (width, height);
+                let encoding = Encoding::SMALL_LOSSLESS;
+                if rgba {
+                    let pixels = SpecificChannels::rgba(|p| (at(p, 0), at(p, 1), at(p, 2), at(p, 3)));
+                    let layer = Layer::new(size, LayerAttributes::default(), encoding, pixels);
+                    Image::from_layer(layer).write().to_file(path).unwrap()
+                } else {
+                    let pixels = SpecificChannels::rgb(|p| (at(p, 0), at(p, 1), at(p, 2)));
+                    let layer = Layer::new(size, LayerAttributes::default(), encoding, pixels);
+                    Image::from_layer(layer).write().to_file(path).unwrap()
+                }
             }
-            Format::BlenderExr => {
-                let channel = |name: String, buf: &[f32], c: usize| {
-                    let half = buf.iter().skip(c).step_by(3).map(|v| f16::from_f32(v.clamp(0.0, HALF_MAX))).collect();
-                    AnyChannel::new(name.as_str(), FlatSamples::F16(half))
-                };
-                let channels = AnyChannels::sort(
-                    ["R", "G", "B"]
-                        .iter()
-                        .enumerate()
-                        .flat_map(|(c, rgb)| {
-                            [
-                                channel(format!("diffuse.{rgb}"), &m.diffuse, c),
-                                channel(format!("specular.{rgb}"), &m.specular, c),
-                            ]
-                        })
-                        .collect(),
-                );
-                let layer = Layer::new((size, size), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
-                Image::from_layer(layer).write().to_buffered(&mut out).unwrap()
-            }
+            Format::BlenderExr => unreachable!("one image"),
         }
-        out.flush().unwrap();
     }
 
     /// Whether two files hold the same image: EXRs the same bytes, PNGs the same samples at
@@ -403,7 +434,7 @@ mod tests {
             let m = bake_with_texture(&recipe, Some(&texture));
             for format in FORMATS {
                 let (whole, saved) = (dir.path().join("whole"), dir.path().join("saved"));
-                whole_image_file(&m, &whole, format);
+                whole_matcap_file(&m, &whole, format);
                 save(m.passes(), &saved, format, true).unwrap();
                 assert_same_file(&whole, &saved, format, &format!("{size}²"));
             }
@@ -484,21 +515,23 @@ mod tests {
     }
 
     #[test]
-    fn rgba_images_stream_as_the_whole_image_writers_wrote_them() {
+    fn images_stream_as_the_whole_image_writers_wrote_them() {
         let dir = tempfile::tempdir().unwrap();
-        let (width, height) = (5, 19);
-        let data: Vec<f32> = (0..width * height * 4).map(|i| (i % 23) as f32 / 11.0).collect();
-        let image = ImageRef { width, height, channels: 4, data: &data };
-        let png = dir.path().join("m.png");
-        save_image(image, &png, Format::Png16, false).unwrap();
-        let decoded = image::open(&png).unwrap().into_rgba16();
-        for (i, (got, v)) in decoded.as_raw().iter().zip(&data).enumerate() {
-            let want = if i % 4 == 3 { (v.clamp(0.0, 1.0) * 65535.0 + 0.5) as u16 } else { linear_to_srgb16(*v) };
-            assert_eq!(*got, want, "sample {i}");
+        for (width, height, channels) in [(5, 19, 4), (1, 1, 4), (33, 2, 3)] {
+            let data: Vec<f32> = (0..width * height * channels).map(|i| (i % 23) as f32 / 11.0).collect();
+            let image = ImageRef { width, height, channels, data: &data };
+            for format in [Format::Png8, Format::Png16, Format::Exr] {
+                let (whole, streamed) = (dir.path().join("whole"), dir.path().join("streamed"));
+                whole_image_file(image, &whole, format);
+                save_image(image, &streamed, format, true).unwrap();
+                assert_same_file(&whole, &streamed, format, &format!("{width}×{height}×{channels}"));
+                for band_rows in [1, 7] {
+                    let band = |rows| Cow::Borrowed(&data[image.shape().floats_of(rows)]);
+                    write_image(image.shape(), &streamed, format, true, band_rows, band).unwrap();
+                    assert_same_file(&whole, &streamed, format, &format!("{width}×{height}×{channels}, {band_rows}"));
+                }
+            }
         }
-        let exr = dir.path().join("m.exr");
-        save_image(image, &exr, Format::Exr, false).unwrap();
-        assert_eq!(image::open(&exr).unwrap().into_rgba32f().as_raw(), &data);
     }
 
     #[test]
