@@ -198,6 +198,31 @@ mod tests {
         adaptive_seam: Recipe { rotation: [0.0, 180.0, 0.0], ..recipes::plain() }, true;
     }
 
+    /// A painted texture: soft gradient circles, Gouraud triangles and sharp points (smooth
+    /// ramps the texture criterion must leave to the 2×2 mean, and edges it must not miss).
+    fn painted_texture() -> Texture {
+        let mut shapes = Vec::new();
+        for i in 0..60u32 {
+            // A fixed scatter (no RNG crate): multiples of irrational-ish steps, wrapped.
+            let (x, y) = ((i as f64 * 173.3) % 1024.0, (i as f64 * 97.7) % 512.0);
+            let colour = [(i % 7) as f64 / 6.0, (i % 5) as f64 / 4.0, (i % 3) as f64 / 2.0];
+            shapes.push(match i % 3 {
+                0 => serde_json::json!({"type": "circle", "center": [x, y], "radius": 30.0 + (i % 9) as f64 * 12.0,
+                    "color": colour, "edge_color": [1.0 - colour[0], 0.2, 1.0 - colour[2]], "softness": 0.6}),
+                1 => serde_json::json!({"type": "triangle", "points": [[x, y], [x + 150.0, y + 40.0], [x + 30.0, y + 130.0]],
+                    "colors": [colour, [0.1, 0.9, 0.2], [0.9, 0.1, 0.6]]}),
+                _ => serde_json::json!({"type": "point", "position": [x, y], "size": 6.0 + (i % 4) as f64 * 5.0, "color": colour}),
+            });
+        }
+        let spec = serde_json::json!({"width": 1024, "height": 512, "background": [0.4, 0.4, 0.45], "shapes": shapes});
+        crate::paint::paint(&crate::paint::PaintSpec::from_value(spec).unwrap()).unwrap().to_texture()
+    }
+
+    #[test]
+    fn adaptive_three_lights_painted() {
+        assert_adaptive_within_bounds(recipes::three_lights(), Some(&painted_texture()));
+    }
+
     #[test]
     fn metrics_count_only_the_disk() {
         let size = 8;

@@ -209,6 +209,16 @@ impl Texture {
     }
 }
 
+impl Texture {
+    /// The texel in column `x` (wrapping, as u does) and row `y` (clamped, as v is).
+    pub(crate) fn texel_at(&self, x: i64, y: i64) -> V3<f32> {
+        let x = x.rem_euclid(self.width as i64) as usize;
+        let y = y.clamp(0, self.height as i64 - 1) as usize;
+        let t = self.texels[y * self.width + x];
+        V3::new(t[0], t[1], t[2])
+    }
+}
+
 /// The min/max pyramid of a texture: each level holds the per-channel minimum and maximum of
 /// 2×2 cells of the level below (level 0: the texels themselves, not copied), so the range of
 /// any box of texels is read from at most 2×2 cells. Built once per texture, when the adaptive

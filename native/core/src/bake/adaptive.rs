@@ -38,10 +38,11 @@ const SPREAD_CODES: f32 = 0.5;
 /// sub-samples half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
 
-/// One sub-sample, what the texture criterion reads: the specular, the light alone (ambient +
-/// diffuse) and the texture coordinate.
+/// One sub-sample, what the texture criterion reads: the lit colour (texture ⊙ (ambient +
+/// diffuse)), the specular, the light alone (ambient + diffuse) and the texture coordinate.
 #[derive(Clone, Copy)]
 struct Sample {
+    lit: V3<f32>,
     specular: V3<f32>,
     shade: V3<f32>,
     uv: (f32, f32),
@@ -49,7 +50,8 @@ struct Sample {
 
 impl Sample {
     fn of(row: &SubSampleRow, at: usize) -> Sample {
-        Sample { specular: row.specular(at), shade: row.light(at), uv: (row.uv[0][at], row.uv[1][at]) }
+        let lit = V3::new(row.lit[0][at], row.lit[1][at], row.lit[2][at]);
+        Sample { lit, specular: row.specular(at), shade: row.light(at), uv: (row.uv[0][at], row.uv[1][at]) }
     }
 }
 
@@ -70,12 +72,12 @@ impl Setup<'_, f32> {
             for (line, (dx, dy)) in work.lines.iter_mut().zip(FIRST_SUBSAMPLES) {
                 self.line(r as f32 + dy, dx, line);
             }
-            first_pass(&criterion, &self.lighting, &work.lines, r, d_row, s_row, &mut work.lighting_unconverged);
+            first_pass(&criterion, &self.lighting, &work.lines, r, d_row, s_row, &mut work.lighting_levels);
             for c in 0..self.size {
                 let texture_level =
                     self.texture.and_then(|texture| criterion.texture_level(texture, c, r, &work.lines));
                 // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
-                if let Some(k) = texture_level.max(work.lighting_unconverged[c].then_some(REFINED)) {
+                if let Some(k) = texture_level.max(work.lighting_levels[c]) {
                     work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32);
                 }
             }
@@ -96,9 +98,9 @@ impl Setup<'_, f32> {
 }
 
 /// The first pass over row `r`, a chunk of pixels at a time: every pixel's 2×2 means (its
-/// answer unless it is refined) into `d_row` and `s_row`, and per pixel whether its lighting
-/// may not have converged (curvature, a terminator, a narrow highlight's core) into
-/// `unconverged`.
+/// answer unless it is refined) into `d_row` and `s_row`, and per pixel the sub-samples per
+/// axis its shading asks for (curvature, a terminator, a narrow highlight's core), if any,
+/// into `levels`.
 // (Lane loops index several arrays at once.)
 #[allow(clippy::needless_range_loop)]
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
@@ -109,17 +111,17 @@ fn first_pass(
     r: usize,
     d_row: &mut [f32],
     s_row: &mut [f32],
-    unconverged: &mut Vec<bool>,
+    levels: &mut Vec<Option<usize>>,
 ) {
     let size = d_row.len() / 3;
     let encoder = SrgbEncoder::new();
-    unconverged.clear();
+    levels.clear();
     for chunk in 0..size.div_ceil(LANES) {
         let at = chunk * LANES..(chunk + 1) * LANES;
         let lanes = |values: &[f32]| -> Lanes { values[at.clone()].try_into().expect("a whole chunk") };
         let normals: [Lanes3; 5] = std::array::from_fn(|k| std::array::from_fn(|axis| lanes(&lines[k].normal[axis])));
         let (mut lit, mut specular): (Lanes3, Lanes3) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
-        let mut curved = [false; LANES];
+        let mut curvature = [0.0f32; LANES];
         for axis in 0..3 {
             let [a, b, c, d, centre] = std::array::from_fn(|k| lanes(&lines[k].lit[axis]));
             let [sa, sb, sc, sd, s_centre] = std::array::from_fn(|k| lanes(&lines[k].specular[axis]));
@@ -127,7 +129,7 @@ fn first_pass(
                 lit[axis][i] = (a[i] + b[i] + c[i] + d[i]) * 0.25;
                 specular[axis][i] = (sa[i] + sb[i] + sc[i] + sd[i]) * 0.25;
                 let (mean, centre) = (lit[axis][i] + specular[axis][i], centre[i] + s_centre[i]);
-                curved[i] |= 255.0 * (encoder.encode(mean) - encoder.encode(centre)).abs() > SPREAD_CODES;
+                curvature[i] = curvature[i].max(255.0 * (encoder.encode(mean) - encoder.encode(centre)).abs());
             }
         }
         let terminators = lighting.terminators_near(&normals, 0.5);
@@ -138,7 +140,7 @@ fn first_pass(
                 // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
                 let near_core =
                     criterion.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
-                unconverged.push(curved[i] | terminators[i] | near_core);
+                levels.push(if terminators[i] | near_core { Some(REFINED) } else { curvature_level(curvature[i]) });
                 for axis in 0..3 {
                     d_row[c * 3 + axis] = lit[axis][i];
                     s_row[c * 3 + axis] = specular[axis][i];
@@ -152,6 +154,19 @@ fn first_pass(
 /// the pixel's centre.
 const FIRST_SUBSAMPLES: [(f32, f32); 5] = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75), (0.5, 0.5)];
 
+/// The sub-samples per axis that smooth curvature needs, from the 2×2 mean's distance to the
+/// centre in code values, d: for a quadratic the k×k mean's error is d/3 · (2/k)², so 4×4
+/// leaves d/12 and 8×8 d/48; 4×4 serves where that is within a quarter of `SPREAD_CODES`.
+fn curvature_level(d: f32) -> Option<usize> {
+    if d <= SPREAD_CODES {
+        None
+    } else if d / 12.0 <= SPREAD_CODES / 4.0 {
+        Some(MAGNIFIED)
+    } else {
+        Some(REFINED)
+    }
+}
+
 /// The sub-samples per axis a pixel may be refined to.
 const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
 
@@ -161,8 +176,8 @@ const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
 struct Refinement {
     /// A row's first sub-samples, a line per `FIRST_SUBSAMPLES`.
     lines: [SubSampleRow; 5],
-    /// Per pixel of the row: whether its lighting may not have converged.
-    lighting_unconverged: Vec<bool>,
+    /// Per pixel of the row: the sub-samples per axis its shading asks for, if any.
+    lighting_levels: Vec<Option<usize>>,
     columns: [Vec<u32>; LEVELS.len()],
     scratch: RowScratch,
     diffuse: Vec<f32>,
@@ -252,16 +267,62 @@ impl Criterion {
             // texture is a smooth polynomial, which the curvature part judges with the light.
             return None;
         }
+        if span_u < 1.0 && span_v < 1.0 {
+            return magnified_bends(texture, (x0, x1), (y0, y1), (span_u, span_v), centre);
+        }
         let (t_lo, t_hi) = texture.range(x0, x1 + 1.0, y0, y1 + 1.0);
         let lo = t_lo.hadamard(centre.shade) + centre.specular;
         let hi = t_hi.hadamard(centre.shade) + centre.specular;
-        if spread_codes([lo, hi].into_iter()) <= SPREAD_CODES {
+        // Detail the sub-samples may have missed: what the footprint spans beyond twice what
+        // they span themselves (a smooth ramp over the pixel spans about twice its samples'
+        // range, which the 2×2 mean integrates; what it misses shows as curvature).
+        let footprint = channel_spreads([lo, hi].into_iter());
+        if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
-        // Magnified (the pixel within a texel), the texture is a bilinear ramp across the
-        // pixel, which fewer sub-samples integrate; minified, detail may be anywhere in it.
-        Some(if span_u < 1.0 && span_v < 1.0 { MAGNIFIED } else { REFINED })
+        let sampled = channel_spreads(first.iter().chain([&centre]).map(|s| s.lit + s.specular));
+        if footprint.iter().zip(sampled).all(|(f, s)| *f <= 2.0 * s + SPREAD_CODES) {
+            return None;
+        }
+        // Minified, detail may be anywhere in the pixel.
+        Some(REFINED)
     }
+}
+
+/// Magnified (the pixel under a texel), the bilinear texture over the footprint (`x`, `y`: its
+/// extent in texel-centre coordinates; the pixel is `span` texels wide) is smooth but bends
+/// where a texel centre line crosses it, by the texels' second difference there. The 2×2 mean
+/// misses at most 1/32 of a bend times the pixel's width (a kink a quarter of the way in);
+/// doubled for the other axis, `MAGNIFIED` sub-samples where that, lit as at the centre, is
+/// more than half of `SPREAD_CODES`.
+fn magnified_bends(
+    texture: &Texture,
+    x: (f32, f32),
+    y: (f32, f32),
+    span: (f32, f32),
+    centre: &Sample,
+) -> Option<usize> {
+    let (cols, rows) = (x.0.floor() as i64..=x.1.floor() as i64 + 1, y.0.floor() as i64..=y.1.floor() as i64 + 1);
+    let bend = |a: V3<f32>, b: V3<f32>, c: V3<f32>, width: f32| {
+        let d = a - b.scale(2.0) + c;
+        V3::new(d.x.abs(), d.y.abs(), d.z.abs()).scale(width / 16.0)
+    };
+    let mut missed = V3::splat(0.0f32);
+    for k in x.0.floor() as i64 + 1..=x.1.floor() as i64 {
+        for r in rows.clone() {
+            let t = |c| texture.texel_at(c, r);
+            missed = missed.max(bend(t(k - 1), t(k), t(k + 1), span.0));
+        }
+    }
+    for k in y.0.floor() as i64 + 1..=y.1.floor() as i64 {
+        for c in cols.clone() {
+            let t = |r| texture.texel_at(c, r);
+            missed = missed.max(bend(t(k - 1), t(k), t(k + 1), span.1));
+        }
+    }
+    let base = centre.lit + centre.specular;
+    let spreads = channel_spreads([base, base + missed.hadamard(centre.shade)].into_iter());
+    spreads.iter().any(|s| *s > SPREAD_CODES / 2.0).then_some(MAGNIFIED)
 }
 
 /// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;
@@ -272,8 +333,8 @@ fn codes(hi: f32, lo: f32) -> f32 {
     255.0 * (encoder.encode(hi) - encoder.encode(lo)).abs()
 }
 
-/// The largest difference, in code values, between the colours' channels.
-fn spread_codes(colours: impl Iterator<Item = V3<f32>>) -> f32 {
+/// Per channel, the difference in code values between the colours' largest and smallest.
+fn channel_spreads(colours: impl Iterator<Item = V3<f32>>) -> [f32; 3] {
     let (lo, hi) = colours.fold((V3::splat(f32::MAX), V3::splat(f32::MIN)), |(lo, hi), c| (lo.min(c), hi.max(c)));
-    codes(hi.x, lo.x).max(codes(hi.y, lo.y)).max(codes(hi.z, lo.z))
+    [codes(hi.x, lo.x), codes(hi.y, lo.y), codes(hi.z, lo.z)]
 }

@@ -1,0 +1,106 @@
+"""The cases of issue 9's table, timed as a user of the Python API meets them: `matcap_native`
+in this process, the default (adaptive) bake unless a row says otherwise, median wall time
+after a warm-up (report.py's rule: at least 5 runs and 0.5 s).
+
+    .venv/bin/python scripts/api_speed.py
+
+`measure()` returns the rows, for report.py. Painting and export memory have their own
+measurements (the criterion bench `paint`, scripts/export_rss.py)."""
+
+import pathlib
+import statistics
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+# The bench's three lights (native/core/src/reference.rs, recipes::three_lights).
+THREE_LIGHTS = {
+    "material": {"shininess": 200.0},
+    "lights": [
+        {"type": "directional", "direction": [-0.6, 0.6, 0.5], "color": [1.0, 0.9, 0.8], "intensity": 1.0},
+        {"type": "directional", "direction": [0.8, 0.1, 0.3], "color": [0.3, 0.5, 1.0], "intensity": 0.7},
+        {"type": "point", "position": [0.2, -1.5, 1.5], "color": [1.0, 0.4, 0.2], "intensity": 0.8},
+    ],
+}
+
+
+def median_ms(call, min_runs: int = 5, min_seconds: float = 0.5) -> float:
+    call()
+    times = []
+    start = time.perf_counter()
+    while len(times) < min_runs or time.perf_counter() - start < min_seconds:
+        t = time.perf_counter()
+        call()
+        times.append((time.perf_counter() - t) * 1e3)
+    return statistics.median(times)
+
+
+def checker() -> np.ndarray:
+    """The bench's 1024×512 checker of 64-texel squares, sRGB 0.9 / 0.1, in linear light."""
+    y, x = np.mgrid[0:512, 0:1024]
+    encoded = np.where((x // 64 + y // 64) % 2 == 0, 0.9, 0.1)
+    linear = np.where(encoded <= 0.04045, encoded / 12.92, ((encoded + 0.055) / 1.055) ** 2.4)
+    return np.repeat(linear[..., None], 3, axis=-1).astype(np.float32)
+
+
+def painting(shapes: int) -> dict:
+    """A 1024×512 painting of `shapes` mixed shapes (soft circles, triangles, points), seeded."""
+    rng = np.random.default_rng(1)
+    out = []
+    for i in range(shapes):
+        x, y = float(rng.uniform(0, 1024)), float(rng.uniform(0, 512))
+        colour = [float(c) for c in rng.uniform(0, 1, 3)]
+        kind = i % 3
+        if kind == 0:
+            out.append({"type": "circle", "center": [x, y], "radius": float(rng.uniform(10, 120)), "color": colour,
+                        "edge_color": [1.0 - c for c in colour], "softness": 0.6})
+        elif kind == 1:
+            points = [[x + float(rng.uniform(-90, 90)), y + float(rng.uniform(-90, 90))] for _ in range(3)]
+            out.append({"type": "triangle", "points": points, "colors": [colour, colour[::-1], [0.5, 0.5, 0.5]]})
+        else:
+            out.append({"type": "point", "position": [x, y], "size": float(rng.uniform(2, 20)), "color": colour})
+    return {"width": 1024, "height": 512, "background": [0.4, 0.4, 0.45], "shapes": out}
+
+
+def measure() -> list[dict]:
+    import matcap_native
+
+    pixels = checker()
+    checker_texture = matcap_native.Texture(pixels)
+    painted = matcap_native.paint(painting(100))[..., :3].copy()
+    painted_texture = matcap_native.Texture(painted)
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="mcc-api-speed-"))
+    png = folder / "checker.png"
+    matcap_native.save_image(pixels, str(png), "png")
+    thousand = painting(1000)
+    three = lambda size, **extra: {**THREE_LIGHTS, "size": size, **extra}  # noqa: E731
+    cases = [
+        ("512², three lights, checker as a Texture",
+         lambda: matcap_native.bake(three(512), texture=checker_texture)),
+        ("512², three lights, painted (100 shapes) as a Texture",
+         lambda: matcap_native.bake(three(512), texture=painted_texture)),
+        ("512², three lights, checker as a .png in the recipe",
+         lambda: matcap_native.bake(three(512, texture={"image": str(png)}))),
+        ("512², three lights, checker, fixed 4×4, as a Texture",
+         lambda: matcap_native.bake(three(512, samples=4), texture=checker_texture)),
+        ("256², fixed 2×2 (the live preview), checker as a Texture",
+         lambda: matcap_native.bake({"size": 256, "samples": 2}, texture=checker_texture)),
+        ("256², fixed 2×2 (the live preview), checker as an array",
+         lambda: matcap_native.bake({"size": 256, "samples": 2}, texture=pixels)),
+        ("256², fixed 2×2 (the live preview), untextured",
+         lambda: matcap_native.bake({"size": 256, "samples": 2})),
+        ("1024², three lights, untextured", lambda: matcap_native.bake(three(1024))),
+        ("paint 1024×512, 1,000 mixed shapes", lambda: matcap_native.paint(thousand)),
+    ]
+    rows = [{"case": name, "median ms": round(median_ms(call), 2)} for name, call in cases]
+    png.unlink()
+    folder.rmdir()
+    return rows
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(pathlib.Path(__file__).parent))
+    for row in measure():
+        print(f"{row['case']:<62} {row['median ms']:>9.2f} ms")
