@@ -54,7 +54,8 @@ BLENDER_MATCAP_SCALE = 0.496  # conventions §2: the sphere's diameter is 0.992 
 BLENDER_RUNS, BLENDER_SECONDS = 3, 20.0
 # Sections measured by other parts of the project: scripts/<module>.py with a `measure()`
 # returning markdown, a list of rows (dicts, one column per key) or a dict (figure → value).
-HOOKS = [("live_rate", "The live viewport"), ("export_rss", "Streamed exports: memory")]
+HOOKS = [("api_speed", "Issue 9's cases through the Python API"), ("live_rate", "The live viewport"),
+         ("export_rss", "Streamed exports: memory")]
 
 
 def main() -> None:
