@@ -2,14 +2,18 @@
 //! Coverage and colour are computed per pixel in f32/f64; shapes composite with straight-alpha
 //! "over" in the painting's working space (sRGB-encoded by default, or linear light).
 
+mod band;
 mod raster;
 pub mod spec;
+
+use std::ops::Range;
 
 use rayon::prelude::*;
 
 use crate::colour::{encode_srgb, linear_to_srgb8, SrgbDecoder};
 use crate::error::Result;
 use crate::texture::{Texture, MAX_TEXEL};
+use band::Band;
 use raster::{Prepared, SphereGrid};
 pub use spec::{Interpolation, PaintSpec, Shape, MAX_CANVAS_SIDE, MAX_SHAPES};
 
@@ -91,6 +95,89 @@ fn instances(prepared: &[Prepared], width: usize, height: usize) -> Vec<Instance
     out
 }
 
+impl Instance {
+    /// The canvas columns whose pixel centres are in [x0, x1) of shape x, within the
+    /// placement's columns: column c when x0 ≤ c + ½ − dx < x1.
+    fn columns(&self, (x0, x1): (f64, f64)) -> Range<usize> {
+        let c0 = (x0 + self.dx - 0.5).ceil().max(self.cols.0 as f64) as usize;
+        let c1 = (x1 + self.dx - 0.5).ceil().min(self.cols.1 as f64).max(0.0) as usize;
+        c0..c1.max(c0)
+    }
+}
+
+/// The shapes, their placements and the sphere grid: what every band is painted from.
+struct Scene<'a> {
+    prepared: &'a [Prepared],
+    placed: &'a [Instance],
+    grid: &'a SphereGrid,
+}
+
+impl Scene<'_> {
+    /// Paint placements `list`, in order, over the canvas rows `rows` held by `band`.
+    ///
+    /// On x86-64 this is compiled twice, as is and for AVX2, chosen at run time: there the
+    /// shapes' f64 loops vectorise four wide, where with the baseline's SSE2 the compiler
+    /// leaves the heaviest (caps) scalar. The operations are the same IEEE ones either way
+    /// (no FMA is enabled, and Rust never fuses), so the output is too.
+    fn paint(&self, band: &mut Band, list: &[u32], rows: Range<usize>) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, the one feature `paint_avx2` is compiled for.
+            return unsafe { self.paint_avx2(band, list, rows) };
+        }
+        self.paint_here(band, list, rows);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn paint_avx2(&self, band: &mut Band, list: &[u32], rows: Range<usize>) {
+        self.paint_here(band, list, rows);
+    }
+
+    /// `paint` for the features of its caller, into which it (and the loops under it) inline.
+    #[inline(always)]
+    fn paint_here(&self, band: &mut Band, list: &[u32], rows: Range<usize>) {
+        for &i in list {
+            let inst = &self.placed[i as usize];
+            paint_instance(band, inst, &self.prepared[inst.shape], rows.clone(), self.grid);
+        }
+    }
+}
+
+/// Paint one placed shape over the canvas rows `rows` held by `band`, on each row's exact
+/// span; where the shape is flat (one colour at one alpha) it is composited as such.
+#[inline(always)]
+fn paint_instance(
+    band: &mut Band,
+    inst: &Instance,
+    shape: &Prepared,
+    rows: Range<usize>,
+    grid: &SphereGrid,
+) {
+    for row in inst.rows.0.max(rows.start)..inst.rows.1.min(rows.end) {
+        let y = row as f64 + 0.5;
+        let Some(span) = shape.row_span(y, row, grid) else { continue };
+        let cols = inst.columns(span);
+        // A column of slack each side of the flat run's estimate, which is checked exactly.
+        let flat = shape.flat_span(row, grid).map(|flat| inst.columns(flat)).map(|f| {
+            (f.start + 1).max(cols.start)..(f.end.saturating_sub(1)).min(cols.end)
+        });
+        let (shaded, flat) = match flat {
+            Some(flat) if flat.start < flat.end && shape.is_flat(flat.clone(), row, grid) => {
+                ([cols.start..flat.start, flat.end..cols.end], Some(flat))
+            }
+            _ => ([cols, 0..0], None),
+        };
+        let at = row - rows.start;
+        for part in shaded.into_iter().filter(|part| !part.is_empty()) {
+            shape.paint_span(band.span(at, part.clone()), part, inst.dx, y, row, grid);
+        }
+        if let Some(flat) = flat {
+            band.span(at, flat).over_all(shape.flat_pixel());
+        }
+    }
+}
+
 /// Paint a validated (or to be validated) painting; the image background, if any, is loaded
 /// and resampled here.
 pub fn paint(spec: &PaintSpec) -> Result<Painting> {
@@ -116,48 +203,30 @@ pub fn paint(spec: &PaintSpec) -> Result<Painting> {
         }
     }
     let grid = SphereGrid::new(width, height);
-    let decoder = SrgbDecoder::new();
+    let decoder = srgb.then(SrgbDecoder::new);
 
-    // RGBA, straight alpha; the background is opaque, so alpha stays 1. Zeroed lazily by the
-    // allocator, so each band's first touch of its pages happens on its own thread.
-    let mut canvas = vec![0.0f32; width * height * 4];
-    canvas.par_chunks_mut(BAND_ROWS * width * 4).zip(per_band.par_iter()).enumerate().for_each(|(b, (band, list))| {
-        let first = b * BAND_ROWS;
-        let last = first + band.len() / (4 * width);
-        for (i, px) in band.chunks_exact_mut(4).enumerate() {
-            let [r, g, b] = match &image {
-                Some(texels) => texels[first * width + i].map(encode_one),
-                None => background,
-            };
-            px.copy_from_slice(&[r, g, b, 1.0]);
-        }
-        for &i in list {
-            let inst = &placed[i as usize];
-            let shape = &prepared[inst.shape];
-            for row in inst.rows.0.max(first)..inst.rows.1.min(last) {
-                let y = row as f64 + 0.5;
-                let Some((x0, x1)) = shape.row_span(y, row, &grid) else { continue };
-                // Canvas column c is in the span when x0 ≤ c + ½ − dx < x1.
-                let c0 = (x0 + inst.dx - 0.5).ceil().max(inst.cols.0 as f64) as usize;
-                let c1 = (x1 + inst.dx - 0.5).ceil().min(inst.cols.1 as f64).max(0.0) as usize;
-                let line = &mut band[(row - first) * width * 4..(row - first + 1) * width * 4];
-                shape.paint_row(line, c0..c1, inst.dx, y, row, &grid);
+    // Allocated, not zeroed: the bands write each value once (an 8 MB memset would otherwise
+    // come first, on one thread).
+    let len = width * height * 4;
+    let mut canvas = Vec::with_capacity(len);
+    let bands = canvas.spare_capacity_mut()[..len].par_chunks_mut(BAND_ROWS * width * 4).zip(per_band.par_iter());
+    let bands = bands.enumerate();
+    bands.for_each_init(
+        || Band::new(width, BAND_ROWS),
+        |band, (b, (out, list))| {
+            let (first, rows) = (b * BAND_ROWS, out.len() / (4 * width));
+            match &image {
+                Some(texels) => band.fill_from(&texels[first * width..(first + rows) * width], encode_one),
+                None => band.fill(rows, background),
             }
-        }
-        if srgb {
-            // Most pixels repeat their left neighbour (background, flat shapes): remember the
-            // last decode per channel.
-            let mut last = [(f32::NAN, 0.0f32); 3];
-            for px in band.chunks_exact_mut(4) {
-                for (v, memo) in px[..3].iter_mut().zip(&mut last) {
-                    if *v != memo.0 {
-                        *memo = (*v, decoder.decode(*v));
-                    }
-                    *v = memo.1;
-                }
-            }
-        }
-    });
+            let scene = Scene { prepared: &prepared, placed: &placed, grid: &grid };
+            scene.paint(band, list, first..first + rows);
+            band.write_rgba(out, decoder.as_ref());
+        },
+    );
+    // SAFETY: the bands tile the first `len` values, and `write_rgba` wrote every value of
+    // its band.
+    unsafe { canvas.set_len(len) };
     Ok(Painting { width, height, rgba: canvas })
 }
 

@@ -5,6 +5,9 @@
 //! centred on it: `clamp(0.5 + s, 0, 1)` with `s` the signed distance in pixels from the pixel
 //! centre to the edge (positive inside). Squares use their exact box overlap instead.
 
+use std::ops::Range;
+
+use super::band::{over, Span};
 use super::spec::Shape;
 use crate::real::acos_approx;
 
@@ -20,7 +23,8 @@ pub(crate) enum Kind {
     /// A spherical cap around unit vector `centre`, angular radius `rho` (radians), with a
     /// softness ramp `soft` radians wide. `cos_outside` / `cos_inside`: the cosines of ρ plus
     /// and minus the largest angle a pixel spans; a pixel centre farther out has no coverage,
-    /// one farther in has full coverage.
+    /// one farther in has full coverage. `cos_flat`: past it (cos δ > cos_flat) a pixel is
+    /// flat, its colour at full opacity (2, above any cosine, where none is).
     Cap {
         /// sin and cos of the centre's latitude and longitude.
         lat_sin_cos: (f64, f64),
@@ -30,6 +34,7 @@ pub(crate) enum Kind {
         soft: f64,
         cos_outside: f64,
         cos_inside: f64,
+        cos_flat: f64,
         color: [f32; 3],
         edge: [f32; 3],
     },
@@ -51,7 +56,8 @@ pub(crate) struct Prepared {
 pub(crate) struct SphereGrid {
     pub width: usize,
     pub height: usize,
-    pub lon: Vec<(f64, f64)>,
+    pub lon_sin: Vec<f64>,
+    pub lon_cos: Vec<f64>,
     pub lat: Vec<(f64, f64)>,
 }
 
@@ -59,19 +65,19 @@ impl SphereGrid {
     /// Texel centre (i + ½, j + ½) ↔ (u, v) ↔ longitude (u − ½)·2π, latitude (½ − v)·π
     /// (conventions §3: u = ½ faces the viewer, row 0 is the north pole).
     pub fn new(width: usize, height: usize) -> Self {
-        let lon = (0..width)
+        let (lon_sin, lon_cos) = (0..width)
             .map(|i| {
                 let l = ((i as f64 + 0.5) / width as f64 - 0.5) * std::f64::consts::TAU;
                 l.sin_cos()
             })
-            .collect();
+            .unzip();
         let lat = (0..height)
             .map(|j| {
                 let p = (0.5 - (j as f64 + 0.5) / height as f64) * std::f64::consts::PI;
                 p.sin_cos()
             })
             .collect();
-        SphereGrid { width, height, lon, lat }
+        SphereGrid { width, height, lon_sin, lon_cos, lat }
     }
 }
 
@@ -91,36 +97,31 @@ fn lerp3(a: [f32; 3], b: [f32; 3], t: f32) -> [f32; 3] {
     [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t]
 }
 
-/// Straight-alpha "over" of each column's (alpha, colour) onto an RGBA row; `shade` gets
-/// the column and its pixel centre's shape x (exact: half-integers step by 1).
-#[inline(always)]
-fn over_each(
-    line: &mut [f32],
-    cols: std::ops::Range<usize>,
-    dx: f64,
-    mut shade: impl FnMut(usize, f64) -> (f32, [f32; 3]),
-) {
-    let mut x = cols.start as f64 + 0.5 - dx;
-    for col in cols {
-        let (alpha, colour) = shade(col, x);
-        x += 1.0;
-        if alpha > 0.0 {
-            let px = &mut line[col * 4..col * 4 + 3];
-            for k in 0..3 {
-                px[k] += (colour[k] - px[k]) * alpha;
-            }
-        }
-    }
-}
-
 /// Softness profile of discs and caps: opacity rises as smoothstep from the edge over a band
 /// `soft` wide (given as 1/soft; 0 for no band, where the profile is 1 everywhere).
 #[inline(always)]
 fn soft_profile(inside: f64, inv_soft: f64) -> f32 {
+    // Both sides computed, then one chosen: a select, not a branch, in a vectorised loop.
+    let rising = smoothstep(inside * inv_soft);
     if inv_soft > 0.0 {
-        smoothstep(inside * inv_soft)
+        rising
     } else {
         1.0
+    }
+}
+
+/// A cap's `cos_flat`: past it a pixel is deep inside (coverage 1) and, with a soft edge,
+/// farther inside the softness band than `acos_approx`'s error (2e-8 rad) can blur, with a
+/// margin (1e-6 rad), so that its profile is exactly 1; its colour is flat where the edge
+/// colour is the centre's.
+fn cap_cos_flat(rho: f64, soft: f64, cos_inside: f64, one_colour: bool) -> f64 {
+    const MARGIN: f64 = 1e-6;
+    let past_soft = rho - soft - MARGIN;
+    match (one_colour, soft) {
+        (false, _) => 2.0,
+        (true, 0.0) => cos_inside,
+        (true, _) if past_soft > 0.0 => cos_inside.max(past_soft.cos()),
+        (true, _) => 2.0,
     }
 }
 
@@ -209,16 +210,19 @@ impl Prepared {
                 // (x_centre ± w/2 spans exactly one width, never a rounding more).
                 let x_centre = (longitude.rem_euclid(360.0) / 360.0 + 0.5) * w;
                 let pixel_angle = (std::f64::consts::TAU / w).max(std::f64::consts::PI / h);
+                let (soft, cos_inside) = (softness * rho, (rho - pixel_angle).max(0.0).cos());
+                let (color, edge) = (encode(*color), encode(edge_color.unwrap_or(*color)));
                 let kind = Kind::Cap {
                     lat_sin_cos: (sp, cp),
                     lon_sin_cos: (sl, cl),
                     x_centre,
                     rho,
-                    soft: softness * rho,
+                    soft,
                     cos_outside: (rho + pixel_angle).min(std::f64::consts::PI).cos(),
-                    cos_inside: (rho - pixel_angle).max(0.0).cos(),
-                    color: encode(*color),
-                    edge: encode(edge_color.unwrap_or(*color)),
+                    cos_inside,
+                    cos_flat: cap_cos_flat(rho, soft, cos_inside, color == edge),
+                    color,
+                    edge,
                 };
                 (kind, *opacity, x_centre - w / 2.0, x_centre + w / 2.0, y0, y1)
             }
@@ -261,145 +265,288 @@ impl Prepared {
                 }
                 (lo, hi)
             }
-            Kind::Cap { lat_sin_cos: (s0, c0), x_centre, cos_outside, .. } => {
-                // cos δ = sin φ sin φ0 + cos φ cos φ0 cos Δλ ≥ cos_outside.
-                let (sp, cp) = grid.lat[row];
-                let w = grid.width as f64;
-                let denominator = cp * c0;
-                let reach = if denominator < 1e-12 {
-                    if sp * s0 >= *cos_outside {
-                        std::f64::consts::PI
-                    } else {
-                        return None;
-                    }
-                } else {
-                    let q = (cos_outside - sp * s0) / denominator;
-                    if q > 1.0 {
-                        return None;
-                    }
-                    q.max(-1.0).acos()
-                };
-                let half = (reach / std::f64::consts::TAU * w + 1e-9).min(w / 2.0);
-                if half >= w / 2.0 {
-                    (x_centre - w / 2.0, x_centre + w / 2.0)
-                } else {
-                    (x_centre - half, x_centre + half)
-                }
+            Kind::Cap { x_centre, cos_outside, .. } => {
+                let half = self.cap_half_width(*cos_outside, row, grid)?;
+                (x_centre - half, x_centre + half)
             }
         };
         (span.0 < span.1).then_some(span)
     }
 
-    /// Composite this shape over canvas columns `cols` of one RGBA row `line` (working
-    /// space) whose pixel centres are at height `y`; shape x = column + ½ − `dx`. One match
-    /// per row, so each kind gets its own tight loop.
-    #[inline]
-    pub fn paint_row(
-        &self,
-        line: &mut [f32],
-        cols: std::ops::Range<usize>,
-        dx: f64,
-        y: f64,
-        row: usize,
-        grid: &SphereGrid,
-    ) {
+    /// Half the width, in pixels, of the run of row `row` around a cap's centre where
+    /// cos δ ≥ `threshold`, at most half the canvas; None where there is none.
+    fn cap_half_width(&self, threshold: f64, row: usize, grid: &SphereGrid) -> Option<f64> {
+        let Kind::Cap { lat_sin_cos: (s0, c0), .. } = self.kind else { return None };
+        // cos δ = sin φ sin φ0 + cos φ cos φ0 cos Δλ ≥ threshold.
+        let (sp, cp) = grid.lat[row];
+        let w = grid.width as f64;
+        let denominator = cp * c0;
+        let reach = if denominator < 1e-12 {
+            if sp * s0 >= threshold {
+                std::f64::consts::PI
+            } else {
+                return None;
+            }
+        } else {
+            let q = (threshold - sp * s0) / denominator;
+            if q > 1.0 {
+                return None;
+            }
+            acos_approx(q.max(-1.0))
+        };
+        Some((reach / std::f64::consts::TAU * w + 1e-9).min(w / 2.0))
+    }
+
+    /// The interval of shape x where row `row` is likely flat (each pixel this shape's
+    /// `flat_pixel`), for `is_flat` to confirm; None where there is none. Only caps have
+    /// one: in a painting's spherical caps most pixels are.
+    pub fn flat_span(&self, row: usize, grid: &SphereGrid) -> Option<(f64, f64)> {
+        let Kind::Cap { x_centre, cos_flat, .. } = self.kind else { return None };
+        let half = self.cap_half_width(cos_flat, row, grid)?;
+        Some((x_centre - half, x_centre + half))
+    }
+
+    /// Whether each pixel of canvas columns `cols` of row `row` is flat: the exact test, the
+    /// one `shade_row` makes.
+    #[inline(always)]
+    pub fn is_flat(&self, cols: Range<usize>, row: usize, grid: &SphereGrid) -> bool {
+        let Kind::Cap { lat_sin_cos: (s0, c0), lon_sin_cos: (sl0, cl0), cos_flat, .. } = self.kind else {
+            return false;
+        };
+        let (sp, cp) = grid.lat[row];
+        let (row_a, row_b) = (sp * s0, cp * c0);
+        let (lon_sin, lon_cos) = (&grid.lon_sin[cols.clone()], &grid.lon_cos[cols]);
+        // A fold, not `all`: it vectorises.
+        lon_sin.iter().zip(lon_cos).fold(true, |flat, (sl, cl)| flat & (row_a + row_b * (cl * cl0 + sl * sl0) > cos_flat))
+    }
+
+    /// A flat pixel's alpha and colour (see `flat_span`).
+    pub fn flat_pixel(&self) -> (f32, [f32; 3]) {
+        match &self.kind {
+            Kind::Cap { color, .. } => (self.opacity, *color),
+            _ => unreachable!("only caps have flat runs"),
+        }
+    }
+
+    /// Composite this shape over `span`, canvas columns `cols` of the row whose pixel centres
+    /// are at height `y` (canvas row `row`); shape x = column + ½ − `dx`. One match per row,
+    /// so each kind gets its own tight loop.
+    #[inline(always)]
+    pub fn paint_span(&self, span: Span, cols: Range<usize>, dx: f64, y: f64, row: usize, grid: &SphereGrid) {
+        let x0 = cols.start as f64 + 0.5 - dx;
         let opacity = self.opacity;
         match &self.kind {
             Kind::Square { cx, cy, half, color } => {
-                let overlap = |p: f64, c: f64| ((p + 0.5).min(c + half) - (p - 0.5).max(c - half)).clamp(0.0, 1.0);
-                let alpha_y = overlap(y, *cy) as f32 * opacity;
-                over_each(line, cols, dx, |_, x| (overlap(x, *cx) as f32 * alpha_y, *color));
+                let alpha_y = box_overlap(y, *cy, *half) as f32 * opacity;
+                over_span(span, x0, &SquareRow { cx: *cx, half: *half, alpha_y, color: *color });
             }
             Kind::Disc { cx, cy, r, soft, color, edge } => {
-                let dy2 = (y - cy) * (y - cy);
-                let reach2 = (r + 0.5) * (r + 0.5);
-                let (inv_r, inv_soft) = (1.0 / r, reciprocal_or_zero(*soft));
-                over_each(line, cols, dx, |_, x| {
-                    let d2 = (x - cx).powi(2) + dy2;
-                    if d2 >= reach2 {
-                        return (0.0, [0.0; 3]);
-                    }
-                    let d = d2.sqrt();
-                    let alpha = ramp(r - d) * soft_profile(r - d, inv_soft) * opacity;
-                    (alpha, lerp3(*color, *edge, (d * inv_r).min(1.0) as f32))
-                });
+                let disc = DiscRow {
+                    cx: *cx,
+                    dy2: (y - cy) * (y - cy),
+                    r: *r,
+                    reach2: (r + 0.5) * (r + 0.5),
+                    inv_r: 1.0 / r,
+                    inv_soft: reciprocal_or_zero(*soft),
+                    opacity,
+                    color: *color,
+                    edge: *edge,
+                };
+                over_span(span, x0, &disc);
             }
             Kind::Triangle { a, b, c, height, colors } => {
                 let row_offset = [0, 1, 2].map(|i| b[i] * y + c[i]);
-                over_each(line, cols, dx, |_, x| {
-                    let w = [0, 1, 2].map(|i| a[i] * x + row_offset[i]);
-                    let inside = (w[0] * height[0]).min(w[1] * height[1]).min(w[2] * height[2]);
-                    if inside <= -0.5 {
-                        return (0.0, [0.0; 3]);
-                    }
-                    // Inside, the weights sum to 1; in the anti-aliased fringe outside, clamp
-                    // them to the triangle (the nearest edge's colours).
-                    let wn = if inside >= 0.0 {
-                        w.map(|v| v as f32)
-                    } else {
-                        let wc = w.map(|v| v.max(0.0));
-                        let sum = wc[0] + wc[1] + wc[2];
-                        wc.map(|v| (v / sum) as f32)
-                    };
-                    let colour = [0, 1, 2].map(|k| wn[0] * colors[0][k] + wn[1] * colors[1][k] + wn[2] * colors[2][k]);
-                    (ramp(inside) * opacity, colour)
-                });
+                over_span(span, x0, &TriangleRow { a: *a, row_offset, height: *height, colors: *colors, opacity });
             }
             Kind::Cap {
                 lat_sin_cos: (s0, c0),
-                lon_sin_cos: (sl0, cl0),
+                lon_sin_cos,
                 rho,
                 soft,
                 cos_outside,
                 cos_inside,
+                cos_flat,
                 color,
                 edge,
                 ..
             } => {
-                // cos δ = sin φ sin φ0 + cos φ cos φ0 cos Δλ, with the grid's sines and cosines.
                 let (sp, cp) = grid.lat[row];
-                let (row_a, row_b) = (sp * s0, cp * c0);
-                let plain = *soft == 0.0 && color == edge;
-                let (inv_rho, inv_soft) = (1.0 / rho, reciprocal_or_zero(*soft));
-                let (to_px_x, to_px_y) =
-                    (std::f64::consts::TAU / grid.width as f64, std::f64::consts::PI / grid.height as f64);
-                over_each(line, cols, dx, |col, _| {
-                    let (sl, cl) = grid.lon[col];
-                    let cos_dlon = cl * cl0 + sl * sl0;
-                    let cos_d = row_a + row_b * cos_dlon;
-                    if cos_d < *cos_outside {
-                        return (0.0, [0.0; 3]);
-                    }
-                    let deep_inside = cos_d > *cos_inside;
-                    if deep_inside && plain {
-                        return (opacity, *color);
-                    }
-                    let delta = acos_approx(cos_d);
-                    let coverage = if deep_inside {
-                        1.0
-                    } else {
-                        // Within a pixel of the edge: δ's gradient in radians per pixel.
-                        let sin_d = (1.0 - cos_d * cos_d).max(0.0).sqrt();
-                        let sin_dlon = sl * cl0 - cl * sl0;
-                        let per_px = if sin_d > 1e-12 {
-                            let gx = row_b * sin_dlon / sin_d * to_px_x;
-                            let gy = (cp * s0 - sp * c0 * cos_dlon) / sin_d * to_px_y;
-                            (gx * gx + gy * gy).sqrt()
-                        } else {
-                            0.0
-                        };
-                        if per_px > 1e-15 {
-                            ramp((rho - delta) / per_px)
-                        } else if delta <= *rho {
-                            1.0
-                        } else {
-                            0.0
-                        }
-                    };
-                    let alpha = coverage * soft_profile(rho - delta, inv_soft) * opacity;
-                    (alpha, lerp3(*color, *edge, (delta * inv_rho).min(1.0) as f32))
-                });
+                let cap = CapRow {
+                    lon_sin: &grid.lon_sin[cols.clone()],
+                    lon_cos: &grid.lon_cos[cols.clone()],
+                    centre_lon: *lon_sin_cos,
+                    row_a: sp * s0,
+                    row_b: cp * c0,
+                    gy_terms: (cp * s0, sp * c0),
+                    to_px: (std::f64::consts::TAU / grid.width as f64, std::f64::consts::PI / grid.height as f64),
+                    rho: *rho,
+                    inv_rho: 1.0 / rho,
+                    inv_soft: reciprocal_or_zero(*soft),
+                    cos_outside: *cos_outside,
+                    cos_inside: *cos_inside,
+                    cos_flat: *cos_flat,
+                    opacity,
+                    color: *color,
+                    edge: *edge,
+                };
+                over_span(span, x0, &cap);
             }
+        }
+    }
+}
+
+/// How one kind of shape covers the pixels of one row: what it works out once for the row,
+/// and `pixel`, for pixel `i` of the span, whose centre is at shape x `x`.
+///
+/// `pixel` is branch-free (where the formula branches, both sides are computed and one
+/// chosen), so that `over_span`'s loop vectorises; each pixel's result is the formula's.
+trait RowShader {
+    fn pixel(&self, i: usize, x: f64) -> Pixel;
+}
+
+/// A shape at one pixel: its alpha (0 or less where it draws nothing; the colour may then be
+/// anything, NaN too) and working-space colour.
+struct Pixel {
+    alpha: f32,
+    colour: [f32; 3],
+}
+
+/// Composite a shape over `span`, pixel i's centre at shape x x0 + i (exact: half-integers).
+#[inline(always)]
+fn over_span(span: Span, x0: f64, shader: &impl RowShader) {
+    let Span([r, g, b]) = span;
+    let n = r.len();
+    let (g, b) = (&mut g[..n], &mut b[..n]);
+    for i in 0..n {
+        let Pixel { alpha, colour: [cr, cg, cb] } = shader.pixel(i, x0 + i as f64);
+        over(&mut r[i], cr, alpha);
+        over(&mut g[i], cg, alpha);
+        over(&mut b[i], cb, alpha);
+    }
+}
+
+/// The overlap of the unit pixel around `p` with the interval `c ± half`, along one axis.
+#[inline(always)]
+fn box_overlap(p: f64, c: f64, half: f64) -> f64 {
+    ((p + 0.5).min(c + half) - (p - 0.5).max(c - half)).clamp(0.0, 1.0)
+}
+
+struct SquareRow {
+    cx: f64,
+    half: f64,
+    /// The row's overlap times the opacity.
+    alpha_y: f32,
+    color: [f32; 3],
+}
+
+impl RowShader for SquareRow {
+    #[inline(always)]
+    fn pixel(&self, _: usize, x: f64) -> Pixel {
+        Pixel { alpha: box_overlap(x, self.cx, self.half) as f32 * self.alpha_y, colour: self.color }
+    }
+}
+
+struct DiscRow {
+    cx: f64,
+    /// The row's squared distance from the centre.
+    dy2: f64,
+    r: f64,
+    /// (r + ½)²: no coverage from there out.
+    reach2: f64,
+    inv_r: f64,
+    inv_soft: f64,
+    opacity: f32,
+    color: [f32; 3],
+    edge: [f32; 3],
+}
+
+impl RowShader for DiscRow {
+    #[inline(always)]
+    fn pixel(&self, _: usize, x: f64) -> Pixel {
+        let d2 = (x - self.cx).powi(2) + self.dy2;
+        let d = d2.sqrt();
+        let alpha = ramp(self.r - d) * soft_profile(self.r - d, self.inv_soft) * self.opacity;
+        let colour = lerp3(self.color, self.edge, (d * self.inv_r).min(1.0) as f32);
+        Pixel { alpha: if d2 >= self.reach2 { 0.0 } else { alpha }, colour }
+    }
+}
+
+struct TriangleRow {
+    a: [f64; 3],
+    /// The row's b_i·y + c_i of each barycentric weight.
+    row_offset: [f64; 3],
+    height: [f64; 3],
+    colors: [[f32; 3]; 3],
+    opacity: f32,
+}
+
+impl RowShader for TriangleRow {
+    #[inline(always)]
+    fn pixel(&self, _: usize, x: f64) -> Pixel {
+        let w = [0, 1, 2].map(|i| self.a[i] * x + self.row_offset[i]);
+        let inside = (w[0] * self.height[0]).min(w[1] * self.height[1]).min(w[2] * self.height[2]);
+        // Inside, the weights sum to 1; in the anti-aliased fringe outside, clamp them to the
+        // triangle (the nearest edge's colours).
+        let wc = w.map(|v| v.max(0.0));
+        let sum = wc[0] + wc[1] + wc[2];
+        let (plain, clamped) = (w.map(|v| v as f32), wc.map(|v| (v / sum) as f32));
+        let wn = if inside >= 0.0 { plain } else { clamped };
+        let colour = [0, 1, 2].map(|k| wn[0] * self.colors[0][k] + wn[1] * self.colors[1][k] + wn[2] * self.colors[2][k]);
+        let alpha = ramp(inside) * self.opacity;
+        Pixel { alpha: if inside <= -0.5 { 0.0 } else { alpha }, colour }
+    }
+}
+
+struct CapRow<'a> {
+    /// The span's columns' longitudes.
+    lon_sin: &'a [f64],
+    lon_cos: &'a [f64],
+    centre_lon: (f64, f64),
+    /// cos δ = row_a + row_b·cos Δλ on this row: sin φ sin φ0 and cos φ cos φ0.
+    row_a: f64,
+    row_b: f64,
+    /// The two terms of δ's latitude derivative: cos φ sin φ0 and sin φ cos φ0.
+    gy_terms: (f64, f64),
+    /// Radians per pixel along x and y.
+    to_px: (f64, f64),
+    rho: f64,
+    inv_rho: f64,
+    inv_soft: f64,
+    cos_outside: f64,
+    cos_inside: f64,
+    cos_flat: f64,
+    opacity: f32,
+    color: [f32; 3],
+    edge: [f32; 3],
+}
+
+impl RowShader for CapRow<'_> {
+    #[inline(always)]
+    fn pixel(&self, i: usize, _: f64) -> Pixel {
+        let (sl, cl) = (self.lon_sin[i], self.lon_cos[i]);
+        let (sl0, cl0) = self.centre_lon;
+        let cos_dlon = cl * cl0 + sl * sl0;
+        let cos_d = self.row_a + self.row_b * cos_dlon;
+        let delta = acos_approx(cos_d);
+        // Deep inside (farther in than a pixel) the coverage is 1; within a pixel of the
+        // edge it is a ramp over δ's gradient, in radians per pixel. (A division by sin δ = 0
+        // gives an infinity or NaN that is never chosen.)
+        let sin_d = (1.0 - cos_d * cos_d).max(0.0).sqrt();
+        let sin_dlon = sl * cl0 - cl * sl0;
+        let gx = self.row_b * sin_dlon / sin_d * self.to_px.0;
+        let gy = (self.gy_terms.0 - self.gy_terms.1 * cos_dlon) / sin_d * self.to_px.1;
+        let gradient = (gx * gx + gy * gy).sqrt();
+        let per_px = if sin_d > 1e-12 { gradient } else { 0.0 };
+        let (ramped, step) = (ramp((self.rho - delta) / per_px), if delta <= self.rho { 1.0 } else { 0.0 });
+        let edge_coverage = if per_px > 1e-15 { ramped } else { step };
+        let coverage = if cos_d > self.cos_inside { 1.0 } else { edge_coverage };
+        let alpha = coverage * soft_profile(self.rho - delta, self.inv_soft) * self.opacity;
+        let colour = lerp3(self.color, self.edge, (delta * self.inv_rho).min(1.0) as f32);
+        // Past cos_flat, the formula's result is exactly the colour at full opacity.
+        let flat = cos_d > self.cos_flat;
+        Pixel {
+            alpha: if flat { self.opacity } else if cos_d < self.cos_outside { 0.0 } else { alpha },
+            colour: if flat { self.color } else { colour },
         }
     }
 }
