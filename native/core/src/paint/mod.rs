@@ -3,6 +3,8 @@
 //! "over" in the painting's working space (sRGB-encoded by default, or linear light).
 
 mod band;
+#[cfg(test)]
+mod plain;
 mod raster;
 pub mod spec;
 
@@ -105,42 +107,101 @@ impl Instance {
     }
 }
 
-/// The shapes, their placements and the sphere grid: what every band is painted from.
-struct Scene<'a> {
-    prepared: &'a [Prepared],
-    placed: &'a [Instance],
-    grid: &'a SphereGrid,
+/// A painting ready for its bands: the canvas, its working space and background, and the
+/// shapes prepared, placed and listed by the bands they touch.
+struct Plan {
+    width: usize,
+    height: usize,
+    srgb: bool,
+    /// The background colour, encoded; or the image's texels resampled to the canvas, still
+    /// linear (each band encodes its own).
+    background: [f32; 3],
+    image: Option<Vec<[f32; 3]>>,
+    prepared: Vec<Prepared>,
+    placed: Vec<Instance>,
+    /// Each band's placements, in painting order.
+    per_band: Vec<Vec<u32>>,
+    grid: SphereGrid,
 }
 
-impl Scene<'_> {
-    /// Paint placements `list`, in order, over the canvas rows `rows` held by `band`.
+impl Plan {
+    /// The plan of a validated painting; its image background, if any, is loaded and
+    /// resampled here.
+    fn new(spec: &PaintSpec) -> Result<Plan> {
+        let (width, height) = (spec.width as usize, spec.height as usize);
+        let srgb = spec.interpolation == Interpolation::Srgb;
+        let encode = |c: [f64; 3]| c.map(|v| encode_in(srgb, v as f32));
+        let image = match &spec.image {
+            Some(path) => Some(resample(&*crate::texture_cache::load(path)?, width, height)),
+            None => None,
+        };
+        let prepared: Vec<Prepared> =
+            spec.shapes.iter().filter_map(|s| Prepared::new(s, width, height, &encode)).collect();
+        let placed = instances(&prepared, width, height);
+        let mut per_band: Vec<Vec<u32>> = vec![Vec::new(); height.div_ceil(BAND_ROWS)];
+        for (i, inst) in placed.iter().enumerate() {
+            for band in per_band.iter_mut().take((inst.rows.1 - 1) / BAND_ROWS + 1).skip(inst.rows.0 / BAND_ROWS) {
+                band.push(i as u32);
+            }
+        }
+        let background = encode(spec.background);
+        Ok(Plan { width, height, srgb, background, image, prepared, placed, per_band, grid: SphereGrid::new(width, height) })
+    }
+
+    /// The canvas rows of band `b`.
+    fn rows(&self, b: usize) -> Range<usize> {
+        b * BAND_ROWS..((b + 1) * BAND_ROWS).min(self.height)
+    }
+
+    /// Start band `b` at the background.
+    fn fill(&self, band: &mut Band, b: usize) {
+        let rows = self.rows(b);
+        match &self.image {
+            Some(texels) => {
+                band.fill_from(&texels[rows.start * self.width..rows.end * self.width], |v| encode_in(self.srgb, v))
+            }
+            None => band.fill(rows.len(), self.background),
+        }
+    }
+
+    /// Paint band `b`'s placements over it, in order.
     ///
     /// On x86-64 this is compiled twice, as is and for AVX2, chosen at run time: there the
     /// shapes' f64 loops vectorise four wide, where with the baseline's SSE2 the compiler
     /// leaves the heaviest (caps) scalar. The operations are the same IEEE ones either way
     /// (no FMA is enabled, and Rust never fuses), so the output is too.
-    fn paint(&self, band: &mut Band, list: &[u32], rows: Range<usize>) {
+    fn paint_shapes(&self, band: &mut Band, b: usize) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, the one feature `paint_avx2` is compiled for.
-            return unsafe { self.paint_avx2(band, list, rows) };
+            // SAFETY: the CPU has AVX2, the one feature `paint_shapes_avx2` is compiled for.
+            return unsafe { self.paint_shapes_avx2(band, b) };
         }
-        self.paint_here(band, list, rows);
+        self.paint_shapes_here(band, b);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn paint_avx2(&self, band: &mut Band, list: &[u32], rows: Range<usize>) {
-        self.paint_here(band, list, rows);
+    unsafe fn paint_shapes_avx2(&self, band: &mut Band, b: usize) {
+        self.paint_shapes_here(band, b);
     }
 
-    /// `paint` for the features of its caller, into which it (and the loops under it) inline.
+    /// `paint_shapes` for the features of its caller, into which it (and the loops under it)
+    /// inline.
     #[inline(always)]
-    fn paint_here(&self, band: &mut Band, list: &[u32], rows: Range<usize>) {
-        for &i in list {
+    fn paint_shapes_here(&self, band: &mut Band, b: usize) {
+        for &i in &self.per_band[b] {
             let inst = &self.placed[i as usize];
-            paint_instance(band, inst, &self.prepared[inst.shape], rows.clone(), self.grid);
+            paint_instance(band, inst, &self.prepared[inst.shape], self.rows(b), &self.grid);
         }
+    }
+}
+
+/// A linear value in the working space: sRGB-encoded (`srgb`) or as it is.
+fn encode_in(srgb: bool, v: f32) -> f32 {
+    if srgb {
+        encode_srgb(v)
+    } else {
+        v
     }
 }
 
@@ -182,52 +243,25 @@ fn paint_instance(
 /// and resampled here.
 pub fn paint(spec: &PaintSpec) -> Result<Painting> {
     spec.validate(&crate::validate::At::root(""))?;
-    let (width, height) = (spec.width as usize, spec.height as usize);
-    let srgb = spec.interpolation == Interpolation::Srgb;
-    let encode_one = |v: f32| if srgb { encode_srgb(v) } else { v };
-    let encode = |c: [f64; 3]| c.map(|v| encode_one(v as f32));
-
-    let image = match &spec.image {
-        Some(path) => Some(resample(&*crate::texture_cache::load(path)?, width, height)),
-        None => None,
-    };
-    let background = encode(spec.background);
-
-    let prepared: Vec<Prepared> = spec.shapes.iter().filter_map(|s| Prepared::new(s, width, height, &encode)).collect();
-    let placed = instances(&prepared, width, height);
-    let bands = height.div_ceil(BAND_ROWS);
-    let mut per_band: Vec<Vec<u32>> = vec![Vec::new(); bands];
-    for (i, inst) in placed.iter().enumerate() {
-        for band in per_band.iter_mut().take((inst.rows.1 - 1) / BAND_ROWS + 1).skip(inst.rows.0 / BAND_ROWS) {
-            band.push(i as u32);
-        }
-    }
-    let grid = SphereGrid::new(width, height);
-    let decoder = srgb.then(SrgbDecoder::new);
-
+    let plan = Plan::new(spec)?;
+    let decoder = plan.srgb.then(SrgbDecoder::new);
     // Allocated, not zeroed: the bands write each value once (an 8 MB memset would otherwise
     // come first, on one thread).
-    let len = width * height * 4;
+    let (width, len) = (plan.width, plan.width * plan.height * 4);
     let mut canvas = Vec::with_capacity(len);
-    let bands = canvas.spare_capacity_mut()[..len].par_chunks_mut(BAND_ROWS * width * 4).zip(per_band.par_iter());
-    let bands = bands.enumerate();
+    let bands = canvas.spare_capacity_mut()[..len].par_chunks_mut(BAND_ROWS * width * 4).enumerate();
     bands.for_each_init(
         || Band::new(width, BAND_ROWS),
-        |band, (b, (out, list))| {
-            let (first, rows) = (b * BAND_ROWS, out.len() / (4 * width));
-            match &image {
-                Some(texels) => band.fill_from(&texels[first * width..(first + rows) * width], encode_one),
-                None => band.fill(rows, background),
-            }
-            let scene = Scene { prepared: &prepared, placed: &placed, grid: &grid };
-            scene.paint(band, list, first..first + rows);
+        |band, (b, out)| {
+            plan.fill(band, b);
+            plan.paint_shapes(band, b);
             band.write_rgba(out, decoder.as_ref());
         },
     );
     // SAFETY: the bands tile the first `len` values, and `write_rgba` wrote every value of
     // its band.
     unsafe { canvas.set_len(len) };
-    Ok(Painting { width, height, rgba: canvas })
+    Ok(Painting { width, height: plan.height, rgba: canvas })
 }
 
 /// A texture resampled to `width`×`height` in linear light with a triangle filter whose
