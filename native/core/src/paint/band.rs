@@ -8,7 +8,8 @@ use std::ops::Range;
 
 use crate::colour::SrgbDecoder;
 
-/// Up to `rows` rows of the canvas, one plane per channel, in the working space.
+/// Rows of the canvas (as many as it was made for, or fewer), one plane per channel, in the
+/// working space.
 pub(crate) struct Band {
     width: usize,
     planes: [Vec<f32>; 3],

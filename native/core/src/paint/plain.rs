@@ -136,12 +136,13 @@ fn pixel(shape: &Prepared, x: f64, y: f64, col: usize, row: usize, grid: &Sphere
 /// (some slivers, some wider than the canvas), circles hard and soft with and without an
 /// edge colour, caps everywhere (poles, the seam, past a turn), HDR colours, opacities.
 fn mixed(count: usize, width: f64, height: f64) -> Vec<Shape> {
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    // SplitMix64: the k-th draw is a hash of k.
+    let mut k = 0u64;
     let mut next = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
+        k = k.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let z = (k ^ (k >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        let z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     };
     (0..count)
         .map(|i| {

@@ -117,11 +117,14 @@ fn soft_profile(inside: f64, inv_soft: f64) -> f32 {
 fn cap_cos_flat(rho: f64, soft: f64, cos_inside: f64, one_colour: bool) -> f64 {
     const MARGIN: f64 = 1e-6;
     let past_soft = rho - soft - MARGIN;
-    match (one_colour, soft) {
-        (false, _) => 2.0,
-        (true, 0.0) => cos_inside,
-        (true, _) if past_soft > 0.0 => cos_inside.max(past_soft.cos()),
-        (true, _) => 2.0,
+    if !one_colour {
+        2.0
+    } else if soft == 0.0 {
+        cos_inside
+    } else if past_soft > 0.0 {
+        cos_inside.max(past_soft.cos())
+    } else {
+        2.0
     }
 }
 
@@ -292,6 +295,8 @@ impl Prepared {
             if q > 1.0 {
                 return None;
             }
+            // The approximation (within 2e-8 rad, some 3e-6 px) is close enough even for the
+            // row's span: a pixel with any coverage lies at least half a pixel inside it.
             acos_approx(q.max(-1.0))
         };
         Some((reach / std::f64::consts::TAU * w + 1e-9).min(w / 2.0))
@@ -307,7 +312,7 @@ impl Prepared {
     }
 
     /// Whether each pixel of canvas columns `cols` of row `row` is flat: the exact test, the
-    /// one `shade_row` makes.
+    /// one `paint_span` makes.
     #[inline(always)]
     pub fn is_flat(&self, cols: Range<usize>, row: usize, grid: &SphereGrid) -> bool {
         let Kind::Cap { lat_sin_cos: (s0, c0), lon_sin_cos: (sl0, cl0), cos_flat, .. } = self.kind else {
