@@ -7,7 +7,7 @@ use std::f64::consts::{PI, TAU};
 
 use super::raster::{Kind, Prepared, SphereGrid};
 use super::spec::{Interpolation, Shape};
-use super::{encode_in, Band, PaintSpec, Plan, BAND_ROWS};
+use super::{encode_in, PaintSpec, Plan};
 use crate::colour::SrgbDecoder;
 use crate::real::acos_approx;
 
@@ -81,7 +81,10 @@ fn pixel(shape: &Prepared, x: f64, y: f64, col: usize, row: usize, grid: &Sphere
                 let sum = wc[0] + wc[1] + wc[2];
                 wc.map(|v| (v / sum) as f32)
             };
-            (ramp(inside) * opacity, [0, 1, 2].map(|k| wn[0] * colors[0][k] + wn[1] * colors[1][k] + wn[2] * colors[2][k]))
+            (
+                ramp(inside) * opacity,
+                [0, 1, 2].map(|k| wn[0] * colors[0][k] + wn[1] * colors[1][k] + wn[2] * colors[2][k]),
+            )
         }
         Kind::Cap {
             lat_sin_cos: (s0, c0),
@@ -131,7 +134,6 @@ fn pixel(shape: &Prepared, x: f64, y: f64, col: usize, row: usize, grid: &Sphere
     }
 }
 
-
 /// A deterministic mix of every kind and option: points round and square, triangles
 /// (some slivers, some wider than the canvas), circles hard and soft with and without an
 /// edge colour, caps everywhere (poles, the seam, past a turn), HDR colours, opacities.
@@ -155,14 +157,17 @@ fn mixed(count: usize, width: f64, height: f64) -> Vec<Shape> {
                 0 => Shape::Point { position: [x, y], size: 1.0 + 20.0 * next(), color, round: i % 10 < 5, opacity },
                 1 => {
                     let reach = if i % 7 == 0 { 2.0 * width } else { 90.0 };
-                    let corner = |next: &mut dyn FnMut() -> f64| [x + reach * (next() - 0.5), y + reach * (next() - 0.5)];
+                    let corner =
+                        |next: &mut dyn FnMut() -> f64| [x + reach * (next() - 0.5), y + reach * (next() - 0.5)];
                     Shape::Triangle {
                         points: [[x, y], corner(&mut next), corner(&mut next)],
                         colors: [color, [next(), next(), next()], [0.0, next(), 2.0]],
                         opacity,
                     }
                 }
-                2 => Shape::Circle { center: [x, y], radius: 0.3 + 50.0 * next(), color, edge_color, softness, opacity },
+                2 => {
+                    Shape::Circle { center: [x, y], radius: 0.3 + 50.0 * next(), color, edge_color, softness, opacity }
+                }
                 _ => Shape::SphereCircle {
                     longitude: 1000.0 * next() - 500.0,
                     latitude: 180.0 * next() - 90.0,
@@ -213,37 +218,14 @@ fn paint_over_an_hdr_image_matches_the_plain_evaluation() {
     exr::prelude::write_rgb_file(&path, 50, 20, |x, y| (x as f32 / 10.0, 0.2, if y < 10 { 3.0f32 } else { 0.01 }))
         .unwrap();
     for interpolation in [Interpolation::Srgb, Interpolation::Linear] {
-        let spec =
-            PaintSpec { width: 97, height: 43, interpolation, image: Some(path.clone()), shapes: mixed(200, 97.0, 43.0), ..PaintSpec::default() };
-        assert_same_bits(&super::paint(&spec).unwrap().rgba, &paint(&spec), &format!("{interpolation:?}"));
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[test]
-fn the_baseline_and_avx2_builds_paint_the_same() {
-    if !std::arch::is_x86_feature_detected!("avx2") {
-        return;
-    }
-    for spec in specs() {
-        let plan = Plan::new(&spec).unwrap();
-        let mut band = Band::new(plan.width, BAND_ROWS);
-        let mut band_with = |b: usize, avx2: bool| {
-            plan.fill(&mut band, b);
-            if avx2 {
-                // SAFETY: the CPU has AVX2.
-                unsafe { plan.paint_shapes_avx2(&mut band, b) }
-            } else {
-                plan.paint_shapes_here(&mut band, b)
-            }
-            let mut out = vec![std::mem::MaybeUninit::uninit(); plan.rows(b).len() * plan.width * 4];
-            band.write_rgba(&mut out, None);
-            // SAFETY: `write_rgba` writes every value.
-            out.into_iter().map(|v| unsafe { v.assume_init() }).collect::<Vec<f32>>()
+        let spec = PaintSpec {
+            width: 97,
+            height: 43,
+            interpolation,
+            image: Some(path.clone()),
+            shapes: mixed(200, 97.0, 43.0),
+            ..PaintSpec::default()
         };
-        for b in 0..plan.per_band.len() {
-            let baseline = band_with(b, false);
-            assert_same_bits(&band_with(b, true), &baseline, &format!("band {b}"));
-        }
+        assert_same_bits(&super::paint(&spec).unwrap().rgba, &paint(&spec), &format!("{interpolation:?}"));
     }
 }

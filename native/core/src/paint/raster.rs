@@ -322,7 +322,10 @@ impl Prepared {
         let (row_a, row_b) = (sp * s0, cp * c0);
         let (lon_sin, lon_cos) = (&grid.lon_sin[cols.clone()], &grid.lon_cos[cols]);
         // A fold, not `all`: it vectorises.
-        lon_sin.iter().zip(lon_cos).fold(true, |flat, (sl, cl)| flat & (row_a + row_b * (cl * cl0 + sl * sl0) > cos_flat))
+        lon_sin
+            .iter()
+            .zip(lon_cos)
+            .fold(true, |flat, (sl, cl)| flat & (row_a + row_b * (cl * cl0 + sl * sl0) > cos_flat))
     }
 
     /// A flat pixel's alpha and colour (see `flat_span`).
@@ -496,7 +499,8 @@ impl RowShader for TriangleRow {
         let sum = wc[0] + wc[1] + wc[2];
         let (plain, clamped) = (w.map(|v| v as f32), wc.map(|v| (v / sum) as f32));
         let wn = if inside >= 0.0 { plain } else { clamped };
-        let colour = [0, 1, 2].map(|k| wn[0] * self.colors[0][k] + wn[1] * self.colors[1][k] + wn[2] * self.colors[2][k]);
+        let colour =
+            [0, 1, 2].map(|k| wn[0] * self.colors[0][k] + wn[1] * self.colors[1][k] + wn[2] * self.colors[2][k]);
         let alpha = ramp(inside) * self.opacity;
         Pixel { alpha: if inside <= -0.5 { 0.0 } else { alpha }, colour }
     }
@@ -550,7 +554,13 @@ impl RowShader for CapRow<'_> {
         // Past cos_flat, the formula's result is exactly the colour at full opacity.
         let flat = cos_d > self.cos_flat;
         Pixel {
-            alpha: if flat { self.opacity } else if cos_d < self.cos_outside { 0.0 } else { alpha },
+            alpha: if flat {
+                self.opacity
+            } else if cos_d < self.cos_outside {
+                0.0
+            } else {
+                alpha
+            },
             colour: if flat { self.color } else { colour },
         }
     }
