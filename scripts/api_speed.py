@@ -45,23 +45,47 @@ def checker() -> np.ndarray:
     return np.repeat(linear[..., None], 3, axis=-1).astype(np.float32)
 
 
-def painting(shapes: int) -> dict:
-    """A 1024×512 painting of `shapes` mixed shapes (soft circles, triangles, points), seeded."""
-    rng = np.random.default_rng(1)
-    out = []
-    for i in range(shapes):
-        x, y = float(rng.uniform(0, 1024)), float(rng.uniform(0, 512))
-        colour = [float(c) for c in rng.uniform(0, 1, 3)]
-        kind = i % 3
+def bench_mix(count: int) -> list[dict]:
+    """The paint bench's mixed shapes (native/core/benches/paint.rs, `mixed_shapes`: the same
+    xorshift sequence), as a painting's shape dicts."""
+    state = 0x2545F4914F6CDD1D
+    mask = (1 << 64) - 1
+
+    def next_value() -> float:
+        nonlocal state
+        state ^= (state << 13) & mask
+        state ^= state >> 7
+        state ^= (state << 17) & mask
+        return (state >> 11) / (1 << 53)
+
+    shapes = []
+    for i in range(count):
+        x, y = next_value() * 1024.0, next_value() * 512.0
+        color = [next_value(), next_value(), next_value()]
+        kind = i % 4
         if kind == 0:
-            out.append({"type": "circle", "center": [x, y], "radius": float(rng.uniform(10, 120)), "color": colour,
-                        "edge_color": [1.0 - c for c in colour], "softness": 0.6})
+            shapes.append({"type": "point", "position": [x, y], "size": 2.0 + 14.0 * next_value(), "color": color,
+                           "round": next_value() < 0.5})
         elif kind == 1:
-            points = [[x + float(rng.uniform(-90, 90)), y + float(rng.uniform(-90, 90))] for _ in range(3)]
-            out.append({"type": "triangle", "points": points, "colors": [colour, colour[::-1], [0.5, 0.5, 0.5]]})
+            points = [[x, y]] + [[x + 80.0 * (next_value() - 0.5), y + 80.0 * (next_value() - 0.5)] for _ in range(2)]
+            colors = [color, [next_value(), next_value(), next_value()], [next_value(), next_value(), next_value()]]
+            shapes.append({"type": "triangle", "points": points, "colors": colors, "opacity": 0.5 + 0.5 * next_value()})
+        elif kind == 2:
+            radius = 4.0 + 36.0 * next_value()
+            edge = [next_value(), next_value(), next_value()]
+            softness = 0.0 if next_value() < 0.5 else next_value()
+            shapes.append({"type": "circle", "center": [x, y], "radius": radius, "color": color, "edge_color": edge,
+                           "softness": softness, "opacity": 0.5 + 0.5 * next_value()})
         else:
-            out.append({"type": "point", "position": [x, y], "size": float(rng.uniform(2, 20)), "color": colour})
-    return {"width": 1024, "height": 512, "background": [0.4, 0.4, 0.45], "shapes": out}
+            longitude, latitude = 360.0 * next_value() - 180.0, 170.0 * next_value() - 85.0
+            shapes.append({"type": "sphere_circle", "longitude": longitude, "latitude": latitude,
+                           "angular_radius": 2.0 + 8.0 * next_value(), "color": color, "softness": 0.3 * next_value()})
+    return shapes
+
+
+def painting(shapes: int) -> dict:
+    """A 1024×512 painting of the bench's first `shapes` mixed shapes."""
+    return {"width": 1024, "height": 512, "background": [0.5, 0.5, 0.5], "shapes": bench_mix(shapes)}
 
 
 def measure() -> list[dict]:
@@ -79,7 +103,7 @@ def measure() -> list[dict]:
     cases = [
         ("512², three lights, checker as a Texture",
          lambda: matcap_native.bake(three(512), texture=checker_texture)),
-        ("512², three lights, painted (100 shapes) as a Texture",
+        ("512², three lights, painted (the paint bench's first 100 shapes) as a Texture",
          lambda: matcap_native.bake(three(512), texture=painted_texture)),
         ("512², three lights, checker as a .png in the recipe",
          lambda: matcap_native.bake(three(512, texture={"image": str(png)}))),
@@ -92,7 +116,7 @@ def measure() -> list[dict]:
         ("256², fixed 2×2 (the live preview), untextured",
          lambda: matcap_native.bake({"size": 256, "samples": 2})),
         ("1024², three lights, untextured", lambda: matcap_native.bake(three(1024))),
-        ("paint 1024×512, 1,000 mixed shapes", lambda: matcap_native.paint(thousand)),
+        ("paint 1024×512, the paint bench's 1,000 mixed shapes, given as a dict", lambda: matcap_native.paint(thousand)),
     ]
     rows = [{"case": name, "median ms": round(median_ms(call), 2)} for name, call in cases]
     png.unlink()
