@@ -52,8 +52,8 @@ impl SubSampleRow {
     }
 }
 
-/// One thread's working arrays for `Setup::pixels`: a sub-sample row and the row's per-pixel
-/// sums (diffuse R, G, B, specular R, G, B).
+/// One thread's working arrays for `Setup::pixels`: a sub-sample row and, per sub-sample
+/// position along it, the sums over the sub-sample rows (diffuse R, G, B, specular R, G, B).
 #[derive(Default)]
 pub(crate) struct RowScratch {
     row: SubSampleRow,
@@ -80,26 +80,29 @@ impl Setup<'_, f32> {
         let inv_k = 1.0 / k as f32;
         let offsets: Vec<f32> = (0..k).map(|i| (i as f32 + 0.5) * inv_k).collect();
         let RowScratch { row, sums } = scratch;
+        let n = cols.len() * k;
+        // The positions along the row are the same for every sub-sample row: placed once.
+        row.place(cols.iter().copied(), &offsets);
         for sum in sums.iter_mut() {
             sum.clear();
-            sum.resize(cols.len(), 0.0);
+            sum.resize(n, 0.0);
         }
-        let n = cols.len() * k;
+        // Each sub-sample position summed over the sub-sample rows (vector adds), then each
+        // pixel's k positions once at the end.
         for dy in &offsets {
-            row.place(cols.iter().copied(), &offsets);
             self.evaluate(r as f32 + dy, row);
-            // A pixel's k sub-samples of this row are consecutive.
             for (sum, pass) in sums.iter_mut().zip(row.lit.iter().chain(&row.specular)) {
-                for (total, samples) in sum.iter_mut().zip(pass[..n].chunks_exact(k)) {
-                    *total += samples.iter().sum::<f32>();
+                for (total, v) in sum.iter_mut().zip(&pass[..n]) {
+                    *total += v;
                 }
             }
         }
         let w = inv_k * inv_k;
         for c in 0..3 {
-            for (p, (d, s)) in sums[c].iter().zip(&sums[3 + c]).enumerate() {
-                diffuse[p * 3 + c] = d * w;
-                specular[p * 3 + c] = s * w;
+            let (d_sums, s_sums) = (sums[c].chunks_exact(k), sums[3 + c].chunks_exact(k));
+            for (p, (d, s)) in d_sums.zip(s_sums).enumerate() {
+                diffuse[p * 3 + c] = d.iter().sum::<f32>() * w;
+                specular[p * 3 + c] = s.iter().sum::<f32>() * w;
             }
         }
     }
