@@ -8,12 +8,11 @@ after a warm-up (report.py's rule: at least 5 runs and 0.5 s).
 measurements (the criterion bench `paint`, scripts/export_rss.py)."""
 
 import pathlib
-import statistics
-import sys
 import tempfile
-import time
 
 import numpy as np
+
+from report import median_ms
 
 # The bench's three lights (native/core/src/reference.rs, recipes::three_lights).
 THREE_LIGHTS = {
@@ -24,17 +23,6 @@ THREE_LIGHTS = {
         {"type": "point", "position": [0.2, -1.5, 1.5], "color": [1.0, 0.4, 0.2], "intensity": 0.8},
     ],
 }
-
-
-def median_ms(call, min_runs: int = 5, min_seconds: float = 0.5) -> float:
-    call()
-    times = []
-    start = time.perf_counter()
-    while len(times) < min_runs or time.perf_counter() - start < min_seconds:
-        t = time.perf_counter()
-        call()
-        times.append((time.perf_counter() - t) * 1e3)
-    return statistics.median(times)
 
 
 def checker() -> np.ndarray:
@@ -125,6 +113,5 @@ def measure() -> list[dict]:
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(pathlib.Path(__file__).parent))
     for row in measure():
         print(f"{row['case']:<62} {row['median ms']:>9.2f} ms")

@@ -32,7 +32,7 @@ fn log2(x: f32) -> f32 {
 /// 1.5·2²³ leaves it in the mantissa's low bits. Unlike a saturating `as i32`, which the
 /// compiler does one lane at a time, this is vector code.
 #[inline(always)]
-pub fn round_i32(x: f32) -> (f32, i32) {
+fn round_i32(x: f32) -> (f32, i32) {
     const MAGIC: f32 = 12_582_912.0;
     let t = x + MAGIC;
     (t - MAGIC, t.to_bits() as i32 - MAGIC.to_bits() as i32)

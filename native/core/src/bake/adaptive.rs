@@ -1,19 +1,20 @@
-//! Adaptive sampling, the default bake (docs/conventions.md §6): a pixel gets as many
-//! sub-samples as it needs. Every pixel first gets 2×2 stratified sub-samples and one at its
-//! centre; one that the criterion does not find converged is baked again with `REFINED`²
-//! sub-samples, or `FINEST`² where a texture is squeezed at the rim. The 2×2 mean is exact for
-//! colour that varies linearly across the pixel, so the criterion looks for what is not
-//! linear, each part a bound in 8-bit sRGB code values (`SPREAD_CODES`):
+//! Adaptive sampling, the default bake (docs/conventions.md §6, whose table states each part
+//! and its level): a pixel gets as many sub-samples as it needs. Every pixel first gets 2×2
+//! stratified sub-samples and one at its centre; one that the criterion does not find
+//! converged is baked again with `COARSE`², `REFINED`² or `FINEST`² sub-samples. The 2×2 mean
+//! is exact for colour that varies linearly across the pixel, so the criterion looks for what
+//! is not linear, each part a bound in 8-bit sRGB code values (`SPREAD_CODES`):
 //! - curvature: the 2×2 mean and the centre differ (for a quadratic, by three times the 2×2
-//!   mean's error);
+//!   mean's error), graded by how much (`curvature_level`);
 //! - a terminator (N·L = 0, where diffuse bends and the highlight is cut off) that may cross
 //!   the pixel;
-//! - texture detail under the pixel: the min/max pyramid of the texture over the sub-samples'
-//!   footprint (widened to the whole pixel and the bilinear taps), lit as at the pixel, spans
-//!   more than `SPREAD_CODES`, so an edge between the sub-samples is not missed;
-//! - the rim with a texture: the texture is squeezed without bound there;
 //! - a narrow highlight's core (a directional light's half vector, where the lobe is under
-//!   `NARROW_LOBE_PX` pixels wide) inside or next to the pixel.
+//!   `NARROW_LOBE_PX` pixels wide) inside or next to the pixel;
+//! - texture detail under the pixel: magnified, where the bilinear texture bends inside the
+//!   footprint (`magnified_bends`); minified, where the min/max pyramid's bound over the
+//!   footprint spans more than a ramp through the sub-samples would;
+//! - the rim with a texture, squeezed without bound there, where its texture varies out to the
+//!   silhouette.
 
 use std::ops::Range;
 
@@ -28,8 +29,9 @@ use crate::real::V3;
 use crate::shading::Lighting;
 use crate::texture::Texture;
 
-/// Sub-samples per axis for texture edges where the texture is magnified.
-const MAGNIFIED: usize = 4;
+/// Sub-samples per axis for the mildest refinement: a magnified texture's bend, slight
+/// curvature.
+const COARSE: usize = 4;
 const REFINED: usize = 8;
 const FINEST: usize = 16;
 /// A pixel whose 2×2 mean may be off by about this many 8-bit code values is refined.
@@ -50,8 +52,12 @@ struct Sample {
 
 impl Sample {
     fn of(row: &SubSampleRow, at: usize) -> Sample {
-        let lit = V3::new(row.lit[0][at], row.lit[1][at], row.lit[2][at]);
-        Sample { lit, specular: row.specular(at), shade: row.light(at), uv: (row.uv[0][at], row.uv[1][at]) }
+        Sample {
+            lit: row.lit(at),
+            specular: row.specular(at),
+            shade: row.light(at),
+            uv: (row.uv[0][at], row.uv[1][at]),
+        }
     }
 }
 
@@ -161,14 +167,14 @@ fn curvature_level(d: f32) -> Option<usize> {
     if d <= SPREAD_CODES {
         None
     } else if d / 12.0 <= SPREAD_CODES / 4.0 {
-        Some(MAGNIFIED)
+        Some(COARSE)
     } else {
         Some(REFINED)
     }
 }
 
 /// The sub-samples per axis a pixel may be refined to.
-const LEVELS: [usize; 3] = [MAGNIFIED, REFINED, FINEST];
+const LEVELS: [usize; 3] = [COARSE, REFINED, FINEST];
 
 /// One thread's lists of a row's pixels to refine, per level, and the working arrays to
 /// refine them.
@@ -293,7 +299,7 @@ impl Criterion {
 /// extent in texel-centre coordinates; the pixel is `span` texels wide) is smooth but bends
 /// where a texel centre line crosses it, by the texels' second difference there. The 2×2 mean
 /// misses at most 1/32 of a bend times the pixel's width (a kink a quarter of the way in);
-/// doubled for the other axis, `MAGNIFIED` sub-samples where that, lit as at the centre, is
+/// doubled for the other axis, `COARSE` sub-samples where that, lit as at the centre, is
 /// more than half of `SPREAD_CODES`.
 fn magnified_bends(
     texture: &Texture,
@@ -322,7 +328,7 @@ fn magnified_bends(
     }
     let base = centre.lit + centre.specular;
     let spreads = channel_spreads([base, base + missed.hadamard(centre.shade)].into_iter());
-    spreads.iter().any(|s| *s > SPREAD_CODES / 2.0).then_some(MAGNIFIED)
+    spreads.iter().any(|s| *s > SPREAD_CODES / 2.0).then_some(COARSE)
 }
 
 /// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;

@@ -43,6 +43,10 @@ impl SubSampleRow {
         }
     }
 
+    pub fn lit(&self, at: usize) -> V3<f32> {
+        V3::new(self.lit[0][at], self.lit[1][at], self.lit[2][at])
+    }
+
     pub fn light(&self, at: usize) -> V3<f32> {
         V3::new(self.light[0][at], self.light[1][at], self.light[2][at])
     }
