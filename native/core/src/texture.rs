@@ -158,12 +158,21 @@ impl Texture {
     }
 }
 
+/// A chunk of bilinear lookups between reading the texels and blending them: the four taps'
+/// texels (RGB per lane) and the weights along x and y.
+pub(crate) struct Taps {
+    texels: [Lanes3; 4],
+    tx: Lanes,
+    ty: Lanes,
+}
+
 impl Texture {
-    /// `sample` for a chunk of texture coordinates, its twin on the fast path: the texel
-    /// indices and weights computed branch-free over the lanes, then the texels read one lane
-    /// at a time. Returns RGB per lane.
+    /// `sample`'s first half for a chunk of texture coordinates, its twin on the fast path: the
+    /// texel indices and weights computed branch-free over the lanes, then the texels read
+    /// one lane at a time. Its caller blends them later (`Taps::blend`): a vector read
+    /// straight after a lane's scalar writes stalls until they reach the cache.
     #[inline(always)]
-    pub(crate) fn sample_lanes(&self, u: &Lanes, v: &Lanes) -> Lanes3 {
+    pub(crate) fn taps_lanes(&self, u: &Lanes, v: &Lanes) -> Taps {
         let (w, h) = (self.width as i32, self.height as i32);
         let (mut x0, mut x1, mut row0, mut row1) = ([0i32; LANES], [0i32; LANES], [0i32; LANES], [0i32; LANES]);
         let (mut tx, mut ty) = ([0.0f32; LANES], [0.0f32; LANES]);
@@ -187,18 +196,26 @@ impl Texture {
             row0[i] = yi.clamp(0, h - 1) * w;
             row1[i] = (yi + 1).clamp(0, h - 1) * w;
         }
-        // The four taps' texels, gathered a lane at a time, then blended as vector code.
-        let mut taps = [[[0.0f32; LANES]; 3]; 4];
+        let mut texels = [[[0.0f32; LANES]; 3]; 4];
         for i in 0..LANES {
             let at = [row0[i] + x0[i], row0[i] + x1[i], row1[i] + x0[i], row1[i] + x1[i]];
-            for (tap, at) in taps.iter_mut().zip(at) {
+            for (tap, at) in texels.iter_mut().zip(at) {
                 let texel = self.texels[at as usize];
                 (tap[0][i], tap[1][i], tap[2][i]) = (texel[0], texel[1], texel[2]);
             }
         }
+        Taps { texels, tx, ty }
+    }
+}
+
+impl Taps {
+    /// The bilinear blend of the taps, as vector code: RGB per lane.
+    #[inline(always)]
+    pub(crate) fn blend(&self) -> Lanes3 {
+        let Taps { texels, tx, ty } = self;
         let mut rgb = [[0.0; LANES]; 3];
         for ch in 0..3 {
-            let [a, b, c, d] = [&taps[0][ch], &taps[1][ch], &taps[2][ch], &taps[3][ch]];
+            let [a, b, c, d] = [&texels[0][ch], &texels[1][ch], &texels[2][ch], &texels[3][ch]];
             for i in 0..LANES {
                 let top = a[i] * (1.0 - tx[i]) + b[i] * tx[i];
                 let bottom = c[i] * (1.0 - tx[i]) + d[i] * tx[i];
@@ -211,9 +228,10 @@ impl Texture {
 
 impl Texture {
     /// The texel in column `x` (wrapping, as u does) and row `y` (clamped, as v is).
-    pub(crate) fn texel_at(&self, x: i64, y: i64) -> V3<f32> {
-        let x = x.rem_euclid(self.width as i64) as usize;
-        let y = y.clamp(0, self.height as i64 - 1) as usize;
+    pub(crate) fn texel_at(&self, x: i32, y: i32) -> V3<f32> {
+        let w = self.width as i32;
+        let x = wrap_column(x as i64, w as i64) as usize;
+        let y = y.clamp(0, self.height as i32 - 1) as usize;
         let t = self.texels[y * self.width + x];
         V3::new(t[0], t[1], t[2])
     }
@@ -260,15 +278,15 @@ impl MinMaxPyramid {
 }
 
 impl Texture {
-    /// The per-channel range of the texels in columns [x0, x1] (wrapping, as u does) and rows
-    /// [y0, y1] (clamped), in texel units: a bound read from the min/max pyramid.
-    pub(crate) fn range(&self, x0: f32, x1: f32, y0: f32, y1: f32) -> (V3<f32>, V3<f32>) {
+    /// The per-channel range of the texels in `columns` (inclusive, wrapping as u does) and
+    /// `rows` (inclusive, clamped): a bound read from the min/max pyramid.
+    pub(crate) fn range(&self, columns: (i32, i32), rows: (i32, i32)) -> (V3<f32>, V3<f32>) {
         let pyramid = self.pyramid.get_or_init(|| MinMaxPyramid::new(self));
         let (w, h) = (self.width as i64, self.height as i64);
-        let rows = ((y0.floor() as i64).clamp(0, h - 1), (y1.floor() as i64).clamp(0, h - 1));
-        let (c0, c1) = (x0.floor() as i64, x1.floor() as i64);
+        let rows = ((rows.0 as i64).clamp(0, h - 1), (rows.1 as i64).clamp(0, h - 1));
+        let (c0, c1) = (columns.0 as i64, columns.1 as i64);
         // The columns as one or two spans that do not wrap.
-        let (a, b) = (c0.rem_euclid(w), c1.rem_euclid(w));
+        let (a, b) = (wrap_column(c0, w), wrap_column(c1, w));
         let spans = if c1 - c0 + 1 >= w {
             [(0, w - 1), (1, 0)]
         } else if a <= b {
@@ -298,6 +316,17 @@ impl Texture {
             }
         }
         out
+    }
+}
+
+/// Column `x` wrapped into [0, `w`), as u wraps. (The criterion reads at most a texel past
+/// either edge: a division only beyond that, where it costs more than the rest of a lookup.)
+#[inline(always)]
+fn wrap_column(x: i64, w: i64) -> i64 {
+    match x {
+        x if (0..w).contains(&x) => x,
+        x if (-w..0).contains(&x) => x + w,
+        x => x.rem_euclid(w),
     }
 }
 
@@ -456,17 +485,17 @@ mod tests {
             (5, 5, -3, 20),
         ];
         for (x0, x1, y0, y1) in boxes {
-            let (lo, hi) = texture.range(x0 as f32, x1 as f32, y0 as f32, y1 as f32);
-            for y in y0.max(0)..=y1.min(h as i64 - 1) {
-                for x in x0..=x1.min(x0 + w as i64 - 1) {
-                    let t = texels[y as usize * w + x.rem_euclid(w as i64) as usize];
+            let (lo, hi) = texture.range((x0, x1), (y0, y1));
+            for y in y0.max(0)..=y1.min(h as i32 - 1) {
+                for x in x0..=x1.min(x0 + w as i32 - 1) {
+                    let t = texels[y as usize * w + x.rem_euclid(w as i32) as usize];
                     let inside = (0..3).all(|k| [lo.x, lo.y, lo.z][k] <= t[k] && t[k] <= [hi.x, hi.y, hi.z][k]);
                     assert!(inside, "box {x0}..{x1} × {y0}..{y1}: texel ({x}, {y}) {t:?} outside {lo:?}..{hi:?}");
                 }
             }
         }
         // One texel is read exactly, at level 0.
-        let (lo, hi) = texture.range(4.0, 4.0, 3.0, 3.0);
+        let (lo, hi) = texture.range((4, 4), (3, 3));
         assert_eq!([lo.x, lo.y, lo.z], texels[3 * w + 4]);
         assert_eq!([hi.x, hi.y, hi.z], texels[3 * w + 4]);
     }

@@ -24,7 +24,7 @@ use super::lanes::{RowScratch, SubSampleRow};
 use super::{par_rows, Setup};
 use crate::colour::SrgbEncoder;
 use crate::geometry::{equirect_uv, Rotation, BLENDER_MATCAP_SCALE};
-use crate::lanes::{Lanes, Lanes3, LANES};
+use crate::lanes::{floor_i32, Lanes, Lanes3, LANES};
 use crate::real::V3;
 use crate::shading::Lighting;
 use crate::texture::Texture;
@@ -40,24 +40,27 @@ const SPREAD_CODES: f32 = 0.5;
 /// sub-samples half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
 
-/// One sub-sample, what the texture criterion reads: the lit colour (texture ⊙ (ambient +
-/// diffuse)), the specular, the light alone (ambient + diffuse) and the texture coordinate.
-#[derive(Clone, Copy)]
-struct Sample {
-    lit: V3<f32>,
-    specular: V3<f32>,
-    shade: V3<f32>,
-    uv: (f32, f32),
+/// Pixel `at`'s first sub-samples as the texture criterion reads them: each line's texture
+/// coordinate (the rim's criterion puts the silhouette's in the centre's place), and the
+/// centre's light, read only where the texture varies.
+struct FirstSamples<'a> {
+    lines: &'a [SubSampleRow; 5],
+    at: usize,
+    uv: [(f32, f32); 5],
 }
 
-impl Sample {
-    fn of(row: &SubSampleRow, at: usize) -> Sample {
-        Sample {
-            lit: row.lit(at),
-            specular: row.specular(at),
-            shade: row.light(at),
-            uv: (row.uv[0][at], row.uv[1][at]),
-        }
+impl<'a> FirstSamples<'a> {
+    fn of(lines: &'a [SubSampleRow; 5], at: usize) -> Self {
+        FirstSamples { lines, at, uv: std::array::from_fn(|k| (lines[k].uv[0][at], lines[k].uv[1][at])) }
+    }
+
+    fn centre(&self) -> &SubSampleRow {
+        &self.lines[4]
+    }
+
+    /// Each first sub-sample's colour, diffuse + specular.
+    fn colours(&self) -> impl Iterator<Item = V3<f32>> + '_ {
+        self.lines.iter().map(|line| line.lit(self.at) + line.specular(self.at))
     }
 }
 
@@ -234,7 +237,7 @@ impl Criterion {
     /// ones (in `lines`, as the first pass has them) suffice.
     fn texture_level(&self, texture: &Texture, c: usize, r: usize, lines: &[SubSampleRow; 5]) -> Option<usize> {
         let (mx, my) = self.m(c, r);
-        let [a, b, d, e, centre] = lines.each_ref().map(|line| Sample::of(line, c));
+        let mut first = FirstSamples::of(lines, c);
         let radius = (mx * mx + my * my).sqrt();
         let to_rim_px = (radius - 1.0).abs() / self.pixel_m;
         if to_rim_px <= 1.5 {
@@ -243,23 +246,23 @@ impl Criterion {
             // sub-samples where the pixel holds the silhouette itself (its centre within about
             // half a diagonal of it), and 8×8 next to it.
             let silhouette = self.rotation.apply_transpose(V3::new(mx / radius, my / radius, 0.0));
-            let rim = Sample { uv: equirect_uv(silhouette), ..centre };
+            first.uv[4] = equirect_uv(silhouette);
             let level = if to_rim_px <= 0.75 { FINEST } else { REFINED };
-            return self.texture_varies(texture, &[&a, &b, &d, &e, &rim], &centre).map(|_| level);
+            return self.texture_varies(texture, &first).map(|_| level);
         }
-        self.texture_varies(texture, &[&a, &b, &d, &e], &centre)
+        self.texture_varies(texture, &first)
     }
 
     /// The sub-samples per axis the texture under the pixel needs (the sub-samples' footprint
     /// widened to the whole pixel and the bilinear taps, lit as at the centre), where it spans
     /// more than `SPREAD_CODES`.
-    fn texture_varies(&self, texture: &Texture, first: &[&Sample], centre: &Sample) -> Option<usize> {
-        let (u0, v0) = centre.uv;
-        // u relative to the centre, across the seam the short way.
-        let (du_lo, du_hi, v_lo, v_hi) = first.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), s| {
-            let d = s.uv.0 - u0;
-            let d = d - d.round();
-            (a.min(d), b.max(d), lo.min(s.uv.1), hi.max(s.uv.1))
+    fn texture_varies(&self, texture: &Texture, first: &FirstSamples) -> Option<usize> {
+        let (u0, v0) = (first.centre().uv[0][first.at], first.centre().uv[1][first.at]);
+        // u relative to the centre, across the seam the short way (|u − u0| < 1).
+        let (du_lo, du_hi, v_lo, v_hi) = first.uv.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), &(u, v)| {
+            let d = u - u0;
+            let d = if d > 0.5 { d - 1.0 } else if d < -0.5 { d + 1.0 } else { d };
+            (a.min(d), b.max(d), lo.min(v), hi.max(v))
         });
         // The sub-samples span half the pixel: widen by as much again on each side.
         let (w, h) = (texture.width as f32, texture.height as f32);
@@ -268,25 +271,32 @@ impl Criterion {
         // A bilinear lookup at x reads the texels at floor(x·w − ½) and the next.
         let (x0, x1) = ((u0 + du_lo - pad_u) * w - 0.5, (u0 + du_hi + pad_u) * w - 0.5);
         let (y0, y1) = ((v_lo - pad_v) * h - 0.5, (v_hi + pad_v) * h - 0.5);
-        if x0.floor() == x1.floor() && y0.floor() == y1.floor() {
+        let (cols, rows) = ((floor_i32(x0), floor_i32(x1)), (floor_i32(y0), floor_i32(y1)));
+        if cols.0 == cols.1 && rows.0 == rows.1 {
             // One bilinear cell holds the footprint (no texel centre inside it): there the
             // texture is a smooth polynomial, which the curvature part judges with the light.
             return None;
         }
-        if span_u < 1.0 && span_v < 1.0 {
-            return magnified_bends(texture, (x0, x1), (y0, y1), (span_u, span_v), centre);
+        let (t_lo, t_hi) = texture.range((cols.0, cols.1 + 1), (rows.0, rows.1 + 1));
+        let centre = first.centre();
+        let (shade, specular) = (centre.light(first.at), centre.specular(first.at));
+        let lo = t_lo.hadamard(shade) + specular;
+        let hi = t_hi.hadamard(shade) + specular;
+        let footprint = channel_spreads([lo, hi].into_iter());
+        if footprint.iter().all(|f| *f <= SPREAD_CODES / 2.0) {
+            // Too flat to bend or to hide detail.
+            return None;
         }
-        let (t_lo, t_hi) = texture.range(x0, x1 + 1.0, y0, y1 + 1.0);
-        let lo = t_lo.hadamard(centre.shade) + centre.specular;
-        let hi = t_hi.hadamard(centre.shade) + centre.specular;
+        if span_u < 1.0 && span_v < 1.0 {
+            return magnified_bends(texture, cols, rows, (span_u, span_v), centre, first.at);
+        }
         // Detail the sub-samples may have missed: what the footprint spans beyond twice what
         // they span themselves (a smooth ramp over the pixel spans about twice its samples'
         // range, which the 2×2 mean integrates; what it misses shows as curvature).
-        let footprint = channel_spreads([lo, hi].into_iter());
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
-        let sampled = channel_spreads(first.iter().chain([&centre]).map(|s| s.lit + s.specular));
+        let sampled = channel_spreads(first.colours());
         if footprint.iter().zip(sampled).all(|(f, s)| *f <= 2.0 * s + SPREAD_CODES) {
             return None;
         }
@@ -295,45 +305,49 @@ impl Criterion {
     }
 }
 
-/// Magnified (the pixel under a texel), the bilinear texture over the footprint (`x`, `y`: its
-/// extent in texel-centre coordinates; the pixel is `span` texels wide) is smooth but bends
-/// where a texel centre line crosses it, by the texels' second difference there. The 2×2 mean
-/// misses at most 1/32 of a bend times the pixel's width (a kink a quarter of the way in);
-/// doubled for the other axis, `COARSE` sub-samples where that, lit as at the centre, is
-/// more than half of `SPREAD_CODES`.
+/// Magnified (the pixel under a texel), the bilinear texture over the footprint (whose
+/// bilinear cells are `cols` and `rows`, by their first texel; the pixel is `span` texels wide)
+/// is smooth but bends where a texel centre line crosses it, by the texels' second difference
+/// there. The 2×2 mean misses at most 1/32 of a bend times the pixel's width (a kink a quarter
+/// of the way in); doubled for the other axis, `COARSE` sub-samples where that, lit as at the
+/// centre (sub-sample `at` of `centre`), is more than half of `SPREAD_CODES`.
 fn magnified_bends(
     texture: &Texture,
-    x: (f32, f32),
-    y: (f32, f32),
+    cols: (i32, i32),
+    rows: (i32, i32),
     span: (f32, f32),
-    centre: &Sample,
+    centre: &SubSampleRow,
+    at: usize,
 ) -> Option<usize> {
-    let (cols, rows) = (x.0.floor() as i64..=x.1.floor() as i64 + 1, y.0.floor() as i64..=y.1.floor() as i64 + 1);
     let bend = |a: V3<f32>, b: V3<f32>, c: V3<f32>, width: f32| {
         let d = a - b.scale(2.0) + c;
         V3::new(d.x.abs(), d.y.abs(), d.z.abs()).scale(width / 16.0)
     };
     let mut missed = V3::splat(0.0f32);
-    for k in x.0.floor() as i64 + 1..=x.1.floor() as i64 {
-        for r in rows.clone() {
+    for k in cols.0 + 1..=cols.1 {
+        for r in rows.0..=rows.1 + 1 {
             let t = |c| texture.texel_at(c, r);
             missed = missed.max(bend(t(k - 1), t(k), t(k + 1), span.0));
         }
     }
-    for k in y.0.floor() as i64 + 1..=y.1.floor() as i64 {
-        for c in cols.clone() {
+    for k in rows.0 + 1..=rows.1 {
+        for c in cols.0..=cols.1 + 1 {
             let t = |r| texture.texel_at(c, r);
             missed = missed.max(bend(t(k - 1), t(k), t(k + 1), span.1));
         }
     }
-    let base = centre.lit + centre.specular;
-    let spreads = channel_spreads([base, base + missed.hadamard(centre.shade)].into_iter());
+    let base = centre.lit(at) + centre.specular(at);
+    let spreads = channel_spreads([base, base + missed.hadamard(centre.light(at))].into_iter());
     spreads.iter().any(|s| *s > SPREAD_CODES / 2.0).then_some(COARSE)
 }
 
 /// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;
 /// half-float files keep it, and there a code value is far under the eye's threshold).
 fn codes(hi: f32, lo: f32) -> f32 {
+    if hi == lo {
+        // (The common case of a flat texture, without the look-ups.)
+        return 0.0;
+    }
     // (SrgbEncoder::new is a look-up of a table built once.)
     let encoder = SrgbEncoder::new();
     255.0 * (encoder.encode(hi) - encoder.encode(lo)).abs()

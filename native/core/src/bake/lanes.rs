@@ -123,18 +123,22 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
             let normal = matcap_normal(x[i], y, size, setup.flip);
             (n[0][i], n[1][i], n[2][i]) = (normal.x, normal.y, normal.z);
         }
+        // The texels are read before the light is worked out and blended after it (`Taps`).
+        let taps = setup.texture.map(|texture| {
+            let (mut u, mut v): (Lanes, Lanes) = ([0.0; LANES], [0.0; LANES]);
+            for i in 0..LANES {
+                let sphere = setup.rotation.apply_transpose(V3::new(n[0][i], n[1][i], n[2][i]));
+                (u[i], v[i]) = equirect_uv(sphere);
+            }
+            row.uv[0][at.clone()].copy_from_slice(&u);
+            row.uv[1][at.clone()].copy_from_slice(&v);
+            texture.taps_lanes(&u, &v)
+        });
         let (light, specular) = setup.lighting.shade_lanes(&n);
-        let lit = match setup.texture {
+        let lit = match taps {
             None => light,
-            Some(texture) => {
-                let (mut u, mut v): (Lanes, Lanes) = ([0.0; LANES], [0.0; LANES]);
-                for i in 0..LANES {
-                    let sphere = setup.rotation.apply_transpose(V3::new(n[0][i], n[1][i], n[2][i]));
-                    (u[i], v[i]) = equirect_uv(sphere);
-                }
-                row.uv[0][at.clone()].copy_from_slice(&u);
-                row.uv[1][at.clone()].copy_from_slice(&v);
-                let t = texture.sample_lanes(&u, &v);
+            Some(taps) => {
+                let t = taps.blend();
                 let mut lit = light;
                 for c in 0..3 {
                     for i in 0..LANES {
