@@ -261,7 +261,13 @@ impl Criterion {
         // u relative to the centre, across the seam the short way (|u − u0| < 1).
         let (du_lo, du_hi, v_lo, v_hi) = first.uv.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), &(u, v)| {
             let d = u - u0;
-            let d = if d > 0.5 { d - 1.0 } else if d < -0.5 { d + 1.0 } else { d };
+            let d = if d > 0.5 {
+                d - 1.0
+            } else if d < -0.5 {
+                d + 1.0
+            } else {
+                d
+            };
             (a.min(d), b.max(d), lo.min(v), hi.max(v))
         });
         // The sub-samples span half the pixel: widen by as much again on each side.
