@@ -239,7 +239,7 @@ impl Texture {
 
 /// The min/max pyramid of a texture: each level holds the per-channel minimum and maximum of
 /// 2×2 cells of the level below (level 0: the texels themselves, not copied), so the range of
-/// any box of texels is read from at most 2×2 cells. Built once per texture, when the adaptive
+/// any box of texels is read from a few cells. Built once per texture, when the adaptive
 /// bake first asks.
 #[derive(Clone, Debug)]
 pub(crate) struct MinMaxPyramid {
@@ -297,7 +297,11 @@ impl Texture {
         let mut out = (V3::splat(f32::MAX), V3::splat(f32::MIN));
         for (a, b) in spans.into_iter().filter(|(a, b)| a <= b) {
             let extent = (b - a + 1).max(rows.1 - rows.0 + 1);
-            let level = ((64 - (extent as u64 - 1).leading_zeros()) as usize).min(pyramid.levels.len());
+            // Cells about a quarter of the extent wide: at most six a side, and the bound less
+            // than twice as wide as the box (cells as wide as the box widen it up to threefold,
+            // which refined smooth gradients for nothing).
+            let level =
+                ((64 - (extent as u64 - 1).leading_zeros()) as usize).saturating_sub(2).min(pyramid.levels.len());
             for y in (rows.0 >> level)..=(rows.1 >> level) {
                 for x in (a >> level)..=(b >> level) {
                     let (y, x) = (y as usize, x as usize);
@@ -493,6 +497,12 @@ mod tests {
                     assert!(inside, "box {x0}..{x1} × {y0}..{y1}: texel ({x}, {y}) {t:?} outside {lo:?}..{hi:?}");
                 }
             }
+        }
+        // Tight: in a ramp along x (the second channel is the column), the bound over a box
+        // that does not wrap is less than twice the box's width.
+        for (x0, x1) in [(3, 9), (0, 36), (17, 21), (2, 30)] {
+            let (lo, hi) = texture.range((x0, x1), (0, 10));
+            assert!(hi.y - lo.y < 2.0 * (x1 - x0 + 1) as f32, "{x0}..{x1}: {}..{}", lo.y, hi.y);
         }
         // One texel is read exactly, at level 0.
         let (lo, hi) = texture.range((4, 4), (3, 3));

@@ -296,14 +296,17 @@ impl Criterion {
         if span_u < 1.0 && span_v < 1.0 {
             return magnified_bends(texture, cols, rows, (span_u, span_v), centre, first.at);
         }
-        // Detail the sub-samples may have missed: what the footprint spans beyond twice what
-        // they span themselves (a smooth ramp over the pixel spans about twice its samples'
-        // range, which the 2×2 mean integrates; what it misses shows as curvature).
+        // Detail the sub-samples may have missed: what the footprint spans beyond what a ramp
+        // through them would. The sub-samples span half the pixel and the box the whole pixel
+        // and a texel more (the bilinear taps), so a ramp spans up to 2·(1 + 1/span) times as
+        // much there, span the pixel's narrower side in texels; the 2×2 mean integrates a
+        // ramp, and what it misses of a smooth texture shows as curvature.
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
+        let ramp = 2.0 * (1.0 + 1.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
         let sampled = channel_spreads(first.colours());
-        if footprint.iter().zip(sampled).all(|(f, s)| *f <= 2.0 * s + SPREAD_CODES) {
+        if footprint.iter().zip(sampled).all(|(f, s)| *f <= ramp * s + SPREAD_CODES) {
             return None;
         }
         // Minified, detail may be anywhere in the pixel.
