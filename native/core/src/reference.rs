@@ -218,6 +218,16 @@ mod tests {
         crate::paint::paint(&crate::paint::PaintSpec::from_value(spec).unwrap()).unwrap().to_texture()
     }
 
+    /// At 256² the checker is minified over more of the disk, where a ramp's allowance must not
+    /// pass its edges (docs/conventions.md §6, "texture, minified"): p99 1.55 there, 3.1 if
+    /// it did. The bound of the issue holds at 512²; this pins the smaller size near today's.
+    #[test]
+    fn adaptive_checker_at_256_does_not_pass_edges_as_ramps() {
+        let recipe = Recipe { size: 256, ..recipes::three_lights() };
+        let e = error_of(&recipe, Some(&recipes::checker_texture()));
+        assert!(e.rmse <= 0.45 && e.p99 <= 2.0, "rmse {:.3} p99 {:.3} (max {:.3})", e.rmse, e.p99, e.max);
+    }
+
     #[test]
     fn adaptive_three_lights_painted() {
         assert_adaptive_within_bounds(recipes::three_lights(), Some(&painted_texture()));

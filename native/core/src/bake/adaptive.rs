@@ -297,16 +297,21 @@ impl Criterion {
             return magnified_bends(texture, cols, rows, (span_u, span_v), centre, first.at);
         }
         // Detail the sub-samples may have missed: what the footprint spans beyond what a ramp
-        // through them would. The sub-samples span half the pixel and the box the whole pixel
-        // and a texel more (the bilinear taps), so a ramp spans up to 2·(1 + 1/span) times as
-        // much there, span the pixel's narrower side in texels; the 2×2 mean integrates a
-        // ramp, and what it misses of a smooth texture shows as curvature.
+        // through them would. The sub-samples span half the pixel, so a ramp spans twice their
+        // range over it (which the 2×2 mean integrates; what it misses shows as curvature).
+        // The box reaches a texel further (the bilinear taps), so a ramp spans up to
+        // 2·(1 + 1/span) times their range there, span the pixel's narrower side in texels:
+        // allowed where the texels show no edge (`smooth_when_minified`).
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
-        let ramp = 2.0 * (1.0 + 1.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
         let sampled = channel_spreads(first.colours());
-        if footprint.iter().zip(sampled).all(|(f, s)| *f <= ramp * s + SPREAD_CODES) {
+        let within = |factor: f32| footprint.iter().zip(sampled).all(|(f, s)| *f <= factor * s + SPREAD_CODES);
+        if within(2.0) {
+            return None;
+        }
+        let ramp = 2.0 * (1.0 + 1.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
+        if within(ramp) && smooth_when_minified(texture, cols, rows, (span_u, span_v), centre, first.at) {
             return None;
         }
         // Minified, detail may be anywhere in the pixel.
@@ -328,26 +333,59 @@ fn magnified_bends(
     centre: &SubSampleRow,
     at: usize,
 ) -> Option<usize> {
-    let bend = |a: V3<f32>, b: V3<f32>, c: V3<f32>, width: f32| {
+    let (along_x, along_y) = texel_bends(texture, cols, rows);
+    let missed = along_x.scale(span.0 / 16.0).max(along_y.scale(span.1 / 16.0));
+    misses_visibly(missed, centre, at).then_some(COARSE)
+}
+
+/// Whether the texture over a minified footprint (as `magnified_bends` has it) is smooth
+/// enough for its 2×2 mean: a pixel `span` texels wide crosses about `span` texel lines, each
+/// bending the texture by its second difference, so the mean misses up to about
+/// span²/32 of the largest bend per axis (doubled for the other); smooth where that, lit as at
+/// the centre, is at most half of `SPREAD_CODES`.
+fn smooth_when_minified(
+    texture: &Texture,
+    cols: (i32, i32),
+    rows: (i32, i32),
+    span: (f32, f32),
+    centre: &SubSampleRow,
+    at: usize,
+) -> bool {
+    let (along_x, along_y) = texel_bends(texture, cols, rows);
+    let reach = |s: f32| s * s.max(1.0) / 16.0;
+    !misses_visibly(along_x.scale(reach(span.0)).max(along_y.scale(reach(span.1))), centre, at)
+}
+
+/// Per channel, the largest second difference of the texels across the box's inner texel
+/// lines (columns `cols.0 + 1..=cols.1`, rows likewise; the box reaches a texel past each
+/// end, the bilinear taps): along x and along y.
+fn texel_bends(texture: &Texture, cols: (i32, i32), rows: (i32, i32)) -> (V3<f32>, V3<f32>) {
+    let bend = |a: V3<f32>, b: V3<f32>, c: V3<f32>| {
         let d = a - b.scale(2.0) + c;
-        V3::new(d.x.abs(), d.y.abs(), d.z.abs()).scale(width / 16.0)
+        V3::new(d.x.abs(), d.y.abs(), d.z.abs())
     };
-    let mut missed = V3::splat(0.0f32);
+    let (mut along_x, mut along_y) = (V3::splat(0.0f32), V3::splat(0.0f32));
     for k in cols.0 + 1..=cols.1 {
         for r in rows.0..=rows.1 + 1 {
             let t = |c| texture.texel_at(c, r);
-            missed = missed.max(bend(t(k - 1), t(k), t(k + 1), span.0));
+            along_x = along_x.max(bend(t(k - 1), t(k), t(k + 1)));
         }
     }
     for k in rows.0 + 1..=rows.1 {
         for c in cols.0..=cols.1 + 1 {
             let t = |r| texture.texel_at(c, r);
-            missed = missed.max(bend(t(k - 1), t(k), t(k + 1), span.1));
+            along_y = along_y.max(bend(t(k - 1), t(k), t(k + 1)));
         }
     }
+    (along_x, along_y)
+}
+
+/// Whether a texture error of `missed`, lit as at sub-sample `at` of `centre`, moves the
+/// pixel by more than half of `SPREAD_CODES` in some channel.
+fn misses_visibly(missed: V3<f32>, centre: &SubSampleRow, at: usize) -> bool {
     let base = centre.lit(at) + centre.specular(at);
     let spreads = channel_spreads([base, base + missed.hadamard(centre.light(at))].into_iter());
-    spreads.iter().any(|s| *s > SPREAD_CODES / 2.0).then_some(COARSE)
+    spreads.iter().any(|s| *s > SPREAD_CODES / 2.0)
 }
 
 /// The difference of two linear values in 8-bit sRGB code values (0 above 1, where PNG clips;
