@@ -1,4 +1,5 @@
-//! MatCap Creator's core: the recipe, the bake and its files. No Python here: the PyO3 module
+//! MatCap Creator's core: the recipe, the bake and its files, the painter, and previews on
+//! meshes. No Python here: the PyO3 module
 //! in `native/python` only converts types and errors.
 
 pub mod bake;
@@ -8,6 +9,7 @@ pub mod files;
 pub mod geometry;
 mod lanes;
 pub mod paint;
+pub mod preview;
 pub mod real;
 pub mod recipe;
 #[cfg(any(test, feature = "reference"))]

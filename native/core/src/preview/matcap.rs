@@ -1,0 +1,217 @@
+//! The matcap a preview looks up (conventions §7): a diffuse image and, for Blender's two-pass
+//! files and bakes, a specular one; read from a bake or a file as Blender reads it.
+
+use std::path::Path;
+
+use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
+
+use crate::bake::Matcap;
+use crate::error::{Error, Result};
+use crate::texture::{Texture, MAX_TEXEL, MAX_TEXTURE_ALLOC, MAX_TEXTURE_SIDE};
+
+/// One pass: linear RGB texels, rows from the file's top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pass {
+    pub width: usize,
+    pub height: usize,
+    pub texels: Vec<[f32; 3]>,
+}
+
+/// A matcap as Workbench samples it: `diffuse ⊙ base colour + specular`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MatcapImage {
+    pub diffuse: Pass,
+    /// None for a single-pass file (PNG, JPEG, a plain EXR): no highlight is added.
+    pub specular: Option<Pass>,
+}
+
+impl Pass {
+    /// Workbench's lookup at `uv` (v = 0 is the file's bottom row): bilinear between texel
+    /// centres at (i + ½)/W, clamped to the edge, one level.
+    #[inline(always)]
+    pub fn sample(&self, u: f32, v: f32) -> [f32; 3] {
+        let fx = (u * self.width as f32 - 0.5).clamp(0.0, (self.width - 1) as f32);
+        // Rows are stored from the top: v = 1 is row 0's top edge.
+        let fy = ((1.0 - v) * self.height as f32 - 0.5).clamp(0.0, (self.height - 1) as f32);
+        let (x0, y0) = (fx as usize, fy as usize);
+        let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
+        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(self.height - 1));
+        let t = |x: usize, y: usize| self.texels[y * self.width + x];
+        let (a, b, c, d) = (t(x0, y0), t(x1, y0), t(x0, y1), t(x1, y1));
+        std::array::from_fn(|k| {
+            let top = a[k] + (b[k] - a[k]) * tx;
+            let bottom = c[k] + (d[k] - c[k]) * tx;
+            top + (bottom - top) * ty
+        })
+    }
+
+    fn of_rgb(width: usize, height: usize, rgb: &[f32]) -> Pass {
+        Pass { width, height, texels: rgb.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect() }
+    }
+}
+
+impl MatcapImage {
+    /// A bake's passes, as Blender would read its two-pass file.
+    pub fn of_bake(matcap: &Matcap) -> MatcapImage {
+        MatcapImage::of_passes(matcap.size, &matcap.diffuse, &matcap.specular)
+    }
+
+    /// Square passes of `size`² linear RGB values, rows from the top.
+    pub fn of_passes(size: usize, diffuse: &[f32], specular: &[f32]) -> MatcapImage {
+        MatcapImage { diffuse: Pass::of_rgb(size, size, diffuse), specular: Some(Pass::of_rgb(size, size, specular)) }
+    }
+
+    /// Read a matcap file as Blender does: an EXR with `diffuse` and `specular` passes (any
+    /// layer prefix) is a two-pass matcap; any other image (PNG and JPEG as sRGB, EXR and HDR
+    /// linear) is the diffuse alone.
+    pub fn load(path: &Path) -> Result<MatcapImage> {
+        if let Some(two_pass) = read_two_pass_exr(path)? {
+            return Ok(two_pass);
+        }
+        let t = Texture::load(path)?;
+        Ok(MatcapImage { diffuse: Pass { width: t.width, height: t.height, texels: t.texels }, specular: None })
+    }
+}
+
+/// The `diffuse` and `specular` passes of an OpenEXR file, or None when it is not an EXR or
+/// has no diffuse pass (then it is read as a plain image). Sizes are checked from the header
+/// before any pixel is read.
+fn read_two_pass_exr(path: &Path) -> Result<Option<MatcapImage>> {
+    let mut magic = [0u8; 4];
+    let is_exr = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .map(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
+    match is_exr {
+        Ok(true) => {}
+        // Too short to be an EXR, or unreadable: the image reader says which.
+        _ => return Ok(None),
+    }
+    let bad = |e: exr::error::Error| Error::file(path, format!("not a readable OpenEXR file: {e}"));
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(bad)?;
+    let pass_of = |name: &exr::prelude::Text| {
+        let name = name.to_string();
+        let mut parts = name.rsplit('.');
+        let (channel, pass) = (parts.next().unwrap_or_default().to_owned(), parts.next().map(str::to_owned));
+        (pass, channel)
+    };
+    let has_diffuse =
+        meta.headers.iter().any(|h| h.channels.list.iter().any(|c| pass_of(&c.name).0.as_deref() == Some("diffuse")));
+    if !has_diffuse {
+        return Ok(None);
+    }
+    for h in &meta.headers {
+        let (w, hgt) = (h.layer_size.width(), h.layer_size.height());
+        if w > MAX_TEXTURE_SIDE as usize || hgt > MAX_TEXTURE_SIDE as usize {
+            return Err(Error::file(path, format!("{w}×{hgt} is over the limit of {MAX_TEXTURE_SIDE} pixels a side")));
+        }
+        if (w * hgt * h.channels.list.len() * 4) as u64 > MAX_TEXTURE_ALLOC {
+            return Err(Error::file(path, "the image is too large to read"));
+        }
+    }
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(path)
+        .map_err(bad)?;
+    let mut passes: [Option<Pass>; 2] = [None, None];
+    for layer in &image.layer_data {
+        let (width, height) = (layer.size.width(), layer.size.height());
+        for (slot, wanted) in passes.iter_mut().zip(["diffuse", "specular"]) {
+            let channel = |c: &str| {
+                layer.channel_data.list.iter().find(|ch| pass_of(&ch.name) == (Some(wanted.to_owned()), c.to_owned()))
+            };
+            let (Some(r), Some(g), Some(b)) = (channel("R"), channel("G"), channel("B")) else { continue };
+            let values = |samples: &FlatSamples| -> Result<Vec<f32>> {
+                let v: Vec<f32> = samples.values_as_f32().collect();
+                if v.len() != width * height {
+                    return Err(Error::file(path, format!("the {wanted} pass is truncated")));
+                }
+                Ok(v)
+            };
+            let (r, g, b) = (values(&r.sample_data)?, values(&g.sample_data)?, values(&b.sample_data)?);
+            let mut texels = Vec::with_capacity(width * height);
+            for i in 0..width * height {
+                let texel = [r[i], g[i], b[i]];
+                if !texel.iter().all(|v| v.is_finite()) {
+                    return Err(Error::file(path, format!("the {wanted} pass holds NaN or infinite values")));
+                }
+                // As Blender's half-float upload: negative light clamped, the brightest kept.
+                texels.push(texel.map(|v| v.clamp(0.0, MAX_TEXEL)));
+            }
+            slot.get_or_insert(Pass { width, height, texels });
+        }
+    }
+    let [diffuse, specular] = passes;
+    let Some(diffuse) = diffuse else {
+        return Err(Error::file(path, "the diffuse pass lacks one of its R, G and B channels"));
+    };
+    Ok(Some(MatcapImage { diffuse, specular }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_is_bilinear_clamped_with_v_up() {
+        // 2×2: top row red, green; bottom row blue, white.
+        let pass = Pass {
+            width: 2,
+            height: 2,
+            texels: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]],
+        };
+        assert_eq!(pass.sample(0.25, 0.75), [1.0, 0.0, 0.0], "the top-left texel's centre");
+        assert_eq!(pass.sample(0.75, 0.25), [1.0, 1.0, 1.0], "the bottom-right one's");
+        assert_eq!(pass.sample(0.0, 1.0), [1.0, 0.0, 0.0], "clamped past the corner");
+        assert_eq!(pass.sample(-5.0, 9.0), [1.0, 0.0, 0.0]);
+        assert_eq!(pass.sample(0.5, 0.75), [0.5, 0.5, 0.0], "halfway along the top row");
+        assert_eq!(pass.sample(0.5, 0.5), [0.5, 0.5, 0.5]);
+    }
+
+    #[test]
+    fn a_two_pass_file_reads_back_as_written_and_a_png_as_its_diffuse() {
+        let dir = tempfile::tempdir().unwrap();
+        let recipe = crate::Recipe { size: 16, ..crate::Recipe::default() };
+        let baked = crate::bake(&recipe).unwrap();
+        let exr = dir.path().join("m.exr");
+        crate::files::save(baked.passes(), &exr, crate::files::Format::BlenderExr, false).unwrap();
+        let read = MatcapImage::load(&exr).unwrap();
+        let expected = MatcapImage::of_bake(&baked);
+        let specular = read.specular.as_ref().expect("a specular pass");
+        for (pass, want) in [(&read.diffuse, &expected.diffuse), (specular, expected.specular.as_ref().unwrap())] {
+            assert_eq!((pass.width, pass.height), (16, 16));
+            for (a, b) in pass.texels.iter().flatten().zip(want.texels.iter().flatten()) {
+                assert!((a - b).abs() <= 1e-3 * b.max(1.0), "half-float rounding only: {a} vs {b}");
+            }
+        }
+        let png = dir.path().join("m.png");
+        crate::files::save(baked.passes(), &png, crate::files::Format::Png8, false).unwrap();
+        let read = MatcapImage::load(&png).unwrap();
+        assert!(read.specular.is_none());
+        assert_eq!((read.diffuse.width, read.diffuse.height), (16, 16));
+        let plain_exr = dir.path().join("plain.exr");
+        crate::files::save(baked.passes(), &plain_exr, crate::files::Format::Exr, false).unwrap();
+        assert!(MatcapImage::load(&plain_exr).unwrap().specular.is_none(), "a single-layer EXR");
+    }
+
+    #[test]
+    fn files_that_are_not_matcaps_are_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let text = dir.path().join("notes.png");
+        std::fs::write(&text, "not an image").unwrap();
+        let e = MatcapImage::load(&text).unwrap_err().to_string();
+        assert!(e.starts_with(&text.display().to_string()), "{e}");
+        let truncated = dir.path().join("cut.exr");
+        let recipe = crate::Recipe { size: 16, ..crate::Recipe::default() };
+        let full = dir.path().join("full.exr");
+        crate::files::save(crate::bake(&recipe).unwrap().passes(), &full, crate::files::Format::BlenderExr, false)
+            .unwrap();
+        let bytes = std::fs::read(&full).unwrap();
+        std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+        assert!(MatcapImage::load(&truncated).is_err());
+        assert!(MatcapImage::load(&dir.path().join("missing.exr")).is_err());
+    }
+}

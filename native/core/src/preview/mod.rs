@@ -1,0 +1,13 @@
+//! Matcaps on meshes without Blender's GL (conventions §7): meshes from files or from Blender,
+//! a camera, a matcap from a bake or a file, and a CPU renderer that draws them as Workbench
+//! does.
+
+pub mod camera;
+pub mod matcap;
+pub mod mesh;
+pub mod render;
+
+pub use camera::Camera;
+pub use matcap::MatcapImage;
+pub use mesh::Mesh;
+pub use render::{render, Image, Object, Settings};

@@ -1,0 +1,452 @@
+//! The preview renderer: meshes drawn with a matcap as Blender's Workbench draws them
+//! (conventions §7), on the CPU, with no GL context. Stages, each its own function: vertices
+//! to clip space (`transform`), triangles clipped at the near plane and set up in screen space
+//! (`set_up`), binned by bands of rows, rasterised into a depth and triangle buffer per band
+//! (`rasterise`), shaded once per visible pixel (`shade`) and averaged down from the
+//! supersampled grid (`resolve`). Bands are worked in parallel, each triangle list in its
+//! order, so the image does not depend on the thread count.
+
+use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+use super::camera::Camera;
+use super::matcap::MatcapImage;
+use super::mesh::Mesh;
+use crate::error::{Error, Result};
+use crate::geometry::BLENDER_MATCAP_SCALE;
+
+/// Largest image side, before supersampling.
+pub const MAX_SIDE: usize = 16384;
+/// Most supersampling sub-samples per axis.
+pub const MAX_SAMPLES: usize = 8;
+/// Output rows per band: the unit of parallel work and of the buffers' memory.
+const BAND_ROWS: usize = 8;
+
+/// A mesh placed in the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Object<'a> {
+    pub mesh: &'a Mesh,
+    /// Object → world.
+    pub matrix: Mat4,
+    /// Linear RGB, what the diffuse pass is multiplied by.
+    pub base_color: [f32; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    pub width: usize,
+    pub height: usize,
+    /// Linear RGB and straight alpha where no mesh is.
+    pub background: [f32; 4],
+    /// Mirror the lookup as Blender's Flip does (m.x → −m.x).
+    pub flip: bool,
+    /// Sub-samples per axis (supersampled anti-aliasing); 1 draws one sample per pixel
+    /// centre, as Workbench with anti-aliasing off.
+    pub samples: usize,
+}
+
+/// A rendered image: linear RGBA (straight alpha), rows from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    pub rgba: Vec<f32>,
+}
+
+/// A vertex after the model-view transform: clip position, and the view-space position and
+/// unit normal that the shading interpolates.
+#[derive(Clone, Copy, Debug)]
+struct Vertex {
+    clip: Vec4,
+    view: Vec3,
+    normal: Vec3,
+}
+
+/// A vertex in the supersampled screen: pixels from the top-left corner, NDC depth, 1/w.
+#[derive(Clone, Copy, Debug)]
+struct ScreenVertex {
+    x: f64,
+    y: f64,
+    z: f32,
+    inv_w: f32,
+    view: Vec3,
+    normal: Vec3,
+}
+
+/// A triangle ready to rasterise: its vertices, its object, and whether it faces away.
+#[derive(Clone, Copy, Debug)]
+struct Triangle {
+    vertices: [u32; 3],
+    object: u32,
+    back_facing: bool,
+}
+
+/// Render `objects` with `matcap` from `camera`.
+pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, settings: &Settings) -> Result<Image> {
+    check_settings(settings)?;
+    for (i, o) in objects.iter().enumerate() {
+        check_colour(&format!("meshes[{i}].base_color"), &o.base_color)?;
+        if !o.matrix.is_finite() || o.matrix.determinant() == 0.0 {
+            return Err(Error::invalid(format!("meshes[{i}].matrix"), "must be finite and invertible"));
+        }
+    }
+    let s = settings.samples;
+    let (width, height) = (settings.width * s, settings.height * s);
+    let (vertices, triangles) = set_up(objects, camera, width, height)?;
+    let bands = bin(&vertices, &triangles, height, BAND_ROWS * s);
+    let perspective = camera.is_perspective();
+    let mut rgba = vec![0.0f32; settings.width * settings.height * 4];
+    rgba.par_chunks_mut(settings.width * BAND_ROWS * 4).zip(bands.par_iter()).enumerate().for_each(
+        |(band, (out, list))| {
+            let rows = band * BAND_ROWS * s..((band + 1) * BAND_ROWS * s).min(height);
+            let hits = rasterise(&vertices, &triangles, list, width, rows);
+            let shaded = shade(&hits, &vertices, &triangles, objects, matcap, settings, perspective);
+            resolve(&shaded, width, s, out);
+        },
+    );
+    Ok(Image { width: settings.width, height: settings.height, rgba })
+}
+
+fn check_settings(settings: &Settings) -> Result<()> {
+    for (name, side) in [("size[0]", settings.width), ("size[1]", settings.height)] {
+        if !(1..=MAX_SIDE).contains(&side) {
+            return Err(Error::invalid(name, format!("must be 1 to {MAX_SIDE} pixels (got {side})")));
+        }
+    }
+    if !(1..=MAX_SAMPLES).contains(&settings.samples) {
+        return Err(Error::invalid("samples", format!("must be 1 to {MAX_SAMPLES} (got {})", settings.samples)));
+    }
+    let [r, g, b, a] = settings.background;
+    check_colour("background", &[r, g, b])?;
+    if !(0.0..=1.0).contains(&a) {
+        return Err(Error::invalid("background", format!("alpha must be in [0, 1] (got {a})")));
+    }
+    Ok(())
+}
+
+fn check_colour(field: &str, c: &[f32; 3]) -> Result<()> {
+    if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
+        return Err(Error::invalid(field, format!("must be finite and non-negative (got {c:?})")));
+    }
+    Ok(())
+}
+
+/// Every object's vertices through model-view and projection, triangles clipped at the near
+/// plane (new vertices appended), and the result mapped to the `width`×`height` screen.
+fn set_up(
+    objects: &[Object],
+    camera: &Camera,
+    width: usize,
+    height: usize,
+) -> Result<(Vec<ScreenVertex>, Vec<Triangle>)> {
+    let mut vertices: Vec<Vertex> = Vec::new();
+    let mut triangles = Vec::new();
+    for (o, object) in objects.iter().enumerate() {
+        let first = vertices.len() as u32;
+        vertices.extend(transform(object, camera, o)?);
+        for t in &object.mesh.indices {
+            let corners = t.map(|i| first + i);
+            clip_near(&mut vertices, corners, o as u32, &mut triangles);
+        }
+    }
+    let (w, h) = (width as f64, height as f64);
+    let screen: Vec<ScreenVertex> = vertices
+        .par_iter()
+        .map(|v| {
+            let inv_w = 1.0 / v.clip.w;
+            let ndc = v.clip.truncate() * inv_w;
+            ScreenVertex {
+                x: (ndc.x as f64 + 1.0) * 0.5 * w,
+                y: (1.0 - ndc.y as f64) * 0.5 * h,
+                z: ndc.z,
+                inv_w,
+                view: v.view,
+                normal: v.normal,
+            }
+        })
+        .collect();
+    // Facing from the winding on screen (counter-clockwise with y up faces the viewer, as GL
+    // has it); zero-area triangles draw nothing and are dropped here.
+    let triangles = triangles
+        .into_iter()
+        .filter_map(|(vertices, object): ([u32; 3], u32)| {
+            let [a, b, c] = vertices.map(|i| screen[i as usize]);
+            let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+            (area != 0.0 && area.is_finite()).then_some(Triangle { vertices, object, back_facing: area > 0.0 })
+        })
+        .collect();
+    Ok((screen, triangles))
+}
+
+/// One object's vertices in clip and view space.
+fn transform(object: &Object, camera: &Camera, index: usize) -> Result<Vec<Vertex>> {
+    let model_view = camera.view * object.matrix;
+    // Normals go through the inverse transpose, so that non-uniform scale keeps them normal.
+    let linear = Mat3::from_mat4(model_view);
+    if linear.determinant() == 0.0 || !linear.determinant().is_finite() {
+        return Err(Error::invalid(format!("meshes[{index}].matrix"), "with the view, maps the mesh flat"));
+    }
+    let normal_matrix = linear.inverse().transpose();
+    let mesh = object.mesh;
+    Ok(mesh
+        .positions
+        .par_iter()
+        .zip(mesh.normals.par_iter())
+        .map(|(p, n)| {
+            let view = model_view.transform_point3(Vec3::from(*p));
+            Vertex {
+                clip: camera.projection * view.extend(1.0),
+                view,
+                normal: (normal_matrix * Vec3::from(*n)).normalize_or_zero(),
+            }
+        })
+        .collect())
+}
+
+/// The smallest clip w kept: the near plane of any camera lies beyond it.
+const MIN_W: f32 = 1e-6;
+
+/// Triangle `corners` clipped to the near plane (z ≥ −w) and to w ≥ `MIN_W` as GL clips it:
+/// kept whole, dropped, or cut into one or two triangles whose new vertices interpolate clip
+/// position, view position and normal linearly, appended to `vertices`.
+fn clip_near(vertices: &mut Vec<Vertex>, corners: [u32; 3], object: u32, out: &mut Vec<([u32; 3], u32)>) {
+    let distance = |v: &Vertex| (v.clip.z + v.clip.w).min(v.clip.w - MIN_W);
+    let d = corners.map(|i| distance(&vertices[i as usize]));
+    if d.iter().all(|d| *d >= 0.0) {
+        out.push((corners, object));
+        return;
+    }
+    if d.iter().all(|d| *d < 0.0) || d.iter().any(|d| d.is_nan()) {
+        return;
+    }
+    // Sutherland–Hodgman against the one plane: at most four corners.
+    let mut polygon: Vec<u32> = Vec::with_capacity(4);
+    for k in 0..3 {
+        let (i, j) = (corners[k], corners[(k + 1) % 3]);
+        let (di, dj) = (d[k], d[(k + 1) % 3]);
+        if di >= 0.0 {
+            polygon.push(i);
+        }
+        if (di >= 0.0) != (dj >= 0.0) {
+            let t = di / (di - dj);
+            let (a, b) = (vertices[i as usize], vertices[j as usize]);
+            vertices.push(Vertex {
+                clip: a.clip.lerp(b.clip, t),
+                view: a.view.lerp(b.view, t),
+                normal: a.normal.lerp(b.normal, t).normalize_or_zero(),
+            });
+            polygon.push(vertices.len() as u32 - 1);
+        }
+    }
+    for k in 1..polygon.len() - 1 {
+        out.push(([polygon[0], polygon[k], polygon[k + 1]], object));
+    }
+}
+
+/// Per band of `band_rows` screen rows, the triangles whose box meets it, in order.
+fn bin(vertices: &[ScreenVertex], triangles: &[Triangle], height: usize, band_rows: usize) -> Vec<Vec<u32>> {
+    let mut bands = vec![Vec::new(); height.div_ceil(band_rows)];
+    for (t, triangle) in triangles.iter().enumerate() {
+        let ys = triangle.vertices.map(|i| vertices[i as usize].y);
+        let (lo, hi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
+        // Rows whose centre (r + ½) the triangle can reach.
+        let first = (lo - 0.5).ceil().max(0.0);
+        let last = (hi - 0.5).floor().min(height as f64 - 1.0);
+        if first > last {
+            continue;
+        }
+        for band in &mut bands[first as usize / band_rows..=last as usize / band_rows] {
+            band.push(t as u32);
+        }
+    }
+    bands
+}
+
+/// What the nearest triangle at each sample of a band is: its index and the perspective-
+/// correct barycentric weights of its second and third vertices.
+struct Hits {
+    triangle: Vec<u32>,
+    weights: Vec<[f32; 2]>,
+}
+
+const NO_TRIANGLE: u32 = u32::MAX;
+
+/// Rasterise the band's triangles (`list`) into rows `rows` of a `width`-sample screen:
+/// samples at pixel centres, GL's depth range (−1 ≤ z ≤ 1) and test (nearer wins, the first
+/// drawn on a tie), and a top-left rule so that a shared edge's samples are drawn once.
+fn rasterise(
+    vertices: &[ScreenVertex],
+    triangles: &[Triangle],
+    list: &[u32],
+    width: usize,
+    rows: std::ops::Range<usize>,
+) -> Hits {
+    let n = width * rows.len();
+    let mut depth = vec![f32::INFINITY; n];
+    let mut hits = Hits { triangle: vec![NO_TRIANGLE; n], weights: vec![[0.0; 2]; n] };
+    for &t in list {
+        let triangle = &triangles[t as usize];
+        let [a, b, c] = triangle.vertices.map(|i| vertices[i as usize]);
+        // Wound so that the edge functions are positive inside.
+        let (b, c) = if triangle.back_facing { (b, c) } else { (c, b) };
+        let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        let edges = [(b, c), (c, a), (a, b)].map(|(p, q)| Edge::new(p, q));
+        let x_lo = (a.x.min(b.x).min(c.x) - 0.5).ceil().max(0.0) as usize;
+        let x_hi = (a.x.max(b.x).max(c.x) - 0.5).floor().min(width as f64 - 1.0);
+        let y_lo = ((a.y.min(b.y).min(c.y) - 0.5).ceil().max(rows.start as f64)) as usize;
+        let y_hi = (a.y.max(b.y).max(c.y) - 0.5).floor().min(rows.end as f64 - 1.0);
+        if x_hi < x_lo as f64 || y_hi < y_lo as f64 {
+            continue;
+        }
+        let (x_hi, y_hi) = (x_hi as usize, y_hi as usize);
+        let inv_area = 1.0 / area;
+        for y in y_lo..=y_hi {
+            let py = y as f64 + 0.5;
+            for x in x_lo..=x_hi {
+                let px = x as f64 + 0.5;
+                let e = edges.map(|edge| edge.at(px, py));
+                if !edges.iter().zip(e).all(|(edge, e)| edge.covers(e)) {
+                    continue;
+                }
+                let l = e.map(|e| (e * inv_area) as f32);
+                let z = l[0] * a.z + l[1] * b.z + l[2] * c.z;
+                let at = (y - rows.start) * width + x;
+                if !(-1.0..=1.0).contains(&z) || z >= depth[at] {
+                    continue;
+                }
+                depth[at] = z;
+                // Perspective-correct weights: screen weights over w, normalised.
+                let p = [l[0] * a.inv_w, l[1] * b.inv_w, l[2] * c.inv_w];
+                let sum = p[0] + p[1] + p[2];
+                let (wb, wc) = (p[1] / sum, p[2] / sum);
+                // Stored against the triangle's own vertex order.
+                hits.weights[at] = if triangle.back_facing { [wb, wc] } else { [wc, wb] };
+                hits.triangle[at] = t;
+            }
+        }
+    }
+    hits
+}
+
+/// An edge function: positive on the triangle's side, with GL's top-left tie rule.
+#[derive(Clone, Copy)]
+struct Edge {
+    from: (f64, f64),
+    d: (f64, f64),
+    /// Samples exactly on the edge are drawn only for a top or left edge.
+    inclusive: bool,
+}
+
+impl Edge {
+    fn new(p: ScreenVertex, q: ScreenVertex) -> Edge {
+        let d = (q.x - p.x, q.y - p.y);
+        // With y down and the inside on the positive side: a top edge runs along +x, a left
+        // edge upwards (−y).
+        let inclusive = (d.1 == 0.0 && d.0 > 0.0) || d.1 < 0.0;
+        Edge { from: (p.x, p.y), d, inclusive }
+    }
+
+    #[inline(always)]
+    fn at(&self, x: f64, y: f64) -> f64 {
+        self.d.0 * (y - self.from.1) - self.d.1 * (x - self.from.0)
+    }
+
+    #[inline(always)]
+    fn covers(&self, e: f64) -> bool {
+        e > 0.0 || (e == 0.0 && self.inclusive)
+    }
+}
+
+/// Each sample of a band shaded (linear RGBA): the matcap at the interpolated normal, or the
+/// background.
+fn shade(
+    hits: &Hits,
+    vertices: &[ScreenVertex],
+    triangles: &[Triangle],
+    objects: &[Object],
+    matcap: &MatcapImage,
+    settings: &Settings,
+    perspective: bool,
+) -> Vec<[f32; 4]> {
+    hits.triangle
+        .iter()
+        .zip(&hits.weights)
+        .map(|(&t, &[wb, wc])| {
+            if t == NO_TRIANGLE {
+                return settings.background;
+            }
+            let triangle = &triangles[t as usize];
+            let [a, b, c] = triangle.vertices.map(|i| vertices[i as usize]);
+            let wa = 1.0 - wb - wc;
+            let mut normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
+            if triangle.back_facing {
+                // Workbench stores whether the fragment faced the viewer and turns the
+                // normal towards it when it did not.
+                normal = -normal;
+            }
+            let incident =
+                if perspective { (-(a.view * wa + b.view * wb + c.view * wc)).normalize_or_zero() } else { Vec3::Z };
+            let (u, v) = matcap_uv(incident, normal, settings.flip);
+            let base = objects[triangle.object as usize].base_color;
+            let diffuse = matcap.diffuse.sample(u, v);
+            let specular = matcap.specular.as_ref().map_or([0.0; 3], |s| s.sample(u, v));
+            [
+                diffuse[0] * base[0] + specular[0],
+                diffuse[1] * base[1] + specular[1],
+                diffuse[2] * base[2] + specular[2],
+                1.0,
+            ]
+        })
+        .collect()
+}
+
+/// Workbench's `matcap_uv_compute` (conventions §7): the normal in a basis turned towards the
+/// incident vector `i`, scaled to the disk, v up.
+#[inline(always)]
+pub(crate) fn matcap_uv(i: Vec3, n: Vec3, flip: bool) -> (f32, f32) {
+    // (I.z > −1 for every sample in front of the camera; the guard keeps a grazing one finite.)
+    let a = 1.0 / (1.0 + i.z).max(1e-6);
+    let b = -i.x * i.y * a;
+    let b1 = Vec3::new(1.0 - i.x * i.x * a, b, -i.x);
+    let b2 = Vec3::new(b, 1.0 - i.y * i.y * a, -i.y);
+    let (mut mx, my) = (b1.dot(n), b2.dot(n));
+    if flip {
+        mx = -mx;
+    }
+    let scale = BLENDER_MATCAP_SCALE as f32;
+    (scale * mx + 0.5, scale * my + 0.5)
+}
+
+/// Average each `s`×`s` block of a band's samples (premultiplied, so that a pixel half over a
+/// transparent background is half as opaque) into its output rows `out`.
+fn resolve(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [f32]) {
+    let out_width = width / s;
+    let weight = 1.0 / (s * s) as f32;
+    for (p, pixel) in out.chunks_exact_mut(4).enumerate() {
+        let (x, y) = (p % out_width, p / out_width);
+        let mut sum = [0.0f32; 4];
+        for sy in 0..s {
+            for sx in 0..s {
+                let [r, g, b, alpha] = samples[(y * s + sy) * width + x * s + sx];
+                sum = [sum[0] + r * alpha, sum[1] + g * alpha, sum[2] + b * alpha, sum[3] + alpha];
+            }
+        }
+        if sum[3] == 0.0 {
+            // Only a fully transparent background: its colour, for straight alpha.
+            pixel.copy_from_slice(&samples[y * s * width + x * s]);
+            continue;
+        }
+        let unpremultiply = 1.0 / sum[3];
+        pixel.copy_from_slice(&[
+            sum[0] * unpremultiply,
+            sum[1] * unpremultiply,
+            sum[2] * unpremultiply,
+            sum[3] * weight,
+        ]);
+    }
+}
+
+/// `Mat4` from the rows of a row-major 4×4 (as Blender's `Matrix` and numpy give them).
+pub fn mat4_of_rows(rows: [[f64; 4]; 4]) -> Mat4 {
+    DMat4::from_cols_array_2d(&rows).transpose().as_mat4()
+}
