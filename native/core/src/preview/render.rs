@@ -450,3 +450,247 @@ fn resolve(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [f32]) {
 pub fn mat4_of_rows(rows: [[f64; 4]; 4]) -> Mat4 {
     DMat4::from_cols_array_2d(&rows).transpose().as_mat4()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preview::matcap::Pass;
+    use glam::Vec2;
+
+    /// A matcap whose diffuse is its own texture coordinate (R = u, G = v at texel centres), so
+    /// a render shows which uv each pixel looked up; no specular pass.
+    fn uv_matcap(size: usize) -> MatcapImage {
+        let texels = (0..size * size)
+            .map(|i| {
+                let (x, y) = (i % size, i / size);
+                [(x as f32 + 0.5) / size as f32, 1.0 - (y as f32 + 0.5) / size as f32, 0.0]
+            })
+            .collect();
+        MatcapImage { diffuse: Pass { width: size, height: size, texels }, specular: None }
+    }
+
+    /// A UV sphere of radius 1 with exact normals.
+    fn sphere(rings: u32, segments: u32) -> Mesh {
+        let mut positions = Vec::new();
+        for r in 0..=rings {
+            let theta = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..=segments {
+                let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+                positions.push([theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()]);
+            }
+        }
+        let mut indices = Vec::new();
+        let row = segments + 1;
+        for r in 0..rings {
+            for s in 0..segments {
+                let (a, b) = (r * row + s, (r + 1) * row + s);
+                indices.push([a, b, b + 1]);
+                indices.push([a, b + 1, a + 1]);
+            }
+        }
+        let normals = positions.clone();
+        Mesh::new("sphere", positions, Some(normals), indices).unwrap()
+    }
+
+    /// A square in the plane z = `z`, facing +z, ±`half` wide.
+    fn square(half: f32, z: f32) -> Mesh {
+        let p = vec![[-half, -half, z], [half, -half, z], [half, half, z], [-half, half, z]];
+        Mesh::new("square", p, None, vec![[0, 1, 2], [0, 2, 3]]).unwrap()
+    }
+
+    fn orthographic(half: f32) -> Camera {
+        // Looking down −z from z = 10 at the origin, ±half visible.
+        let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -10.0));
+        let projection = glam::camera::rh::proj::opengl::orthographic(-half, half, -half, half, 0.1, 100.0);
+        Camera::new(view, projection).unwrap()
+    }
+
+    fn settings(size: usize) -> Settings {
+        Settings { width: size, height: size, background: [0.1, 0.2, 0.3, 1.0], flip: false, samples: 1 }
+    }
+
+    fn object(mesh: &Mesh) -> Object<'_> {
+        Object { mesh, matrix: Mat4::IDENTITY, base_color: [1.0; 3] }
+    }
+
+    fn pixel(image: &Image, x: usize, y: usize) -> [f32; 4] {
+        let at = (y * image.width + x) * 4;
+        image.rgba[at..at + 4].try_into().unwrap()
+    }
+
+    #[test]
+    fn an_orthographic_sphere_looks_up_its_normal() {
+        // The sphere fills the image's inscribed disk; each pixel's uv is 0.496·N.xy + 0.5
+        // for the sphere's normal at that pixel (a fine mesh: within its facets' error).
+        let mesh = sphere(96, 192);
+        let size = 64;
+        let image = render(&[object(&mesh)], &uv_matcap(512), &orthographic(1.0), &settings(size)).unwrap();
+        let mut covered = 0;
+        for y in 0..size {
+            for x in 0..size {
+                let m =
+                    Vec2::new((x as f32 + 0.5) / size as f32 * 2.0 - 1.0, 1.0 - (y as f32 + 0.5) / size as f32 * 2.0);
+                let p = pixel(&image, x, y);
+                if m.length() > 0.98 {
+                    continue;
+                }
+                covered += 1;
+                assert_eq!(p[3], 1.0);
+                let expected = m * BLENDER_MATCAP_SCALE as f32 + Vec2::splat(0.5);
+                assert!((Vec2::new(p[0], p[1]) - expected).length() < 2e-3, "({x}, {y}): {p:?} vs {expected}");
+            }
+        }
+        assert!(covered > 3000);
+        assert_eq!(pixel(&image, 0, 0), [0.1, 0.2, 0.3, 1.0], "the corner is background");
+    }
+
+    #[test]
+    fn perspective_looks_up_through_the_incident_vector() {
+        // A square facing the camera: N = +z everywhere, so m = (−I.x, −I.y) (conventions §7).
+        let mesh = square(1.0, 0.0);
+        let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -2.0));
+        let projection = glam::camera::rh::proj::opengl::perspective(1.2, 1.0, 0.1, 10.0);
+        let camera = Camera::new(view, projection).unwrap();
+        let size = 32;
+        let image = render(&[object(&mesh)], &uv_matcap(1024), &camera, &settings(size)).unwrap();
+        let inverse = (projection * view).inverse();
+        for (x, y) in [(16, 16), (6, 8), (25, 20), (10, 24)] {
+            // The pixel centre's ray to the plane z = 0, and I from there back to the eye.
+            let ndc = Vec2::new((x as f32 + 0.5) / 16.0 - 1.0, 1.0 - (y as f32 + 0.5) / 16.0);
+            let near = inverse.project_point3(ndc.extend(-1.0));
+            let far = inverse.project_point3(ndc.extend(1.0));
+            let hit = near + (far - near) * (-near.z / (far.z - near.z));
+            let i = (Vec3::new(0.0, 0.0, 2.0) - hit).normalize();
+            let expected = Vec2::new(-i.x, -i.y) * BLENDER_MATCAP_SCALE as f32 + Vec2::splat(0.5);
+            let p = pixel(&image, x, y);
+            assert!((Vec2::new(p[0], p[1]) - expected).length() < 1e-3, "({x}, {y}): {p:?} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn the_nearer_surface_wins_whatever_the_order() {
+        let (near, far) = (square(1.0, 1.0), square(1.0, -1.0));
+        let red = Object { base_color: [1.0, 0.0, 0.0], ..object(&near) };
+        let green = Object { base_color: [0.0, 1.0, 0.0], ..object(&far) };
+        let white = MatcapImage { diffuse: Pass { width: 1, height: 1, texels: vec![[1.0; 3]] }, specular: None };
+        for objects in [[red, green], [green, red]] {
+            let image = render(&objects, &white, &orthographic(2.0), &settings(8)).unwrap();
+            assert_eq!(pixel(&image, 4, 4), [1.0, 0.0, 0.0, 1.0]);
+        }
+    }
+
+    #[test]
+    fn a_back_face_is_shaded_with_its_normal_turned_to_the_viewer() {
+        // A square tilted to face up and towards us, N = (0, sin 30°, cos 30°): m = (0, ½). Turned
+        // half a turn about y it tilts down and away, N = (0, −½, −cos 30°), its winding now
+        // clockwise on screen; turned to the viewer, N = (0, ½, cos 30°): m = (0, ½) again.
+        let mesh = square(1.0, 0.0);
+        let tilt = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_6);
+        let front = Object { matrix: tilt, ..object(&mesh) };
+        let back = Object {
+            matrix: Mat4::from_rotation_y(std::f32::consts::PI) * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_6),
+            ..object(&mesh)
+        };
+        let expected = [0.5, 0.5 + 0.5 * BLENDER_MATCAP_SCALE as f32];
+        for o in [front, back] {
+            let p = pixel(&render(&[o], &uv_matcap(1024), &orthographic(2.0), &settings(8)).unwrap(), 4, 4);
+            assert!((p[0] - expected[0]).abs() < 1e-3 && (p[1] - expected[1]).abs() < 1e-3, "{p:?}");
+        }
+    }
+
+    #[test]
+    fn specular_is_added_untinted_and_diffuse_takes_the_base_colour_and_flip_mirrors() {
+        let mesh = sphere(32, 64);
+        let mut matcap = uv_matcap(64);
+        matcap.specular = Some(Pass { width: 1, height: 1, texels: vec![[0.0, 0.0, 0.25]] });
+        let tinted = Object { base_color: [0.5, 2.0, 1.0], ..object(&mesh) };
+        let plain = render(&[object(&mesh)], &matcap, &orthographic(1.0), &settings(32)).unwrap();
+        let lit = render(&[tinted], &matcap, &orthographic(1.0), &settings(32)).unwrap();
+        let flipped =
+            render(&[object(&mesh)], &matcap, &orthographic(1.0), &Settings { flip: true, ..settings(32) }).unwrap();
+        let (a, b) = (pixel(&plain, 8, 12), pixel(&lit, 8, 12));
+        assert_eq!([b[0], b[1], b[2]], [a[0] * 0.5, a[1] * 2.0, 0.25]);
+        // Flip mirrors the lookup: the left pixel's u is the right one's 1 − u.
+        let (left, right) = (pixel(&flipped, 8, 12), pixel(&plain, 23, 12));
+        assert!((left[0] - right[0]).abs() < 2e-3 && (left[1] - right[1]).abs() < 2e-3, "{left:?} {right:?}");
+    }
+
+    #[test]
+    fn supersampling_averages_coverage_and_a_transparent_background_keeps_its_colour() {
+        // The square's edge on the middle of pixel column 4 of 8: half covered.
+        let mesh = Mesh::new(
+            "half",
+            vec![[0.0, -2.0, 0.0], [2.0, -2.0, 0.0], [2.0, 2.0, 0.0], [0.0, 2.0, 0.0]],
+            None,
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+        .unwrap();
+        let s = Settings { background: [0.2, 0.2, 0.2, 0.0], samples: 4, ..settings(8) };
+        let white = MatcapImage { diffuse: Pass { width: 1, height: 1, texels: vec![[1.0; 3]] }, specular: None };
+        let camera = orthographic(2.0);
+        let image = render(&[object(&mesh)], &white, &camera, &s).unwrap();
+        assert_eq!(pixel(&image, 1, 4), [0.2, 0.2, 0.2, 0.0], "background");
+        assert_eq!(pixel(&image, 6, 4), [1.0, 1.0, 1.0, 1.0], "inside");
+        let shifted = Object { matrix: Mat4::from_translation(Vec3::new(-0.25, 0.0, 0.0)), ..object(&mesh) };
+        let image = render(&[shifted], &white, &camera, &s).unwrap();
+        // Pixel 3 spans x in [−0.5, 0]; the edge at −0.25 covers half of it.
+        assert_eq!(pixel(&image, 3, 4), [1.0, 1.0, 1.0, 0.5]);
+    }
+
+    #[test]
+    fn shared_edges_draw_each_sample_once_and_the_image_is_the_same_on_any_thread_count() {
+        // A fine sphere: every sample inside its silhouette lies in some triangle, so none is
+        // left as background (opaque, and blue 0 where the background has 0.3).
+        let mesh = sphere(40, 80);
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let render_it = || render(&[object(&mesh)], &uv_matcap(128), &orthographic(1.1), &settings(97)).unwrap();
+        let single = one.install(render_it);
+        assert_eq!(single, render_it());
+        // No holes inside the silhouette.
+        let inside = (0..97 * 97).filter(|p| {
+            let (x, y) = (p % 97, p / 97);
+            let m = Vec2::new((x as f32 + 0.5) / 97.0 * 2.2 - 1.1, 1.1 - (y as f32 + 0.5) / 97.0 * 2.2);
+            m.length() < 0.95
+        });
+        assert!(inside.clone().count() > 5000);
+        assert!(inside.clone().all(|p| single.rgba[p * 4 + 3] == 1.0 && single.rgba[p * 4 + 2] == 0.0));
+    }
+
+    #[test]
+    fn a_triangle_through_the_near_plane_is_clipped_not_lost() {
+        // A long strip from behind the camera to far in front, seen in perspective.
+        let mesh = Mesh::new(
+            "strip",
+            vec![[-0.5, -0.5, 5.0], [0.5, -0.5, 5.0], [0.5, -0.5, -20.0], [-0.5, -0.5, -20.0]],
+            None,
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+        .unwrap();
+        let projection = glam::camera::rh::proj::opengl::perspective(1.2, 1.0, 0.1, 100.0);
+        let camera = Camera::new(Mat4::IDENTITY, projection).unwrap();
+        let image = render(&[object(&mesh)], &uv_matcap(64), &camera, &settings(32)).unwrap();
+        assert!(image.rgba.iter().all(|v| v.is_finite()));
+        // The floor strip covers the image's bottom middle.
+        assert_eq!(pixel(&image, 16, 30)[3], 1.0);
+        assert_eq!(pixel(&image, 16, 2), [0.1, 0.2, 0.3, 1.0]);
+    }
+
+    #[test]
+    fn an_empty_scene_is_background_and_bad_settings_are_refused_by_name() {
+        let empty = Mesh::default();
+        let image = render(&[object(&empty)], &uv_matcap(4), &orthographic(1.0), &settings(5)).unwrap();
+        assert!(image.rgba.chunks(4).all(|p| p == [0.1, 0.2, 0.3, 1.0]));
+        let image = render(&[], &uv_matcap(4), &orthographic(1.0), &settings(5)).unwrap();
+        assert_eq!(image.rgba.len(), 5 * 5 * 4);
+        let err = |s: Settings| render(&[], &uv_matcap(4), &orthographic(1.0), &s).unwrap_err().to_string();
+        assert!(err(Settings { width: 0, ..settings(4) }).starts_with("size[0]: must be 1 to 16384"));
+        assert!(err(Settings { height: 16385, ..settings(4) }).starts_with("size[1]"));
+        assert!(err(Settings { samples: 0, ..settings(4) }).starts_with("samples"));
+        assert!(err(Settings { background: [f32::NAN, 0.0, 0.0, 1.0], ..settings(4) }).starts_with("background"));
+        assert!(err(Settings { background: [0.0, 0.0, 0.0, 2.0], ..settings(4) }).starts_with("background"));
+        let mesh = square(1.0, 0.0);
+        let flat = Object { matrix: Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0)), ..object(&mesh) };
+        let e = render(&[object(&mesh), flat], &uv_matcap(4), &orthographic(1.0), &settings(4)).unwrap_err();
+        assert!(e.to_string().starts_with("meshes[1].matrix"), "{e}");
+    }
+}
