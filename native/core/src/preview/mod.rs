@@ -3,11 +3,13 @@
 //! does.
 
 pub mod camera;
+pub mod load;
 pub mod matcap;
 pub mod mesh;
 pub mod render;
 
 pub use camera::Camera;
+pub use load::load_mesh;
 pub use matcap::MatcapImage;
 pub use mesh::Mesh;
 pub use render::{render, Image, Object, Settings};
