@@ -31,9 +31,19 @@ def add_sphere(scene) -> None:
 
 def render(scene, matcap: str, size: int = 128, base=(1.0, 1.0, 1.0), specular: bool = True) -> np.ndarray:
     """Render `scene` with `matcap` in SINGLE colour mode; (size, size, 3) linear, row 0 = top."""
+    return render_rgba(scene, matcap, (size, size), base, specular, transparent=False)[..., :3].copy()
+
+
+def render_rgba(scene, matcap: str, size, base=(1.0, 1.0, 1.0), specular=True, transparent=True) -> np.ndarray:
+    """Render `scene` through its camera with `matcap` in SINGLE colour mode, AA and dither off,
+    Standard view transform, the film transparent (alpha 0 where no mesh is) unless
+    `transparent` is False: (height, width, 4) linear floats, row 0 = top."""
+    width, height = size
     scene.render.engine = "BLENDER_WORKBENCH"
-    scene.render.resolution_x = scene.render.resolution_y = size
+    scene.render.resolution_x, scene.render.resolution_y = width, height
     scene.render.resolution_percentage = 100
+    scene.render.film_transparent = transparent
+    scene.render.dither_intensity = 0.0
     scene.display.render_aa = "OFF"
     scene.view_settings.view_transform = "Standard"
     scene.view_settings.look = "None"
@@ -52,10 +62,10 @@ def render(scene, matcap: str, size: int = 128, base=(1.0, 1.0, 1.0), specular: 
     scene.render.filepath = path
     bpy.ops.render.render(write_still=True, scene=scene.name)
     image = bpy.data.images.load(path)
-    pixels = np.empty(size * size * 4, dtype=np.float32)
+    pixels = np.empty(width * height * 4, dtype=np.float32)
     image.pixels.foreach_get(pixels)
     bpy.data.images.remove(image)
-    return pixels.reshape(size, size, 4)[::-1, :, :3].copy()
+    return pixels.reshape(height, width, 4)[::-1].copy()
 
 
 def sphere_normals(size: int):

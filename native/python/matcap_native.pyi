@@ -10,7 +10,7 @@ FileExistsError when a file would be replaced without ``overwrite=True``.
 """
 
 from os import PathLike
-from typing import Any, Final, Literal, Mapping, overload
+from typing import Any, Final, Literal, Mapping, Required, TypedDict, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -105,3 +105,61 @@ def normalize_recipe(recipe: Mapping[str, Any] | str) -> str:
 def read_recipe(path: str | PathLike[str]) -> str:
     """Read and validate a recipe file, resolving relative texture paths against its folder;
     returns JSON text."""
+
+Matrix4 = npt.ArrayLike
+"""A row-major 4×4 (a numpy array, nested sequences, Blender's ``mathutils.Matrix``)."""
+
+class Mesh:
+    """A triangle mesh in world space (Blender's +Z up): float32 (N, 3) positions and unit
+    normals, uint32 (M, 3) indices. From ``load_mesh``, or from arrays (normals None: computed,
+    area-weighted); coordinates must be finite and within ±1e12, indices within the vertices."""
+
+    def __init__(self, positions: npt.ArrayLike, normals: npt.ArrayLike | None, indices: npt.ArrayLike) -> None: ...
+    @property
+    def positions(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def normals(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def indices(self) -> npt.NDArray[np.uint32]: ...
+
+MeshLike = Mesh | tuple[npt.ArrayLike, npt.ArrayLike | None, npt.ArrayLike]
+"""A Mesh, or a (positions, normals, indices) tuple of arrays."""
+
+class MeshEntry(TypedDict, total=False):
+    """One placed mesh: ``matrix`` maps object → world (default identity), ``base_color``
+    tints its diffuse pass, ``shading`` "flat" draws each triangle with its face's normal."""
+
+    mesh: Required[MeshLike]
+    matrix: Matrix4
+    base_color: tuple[float, float, float]
+    shading: Literal["smooth", "flat"]
+
+def load_mesh(path: str | PathLike[str]) -> Mesh:
+    """Read a glTF 2.0 (.gltf with its buffers, .glb) or Wavefront .obj file: every mesh of the
+    scene in world space, converted to Blender's +Z up as its importers do; normals computed
+    (area-weighted) where the file has none. The GIL is released while reading."""
+
+def render_preview(
+    meshes: MeshLike | MeshEntry | list[MeshLike | MeshEntry],
+    matcap: BakeResult | str | PathLike[str],
+    view: Matrix4,
+    projection: Matrix4,
+    size: tuple[int, int] = (512, 512),
+    base_color: tuple[float, float, float] = (0.8, 0.8, 0.8),
+    background: tuple[float, float, float, float] = (0.05, 0.05, 0.05, 1.0),
+    flip: bool = False,
+    samples: int = 1,
+) -> npt.NDArray[np.float32]:
+    """Draw meshes with a matcap as Blender's Workbench does (docs/preview.md), on the CPU with
+    no GL context: float32 (height, width, 4), linear, straight alpha, row 0 = top. ``matcap``
+    is a bake or a PNG / EXR / Blender two-pass EXR file; ``view`` maps world → camera and
+    ``projection`` camera → OpenGL clip (as ``Object.calc_matrix_camera`` returns it);
+    ``samples`` sub-samples per axis (1 to 8) anti-alias. ``base_color`` is for entries without
+    their own. Save with ``save_image``."""
+
+def frame(
+    mesh: MeshLike, size: tuple[int, int] = (512, 512), direction: tuple[float, float, float] = (0.0, -1.0, 0.0)
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """A view and projection (row-major 4×4s) of Blender's default perspective lens that frame
+    ``mesh`` in an image of ``size``, looking from ``direction`` (from the mesh's centre towards
+    the camera; the default is Blender's front view), world Z up."""

@@ -18,6 +18,8 @@ use pyo3::types::{
 };
 use serde_json::Value;
 
+mod preview;
+
 /// The one conversion of core errors into Python exceptions. A file error with the system's
 /// error number becomes OSError(errno, message, path), which Python turns into the matching
 /// subclass (FileNotFoundError, PermissionError, IsADirectoryError, ...).
@@ -473,6 +475,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_SIZE", matcap_core::recipe::MAX_SIZE)?;
     m.add_class::<BakeResult>()?;
     m.add_class::<PyTexture>()?;
+    m.add_class::<preview::PyMesh>()?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;
     m.add_function(wrap_pyfunction!(paint, m)?)?;
@@ -481,5 +484,8 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(read_recipe, m)?)?;
+    m.add_function(wrap_pyfunction!(preview::load_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(preview::render_preview, m)?)?;
+    m.add_function(wrap_pyfunction!(preview::frame, m)?)?;
     Ok(())
 }

@@ -6,7 +6,7 @@
 //! supersampled grid (`resolve`). Bands are worked in parallel, each triangle list in its
 //! order, so the image does not depend on the thread count.
 
-use glam::{DMat4, Mat3, Mat4, Vec3, Vec4};
+use glam::{DMat4, Mat3, Mat4, Vec3};
 use rayon::prelude::*;
 
 use super::camera::Camera;
@@ -14,6 +14,7 @@ use super::matcap::MatcapImage;
 use super::mesh::Mesh;
 use crate::error::{Error, Result};
 use crate::geometry::BLENDER_MATCAP_SCALE;
+use crate::real::Real;
 
 /// Largest image side, before supersampling.
 pub const MAX_SIDE: usize = 16384;
@@ -53,27 +54,22 @@ pub struct Image {
     pub rgba: Vec<f32>,
 }
 
-/// A vertex after the model-view transform: clip position, and the view-space position and
-/// unit normal that the shading interpolates.
-#[derive(Clone, Copy, Debug)]
-struct Vertex {
-    clip: Vec4,
-    view: Vec3,
-    normal: Vec3,
-}
-
-/// A vertex in the supersampled screen: pixels from the top-left corner, NDC depth, 1/w.
+/// A vertex as the rasteriser and the shading read it: in the supersampled screen (pixels
+/// from the top-left corner, NDC depth, 1/w), its view-space position and unit normal, and
+/// its signed distance inside the near plane (negative: the triangle must be clipped).
 #[derive(Clone, Copy, Debug)]
 struct ScreenVertex {
-    x: f64,
-    y: f64,
+    x: f32,
+    y: f32,
     z: f32,
     inv_w: f32,
     view: Vec3,
     normal: Vec3,
+    inside: f32,
 }
 
-/// A triangle ready to rasterise: its vertices, its object, and whether it faces away.
+/// A triangle ready to rasterise: its vertices, its object, and whether it faces away (its
+/// winding on screen).
 #[derive(Clone, Copy, Debug)]
 struct Triangle {
     vertices: [u32; 3],
@@ -124,62 +120,99 @@ fn check_settings(settings: &Settings) -> Result<()> {
     Ok(())
 }
 
-fn check_colour(field: &str, c: &[f32; 3]) -> Result<()> {
+/// A colour's check: finite and non-negative (linear light may exceed 1).
+pub fn check_colour(field: &str, c: &[f32; 3]) -> Result<()> {
     if !c.iter().all(|v| v.is_finite() && *v >= 0.0) {
         return Err(Error::invalid(field, format!("must be finite and non-negative (got {c:?})")));
     }
     Ok(())
 }
 
-/// Every object's vertices through model-view and projection, triangles clipped at the near
-/// plane (new vertices appended), and the result mapped to the `width`×`height` screen.
+/// Every object's vertices through model-view and projection to the `width`×`height` screen,
+/// and its triangles, those through the near plane clipped (new vertices appended).
 fn set_up(
     objects: &[Object],
     camera: &Camera,
     width: usize,
     height: usize,
 ) -> Result<(Vec<ScreenVertex>, Vec<Triangle>)> {
-    let mut vertices: Vec<Vertex> = Vec::new();
+    let screen = Screen { projection: camera.projection, width: width as f32, height: height as f32 };
+    let mut vertices: Vec<ScreenVertex> = Vec::new();
     let mut triangles = Vec::new();
     for (o, object) in objects.iter().enumerate() {
         let first = vertices.len() as u32;
-        vertices.extend(transform(object, camera, o)?);
-        for t in &object.mesh.indices {
-            let corners = t.map(|i| first + i);
-            clip_near(&mut vertices, corners, o as u32, &mut triangles);
+        transform(object, camera, o, &screen, &mut vertices)?;
+        let corners = |t: &[u32; 3]| t.map(|i| first + i);
+        // Whole triangles in parallel; those reaching behind the near plane (rare) after.
+        let inside = |t: &[u32; 3], vertices: &[ScreenVertex]| t.iter().all(|&i| vertices[i as usize].inside >= 0.0);
+        triangles.par_extend(
+            object
+                .mesh
+                .indices
+                .par_iter()
+                .map(corners)
+                .filter(|t| inside(t, &vertices))
+                .filter_map(|t| Triangle::new(t, o as u32, &vertices)),
+        );
+        let outside: Vec<[u32; 3]> =
+            object.mesh.indices.iter().map(corners).filter(|t| !inside(t, &vertices)).collect();
+        for t in outside {
+            for clipped in clip_near(&mut vertices, t, &screen) {
+                triangles.extend(Triangle::new(clipped, o as u32, &vertices));
+            }
         }
     }
-    let (w, h) = (width as f64, height as f64);
-    let screen: Vec<ScreenVertex> = vertices
-        .par_iter()
-        .map(|v| {
-            let inv_w = 1.0 / v.clip.w;
-            let ndc = v.clip.truncate() * inv_w;
-            ScreenVertex {
-                x: (ndc.x as f64 + 1.0) * 0.5 * w,
-                y: (1.0 - ndc.y as f64) * 0.5 * h,
-                z: ndc.z,
-                inv_w,
-                view: v.view,
-                normal: v.normal,
-            }
-        })
-        .collect();
-    // Facing from the winding on screen (counter-clockwise with y up faces the viewer, as GL
-    // has it); zero-area triangles draw nothing and are dropped here.
-    let triangles = triangles
-        .into_iter()
-        .filter_map(|(vertices, object): ([u32; 3], u32)| {
-            let [a, b, c] = vertices.map(|i| screen[i as usize]);
-            let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-            (area != 0.0 && area.is_finite()).then_some(Triangle { vertices, object, back_facing: area > 0.0 })
-        })
-        .collect();
-    Ok((screen, triangles))
+    Ok((vertices, triangles))
 }
 
-/// One object's vertices in clip and view space.
-fn transform(object: &Object, camera: &Camera, index: usize) -> Result<Vec<Vertex>> {
+impl Triangle {
+    /// Facing from the winding on screen (counter-clockwise with y up faces the viewer, as GL
+    /// has it); None for a triangle of no area, which draws nothing.
+    fn new(vertices: [u32; 3], object: u32, all: &[ScreenVertex]) -> Option<Triangle> {
+        let [a, b, c] = vertices.map(|i| all[i as usize]);
+        let area = (b.x as f64 - a.x as f64) * (c.y as f64 - a.y as f64)
+            - (b.y as f64 - a.y as f64) * (c.x as f64 - a.x as f64);
+        (area != 0.0 && area.is_finite()).then_some(Triangle { vertices, object, back_facing: area > 0.0 })
+    }
+}
+
+/// The projection and the screen it maps to.
+struct Screen {
+    projection: Mat4,
+    width: f32,
+    height: f32,
+}
+
+/// The smallest clip w kept: the near plane of any camera lies beyond it.
+const MIN_W: f32 = 1e-6;
+
+impl Screen {
+    /// A view-space vertex on screen.
+    #[inline(always)]
+    fn vertex(&self, view: Vec3, normal: Vec3) -> ScreenVertex {
+        let clip = self.projection * view.extend(1.0);
+        let inv_w = 1.0 / clip.w;
+        ScreenVertex {
+            x: (clip.x * inv_w + 1.0) * 0.5 * self.width,
+            y: (1.0 - clip.y * inv_w) * 0.5 * self.height,
+            z: clip.z * inv_w,
+            inv_w,
+            view,
+            normal,
+            // Inside both z ≥ −w (GL's near plane) and w ≥ MIN_W.
+            inside: (clip.z + clip.w).min(clip.w - MIN_W),
+        }
+    }
+}
+
+/// One object's vertices onto the screen, appended to `out`.
+fn transform(
+    object: &Object,
+    camera: &Camera,
+    index: usize,
+    screen: &Screen,
+    out: &mut Vec<ScreenVertex>,
+) -> Result<()> {
     let model_view = camera.view * object.matrix;
     // Normals go through the inverse transpose, so that non-uniform scale keeps them normal.
     let linear = Mat3::from_mat4(model_view);
@@ -188,36 +221,26 @@ fn transform(object: &Object, camera: &Camera, index: usize) -> Result<Vec<Verte
     }
     let normal_matrix = linear.inverse().transpose();
     let mesh = object.mesh;
-    Ok(mesh
-        .positions
-        .par_iter()
-        .zip(mesh.normals.par_iter())
-        .map(|(p, n)| {
-            let view = model_view.transform_point3(Vec3::from(*p));
-            Vertex {
-                clip: camera.projection * view.extend(1.0),
-                view,
-                normal: (normal_matrix * Vec3::from(*n)).normalize_or_zero(),
-            }
-        })
-        .collect())
+    // Blender hands the GPU each corner normal packed to 10 bits a component (GPU_COMP_I10,
+    // the fraction truncated); drawn the same, a detailed matcap matches Workbench on a
+    // visibly larger share of pixels (on a subdivided Suzanne with metal_carpaint.exr, 98.9
+    // → 99.4 % within 2/255 in perspective).
+    let packed = |n: &[f32; 3]| Vec3::from(n.map(|c| (c * 511.0).trunc() / 511.0));
+    out.par_extend(mesh.positions.par_iter().zip(mesh.normals.par_iter()).map(|(p, n)| {
+        let view = model_view.transform_point3(Vec3::from(*p));
+        screen.vertex(view, (normal_matrix * packed(n)).normalize_or_zero())
+    }));
+    Ok(())
 }
 
-/// The smallest clip w kept: the near plane of any camera lies beyond it.
-const MIN_W: f32 = 1e-6;
-
-/// Triangle `corners` clipped to the near plane (z ≥ −w) and to w ≥ `MIN_W` as GL clips it:
-/// kept whole, dropped, or cut into one or two triangles whose new vertices interpolate clip
-/// position, view position and normal linearly, appended to `vertices`.
-fn clip_near(vertices: &mut Vec<Vertex>, corners: [u32; 3], object: u32, out: &mut Vec<([u32; 3], u32)>) {
-    let distance = |v: &Vertex| (v.clip.z + v.clip.w).min(v.clip.w - MIN_W);
-    let d = corners.map(|i| distance(&vertices[i as usize]));
-    if d.iter().all(|d| *d >= 0.0) {
-        out.push((corners, object));
-        return;
-    }
+/// Triangle `corners`, some corner outside the near plane (z ≥ −w) or w ≥ `MIN_W`, clipped as
+/// GL clips it: dropped, or cut into one or two triangles whose new vertices interpolate view
+/// position and normal linearly (as clip position is linear in view position), appended to
+/// `vertices`.
+fn clip_near(vertices: &mut Vec<ScreenVertex>, corners: [u32; 3], screen: &Screen) -> Vec<[u32; 3]> {
+    let d = corners.map(|i| vertices[i as usize].inside);
     if d.iter().all(|d| *d < 0.0) || d.iter().any(|d| d.is_nan()) {
-        return;
+        return Vec::new();
     }
     // Sutherland–Hodgman against the one plane: at most four corners.
     let mut polygon: Vec<u32> = Vec::with_capacity(4);
@@ -230,33 +253,36 @@ fn clip_near(vertices: &mut Vec<Vertex>, corners: [u32; 3], object: u32, out: &m
         if (di >= 0.0) != (dj >= 0.0) {
             let t = di / (di - dj);
             let (a, b) = (vertices[i as usize], vertices[j as usize]);
-            vertices.push(Vertex {
-                clip: a.clip.lerp(b.clip, t),
-                view: a.view.lerp(b.view, t),
-                normal: a.normal.lerp(b.normal, t).normalize_or_zero(),
-            });
+            let mut v = screen.vertex(a.view.lerp(b.view, t), a.normal.lerp(b.normal, t).normalize_or_zero());
+            // On the plane by construction (rounding may leave it a hair outside).
+            v.inside = v.inside.max(0.0);
+            vertices.push(v);
             polygon.push(vertices.len() as u32 - 1);
         }
     }
-    for k in 1..polygon.len() - 1 {
-        out.push(([polygon[0], polygon[k], polygon[k + 1]], object));
-    }
+    (1..polygon.len() - 1).map(|k| [polygon[0], polygon[k], polygon[k + 1]]).collect()
 }
 
 /// Per band of `band_rows` screen rows, the triangles whose box meets it, in order.
 fn bin(vertices: &[ScreenVertex], triangles: &[Triangle], height: usize, band_rows: usize) -> Vec<Vec<u32>> {
+    // Each triangle's bands found in parallel, listed in order after.
+    let reach: Vec<Option<(usize, usize)>> = triangles
+        .par_iter()
+        .map(|triangle| {
+            let ys = triangle.vertices.map(|i| vertices[i as usize].y as f64);
+            let (lo, hi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
+            // Rows whose centre (r + ½) the triangle can reach.
+            let first = ceil(lo - 0.5).max(0.0);
+            let last = Real::floor(hi - 0.5).min(height as f64 - 1.0);
+            (first <= last).then(|| (first as usize / band_rows, last as usize / band_rows))
+        })
+        .collect();
     let mut bands = vec![Vec::new(); height.div_ceil(band_rows)];
-    for (t, triangle) in triangles.iter().enumerate() {
-        let ys = triangle.vertices.map(|i| vertices[i as usize].y);
-        let (lo, hi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
-        // Rows whose centre (r + ½) the triangle can reach.
-        let first = (lo - 0.5).ceil().max(0.0);
-        let last = (hi - 0.5).floor().min(height as f64 - 1.0);
-        if first > last {
-            continue;
-        }
-        for band in &mut bands[first as usize / band_rows..=last as usize / band_rows] {
-            band.push(t as u32);
+    for (t, reach) in reach.into_iter().enumerate() {
+        if let Some((first, last)) = reach {
+            for band in &mut bands[first..=last] {
+                band.push(t as u32);
+            }
         }
     }
     bands
@@ -289,12 +315,13 @@ fn rasterise(
         let [a, b, c] = triangle.vertices.map(|i| vertices[i as usize]);
         // Wound so that the edge functions are positive inside.
         let (b, c) = if triangle.back_facing { (b, c) } else { (c, b) };
-        let area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        let [(ax, ay), (bx, by), (cx, cy)] = [a, b, c].map(|v| (v.x as f64, v.y as f64));
+        let area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
         let edges = [(b, c), (c, a), (a, b)].map(|(p, q)| Edge::new(p, q));
-        let x_lo = (a.x.min(b.x).min(c.x) - 0.5).ceil().max(0.0) as usize;
-        let x_hi = (a.x.max(b.x).max(c.x) - 0.5).floor().min(width as f64 - 1.0);
-        let y_lo = ((a.y.min(b.y).min(c.y) - 0.5).ceil().max(rows.start as f64)) as usize;
-        let y_hi = (a.y.max(b.y).max(c.y) - 0.5).floor().min(rows.end as f64 - 1.0);
+        let x_lo = ceil(ax.min(bx).min(cx) - 0.5).max(0.0) as usize;
+        let x_hi = Real::floor(ax.max(bx).max(cx) - 0.5).min(width as f64 - 1.0);
+        let y_lo = ceil(ay.min(by).min(cy) - 0.5).max(rows.start as f64) as usize;
+        let y_hi = Real::floor(ay.max(by).max(cy) - 0.5).min(rows.end as f64 - 1.0);
         if x_hi < x_lo as f64 || y_hi < y_lo as f64 {
             continue;
         }
@@ -328,6 +355,12 @@ fn rasterise(
     hits
 }
 
+/// ⌈x⌉ without libm's call (the baseline x86-64 target has no rounding instruction).
+#[inline(always)]
+fn ceil(x: f64) -> f64 {
+    -Real::floor(-x)
+}
+
 /// An edge function: positive on the triangle's side, with GL's top-left tie rule.
 #[derive(Clone, Copy)]
 struct Edge {
@@ -339,11 +372,11 @@ struct Edge {
 
 impl Edge {
     fn new(p: ScreenVertex, q: ScreenVertex) -> Edge {
-        let d = (q.x - p.x, q.y - p.y);
+        let d = (q.x as f64 - p.x as f64, q.y as f64 - p.y as f64);
         // With y down and the inside on the positive side: a top edge runs along +x, a left
         // edge upwards (−y).
         let inclusive = (d.1 == 0.0 && d.0 > 0.0) || d.1 < 0.0;
-        Edge { from: (p.x, p.y), d, inclusive }
+        Edge { from: (p.x as f64, p.y as f64), d, inclusive }
     }
 
     #[inline(always)]
@@ -378,12 +411,10 @@ fn shade(
             let triangle = &triangles[t as usize];
             let [a, b, c] = triangle.vertices.map(|i| vertices[i as usize]);
             let wa = 1.0 - wb - wc;
-            let mut normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
-            if triangle.back_facing {
-                // Workbench stores whether the fragment faced the viewer and turns the
-                // normal towards it when it did not.
-                normal = -normal;
-            }
+            // A back face keeps its normal, pointing away: Workbench turns it to the viewer to
+            // encode it and back again when it decodes it (checked against Workbench in
+            // tests/test_preview_mesh.py).
+            let normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
             let incident =
                 if perspective { (-(a.view * wa + b.view * wb + c.view * wc)).normalize_or_zero() } else { Vec3::Z };
             let (u, v) = matcap_uv(incident, normal, settings.flip);
@@ -580,21 +611,20 @@ mod tests {
     }
 
     #[test]
-    fn a_back_face_is_shaded_with_its_normal_turned_to_the_viewer() {
+    fn a_back_face_is_shaded_with_its_own_normal() {
         // A square tilted to face up and towards us, N = (0, sin 30°, cos 30°): m = (0, ½). Turned
-        // half a turn about y it tilts down and away, N = (0, −½, −cos 30°), its winding now
-        // clockwise on screen; turned to the viewer, N = (0, ½, cos 30°): m = (0, ½) again.
+        // half a turn about y it tilts down and away, its winding now clockwise on screen:
+        // N = (0, −½, −cos 30°), m = (0, −½), as Workbench shows it.
         let mesh = square(1.0, 0.0);
-        let tilt = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_6);
-        let front = Object { matrix: tilt, ..object(&mesh) };
+        let front = Object { matrix: Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_6), ..object(&mesh) };
         let back = Object {
             matrix: Mat4::from_rotation_y(std::f32::consts::PI) * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_6),
             ..object(&mesh)
         };
-        let expected = [0.5, 0.5 + 0.5 * BLENDER_MATCAP_SCALE as f32];
-        for o in [front, back] {
+        let half = 0.5 * BLENDER_MATCAP_SCALE as f32;
+        for (o, v) in [(front, 0.5 + half), (back, 0.5 - half)] {
             let p = pixel(&render(&[o], &uv_matcap(1024), &orthographic(2.0), &settings(8)).unwrap(), 4, 4);
-            assert!((p[0] - expected[0]).abs() < 1e-3 && (p[1] - expected[1]).abs() < 1e-3, "{p:?}");
+            assert!((p[0] - 0.5).abs() < 1e-3 && (p[1] - v).abs() < 1e-3, "{p:?}");
         }
     }
 

@@ -1,0 +1,45 @@
+"""The scene as the native preview renderer takes it: evaluated meshes as numpy arrays (one
+vertex per triangle corner, with Blender's corner normals, so flat faces and sharp edges look
+as in the viewport), object matrices and a camera's view and projection. No per-vertex Python
+loop: everything moves through ``foreach_get``."""
+
+import numpy as np
+
+
+def mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(positions, normals, indices) of a Mesh datablock's loop triangles, in object space:
+    float32 (3M, 3), float32 (3M, 3), uint32 (M, 3)."""
+    mesh.calc_loop_triangles()
+    count = len(mesh.loop_triangles)
+    corners = np.empty(count * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("vertices", corners)
+    loops = np.empty(count * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", loops)
+    positions = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+    mesh.vertices.foreach_get("co", positions)
+    normals = np.empty(len(mesh.corner_normals) * 3, dtype=np.float32)
+    mesh.corner_normals.foreach_get("vector", normals)
+    indices = np.arange(count * 3, dtype=np.uint32).reshape(count, 3)
+    return positions.reshape(-1, 3)[corners], normals.reshape(-1, 3)[loops], indices
+
+
+def object_entry(obj, depsgraph, base_color=None) -> dict:
+    """`render_preview`'s entry for an object as the depsgraph evaluates it (modifiers
+    applied): its mesh, world matrix and, if given, base colour."""
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        entry = {"mesh": mesh_arrays(mesh), "matrix": np.array(evaluated.matrix_world, dtype=np.float64)}
+    finally:
+        evaluated.to_mesh_clear()
+    if base_color is not None:
+        entry["base_color"] = tuple(base_color)
+    return entry
+
+
+def camera_matrices(camera_object, depsgraph, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """A camera object's view (world → camera) and OpenGL projection for a width×height
+    image, as Workbench renders through it."""
+    view = np.array(camera_object.matrix_world.inverted(), dtype=np.float64)
+    projection = camera_object.calc_matrix_camera(depsgraph, x=width, y=height)
+    return view, np.array(projection, dtype=np.float64)

@@ -1,0 +1,304 @@
+//! The preview's Python face: meshes, cameras and matcaps copied into core values, the render
+//! run without the GIL, the image handed back as a numpy array.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use matcap_core::preview::{self, render::mat4_of_rows, Camera, MatcapImage, Mesh, Object, Settings};
+use matcap_core::Error;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+use crate::{to_py, BakeResult};
+
+/// A triangle mesh in world space (Blender's +Z up): `positions` and `normals` float32 (N, 3),
+/// `indices` uint32 (M, 3). From `load_mesh`, or built from arrays.
+#[pyclass(frozen, module = "matcap_native", name = "Mesh")]
+pub struct PyMesh {
+    pub mesh: Arc<Mesh>,
+}
+
+#[pymethods]
+impl PyMesh {
+    /// A mesh from arrays: positions (N, 3), normals (N, 3) or None to compute them
+    /// (area-weighted), indices (M, 3) into the positions.
+    #[new]
+    #[pyo3(signature = (positions, normals, indices))]
+    fn new(
+        py: Python<'_>,
+        positions: &Bound<'_, PyAny>,
+        normals: Option<&Bound<'_, PyAny>>,
+        indices: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        Ok(PyMesh { mesh: Arc::new(mesh_of_arrays(py, "mesh", positions, normals, indices)?) })
+    }
+
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        rows_array(py, &self.mesh.positions)
+    }
+
+    #[getter]
+    fn normals<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        rows_array(py, &self.mesh.normals)
+    }
+
+    #[getter]
+    fn indices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u32>> {
+        rows_array(py, &self.mesh.indices)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<Mesh {} vertices, {} triangles>", self.mesh.positions.len(), self.mesh.indices.len())
+    }
+}
+
+/// Rows of three as an (N, 3) array.
+fn rows_array<'py, T: numpy::Element + Copy>(py: Python<'py>, rows: &[[T; 3]]) -> Bound<'py, PyArray2<T>> {
+    let flat: Vec<T> = rows.as_flattened().to_vec();
+    PyArray2::from_owned_array(py, Array2::from_shape_vec((rows.len(), 3), flat).expect("rows of three"))
+}
+
+/// An (N, 3) array-like of numbers as rows of `T`, through numpy's own conversion to `dtype`.
+fn rows_of<T: numpy::Element + Copy>(field: &str, value: &Bound<'_, PyAny>, dtype: &str) -> PyResult<Vec<[T; 3]>> {
+    let numpy = value.py().import("numpy")?;
+    let bad = |why: String| to_py(Error::invalid(field, why));
+    let array = numpy
+        .call_method1("ascontiguousarray", (value, dtype))
+        .map_err(|e| bad(format!("must be an (N, 3) array of numbers ({e})")))?;
+    let array: PyReadonlyArray2<'_, T> =
+        array.extract().map_err(|_| bad(format!("must be an (N, 3) array (got {} dimensions)", ndim(&array))))?;
+    if array.shape()[1] != 3 {
+        return Err(bad(format!("must have 3 columns (got shape {:?})", array.shape())));
+    }
+    let values = array.as_slice().map_err(|e| bad(e.to_string()))?;
+    Ok(values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+fn ndim(array: &Bound<'_, PyAny>) -> usize {
+    array.getattr("ndim").and_then(|n| n.extract()).unwrap_or_default()
+}
+
+/// A mesh from Python arrays; indices are checked as integers first, so that a negative one
+/// is reported rather than wrapped.
+fn mesh_of_arrays(
+    py: Python<'_>,
+    field: &str,
+    positions: &Bound<'_, PyAny>,
+    normals: Option<&Bound<'_, PyAny>>,
+    indices: &Bound<'_, PyAny>,
+) -> PyResult<Mesh> {
+    let positions = rows_of::<f32>(&format!("{field}.positions"), positions, "float32")?;
+    let normals = normals
+        .filter(|n| !n.is_none())
+        .map(|n| rows_of::<f32>(&format!("{field}.normals"), n, "float32"))
+        .transpose()?;
+    let wide = rows_of::<i64>(&format!("{field}.indices"), indices, "int64")?;
+    let mut narrow = Vec::with_capacity(wide.len());
+    for (t, triangle) in wide.iter().enumerate() {
+        if triangle.iter().any(|&i| !(0..=u32::MAX as i64).contains(&i)) {
+            return Err(to_py(Error::invalid(
+                format!("{field}.indices[{t}]"),
+                format!("{triangle:?} is not a vertex"),
+            )));
+        }
+        narrow.push(triangle.map(|i| i as u32));
+    }
+    py.detach(|| Mesh::new(field, positions, normals, narrow)).map_err(to_py)
+}
+
+/// Read a mesh file (glTF 2.0 .gltf/.glb, Wavefront .obj) into world space, converted to
+/// Blender's +Z up as its importers do. The GIL is released while reading.
+#[pyfunction]
+pub fn load_mesh(py: Python<'_>, path: PathBuf) -> PyResult<PyMesh> {
+    let mesh = py.detach(|| preview::load::load_mesh(&path)).map_err(to_py)?;
+    Ok(PyMesh { mesh: Arc::new(mesh) })
+}
+
+/// One entry of `render_preview`'s meshes, as core values.
+struct SceneObject {
+    mesh: Arc<Mesh>,
+    matrix: glam::Mat4,
+    base_color: Option<[f32; 3]>,
+}
+
+/// `meshes`: a Mesh, a (positions, normals, indices) tuple, a dict {"mesh", "matrix",
+/// "base_color", "shading"}, or a list of any of those.
+fn scene_of(py: Python<'_>, meshes: &Bound<'_, PyAny>) -> PyResult<Vec<SceneObject>> {
+    let single =
+        meshes.cast::<PyMesh>().is_ok() || meshes.is_instance_of::<PyTuple>() || meshes.is_instance_of::<PyDict>();
+    let entries: Vec<Bound<'_, PyAny>> = if single {
+        vec![meshes.clone()]
+    } else if let Ok(list) = meshes.cast::<PyList>() {
+        list.iter().collect()
+    } else {
+        return Err(to_py(Error::invalid(
+            "meshes",
+            "must be a Mesh, a (positions, normals, indices) tuple, a dict or a list of those",
+        )));
+    };
+    // Named by index as the renderer names them, a single one too.
+    entries.iter().enumerate().map(|(i, entry)| object_of(py, &format!("meshes[{i}]"), entry)).collect()
+}
+
+fn object_of(py: Python<'_>, field: &str, entry: &Bound<'_, PyAny>) -> PyResult<SceneObject> {
+    let Ok(dict) = entry.cast::<PyDict>() else {
+        return Ok(SceneObject {
+            mesh: mesh_argument(py, field, entry)?,
+            matrix: glam::Mat4::IDENTITY,
+            base_color: None,
+        });
+    };
+    for key in dict.keys() {
+        let key: String = key.extract()?;
+        if !["mesh", "matrix", "base_color", "shading"].contains(&key.as_str()) {
+            return Err(to_py(Error::invalid(
+                format!("{field}.{key}"),
+                "unknown key (expected \"mesh\", \"matrix\", \"base_color\" or \"shading\")",
+            )));
+        }
+    }
+    let Some(mesh) = dict.get_item("mesh")? else {
+        return Err(to_py(Error::invalid(format!("{field}.mesh"), "is missing")));
+    };
+    let mut mesh = mesh_argument(py, &format!("{field}.mesh"), &mesh)?;
+    let matrix = match dict.get_item("matrix")? {
+        Some(m) => matrix_of(&format!("{field}.matrix"), &m)?,
+        None => glam::Mat4::IDENTITY,
+    };
+    let base_color = dict.get_item("base_color")?.map(|c| colour_of(&format!("{field}.base_color"), &c)).transpose()?;
+    match dict.get_item("shading")?.map(|s| s.extract::<String>()).transpose()?.as_deref() {
+        None | Some("smooth") => {}
+        Some("flat") => mesh = Arc::new(py.detach(|| mesh.flat())),
+        Some(other) => {
+            return Err(to_py(Error::invalid(
+                format!("{field}.shading"),
+                format!("{other:?} is not \"smooth\" or \"flat\""),
+            )))
+        }
+    }
+    Ok(SceneObject { mesh, matrix, base_color })
+}
+
+/// A Mesh, or a (positions, normals, indices) tuple.
+fn mesh_argument(py: Python<'_>, field: &str, value: &Bound<'_, PyAny>) -> PyResult<Arc<Mesh>> {
+    if let Ok(mesh) = value.cast::<PyMesh>() {
+        return Ok(mesh.get().mesh.clone());
+    }
+    let tuple = value
+        .cast::<PyTuple>()
+        .ok()
+        .filter(|t| t.len() == 3)
+        .ok_or_else(|| to_py(Error::invalid(field, "must be a Mesh or a (positions, normals, indices) tuple")))?;
+    let normals = tuple.get_item(1)?;
+    Ok(Arc::new(mesh_of_arrays(py, field, &tuple.get_item(0)?, Some(&normals), &tuple.get_item(2)?)?))
+}
+
+/// A row-major 4×4 array-like (a numpy array, nested lists, Blender's Matrix).
+fn matrix_of(field: &str, value: &Bound<'_, PyAny>) -> PyResult<glam::Mat4> {
+    let numpy = value.py().import("numpy")?;
+    let bad = || to_py(Error::invalid(field, "must be a 4×4 matrix of numbers"));
+    let array = numpy.call_method1("asarray", (value, "float64")).map_err(|_| bad())?;
+    let array: PyReadonlyArray2<'_, f64> = array.extract().map_err(|_| bad())?;
+    if array.shape() != [4, 4] {
+        return Err(bad());
+    }
+    let a = array.as_array();
+    let rows: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| a[[r, c]]));
+    if !rows.iter().flatten().all(|v| v.is_finite() && v.abs() <= f32::MAX as f64) {
+        return Err(to_py(Error::invalid(field, "must hold finite numbers")));
+    }
+    Ok(mat4_of_rows(rows))
+}
+
+fn colour_of(field: &str, value: &Bound<'_, PyAny>) -> PyResult<[f32; 3]> {
+    value.extract::<[f32; 3]>().map_err(|_| to_py(Error::invalid(field, "must be three numbers (r, g, b)")))
+}
+
+/// A BakeResult, or a path to a PNG / EXR / two-pass EXR.
+fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<MatcapImage> {
+    if let Ok(baked) = matcap.cast::<BakeResult>() {
+        let baked = baked.get();
+        let (d, s) = (baked.diffuse.bind(py).readonly(), baked.specular.bind(py).readonly());
+        let values = |a: &numpy::PyReadonlyArray3<'_, f32>| a.as_slice().map(<[f32]>::to_vec);
+        let (d, s) = (values(&d), values(&s));
+        let (Ok(d), Ok(s)) = (d, s) else {
+            return Err(to_py(Error::invalid("matcap", "its arrays are not contiguous")));
+        };
+        return Ok(MatcapImage::of_passes(baked.size, &d, &s));
+    }
+    let path: PathBuf =
+        matcap.extract().map_err(|_| to_py(Error::invalid("matcap", "must be a BakeResult or a path to an image")))?;
+    py.detach(|| MatcapImage::load(&path)).map_err(to_py)
+}
+
+/// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on the CPU:
+/// float32 (height, width, 4), linear, straight alpha, row 0 = the top. `view` (world →
+/// camera) and `projection` (camera → OpenGL clip, as `Object.calc_matrix_camera` returns
+/// it) are row-major 4×4s. The GIL is released while drawing.
+#[pyfunction]
+#[pyo3(signature = (meshes, matcap, view, projection, size = (512, 512), base_color = (0.8, 0.8, 0.8),
+    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1))]
+#[allow(clippy::too_many_arguments)]
+pub fn render_preview<'py>(
+    py: Python<'py>,
+    meshes: &Bound<'py, PyAny>,
+    matcap: &Bound<'py, PyAny>,
+    view: &Bound<'py, PyAny>,
+    projection: &Bound<'py, PyAny>,
+    size: (usize, usize),
+    base_color: (f32, f32, f32),
+    background: (f32, f32, f32, f32),
+    flip: bool,
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let scene = scene_of(py, meshes)?;
+    let camera = Camera::new(matrix_of("view", view)?, matrix_of("projection", projection)?).map_err(to_py)?;
+    let matcap = matcap_of(py, matcap)?;
+    let default_colour = [base_color.0, base_color.1, base_color.2];
+    let settings = Settings {
+        width: size.0,
+        height: size.1,
+        background: [background.0, background.1, background.2, background.3],
+        flip,
+        samples,
+    };
+    // Checked here: the core checks the colours of the objects that take it.
+    preview::render::check_colour("base_color", &default_colour).map_err(to_py)?;
+    let image = py
+        .detach(|| {
+            let objects: Vec<Object> = scene
+                .iter()
+                .map(|o| Object { mesh: &o.mesh, matrix: o.matrix, base_color: o.base_color.unwrap_or(default_colour) })
+                .collect();
+            preview::render(&objects, &matcap, &camera, &settings)
+        })
+        .map_err(to_py)?;
+    let array = Array3::from_shape_vec((image.height, image.width, 4), image.rgba).expect("height·width·4 floats");
+    Ok(PyArray3::from_owned_array(py, array))
+}
+
+/// A camera's view and projection, row-major float64 4×4s.
+type ViewAndProjection<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// A view and projection (row-major float64 4×4s) of Blender's default perspective lens that
+/// frame `mesh` in an image of `size`, looking from `direction` (from the mesh's centre
+/// towards the camera; the default is Blender's front view), world Z up.
+#[pyfunction]
+#[pyo3(signature = (mesh, size = (512, 512), direction = (0.0, -1.0, 0.0)))]
+pub fn frame<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, PyAny>,
+    size: (usize, usize),
+    direction: (f32, f32, f32),
+) -> PyResult<ViewAndProjection<'py>> {
+    let mesh = mesh_argument(py, "mesh", mesh)?;
+    let camera = Camera::frame(&mesh, size.0, size.1, glam::Vec3::from(direction)).map_err(to_py)?;
+    let rows = |m: glam::Mat4| {
+        let rows = m.transpose().to_cols_array();
+        PyArray2::from_owned_array(py, Array2::from_shape_vec((4, 4), rows.map(f64::from).to_vec()).expect("4×4"))
+    };
+    Ok((rows(camera.view), rows(camera.projection)))
+}
