@@ -55,7 +55,7 @@ BLENDER_RUNS, BLENDER_SECONDS = 3, 20.0
 # Sections measured by other parts of the project: scripts/<module>.py with a `measure()`
 # returning markdown, a list of rows (dicts, one column per key) or a dict (figure → value).
 HOOKS = [("api_speed", "Issue 9's cases through the Python API"), ("live_rate", "The live viewport"),
-         ("export_rss", "Streamed exports: memory")]
+         ("export_rss", "Streamed exports: memory"), ("preview_speed", "Previews on meshes (issue 10)")]
 
 
 def main() -> None:

@@ -91,7 +91,7 @@ pub fn bake(recipe: &Recipe) -> Result<Matcap> {
 pub fn load_texture(recipe: &Recipe) -> Result<Option<Arc<Texture>>> {
     match &recipe.texture {
         None => Ok(None),
-        Some(TextureSource::Image(path)) => crate::texture_cache::load(path).map(Some),
+        Some(TextureSource::Image(path)) => crate::file_cache::texture(path).map(Some),
         Some(TextureSource::Paint(spec)) => Ok(Some(Arc::new(crate::paint::paint(spec)?.to_texture()))),
     }
 }

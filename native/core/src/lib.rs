@@ -5,6 +5,7 @@
 pub mod bake;
 pub mod colour;
 pub mod error;
+pub mod file_cache;
 pub mod files;
 pub mod geometry;
 mod lanes;
@@ -16,7 +17,6 @@ pub mod recipe;
 pub mod reference;
 pub mod shading;
 pub mod texture;
-pub mod texture_cache;
 mod validate;
 
 pub use bake::{bake, bake_rows, bake_with_texture, Band, Matcap};

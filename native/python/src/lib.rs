@@ -316,7 +316,7 @@ impl PyTexture {
     /// unchanged: decoded files are kept in a bounded cache.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let texture = py.detach(|| matcap_core::texture_cache::load(&path)).map_err(to_py)?;
+        let texture = py.detach(|| matcap_core::file_cache::texture(&path)).map_err(to_py)?;
         Ok(PyTexture { texture })
     }
 

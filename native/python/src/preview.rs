@@ -217,8 +217,9 @@ fn colour_of(field: &str, value: &Bound<'_, PyAny>) -> PyResult<[f32; 3]> {
     value.extract::<[f32; 3]>().map_err(|_| to_py(Error::invalid(field, "must be three numbers (r, g, b)")))
 }
 
-/// A BakeResult, or a path to a PNG / EXR / two-pass EXR.
-fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<MatcapImage> {
+/// A BakeResult, or a path to a PNG / EXR / two-pass EXR (decoded once while the file is
+/// unchanged).
+fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapImage>> {
     if let Ok(baked) = matcap.cast::<BakeResult>() {
         let baked = baked.get();
         let (d, s) = (baked.diffuse.bind(py).readonly(), baked.specular.bind(py).readonly());
@@ -227,11 +228,11 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<MatcapImage>
         let (Ok(d), Ok(s)) = (d, s) else {
             return Err(to_py(Error::invalid("matcap", "its arrays are not contiguous")));
         };
-        return Ok(MatcapImage::of_passes(baked.size, &d, &s));
+        return Ok(Arc::new(MatcapImage::of_passes(baked.size, &d, &s)));
     }
     let path: PathBuf =
         matcap.extract().map_err(|_| to_py(Error::invalid("matcap", "must be a BakeResult or a path to an image")))?;
-    py.detach(|| MatcapImage::load(&path)).map_err(to_py)
+    py.detach(|| matcap_core::file_cache::matcap(&path)).map_err(to_py)
 }
 
 /// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on the CPU:
