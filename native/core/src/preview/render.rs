@@ -96,8 +96,15 @@ pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, setting
         |(band, (out, list))| {
             let rows = band * BAND_ROWS * s..((band + 1) * BAND_ROWS * s).min(height);
             let hits = rasterise(&vertices, &triangles, list, width, rows);
-            let shaded = shade(&hits, &vertices, &triangles, objects, matcap, settings, perspective);
-            resolve(&shaded, width, s, out);
+            let scene = Scene { vertices: &vertices, triangles: &triangles, objects, matcap, settings, perspective };
+            if s == 1 {
+                // One sample a pixel: shaded straight into the image.
+                shade(&hits, &scene, out);
+            } else {
+                let mut samples = vec![0.0f32; hits.triangle.len() * 4];
+                shade(&hits, &scene, &mut samples);
+                resolve(samples.as_chunks::<4>().0, width, s, out);
+            }
         },
     );
     Ok(Image { width: settings.width, height: settings.height, rgba })
@@ -327,12 +334,18 @@ fn rasterise(
         }
         let (x_hi, y_hi) = (x_hi as usize, y_hi as usize);
         let inv_area = 1.0 / area;
+        // The edge functions at the box's first sample, stepped along rows and columns (each
+        // is linear in the sample's position).
+        let mut row_start = edges.map(|edge| edge.at(x_lo as f64 + 0.5, y_lo as f64 + 0.5));
+        let (step_x, step_y) = (edges.map(|edge| -edge.d.1), edges.map(|edge| edge.d.0));
         for y in y_lo..=y_hi {
-            let py = y as f64 + 0.5;
+            let mut e = row_start;
+            row_start = std::array::from_fn(|k| row_start[k] + step_y[k]);
             for x in x_lo..=x_hi {
-                let px = x as f64 + 0.5;
-                let e = edges.map(|edge| edge.at(px, py));
-                if !edges.iter().zip(e).all(|(edge, e)| edge.covers(e)) {
+                let here = e;
+                e = std::array::from_fn(|k| e[k] + step_x[k]);
+                let e = here;
+                if !(edges[0].covers(e[0]) && edges[1].covers(e[1]) && edges[2].covers(e[2])) {
                     continue;
                 }
                 let l = e.map(|e| (e * inv_area) as f32);
@@ -392,43 +405,46 @@ impl Edge {
 
 /// Each sample of a band shaded (linear RGBA): the matcap at the interpolated normal, or the
 /// background.
-fn shade(
-    hits: &Hits,
-    vertices: &[ScreenVertex],
-    triangles: &[Triangle],
-    objects: &[Object],
-    matcap: &MatcapImage,
-    settings: &Settings,
+/// What the shading reads besides a band's hits.
+struct Scene<'a> {
+    vertices: &'a [ScreenVertex],
+    triangles: &'a [Triangle],
+    objects: &'a [Object<'a>],
+    matcap: &'a MatcapImage,
+    settings: &'a Settings,
     perspective: bool,
-) -> Vec<[f32; 4]> {
-    hits.triangle
-        .iter()
-        .zip(&hits.weights)
-        .map(|(&t, &[wb, wc])| {
-            if t == NO_TRIANGLE {
-                return settings.background;
-            }
-            let triangle = &triangles[t as usize];
-            let [a, b, c] = triangle.vertices.map(|i| vertices[i as usize]);
-            let wa = 1.0 - wb - wc;
-            // A back face keeps its normal, pointing away: Workbench turns it to the viewer to
-            // encode it and back again when it decodes it (checked against Workbench in
-            // tests/test_preview_mesh.py).
-            let normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
-            let incident =
-                if perspective { (-(a.view * wa + b.view * wb + c.view * wc)).normalize_or_zero() } else { Vec3::Z };
-            let (u, v) = matcap_uv(incident, normal, settings.flip);
-            let base = objects[triangle.object as usize].base_color;
-            let diffuse = matcap.diffuse.sample(u, v);
-            let specular = matcap.specular.as_ref().map_or([0.0; 3], |s| s.sample(u, v));
-            [
-                diffuse[0] * base[0] + specular[0],
-                diffuse[1] * base[1] + specular[1],
-                diffuse[2] * base[2] + specular[2],
-                1.0,
-            ]
-        })
-        .collect()
+}
+
+/// Each sample of a band shaded into `out` (linear RGBA, straight alpha).
+fn shade(hits: &Hits, scene: &Scene, out: &mut [f32]) {
+    for ((&t, &[wb, wc]), out) in hits.triangle.iter().zip(&hits.weights).zip(out.chunks_exact_mut(4)) {
+        out.copy_from_slice(&scene.sample(t, wb, wc));
+    }
+}
+
+impl Scene<'_> {
+    /// One sample: the matcap at triangle `t`'s interpolated normal (`wb`, `wc`: the weights
+    /// of its second and third vertices), or the background.
+    #[inline(always)]
+    fn sample(&self, t: u32, wb: f32, wc: f32) -> [f32; 4] {
+        if t == NO_TRIANGLE {
+            return self.settings.background;
+        }
+        let triangle = &self.triangles[t as usize];
+        let [a, b, c] = triangle.vertices.map(|i| self.vertices[i as usize]);
+        let wa = 1.0 - wb - wc;
+        // A back face keeps its normal, pointing away: Workbench turns it to the viewer to
+        // encode it and back again when it decodes it (checked against Workbench in
+        // tests/test_preview_mesh.py).
+        let normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
+        let incident =
+            if self.perspective { (-(a.view * wa + b.view * wb + c.view * wc)).normalize_or_zero() } else { Vec3::Z };
+        let (u, v) = matcap_uv(incident, normal, self.settings.flip);
+        let base = self.objects[triangle.object as usize].base_color;
+        let diffuse = self.matcap.diffuse.sample(u, v);
+        let specular = self.matcap.specular.as_ref().map_or([0.0; 3], |s| s.sample(u, v));
+        std::array::from_fn(|k| if k == 3 { 1.0 } else { diffuse[k] * base[k] + specular[k] })
+    }
 }
 
 /// Workbench's `matcap_uv_compute` (conventions §7): the normal in a basis turned towards the
