@@ -232,14 +232,17 @@ impl<T: Real> V3<T> {
     pub fn scale(self, s: T) -> Self {
         V3::new(self.x * s, self.y * s, self.z * s)
     }
-    /// Component-wise minimum and maximum.
+    /// Component-wise minimum and maximum of finite values, by plain comparison (`f32::min`'s
+    /// care for NaN, which no value here is, took a third of the texture criterion's time).
     #[inline(always)]
     pub fn min(self, o: Self) -> Self {
-        V3::new(self.x.min(o.x), self.y.min(o.y), self.z.min(o.z))
+        let pick = |a: T, b: T| if b < a { b } else { a };
+        V3::new(pick(self.x, o.x), pick(self.y, o.y), pick(self.z, o.z))
     }
     #[inline(always)]
     pub fn max(self, o: Self) -> Self {
-        V3::new(self.x.max(o.x), self.y.max(o.y), self.z.max(o.z))
+        let pick = |a: T, b: T| if b > a { b } else { a };
+        V3::new(pick(self.x, o.x), pick(self.y, o.y), pick(self.z, o.z))
     }
 }
 

@@ -268,7 +268,10 @@ impl Criterion {
             } else {
                 d
             };
-            (a.min(d), b.max(d), lo.min(v), hi.max(v))
+            // (Comparisons: the values are finite, and f32::min's NaN care is slower.)
+            let (lesser, greater) =
+                (|a: f32, b: f32| if b < a { b } else { a }, |a: f32, b: f32| if b > a { b } else { a });
+            (lesser(a, d), greater(b, d), lesser(lo, v), greater(hi, v))
         });
         // The sub-samples span half the pixel: widen by as much again on each side.
         let (w, h) = (texture.width as f32, texture.height as f32);
