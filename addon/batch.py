@@ -3,6 +3,11 @@
     blender --background --command matcap_creator bake RECIPE.json... --out DIR
             [--size N] [--format png|png16|exr|exr2] [--overwrite] [--install]
     blender --background --command matcap_creator presets --out DIR [same options]
+    blender --background --command matcap_creator contact-sheet --mesh MESH --matcaps FILE_OR_DIR...
+            --out IMAGE [--cell N] [--overwrite]
+
+`--preview MESH` (bake and presets) also writes `<name>_preview.png` beside each matcap: the
+mesh (glTF or OBJ) drawn with it as Workbench would, natively (docs/preview.md).
 
 One line of progress per recipe; exit code 0, or 1 with a clear message for each failed
 recipe (the others still finish). An unusable --out folder, or two recipes that would write
@@ -53,7 +58,64 @@ def parser() -> argparse.ArgumentParser:
         command.add_argument("--format", choices=sorted(EXTENSIONS), default="exr2", help="file format (default: Blender two-pass EXR)")
         command.add_argument("--overwrite", action="store_true", help="replace existing output files")
         command.add_argument("--install", action="store_true", help="also install each as a studio light")
+        command.add_argument("--preview", metavar="MESH", help="also draw this glTF/OBJ mesh with each matcap")
+    sheet = commands.add_parser("contact-sheet", help="one mesh with many matcaps in a labelled grid")
+    sheet.add_argument("--mesh", required=True, help="a glTF (.gltf, .glb) or OBJ file")
+    sheet.add_argument("--matcaps", nargs="+", required=True, help="matcap files, or folders of them")
+    sheet.add_argument("--out", required=True, help="the sheet to write: a .png or .exr file")
+    sheet.add_argument("--cell", type=int, default=256, help="each picture's size in pixels (default 256)")
+    sheet.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     return p
+
+
+# The matcap files a folder given to contact-sheet contributes, by extension.
+MATCAP_EXTENSIONS = (".exr", ".png", ".jpg", ".jpeg", ".hdr", ".tif", ".tiff")
+PREVIEW_SIZE = 512
+
+
+def _preview(mesh, matcap_path: str) -> str:
+    """Draw `mesh` with the matcap file, framed from the front, into `<name>_preview.png`
+    beside it (replaced: it belongs to the matcap just written)."""
+    view, projection = matcap_native.frame(mesh, (PREVIEW_SIZE, PREVIEW_SIZE))
+    image = matcap_native.render_preview(
+        mesh, matcap_path, view, projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2
+    )
+    target = os.path.splitext(matcap_path)[0] + "_preview.png"
+    matcap_native.save_image(image, target, "png", overwrite=True)
+    return target
+
+
+def contact_sheet(args) -> int:
+    """The contact-sheet command: exit 0, or 1 naming the file at fault."""
+    err = sys.stderr
+    paths = []
+    for given in args.matcaps:
+        if os.path.isdir(given):
+            found = sorted(os.path.join(given, n) for n in os.listdir(given) if n.lower().endswith(MATCAP_EXTENSIONS))
+            if not found:
+                print(f"matcap_creator: --matcaps {given}: no matcap files in the folder", file=err)
+                return 1
+            paths.extend(found)
+        else:
+            paths.append(given)
+    formats = {".png": "png", ".exr": "exr"}
+    extension = os.path.splitext(args.out)[1].lower()
+    if extension not in formats:
+        print(f"matcap_creator: --out {args.out}: must end in .png or .exr", file=err)
+        return 1
+    try:
+        mesh = matcap_native.load_mesh(args.mesh)
+    except (ValueError, OSError) as error:
+        print(f"matcap_creator: --mesh: {error}", file=err)
+        return 1
+    try:
+        sheet = matcap_native.contact_sheet(mesh, paths, cell=(args.cell, args.cell), samples=2)
+        matcap_native.save_image(sheet, args.out, formats[extension], overwrite=args.overwrite)
+    except (ValueError, OSError) as error:
+        print(f"matcap_creator: {error}", file=err)
+        return 1
+    print(f"{len(paths)} matcaps → {args.out} ({sheet.shape[1]}×{sheet.shape[0]})", file=sys.stdout)
+    return 0
 
 
 def _read_recipe_file(path: str) -> dict:
@@ -129,6 +191,13 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
     if problem:
         print(f"matcap_creator: --out {args.out}: {problem}", file=err)
         return 1
+    preview_mesh = None
+    if args.preview:
+        try:
+            preview_mesh = matcap_native.load_mesh(args.preview)
+        except (ValueError, OSError) as error:
+            print(f"matcap_creator: --preview: {error}", file=err)
+            return 1
     failures = 0
     total = len(paths)
     for i, path in enumerate(paths, 1):
@@ -139,13 +208,15 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
             if args.size is not None:
                 recipe["size"] = args.size
             matcap_native.bake_to_file(recipe, target, args.format, overwrite=args.overwrite)
-            installed = f", installed as {install(_Recipe(recipe), stem, path)}" if install else ""
+            notes = f", installed as {install(_Recipe(recipe), stem, path)}" if install else ""
+            if preview_mesh is not None:
+                notes += f", preview {_preview(preview_mesh, target)}"
         except (ValueError, OSError) as error:
             failures += 1
             print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
             continue
         ms = (time.perf_counter() - start) * 1000
-        print(f"[{i}/{total}] {path} → {target} ({ms:.0f} ms{installed})", file=out, flush=True)
+        print(f"[{i}/{total}] {path} → {target} ({ms:.0f} ms{notes})", file=out, flush=True)
     return 1 if failures else 0
 
 
@@ -158,6 +229,8 @@ def execute(argv) -> int:
         return 1
     except _Exit as done:
         return done.status
+    if args.command == "contact-sheet":
+        return contact_sheet(args)
     install = None
     if args.install:
         from . import studio

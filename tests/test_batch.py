@@ -119,3 +119,72 @@ def test_help_prints_to_stdout_and_exits_0(addon, capsys, argv):
     assert addon.batch.execute(argv) == 0
     captured = capsys.readouterr()
     assert captured.out.startswith("usage: blender --background --command matcap_creator") and not captured.err
+
+
+# A quad in OBJ's x-y plane: Blender's x-z plane once converted to +Z up, facing its front view.
+OBJ_QUAD = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3\nf 1 3 4\n"
+
+
+def _drawn_at(path, x, y) -> bool:
+    """Whether pixel (x, y) from the top-left of an image differs from its corner's: the mesh
+    was drawn there."""
+    image = bpy.data.images.load(str(path))
+    width, height = image.size
+    pixels = list(image.pixels)
+    at = lambda x, y: pixels[((height - 1 - y) * width + x) * 4:][:3]  # noqa: E731
+    return at(x, y) != at(0, 0)
+
+
+@pytest.fixture
+def mesh_file(tmp_path):
+    path = tmp_path / "quad.obj"
+    path.write_text(OBJ_QUAD)
+    return path
+
+
+def test_contact_sheet_draws_a_mesh_with_each_matcap_of_a_folder(addon, recipes, mesh_file, tmp_path, capsys):
+    good, second, _ = recipes
+    matcaps = tmp_path / "matcaps"
+    assert addon.batch.execute(["bake", str(good), str(second), "--out", str(matcaps), "--size", "32"]) == 0
+    out = tmp_path / "sheet.png"
+    argv = ["contact-sheet", "--mesh", str(mesh_file), "--matcaps", str(matcaps), "--out", str(out), "--cell", "48"]
+    assert addon.batch.execute(argv) == 0
+    assert "2 matcaps" in capsys.readouterr().out
+    image = bpy.data.images.load(str(out))
+    # Two cells side by side, each 48 wide, 48 tall and a 12-pixel label strip.
+    assert tuple(image.size) == (96, 60)
+    assert _drawn_at(out, 24, 24) and _drawn_at(out, 72, 24), "the mesh in each cell"
+    assert addon.batch.execute(argv) == 1, "an existing sheet is kept unless --overwrite"
+    assert "already exists" in capsys.readouterr().err
+    assert addon.batch.execute(argv + ["--overwrite"]) == 0
+
+
+@pytest.mark.parametrize(
+    "option, value, message",
+    [
+        ("--mesh", "missing.glb", "--mesh"),
+        ("--matcaps", "notes.txt", "notes.txt"),
+        ("--matcaps", "empty", "no matcap files"),
+        ("--out", "sheet.bmp", "must end in .png or .exr"),
+    ],
+)
+def test_contact_sheet_bad_input_exits_1_naming_the_file(addon, mesh_file, tmp_path, capsys, option, value, message):
+    (tmp_path / "notes.txt").write_text("not a matcap")
+    (tmp_path / "empty").mkdir()
+    arguments = {"--mesh": str(mesh_file), "--matcaps": str(tmp_path / "notes.txt"), "--out": str(tmp_path / "s.png")}
+    arguments[option] = str(tmp_path / value)
+    argv = ["contact-sheet"] + [x for pair in arguments.items() for x in pair]
+    assert addon.batch.execute(argv) == 1
+    assert message in capsys.readouterr().err
+
+
+def test_bake_with_preview_writes_a_picture_beside_each_matcap(addon, recipes, mesh_file, tmp_path, capsys):
+    good, _, _ = recipes
+    out = tmp_path / "out"
+    assert addon.batch.execute(["bake", str(good), "--out", str(out), "--preview", str(mesh_file)]) == 0
+    assert "preview" in capsys.readouterr().out
+    assert sorted(p.name for p in out.iterdir()) == ["clay.exr", "clay_preview.png"]
+    image = bpy.data.images.load(str(out / "clay_preview.png"))
+    assert tuple(image.size) == (512, 512) and _drawn_at(out / "clay_preview.png", 256, 256)
+    assert addon.batch.execute(["bake", str(good), "--out", str(tmp_path / "o2"), "--preview", "nowhere.glb"]) == 1
+    assert "--preview" in capsys.readouterr().err

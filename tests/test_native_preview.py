@@ -149,3 +149,26 @@ def test_an_empty_mesh_and_no_meshes_render_the_background(matcap, camera):
     for meshes in (empty, []):
         image = matcap_native.render_preview(meshes, matcap, view, projection, size=(5, 4), background=(1, 0, 0, 0.5))
         assert np.allclose(image, [1.0, 0.0, 0.0, 0.5])
+
+
+def test_contact_sheet_lays_out_one_cell_per_matcap(matcap, tmp_path):
+    mesh = matcap_native.Mesh(*_sphere())
+    path = tmp_path / "glossy.exr"
+    matcap_native.bake({"size": 64, "material": {"shininess": 200, "ks": 1}}).save(path, "exr2")
+    sheet = matcap_native.contact_sheet(mesh, [matcap, str(path), matcap], cell=(40, 32), background=(0, 0, 0, 1))
+    # Two columns of two rows: 32-pixel pictures over 12-pixel label strips.
+    assert sheet.shape == (88, 80, 4) and sheet.dtype == np.float32
+    assert np.array_equal(sheet[:32, :40], matcap_native.render_preview(
+        mesh, matcap, *matcap_native.frame(mesh, (40, 32)), size=(40, 32), background=(0, 0, 0, 1)))
+    assert sheet[32:44, :40, 0].max() > 0.3, "a label under the first cell"
+    assert np.all(sheet[44:, 40:] == [0, 0, 0, 1]), "the fourth cell is empty"
+    labelled = matcap_native.contact_sheet(mesh, [matcap], labels=["mine"], cell=(40, 32), columns=1)
+    assert labelled.shape == (44, 40, 4)
+    with pytest.raises(ValueError, match="^labels"):
+        matcap_native.contact_sheet(mesh, [matcap], labels=["a", "b"])
+    with pytest.raises(ValueError, match="^view"):
+        matcap_native.contact_sheet(mesh, [matcap], view=np.eye(4))
+    with pytest.raises(ValueError, match="^matcaps"):
+        matcap_native.contact_sheet(mesh, [])
+    with pytest.raises(FileNotFoundError):
+        matcap_native.contact_sheet(mesh, [str(tmp_path / "none.exr")])

@@ -163,3 +163,21 @@ def frame(
     """A view and projection (row-major 4×4s) of Blender's default perspective lens that frame
     ``mesh`` in an image of ``size``, looking from ``direction`` (from the mesh's centre towards
     the camera; the default is Blender's front view), world Z up."""
+
+def contact_sheet(
+    mesh: MeshLike | MeshEntry,
+    matcaps: list[BakeResult | str | PathLike[str]],
+    labels: list[str] | None = None,
+    view: Matrix4 | None = None,
+    projection: Matrix4 | None = None,
+    cell: tuple[int, int] = (256, 256),
+    columns: int | None = None,
+    base_color: tuple[float, float, float] = (0.8, 0.8, 0.8),
+    background: tuple[float, float, float, float] = (0.05, 0.05, 0.05, 1.0),
+    flip: bool = False,
+    samples: int = 1,
+) -> npt.NDArray[np.float32]:
+    """One mesh drawn with each matcap in a grid of ``cell``-sized pictures, each labelled (by
+    default a file's name, or "bake N") in a strip under it: float32 (height, width, 4), linear,
+    straight alpha, row 0 = top. ``columns`` defaults to as square a grid as the count allows;
+    without ``view`` and ``projection`` the mesh is framed from the front (``frame``)."""

@@ -487,5 +487,6 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(preview::load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(preview::render_preview, m)?)?;
     m.add_function(wrap_pyfunction!(preview::frame, m)?)?;
+    m.add_function(wrap_pyfunction!(preview::contact_sheet, m)?)?;
     Ok(())
 }

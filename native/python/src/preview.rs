@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use matcap_core::preview::{self, render::mat4_of_rows, Camera, MatcapImage, Mesh, Object, Settings};
+use matcap_core::preview::{self, render::mat4_of_rows, Camera, Cell, Layout, MatcapImage, Mesh, Object, Settings};
 use matcap_core::Error;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -302,4 +302,78 @@ pub fn frame<'py>(
         PyArray2::from_owned_array(py, Array2::from_shape_vec((4, 4), rows.map(f64::from).to_vec()).expect("4×4"))
     };
     Ok((rows(camera.view), rows(camera.projection)))
+}
+
+/// One mesh with each of `matcaps` (BakeResults or matcap files) in a grid of `cell`-sized
+/// pictures, each labelled (by default a file's name, or "bake N"): float32 (height, width, 4),
+/// linear, straight alpha, row 0 = the top. Without `view` and `projection` the mesh is framed
+/// from the front (`frame`). The GIL is released while drawing.
+#[pyfunction]
+#[pyo3(signature = (mesh, matcaps, labels = None, view = None, projection = None, cell = (256, 256), columns = None,
+    base_color = (0.8, 0.8, 0.8), background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1))]
+#[allow(clippy::too_many_arguments)]
+pub fn contact_sheet<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, PyAny>,
+    matcaps: Vec<Bound<'py, PyAny>>,
+    labels: Option<Vec<String>>,
+    view: Option<&Bound<'py, PyAny>>,
+    projection: Option<&Bound<'py, PyAny>>,
+    cell: (usize, usize),
+    columns: Option<usize>,
+    base_color: (f32, f32, f32),
+    background: (f32, f32, f32, f32),
+    flip: bool,
+    samples: usize,
+) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let scene = scene_of(py, mesh)?;
+    let [object] = scene.as_slice() else {
+        return Err(to_py(Error::invalid("mesh", "must be one mesh (a Mesh, a tuple of arrays or a dict)")));
+    };
+    let decoded = matcaps.iter().map(|m| matcap_of(py, m)).collect::<PyResult<Vec<_>>>()?;
+    let labels = match labels {
+        Some(labels) if labels.len() != matcaps.len() => {
+            return Err(to_py(Error::invalid(
+                "labels",
+                format!("needs one label per matcap: {} (got {})", matcaps.len(), labels.len()),
+            )))
+        }
+        Some(labels) => labels,
+        None => matcaps.iter().enumerate().map(|(i, m)| default_label(m, i)).collect(),
+    };
+    let camera = match (view, projection) {
+        (Some(v), Some(p)) => Camera::new(matrix_of("view", v)?, matrix_of("projection", p)?).map_err(to_py)?,
+        (None, None) => Camera::frame(&object.mesh, cell.0, cell.1, glam::Vec3::NEG_Y).map_err(to_py)?,
+        _ => return Err(to_py(Error::invalid("view", "give both view and projection, or neither"))),
+    };
+    let default_colour = [base_color.0, base_color.1, base_color.2];
+    preview::render::check_colour("base_color", &default_colour).map_err(to_py)?;
+    let render = Settings {
+        width: cell.0,
+        height: cell.1,
+        background: [background.0, background.1, background.2, background.3],
+        flip,
+        samples,
+    };
+    let sheet = py
+        .detach(|| {
+            let cells: Vec<Cell> = decoded.iter().zip(&labels).map(|(matcap, label)| Cell { matcap, label }).collect();
+            let object = Object {
+                mesh: &object.mesh,
+                matrix: object.matrix,
+                base_color: object.base_color.unwrap_or(default_colour),
+            };
+            preview::contact_sheet(object, &cells, &camera, &Layout { columns, render })
+        })
+        .map_err(to_py)?;
+    let array = Array3::from_shape_vec((sheet.height, sheet.width, 4), sheet.rgba).expect("height·width·4 floats");
+    Ok(PyArray3::from_owned_array(py, array))
+}
+
+/// A matcap's label when none is given: a file's name, or "bake N" for the Nth given.
+fn default_label(matcap: &Bound<'_, PyAny>, index: usize) -> String {
+    match matcap.extract::<PathBuf>() {
+        Ok(path) => path.file_name().map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned()),
+        Err(_) => format!("bake {}", index + 1),
+    }
 }

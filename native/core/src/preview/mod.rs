@@ -1,15 +1,17 @@
 //! Matcaps on meshes without Blender's GL (conventions §7): meshes from files or from Blender,
-//! a camera, a matcap from a bake or a file, and a CPU renderer that draws them as Workbench
-//! does.
+//! a camera, a matcap from a bake or a file, a CPU renderer that draws them as Workbench
+//! does, and contact sheets of one mesh with many matcaps.
 
 pub mod camera;
 pub mod load;
 pub mod matcap;
 pub mod mesh;
 pub mod render;
+pub mod sheet;
 
 pub use camera::Camera;
 pub use load::load_mesh;
 pub use matcap::MatcapImage;
 pub use mesh::Mesh;
 pub use render::{render, Image, Object, Settings};
+pub use sheet::{contact_sheet, Cell, Layout};
