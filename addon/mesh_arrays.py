@@ -43,3 +43,21 @@ def camera_matrices(camera_object, depsgraph, width: int, height: int) -> tuple[
     view = np.array(camera_object.matrix_world.inverted(), dtype=np.float64)
     projection = camera_object.calc_matrix_camera(depsgraph, x=width, y=height)
     return view, np.array(projection, dtype=np.float64)
+
+
+def render_scene(scene, matcap) -> np.ndarray:
+    """The scene's visible meshes drawn natively with `matcap` (a BakeResult or a matcap file)
+    through its camera at its render size, tinted as its Workbench single colour, as Workbench
+    would draw them: float32 (height, width, 4), linear, row 0 = the top. Raises ValueError or
+    OSError."""
+    import matcap_native
+
+    depsgraph = scene.view_layers[0].depsgraph if scene.view_layers else None
+    depsgraph = depsgraph or __import__("bpy").context.evaluated_depsgraph_get()
+    scale = scene.render.resolution_percentage / 100
+    width, height = max(1, round(scene.render.resolution_x * scale)), max(1, round(scene.render.resolution_y * scale))
+    shading = scene.display.shading
+    base = tuple(shading.single_color) if shading.color_type == "SINGLE" else (0.8, 0.8, 0.8)
+    entries = [object_entry(o, depsgraph) for o in scene.objects if o.type == "MESH" and not o.hide_render]
+    view, projection = camera_matrices(scene.camera, depsgraph, width, height)
+    return matcap_native.render_preview(entries, matcap, view, projection, size=(width, height), base_color=base)

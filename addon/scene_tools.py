@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, operators, recipe_convert, scene_lights, studio
+from . import bake_service, changes, mesh_arrays, operators, recipe_convert, scene_lights, studio
 
 
 def _image(name: str, width: int, height: int):
@@ -61,6 +61,12 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
     bl_idname = "matcap.preview_render"
     bl_label = "Preview Render"
 
+    native: bpy.props.BoolProperty(
+        name="Native",
+        description="Draw with MatCap Creator's own renderer, as Workbench would: no GL context needed",
+        default=False,
+    )
+
     @classmethod
     def poll(cls, context):
         if not super().poll(context):
@@ -73,6 +79,8 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
     def execute(self, context):
         scene = context.scene
         settings = bake_service.settings_of(scene)
+        if self.native:
+            return self._native(context, scene, settings)
         if not studio.is_installed(settings.installed_name):
             try:
                 bake_service.bake_and_install(scene)
@@ -108,6 +116,23 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         image.pack()
         _show_in_image_editors(context, image)
         self.report({"INFO"}, f"Rendered {image.name}")
+        return {"FINISHED"}
+
+    def _native(self, context, scene, settings):
+        """The recipe baked in memory and the scene drawn with it natively (no studio light is
+        installed and no render engine runs) into a float Image."""
+        try:
+            pixels = mesh_arrays.render_scene(scene, bake_service.bake_scene(scene))
+        except (ValueError, OSError) as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        height, width = pixels.shape[:2]
+        image = _image(f"{settings.name} preview render", width, height)
+        # Blender's rows run from the bottom.
+        image.pixels.foreach_set(np.ascontiguousarray(pixels[::-1]).ravel())
+        image.pack()
+        _show_in_image_editors(context, image)
+        self.report({"INFO"}, f"Drew {image.name} natively")
         return {"FINISHED"}
 
 

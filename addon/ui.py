@@ -67,6 +67,8 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         row.operator("matcap.remove", text="", icon="TRASH")
         row = layout.row(align=True)
         row.operator("matcap.preview_render", icon="RENDER_STILL")
+        # The same picture from MatCap Creator's own renderer, where no GL context is needed.
+        row.operator("matcap.preview_render", text="Native", icon="SHADING_SOLID").native = True
         row = layout.row(align=True)
         row.operator("matcap.load_recipe", icon="FILE_FOLDER")
         row.operator("matcap.save_recipe", icon="FILE_TICK")

@@ -3,6 +3,7 @@
 import math
 
 import bpy
+import matcap_native
 import numpy as np
 import pytest
 import workbench
@@ -51,6 +52,32 @@ def test_preview_render_renders_through_workbench_and_restores_the_scene(scene, 
     assert bpy.ops.matcap.preview_render() == {"FINISHED"}
     assert scene.display.shading.light == "FLAT"
     assert views and all(v.type == "WIREFRAME" for v in views)
+
+
+def test_preview_render_natively_matches_its_workbench_render(scene, addon):
+    workbench.add_sphere(scene)
+    scene.render.resolution_x = scene.render.resolution_y = 48
+    scene.matcap_creator.name = "native"
+    # Display values as they are, one sample a pixel: what the native image holds, encoded.
+    scene.view_settings.view_transform = "Standard"
+    scene.display.render_aa = "OFF"
+    assert bpy.ops.matcap.preview_render() == {"FINISHED"}
+    name = "native preview render"
+    through_workbench = np.empty(48 * 48 * 4, dtype=np.float32)
+    bpy.data.images[name].pixels.foreach_get(through_workbench)
+    engine = scene.render.engine
+    assert bpy.ops.matcap.preview_render(native=True) == {"FINISHED"}
+    assert scene.render.engine == engine, "no render engine was touched"
+    image = bpy.data.images[name]
+    assert tuple(image.size) == (48, 48) and image.is_float
+    native = np.empty(48 * 48 * 4, dtype=np.float32)
+    image.pixels.foreach_get(native)
+    # The Workbench render is an 8-bit PNG in display values; on the sphere both agree to a
+    # few code values.
+    on_sphere = workbench.sphere_normals(48)[1][::-1].ravel()
+    encoded = matcap_native.linear_to_srgb(np.ascontiguousarray(native.reshape(-1, 4)[:, :3]))
+    difference = np.abs(encoded - through_workbench.reshape(-1, 4)[:, :3])[on_sphere].max(axis=-1)
+    assert np.mean(difference <= 3 / 255) > 0.97, np.percentile(difference * 255, [50, 99])
 
 
 def test_preview_render_needs_a_camera(scene):
