@@ -12,7 +12,7 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, studio
+from . import bake_service, changes, mesh_arrays, studio
 
 SIZE = 256
 SAMPLES = 2  # 256² × 2×2: 3 ms plain, 6 ms textured (2 cores), on the speed/error front (docs/conventions.md)
@@ -56,15 +56,51 @@ def _at_preview_size(linear: np.ndarray) -> np.ndarray:
 
 
 def _show(result) -> None:
-    linear = _at_preview_size(result.combined)
-    size = linear.shape[0]
-    rgba = np.ones((size, size, 4), dtype=np.float32)
-    rgba[..., :3] = matcap_native.linear_to_srgb(linear)[::-1]
+    scene = bpy.context.scene
+    shape = scene.matcap_creator.preview_shape if scene is not None else "SPHERE"
+    mesh = _preview_mesh(shape)
+    if mesh is None:
+        linear = _at_preview_size(result.combined)
+        rgba = np.ones(linear.shape[:2] + (4,), dtype=np.float32)
+        rgba[..., :3] = linear
+    else:
+        view, projection = matcap_native.frame(mesh, (SIZE, SIZE))
+        rgba = matcap_native.render_preview(mesh, result, view, projection, size=(SIZE, SIZE), samples=SAMPLES)
+    size = rgba.shape[0]
+    rgba[..., :3] = matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3]))
     preview = _previews["matcap"]
     preview.image_size = (size, size)
     # foreach_set copies the buffer at once; assigning the array converts it value by value
     # (25 ms for 256², on the main thread).
-    preview.image_pixels_float.foreach_set(rgba.ravel())
+    preview.image_pixels_float.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
+
+
+_suzanne = None
+
+
+def _preview_mesh(shape: str):
+    """The mesh the preview shows the matcap on, None for the bare matcap: Suzanne (built
+    once, smooth) or the active mesh object as evaluated, in its own space."""
+    global _suzanne
+    if shape == "SUZANNE":
+        if _suzanne is None:
+            import bmesh
+
+            bm = bmesh.new()
+            bmesh.ops.create_monkey(bm)
+            for face in bm.faces:
+                face.smooth = True
+            mesh = bpy.data.meshes.new("matcap preview suzanne")
+            bm.to_mesh(mesh)
+            bm.free()
+            _suzanne = matcap_native.Mesh(*mesh_arrays.mesh_arrays(mesh))
+            bpy.data.meshes.remove(mesh)
+        return _suzanne
+    active = bpy.context.active_object if shape == "ACTIVE" else None
+    if active is None or active.type != "MESH":
+        return None
+    entry = mesh_arrays.object_entry(active, bpy.context.evaluated_depsgraph_get())
+    return matcap_native.Mesh(*entry["mesh"])
 
 
 def show_bake(outcome) -> None:
@@ -74,7 +110,11 @@ def show_bake(outcome) -> None:
         error = str(outcome)
     else:
         error = ""
-        _show(outcome)
+        try:
+            _show(outcome)
+        except (ValueError, OSError) as problem:
+            # The mesh shown on (the active object) would not draw.
+            error = str(problem)
     studio.redraw_3d_views()
 
 

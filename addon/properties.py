@@ -36,8 +36,14 @@ FIXED_SAMPLES = 4
 # Settings that are not part of the recipe, so changing them need not bake again.
 _NOT_RECIPE = {
     "name", "initialized", "version", "installed_name", "active_light", "active_shape", "format",
-    "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness",
+    "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness", "preview_shape",
 }
+
+
+def _redraw_preview(self, context) -> None:
+    from . import preview
+
+    preview.refresh()
 
 
 def notifies_changes(cls):
@@ -210,6 +216,11 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
                            description="Which installed matcaps are this scene's to replace and remove")
     format: EnumProperty(name="Format", description="File format of Export (Bake & Apply always installs a two-pass EXR)",
                          items=[f[:3] for f in files.FORMATS], default="exr2")
+    preview_shape: EnumProperty(name="Preview On", description="What the sidebar's preview shows the matcap on", items=[
+        ("SPHERE", "Sphere", "The matcap itself"),
+        ("SUZANNE", "Suzanne", "Suzanne drawn with the matcap, natively as Workbench would"),
+        ("ACTIVE", "Active Object", "The active mesh object (its own front view) drawn with the matcap"),
+    ], default="SPHERE", update=_redraw_preview)
 
 
 classes = (MATCAP_PG_light, MATCAP_PG_material, MATCAP_PG_shape, MATCAP_PG_painting, MATCAP_PG_owner, MATCAP_PG_settings)

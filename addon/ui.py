@@ -49,6 +49,7 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         row.operator("matcap.add_preset", text="", icon="ADD")
         row.operator("matcap.add_preset", text="", icon="REMOVE").remove_active = True
         layout.template_icon(icon_value=preview.icon_id(), scale=8.0)
+        layout.prop(settings, "preview_shape", text="On")
         if preview.error:
             layout.label(text=preview.error, icon="ERROR")
         layout.prop(settings, "name")

@@ -102,3 +102,26 @@ def test_an_edited_image_too_large_to_hash_is_read_again_with_each_recipe(scene,
         settings.material.shininess = shininess
         preview_driver.run(preview)
     assert image.is_dirty and len(reads) == 2, "strokes the timer cannot see still reach the preview"
+
+
+def test_the_preview_shows_the_matcap_on_suzanne_or_the_active_object(scene, addon):
+    preview = addon.preview
+    settings = addon.bake_service.settings_of(scene)
+    preview_driver.run(preview)
+    sphere = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4).copy()
+    settings.preview_shape = "SUZANNE"
+    preview_driver.run(preview)
+    assert preview.error == ""
+    suzanne = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)
+    # The background (linear 0.05: about 0.25 shown) around a lit Suzanne, not the matcap's disk.
+    assert abs(suzanne[2, 2, 0] - 0.2474) < 0.01 and suzanne[128, 128, :3].max() > 0.3
+    assert not np.allclose(suzanne, sphere)
+    # No active mesh object: the bare matcap again.
+    settings.preview_shape = "ACTIVE"
+    preview_driver.run(preview)
+    assert np.allclose(preview.pixels().reshape(preview.SIZE, preview.SIZE, 4), sphere)
+    bpy.ops.mesh.primitive_cube_add()
+    preview.refresh()
+    preview_driver.run(preview)
+    cube = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)
+    assert preview.error == "" and not np.allclose(cube, sphere) and not np.allclose(cube, suzanne)
