@@ -11,13 +11,17 @@ import numpy as np
 from . import bake_service, changes, mesh_arrays, operators, recipe_convert, scene_lights, studio
 
 
-def _image(name: str, width: int, height: int):
-    """The float Image datablock `name` at this size, created or resized."""
+def _image(name: str, rgba: np.ndarray):
+    """The float Image datablock `name` holding `rgba` (height, width, 4, row 0 = the top),
+    created or resized to it."""
+    height, width = rgba.shape[:2]
     image = bpy.data.images.get(name)
     if image is None or tuple(image.size) != (width, height) or not image.is_float:
         if image is not None:
             bpy.data.images.remove(image)
         image = bpy.data.images.new(name, width, height, alpha=True, float_buffer=True)
+    # Blender's rows start at the bottom.
+    image.pixels.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
     return image
 
 
@@ -43,10 +47,7 @@ class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        height, width = rgba.shape[:2]
-        image = _image(f"{settings.name} texture", width, height)
-        # Blender's rows start at the bottom.
-        image.pixels.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
+        image = _image(f"{settings.name} texture", rgba)
         image.update()
         if self.pack:
             image.pack()
@@ -126,10 +127,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         except (ValueError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        height, width = pixels.shape[:2]
-        image = _image(f"{settings.name} preview render", width, height)
-        # Blender's rows run from the bottom.
-        image.pixels.foreach_set(np.ascontiguousarray(pixels[::-1]).ravel())
+        image = _image(f"{settings.name} preview render", pixels)
         image.pack()
         _show_in_image_editors(context, image)
         self.report({"INFO"}, f"Drew {image.name} natively")

@@ -258,16 +258,8 @@ pub fn render_preview<'py>(
     let scene = scene_of(py, meshes)?;
     let camera = Camera::new(matrix_of("view", view)?, matrix_of("projection", projection)?).map_err(to_py)?;
     let matcap = matcap_of(py, matcap)?;
-    let default_colour = [base_color.0, base_color.1, base_color.2];
-    let settings = Settings {
-        width: size.0,
-        height: size.1,
-        background: [background.0, background.1, background.2, background.3],
-        flip,
-        samples,
-    };
-    // Checked here: the core checks the colours of the objects that take it.
-    preview::render::check_colour("base_color", &default_colour).map_err(to_py)?;
+    let default_colour = default_colour_of(base_color)?;
+    let settings = settings_of(size, background, flip, samples);
     let image = py
         .detach(|| {
             let objects: Vec<Object> = scene
@@ -279,6 +271,20 @@ pub fn render_preview<'py>(
         .map_err(to_py)?;
     let array = Array3::from_shape_vec((image.height, image.width, 4), image.rgba).expect("height·width·4 floats");
     Ok(PyArray3::from_owned_array(py, array))
+}
+
+/// The base colour of meshes without their own, checked here: the core checks the colours of
+/// the objects that take it.
+fn default_colour_of(base_color: (f32, f32, f32)) -> PyResult<[f32; 3]> {
+    let colour = [base_color.0, base_color.1, base_color.2];
+    preview::render::check_colour("base_color", &colour).map_err(to_py)?;
+    Ok(colour)
+}
+
+/// How each picture is drawn, from the Python arguments.
+fn settings_of(size: (usize, usize), background: (f32, f32, f32, f32), flip: bool, samples: usize) -> Settings {
+    let background = [background.0, background.1, background.2, background.3];
+    Settings { width: size.0, height: size.1, background, flip, samples }
 }
 
 /// A camera's view and projection, row-major float64 4×4s.
@@ -346,15 +352,8 @@ pub fn contact_sheet<'py>(
         (None, None) => Camera::frame(&object.mesh, cell.0, cell.1, glam::Vec3::NEG_Y).map_err(to_py)?,
         _ => return Err(to_py(Error::invalid("view", "give both view and projection, or neither"))),
     };
-    let default_colour = [base_color.0, base_color.1, base_color.2];
-    preview::render::check_colour("base_color", &default_colour).map_err(to_py)?;
-    let render = Settings {
-        width: cell.0,
-        height: cell.1,
-        background: [background.0, background.1, background.2, background.3],
-        flip,
-        samples,
-    };
+    let default_colour = default_colour_of(base_color)?;
+    let render = settings_of(cell, background, flip, samples);
     let sheet = py
         .detach(|| {
             let cells: Vec<Cell> = decoded.iter().zip(&labels).map(|(matcap, label)| Cell { matcap, label }).collect();
