@@ -11,7 +11,7 @@
 //! - a narrow highlight's core (a directional light's half vector, where the lobe is under
 //!   `NARROW_LOBE_PX` pixels wide) inside or next to the pixel;
 //! - texture detail under the pixel: magnified, where the bilinear texture bends inside the
-//!   footprint (`magnified_bends`); minified, where the min/max pyramid's bound over the
+//!   footprint (`bends_visibly`); minified, where the min/max pyramid's bound over the
 //!   footprint spans more than a ramp through the sub-samples would;
 //! - the rim with a texture, squeezed without bound there, where its texture varies out to the
 //!   silhouette.
@@ -297,14 +297,15 @@ impl Criterion {
             return None;
         }
         if span_u < 1.0 && span_v < 1.0 {
-            return magnified_bends(texture, cols, rows, (span_u, span_v), centre, first.at);
+            // Magnified: smooth but bent; `COARSE` resolves the bends.
+            return bends_visibly(texture, cols, rows, (span_u, span_v), centre, first.at).then_some(COARSE);
         }
         // Detail the sub-samples may have missed: what the footprint spans beyond what a ramp
         // through them would. The sub-samples span half the pixel, so a ramp spans twice their
         // range over it (which the 2×2 mean integrates; what it misses shows as curvature).
         // The box reaches a texel further (the bilinear taps), so a ramp spans up to
         // 2·(1 + 1/span) times their range there, span the pixel's narrower side in texels:
-        // allowed where the texels show no edge (`smooth_when_minified`).
+        // allowed where the texels show no edge (`bends_visibly`).
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
@@ -314,7 +315,7 @@ impl Criterion {
             return None;
         }
         let ramp = 2.0 * (1.0 + 1.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
-        if within(ramp) && smooth_when_minified(texture, cols, rows, (span_u, span_v), centre, first.at) {
+        if within(ramp) && !bends_visibly(texture, cols, rows, (span_u, span_v), centre, first.at) {
             return None;
         }
         // Minified, detail may be anywhere in the pixel.
@@ -322,31 +323,15 @@ impl Criterion {
     }
 }
 
-/// Magnified (the pixel under a texel), the bilinear texture over the footprint (whose
-/// bilinear cells are `cols` and `rows`, by their first texel; the pixel is `span` texels wide)
-/// is smooth but bends where a texel centre line crosses it, by the texels' second difference
-/// there. The 2×2 mean misses at most 1/32 of a bend times the pixel's width (a kink a quarter
-/// of the way in); doubled for the other axis, `COARSE` sub-samples where that, lit as at the
-/// centre (sub-sample `at` of `centre`), is more than half of `SPREAD_CODES`.
-fn magnified_bends(
-    texture: &Texture,
-    cols: (i32, i32),
-    rows: (i32, i32),
-    span: (f32, f32),
-    centre: &SubSampleRow,
-    at: usize,
-) -> Option<usize> {
-    let (along_x, along_y) = texel_bends(texture, cols, rows);
-    let missed = along_x.scale(span.0 / 16.0).max(along_y.scale(span.1 / 16.0));
-    misses_visibly(missed, centre, at).then_some(COARSE)
-}
-
-/// Whether the texture over a minified footprint (as `magnified_bends` has it) is smooth
-/// enough for its 2×2 mean: a pixel `span` texels wide crosses about `span` texel lines, each
-/// bending the texture by its second difference, so the mean misses up to about
-/// span²/32 of the largest bend per axis (doubled for the other); smooth where that, lit as at
-/// the centre, is at most half of `SPREAD_CODES`.
-fn smooth_when_minified(
+/// Whether the bilinear texture over the footprint (whose bilinear cells are `cols` and
+/// `rows`, by their first texel; the pixel is `span` texels wide) bends more than its 2×2 mean
+/// can follow. It bends where a texel centre line crosses the footprint, by the texels' second
+/// difference there; the mean misses at most 1/32 of a bend times the pixel's width (a kink a
+/// quarter of the way in). Magnified (under a texel) at most one line crosses; minified, a
+/// pixel `span` texels wide crosses about `span` of them, so up to span²/32. Doubled for the
+/// other axis: visible where that, lit as at the centre (sub-sample `at` of `centre`), is more
+/// than half of `SPREAD_CODES`.
+fn bends_visibly(
     texture: &Texture,
     cols: (i32, i32),
     rows: (i32, i32),
@@ -356,7 +341,7 @@ fn smooth_when_minified(
 ) -> bool {
     let (along_x, along_y) = texel_bends(texture, cols, rows);
     let reach = |s: f32| s * s.max(1.0) / 16.0;
-    !misses_visibly(along_x.scale(reach(span.0)).max(along_y.scale(reach(span.1))), centre, at)
+    misses_visibly(along_x.scale(reach(span.0)).max(along_y.scale(reach(span.1))), centre, at)
 }
 
 /// Per channel, the largest second difference of the texels across the box's inner texel
