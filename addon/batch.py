@@ -73,16 +73,22 @@ MATCAP_EXTENSIONS = (".exr", ".png", ".jpg", ".jpeg", ".hdr", ".tif", ".tiff")
 PREVIEW_SIZE = 512
 
 
-def _preview(mesh, matcap_path: str) -> str:
-    """Draw `mesh` with the matcap file, framed from the front, into `<name>_preview.png`
-    beside it (replaced: it belongs to the matcap just written)."""
-    view, projection = matcap_native.frame(mesh, (PREVIEW_SIZE, PREVIEW_SIZE))
-    image = matcap_native.render_preview(
-        mesh, matcap_path, view, projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2
-    )
-    target = os.path.splitext(matcap_path)[0] + "_preview.png"
-    matcap_native.save_image(image, target, "png", overwrite=True)
-    return target
+class _Preview:
+    """A mesh to draw beside each baked matcap, framed from the front once."""
+
+    def __init__(self, path: str):
+        self.mesh = matcap_native.load_mesh(path)
+        self.view, self.projection = matcap_native.frame(self.mesh, (PREVIEW_SIZE, PREVIEW_SIZE))
+
+    def draw(self, matcap_path: str) -> str:
+        """Draw the mesh with the matcap file into `<name>_preview.png` beside it (replaced: it
+        belongs to the matcap just written)."""
+        image = matcap_native.render_preview(
+            self.mesh, matcap_path, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2
+        )
+        target = os.path.splitext(matcap_path)[0] + "_preview.png"
+        matcap_native.save_image(image, target, "png", overwrite=True)
+        return target
 
 
 def contact_sheet(args) -> int:
@@ -191,10 +197,10 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
     if problem:
         print(f"matcap_creator: --out {args.out}: {problem}", file=err)
         return 1
-    preview_mesh = None
+    preview = None
     if args.preview:
         try:
-            preview_mesh = matcap_native.load_mesh(args.preview)
+            preview = _Preview(args.preview)
         except (ValueError, OSError) as error:
             print(f"matcap_creator: --preview: {error}", file=err)
             return 1
@@ -209,8 +215,8 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
                 recipe["size"] = args.size
             matcap_native.bake_to_file(recipe, target, args.format, overwrite=args.overwrite)
             notes = f", installed as {install(_Recipe(recipe), stem, path)}" if install else ""
-            if preview_mesh is not None:
-                notes += f", preview {_preview(preview_mesh, target)}"
+            if preview is not None:
+                notes += f", preview {preview.draw(target)}"
         except (ValueError, OSError) as error:
             failures += 1
             print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)

@@ -3,6 +3,8 @@ vertex per triangle corner, with Blender's corner normals, so flat faces and sha
 as in the viewport), object matrices and a camera's view and projection. No per-vertex Python
 loop: everything moves through ``foreach_get``."""
 
+import bpy
+import matcap_native
 import numpy as np
 
 
@@ -50,10 +52,7 @@ def render_scene(scene, matcap) -> np.ndarray:
     through its camera at its render size, tinted as its Workbench single colour, as Workbench
     would draw them: float32 (height, width, 4), linear, row 0 = the top. Raises ValueError or
     OSError."""
-    import matcap_native
-
-    depsgraph = scene.view_layers[0].depsgraph if scene.view_layers else None
-    depsgraph = depsgraph or __import__("bpy").context.evaluated_depsgraph_get()
+    depsgraph = bpy.context.evaluated_depsgraph_get()
     scale = scene.render.resolution_percentage / 100
     width, height = max(1, round(scene.render.resolution_x * scale)), max(1, round(scene.render.resolution_y * scale))
     shading = scene.display.shading
