@@ -54,6 +54,13 @@ impl SrgbDecoder {
         }
         self.0.at(e)
     }
+
+    /// The table's value at `e` clamped into [0, 1]: `decode` without its branch, for loops
+    /// that handle values outside [0, 1] apart.
+    #[inline(always)]
+    pub fn decode_unit(&self, e: f32) -> f32 {
+        self.0.at(e.clamp(0.0, 1.0))
+    }
 }
 
 impl Default for SrgbDecoder {
@@ -100,10 +107,58 @@ pub fn encode_srgb(l: f32) -> f32 {
     (if l <= 0.0031308 { l * 12.92 } else { 1.055 * l.powf(1.0 / 2.4) - 0.055 }) as f32
 }
 
-/// The 8-bit sRGB code value of a linear value (round to nearest).
+/// The 8-bit sRGB code value of a linear value (round to nearest), exactly as the curve gives
+/// it (`srgb8_by_curve`), through a table of the linear values where each code begins: PNGs
+/// and 8-bit arrays of whole images, where a `powf` per channel would dominate.
 #[inline]
 pub fn linear_to_srgb8(l: f32) -> u8 {
+    let l = if l.is_nan() { 0.0 } else { l.clamp(0.0, 1.0) };
+    let table = Srgb8Table::get();
+    // × 4096 is exact, so the bucket's start is ≤ l and its code ≤ l's; near black, where
+    // codes come fastest, a bucket spans under one code.
+    let mut code = table.bucket_code[(l * Srgb8Table::BUCKETS as f32) as usize];
+    while code < 255 && l >= table.code_start[code as usize + 1] {
+        code += 1;
+    }
+    code
+}
+
+/// The 8-bit code of `l` by the curve itself: what `linear_to_srgb8` reproduces.
+fn srgb8_by_curve(l: f32) -> u8 {
     (linear_to_srgb(l) * 255.0 + 0.5) as u8
+}
+
+struct Srgb8Table {
+    /// `code_start[c]`: the least linear value in [0, 1] whose code is c or more.
+    code_start: [f32; 256],
+    /// The code of i / BUCKETS.
+    bucket_code: [u8; Srgb8Table::BUCKETS + 1],
+}
+
+impl Srgb8Table {
+    const BUCKETS: usize = 4096;
+
+    fn get() -> &'static Srgb8Table {
+        static TABLE: std::sync::OnceLock<Srgb8Table> = std::sync::OnceLock::new();
+        TABLE.get_or_init(|| {
+            // The curve rises with l, so each code's start is found by bisecting the bit
+            // patterns of [0, 1] (ordered as the values are, for non-negative floats).
+            let code_start = std::array::from_fn(|c| {
+                let (mut lo, mut hi) = (0.0f32.to_bits(), 1.0f32.to_bits());
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if srgb8_by_curve(f32::from_bits(mid)) as usize >= c {
+                        hi = mid;
+                    } else {
+                        lo = mid + 1;
+                    }
+                }
+                f32::from_bits(lo)
+            });
+            let bucket_code = std::array::from_fn(|i| srgb8_by_curve(i as f32 / Self::BUCKETS as f32));
+            Srgb8Table { code_start, bucket_code }
+        })
+    }
 }
 
 /// The 16-bit sRGB code value of a linear value (round to nearest).
@@ -129,6 +184,24 @@ mod tests {
     #[test]
     fn blender_linearises_128_to_0_2158() {
         assert!((srgb_to_linear(128.0 / 255.0) - 0.2158).abs() < 1e-4);
+    }
+
+    #[test]
+    fn the_8_bit_table_gives_the_curves_codes() {
+        // Each code's first value and the float just below it: where the two could differ.
+        for code in 1..=255usize {
+            let start = Srgb8Table::get().code_start[code];
+            let below = f32::from_bits(start.to_bits() - 1);
+            assert_eq!((linear_to_srgb8(start), linear_to_srgb8(below)), (code as u8, code as u8 - 1), "{code}");
+            assert_eq!((srgb8_by_curve(start), srgb8_by_curve(below)), (code as u8, code as u8 - 1), "{code}");
+        }
+        for i in 0..=1_000_000 {
+            let l = i as f32 / 1_000_000.0;
+            assert_eq!(linear_to_srgb8(l), srgb8_by_curve(l), "{l}");
+        }
+        for l in [f32::MIN_POSITIVE, 1e-30, 1.0 - f32::EPSILON, 1.5, f32::INFINITY, f32::NEG_INFINITY, -0.0] {
+            assert_eq!(linear_to_srgb8(l), srgb8_by_curve(l), "{l}");
+        }
     }
 
     #[test]

@@ -312,13 +312,21 @@ impl Light {
     }
 }
 
-/// `T` from a JSON value, with errors that name the field. serde would also read a struct
-/// from an array, field by field in order (`[2.0, 1, 0.5]` as a material): refused here, so
-/// objects are objects. `root` names the whole document in errors.
+/// `T` from a JSON value, with errors that name the field, and read from objects wherever it
+/// is one (`objects::check`). `root` names the whole document in errors.
 pub(crate) fn parse<T: serde::de::DeserializeOwned + Serialize>(value: serde_json::Value, root: &str) -> Result<T> {
-    let parsed: T = serde_path_to_error::deserialize(&value).map_err(|e| named(e, root))?;
-    let written = serde_json::to_value(&parsed).map_err(|e| Error::invalid(root, e.to_string()))?;
-    objects_are_objects(&value, &written, &At::root(""), root)?;
+    // Tracking the path costs a third of a large painting's parse: it is only followed to
+    // name the field of an error, so the document is read again for that.
+    let parsed = match T::deserialize(&value) {
+        Ok(parsed) => parsed,
+        Err(_) => {
+            return Err(serde_path_to_error::deserialize::<_, T>(&value).map_or_else(
+                |e| named(e, root),
+                |_| Error::invalid(root, "was read differently on its second reading"),
+            ))
+        }
+    };
+    crate::objects::check(&parsed, &value, root)?;
     Ok(parsed)
 }
 
@@ -328,35 +336,6 @@ fn named(e: serde_path_to_error::Error<serde_json::Error>, root: &str) -> Error 
     // An error before any field (not an object at all) has the path "." or "?".
     let field = if path == "." || path == "?" { root.to_string() } else { path };
     Error::invalid(field, e.into_inner().to_string())
-}
-
-/// Where `written` (the parsed value written back) has an object, `given` must have one.
-fn objects_are_objects(given: &serde_json::Value, written: &serde_json::Value, at: &At, root: &str) -> Result<()> {
-    use serde_json::Value;
-    match (given, written) {
-        (Value::Object(given), Value::Object(written)) => {
-            for (key, value) in given {
-                if let Some(w) = written.get(key) {
-                    objects_are_objects(value, w, &at.field(key), root)?;
-                }
-            }
-        }
-        (Value::Array(given), Value::Array(written)) => {
-            for (i, (value, w)) in given.iter().zip(written).enumerate() {
-                objects_are_objects(value, w, &at.index(i), root)?;
-            }
-        }
-        (other, Value::Object(_)) => {
-            let got = if other.is_array() { "an array" } else { "not an object" };
-            let field = at.to_string();
-            return Err(Error::invalid(
-                if field.is_empty() { root } else { &field },
-                format!("must be an object ({got})"),
-            ));
-        }
-        _ => {}
-    }
-    Ok(())
 }
 
 #[cfg(test)]

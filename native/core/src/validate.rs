@@ -8,7 +8,7 @@ use crate::recipe::MAX_LEVEL;
 
 /// A field's path: a chain of names and indices, printed as `a.b[3].c`.
 #[derive(Clone, Copy)]
-pub(crate) struct At<'a> {
+pub struct At<'a> {
     parent: Option<&'a At<'a>>,
     segment: Segment<'a>,
 }

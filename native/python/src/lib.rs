@@ -7,7 +7,7 @@ use std::sync::Arc;
 use matcap_core::files::{self, Format, ImageRef, Passes};
 use matcap_core::paint::PaintSpec;
 use matcap_core::texture::{Encoding, Texture};
-use matcap_core::{Error, Recipe};
+use matcap_core::{At, Error, Recipe};
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
@@ -65,13 +65,14 @@ impl<'py> ToJson<'py> {
         Ok(ToJson { root, numpy_scalar, open: Vec::new(), os_paths: Vec::new() })
     }
 
-    fn invalid(&self, path: &str, message: impl Into<String>) -> PyErr {
-        to_py(Error::invalid(if path.is_empty() { self.root } else { path }, message))
+    fn invalid(&self, at: &At<'_>, message: impl Into<String>) -> PyErr {
+        let field = at.to_string();
+        to_py(Error::invalid(if field.is_empty() { self.root } else { &field }, message))
     }
 
     /// The common types first (exact checks), the abstract ones (numpy, os.PathLike, any
     /// Mapping or Sequence) after: a recipe of 100,000 shapes converts at memory speed.
-    fn value(&mut self, obj: &Bound<'py, PyAny>, path: &str) -> PyResult<Value> {
+    fn value(&mut self, obj: &Bound<'py, PyAny>, at: &At<'_>) -> PyResult<Value> {
         let py = obj.py();
         if obj.is_none() {
             return Ok(Value::Null);
@@ -80,16 +81,16 @@ impl<'py> ToJson<'py> {
             return Ok(Value::Bool(obj.extract()?));
         }
         if obj.is_instance_of::<PyFloat>() {
-            return self.number(obj.extract()?, path);
+            return self.number(obj.extract()?, at);
         }
         if obj.is_instance_of::<PyInt>() {
             return match obj.extract::<i64>() {
                 Ok(v) => Ok(Value::from(v)),
-                Err(_) => Err(self.invalid(path, format!("integer {obj} is out of range"))),
+                Err(_) => Err(self.invalid(at, format!("integer {obj} is out of range"))),
             };
         }
         if let Ok(text) = obj.cast::<PyString>() {
-            return self.text(text, path);
+            return self.text(text, at);
         }
         let container = if let Ok(dict) = obj.cast::<PyDict>() {
             Container::Object(dict.iter().collect())
@@ -101,84 +102,82 @@ impl<'py> ToJson<'py> {
             let kind: String = obj.getattr("dtype")?.getattr("kind")?.extract()?;
             if !"biuf".contains(kind.as_str()) {
                 let dtype = obj.getattr("dtype")?.str()?.to_string();
-                return Err(self.invalid(path, format!("numpy values must be numbers or booleans (got dtype {dtype})")));
+                return Err(self.invalid(at, format!("numpy values must be numbers or booleans (got dtype {dtype})")));
             }
-            return self.value(&obj.call_method0("tolist")?, path);
+            return self.value(&obj.call_method0("tolist")?, at);
         } else if obj.is_instance_of::<PyBytes>()
             || obj.is_instance_of::<PyByteArray>()
             || obj.is_instance_of::<PyMemoryView>()
         {
-            return Err(self.invalid(path, "bytes are not text: give a str"));
+            return Err(self.invalid(at, "bytes are not text: give a str"));
         } else if obj.hasattr("__fspath__")? {
             // A bytes path (os.fspath may return one) as Python decodes file names.
             let os = py.import("os")?;
             let name = os.call_method1("fsdecode", (os.call_method1("fspath", (obj,))?,))?;
-            return self.text(name.cast::<PyString>()?, path);
+            return self.text(name.cast::<PyString>()?, at);
         } else if obj.is_instance_of::<PySet>() || obj.is_instance_of::<PyFrozenSet>() {
-            return Err(self.invalid(path, "a set has no order: give a list"));
+            return Err(self.invalid(at, "a set has no order: give a list"));
         } else if let Ok(mapping) = obj.cast::<PyMapping>() {
             Container::Object(mapping.items()?.iter().map(|item| item.extract()).collect::<PyResult<_>>()?)
         } else if obj.cast::<PySequence>().is_ok() {
             Container::Array
         } else if obj.hasattr("__index__")? {
-            return self.value(&py.import("operator")?.call_method1("index", (obj,))?, path);
+            return self.value(&py.import("operator")?.call_method1("index", (obj,))?, at);
         } else if obj.hasattr("__float__")? {
-            return self.number(obj.call_method0("__float__")?.extract()?, path);
+            return self.number(obj.call_method0("__float__")?.extract()?, at);
         } else {
-            return Err(self.invalid(path, format!("unsupported value of type {}", obj.get_type().name()?)));
+            return Err(self.invalid(at, format!("unsupported value of type {}", obj.get_type().name()?)));
         };
         let address = obj.as_ptr() as usize;
         if self.open.contains(&address) {
-            return Err(self.invalid(path, "contains itself"));
+            return Err(self.invalid(at, "contains itself"));
         }
         if self.open.len() >= MAX_DEPTH {
-            return Err(self.invalid(path, format!("nested more than {MAX_DEPTH} levels deep")));
+            return Err(self.invalid(at, format!("nested more than {MAX_DEPTH} levels deep")));
         }
         self.open.push(address);
         let converted = match container {
-            Container::Object(items) => self.object(items, path),
-            Container::Array => self.array(obj, path),
+            Container::Object(items) => self.object(items, at),
+            Container::Array => self.array(obj, at),
         };
         self.open.pop();
         converted
     }
 
-    fn number(&self, v: f64, path: &str) -> PyResult<Value> {
+    fn number(&self, v: f64, at: &At<'_>) -> PyResult<Value> {
         serde_json::Number::from_f64(v)
             .map(Value::Number)
-            .ok_or_else(|| self.invalid(path, format!("must be a finite number (got {v})")))
+            .ok_or_else(|| self.invalid(at, format!("must be a finite number (got {v})")))
     }
 
-    fn text(&mut self, text: &Bound<'_, PyString>, path: &str) -> PyResult<Value> {
+    fn text(&mut self, text: &Bound<'_, PyString>, at: &At<'_>) -> PyResult<Value> {
         if let Ok(utf8) = text.to_str() {
             return Ok(Value::String(utf8.to_owned()));
         }
         // Not UTF-8: a file name decoded with surrogate escapes becomes its OS path; other
         // lone surrogates name no file.
-        let os_path: PathBuf =
-            text.extract().map_err(|_| self.invalid(path, "is not valid text (a lone surrogate)"))?;
+        let os_path: PathBuf = text.extract().map_err(|_| self.invalid(at, "is not valid text (a lone surrogate)"))?;
         let shown = os_path.to_string_lossy().into_owned();
-        self.os_paths.push((path.to_owned(), os_path));
+        self.os_paths.push((at.to_string(), os_path));
         Ok(Value::String(shown))
     }
 
-    fn object(&mut self, items: Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>)>, path: &str) -> PyResult<Value> {
+    fn object(&mut self, items: Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>)>, at: &At<'_>) -> PyResult<Value> {
         let mut map = serde_json::Map::new();
         for (key, value) in items {
             let Some(key) = key.cast::<PyString>().ok().and_then(|k| k.to_str().ok()).map(str::to_owned) else {
-                return Err(self.invalid(path, format!("keys must be text (got {key:?})")));
+                return Err(self.invalid(at, format!("keys must be text (got {key:?})")));
             };
-            let at = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
-            let converted = self.value(&value, &at)?;
+            let converted = self.value(&value, &at.field(&key))?;
             map.insert(key, converted);
         }
         Ok(Value::Object(map))
     }
 
-    fn array(&mut self, sequence: &Bound<'py, PyAny>, path: &str) -> PyResult<Value> {
+    fn array(&mut self, sequence: &Bound<'py, PyAny>, at: &At<'_>) -> PyResult<Value> {
         let mut items = Vec::with_capacity(sequence.len().unwrap_or_default());
         for (i, item) in sequence.try_iter()?.enumerate() {
-            items.push(self.value(&item?, &format!("{path}[{i}]"))?);
+            items.push(self.value(&item?, &at.index(i))?);
         }
         Ok(Value::Array(items))
     }
@@ -195,7 +194,7 @@ fn document_of(obj: &Bound<'_, PyAny>, root: &'static str) -> PyResult<(Value, V
         return Err(to_py(Error::invalid(root, "must be a mapping (a dict) or JSON text")));
     }
     let mut convert = ToJson::new(obj.py(), root)?;
-    let value = convert.value(obj, "")?;
+    let value = convert.value(obj, &At::root(""))?;
     Ok((value, convert.os_paths))
 }
 

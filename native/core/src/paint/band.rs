@@ -6,6 +6,8 @@
 use std::mem::MaybeUninit;
 use std::ops::Range;
 
+use multiversion::multiversion;
+
 use crate::colour::SrgbDecoder;
 
 /// Rows of the canvas (as many as it was made for, or fewer), one plane per channel, in the
@@ -49,27 +51,36 @@ impl Band {
     /// Write every value of `out`: the band as RGBA rows (as many as `out` holds), decoded
     /// from sRGB to linear light by `decoder`, or as they are without one. Alpha is 1.
     pub fn write_rgba(&self, out: &mut [MaybeUninit<f32>], decoder: Option<&SrgbDecoder>) {
-        let [r, g, b] = self.planes.each_ref().map(|p| &p[..out.len() / 4]);
-        let pixels = out.chunks_exact_mut(4).zip(r).zip(g).zip(b);
+        let planes = self.planes.each_ref().map(|p| &p[..out.len() / 4]);
         match decoder {
-            Some(decoder) => {
-                // Most values repeat their left neighbour (the background, flat shapes): each
-                // channel's last decode is remembered.
-                let mut last = [(f32::NAN, 0.0f32); 3];
-                for (((px, r), g), b) in pixels {
-                    for ((v, memo), out) in [r, g, b].into_iter().zip(&mut last).zip(&mut *px) {
-                        if *v != memo.0 {
-                            *memo = (*v, decoder.decode(*v));
-                        }
-                        out.write(memo.1);
-                    }
-                    px[3].write(1.0);
-                }
-            }
+            Some(decoder) => write_decoded(planes, out, decoder),
             None => {
-                for (((px, r), g), b) in pixels {
+                let [r, g, b] = planes;
+                for (((px, r), g), b) in out.chunks_exact_mut(4).zip(r).zip(g).zip(b) {
                     px.iter_mut().zip([*r, *g, *b, 1.0]).for_each(|(out, v)| _ = out.write(v));
                 }
+            }
+        }
+    }
+}
+
+/// `planes` decoded as `SrgbDecoder::decode` decodes them, interleaved into RGBA `out`: the
+/// table's lookups as vector code, then the few values outside [0, 1] (HDR) again through the
+/// exact curve.
+#[multiversion(targets("x86_64+avx2+fma", "aarch64+neon"))]
+fn write_decoded([r, g, b]: [&[f32]; 3], out: &mut [MaybeUninit<f32>], decoder: &SrgbDecoder) {
+    let mut outside = false;
+    for (((px, r), g), b) in out.chunks_exact_mut(4).zip(r).zip(g).zip(b) {
+        for (out, v) in px.iter_mut().zip([*r, *g, *b]) {
+            outside |= !(0.0..=1.0).contains(&v);
+            out.write(decoder.decode_unit(v));
+        }
+        px[3].write(1.0);
+    }
+    if outside {
+        for (i, v) in r.iter().zip(g).zip(b).flat_map(|((r, g), b)| [*r, *g, *b]).enumerate() {
+            if !(0.0..=1.0).contains(&v) {
+                out[i / 3 * 4 + i % 3].write(crate::colour::srgb_to_linear(v));
             }
         }
     }

@@ -45,17 +45,18 @@ impl Painting {
 
     /// 8-bit sRGB RGBA, what a PNG of the painting holds.
     pub fn to_srgb8(&self) -> Vec<u8> {
-        self.rgba
-            .chunks_exact(4)
-            .flat_map(|p| {
-                [
+        let mut codes = vec![0u8; self.rgba.len()];
+        codes.par_chunks_mut(4 * self.width).zip(self.rgba.par_chunks(4 * self.width)).for_each(|(codes, row)| {
+            for (code, p) in codes.chunks_exact_mut(4).zip(row.chunks_exact(4)) {
+                code.copy_from_slice(&[
                     linear_to_srgb8(p[0]),
                     linear_to_srgb8(p[1]),
                     linear_to_srgb8(p[2]),
                     (p[3].clamp(0.0, 1.0) * 255.0 + 0.5) as u8,
-                ]
-            })
-            .collect()
+                ]);
+            }
+        });
+        codes
     }
 }
 
