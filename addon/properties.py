@@ -24,8 +24,8 @@ DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
 LEVEL = 1.0e4  # the recipe's upper bound for colours, coefficients and intensities
 SAMPLING = [
-    ("ADAPTIVE", "Adaptive", "As many sub-samples as each pixel needs: 2×2 where colour is smooth, 4×4 to "
-     "16×16 at texture edges, highlight cores, terminators and the textured rim"),
+    ("ADAPTIVE", "Adaptive", "As many sub-samples as each pixel needs: 2×2 where colour is smooth, 4×4 or "
+     "8×8 at texture edges, highlight cores and terminators, 12×12 at the textured rim"),
     ("FIXED", "Fixed", "The same k×k sub-samples in every pixel"),
 ]
 DEFAULT_SAMPLING = "ADAPTIVE" if DEFAULT["samples"] == "adaptive" else "FIXED"

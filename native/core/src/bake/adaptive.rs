@@ -33,7 +33,7 @@ use crate::texture::Texture;
 /// curvature.
 const COARSE: usize = 4;
 const REFINED: usize = 8;
-const FINEST: usize = 16;
+const FINEST: usize = 12;
 /// A pixel whose 2×2 mean may be off by about this many 8-bit code values is refined.
 const SPREAD_CODES: f32 = 0.5;
 /// A highlight lobe narrower than this many pixels is refined around its core: 2×2
@@ -240,6 +240,11 @@ impl Criterion {
         let mut first = FirstSamples::of(lines, c);
         let radius = (mx * mx + my * my).sqrt();
         let to_rim_px = (radius - 1.0).abs() / self.pixel_m;
+        if radius > 1.0 && to_rim_px > 1.5 {
+            // Outside the disk, past the rim's pixels: Blender's lookup never reads here
+            // (conventions §7), and the sub-samples, all on the silhouette, are its texture's.
+            return None;
+        }
         if to_rim_px <= 1.5 {
             // At the rim the texture is squeezed without bound: the pixel's normals run out to
             // the silhouette's, whose texel joins the footprint. Detail there needs the most

@@ -31,10 +31,11 @@ pub(crate) struct SubSampleRow {
 }
 
 impl SubSampleRow {
-    /// Sub-samples at x = c + offset for every column c of `columns`, each offset in turn.
-    pub fn place(&mut self, columns: impl Iterator<Item = u32>, offsets: &[f32]) {
+    /// Sub-samples at x = c + offset for every column c of `columns`, offset by offset: the
+    /// first offset's for every column, then the next's.
+    pub fn place(&mut self, columns: impl Iterator<Item = u32> + Clone, offsets: &[f32]) {
         self.x.clear();
-        self.x.extend(columns.flat_map(|c| offsets.iter().map(move |o| c as f32 + o)));
+        self.x.extend(offsets.iter().flat_map(|o| columns.clone().map(move |c| c as f32 + o)));
         let padded = self.x.len().div_ceil(LANES) * LANES;
         self.x.resize(padded, 0.0);
         let outputs = self.normal.iter_mut().chain(&mut self.uv).chain(&mut self.light);
@@ -95,18 +96,40 @@ impl Setup<'_, f32> {
         // pixel's k positions once at the end.
         for dy in &offsets {
             self.evaluate(r as f32 + dy, row);
-            for (sum, pass) in sums.iter_mut().zip(row.lit.iter().chain(&row.specular)) {
-                for (total, v) in sum.iter_mut().zip(&pass[..n]) {
-                    *total += v;
+            add_passes(sums, row, n);
+        }
+        pixel_means(sums, k, inv_k * inv_k, diffuse, specular);
+    }
+}
+
+/// Add `row`'s first `n` sub-samples of both passes into `sums`.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+fn add_passes(sums: &mut [Vec<f32>; 6], row: &SubSampleRow, n: usize) {
+    for (sum, pass) in sums.iter_mut().zip(row.lit.iter().chain(&row.specular)) {
+        for (total, v) in sum[..n].iter_mut().zip(&pass[..n]) {
+            *total += v;
+        }
+    }
+}
+
+/// Each pixel's mean from `sums` (its `k` sub-sample positions, each summed over `k` rows,
+/// weighted `w` = 1/k²) into `diffuse` and `specular`, RGB per pixel.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
+fn pixel_means(sums: &[Vec<f32>; 6], k: usize, w: f32, diffuse: &mut [f32], specular: &mut [f32]) {
+    // The positions were placed offset by offset (`SubSampleRow::place`): pixel p's are p,
+    // p + pixels, p + 2·pixels, ..., added in that order as vectors over the pixels.
+    let pixels = sums[0].len() / k;
+    let mut total = vec![0.0f32; pixels];
+    for (c, (d_sum, s_sum)) in sums[..3].iter().zip(&sums[3..]).enumerate() {
+        for (sum, out) in [(d_sum, &mut *diffuse), (s_sum, &mut *specular)] {
+            total.copy_from_slice(&sum[..pixels]);
+            for j in 1..k {
+                for (t, v) in total.iter_mut().zip(&sum[j * pixels..(j + 1) * pixels]) {
+                    *t += v;
                 }
             }
-        }
-        let w = inv_k * inv_k;
-        for c in 0..3 {
-            let (d_sums, s_sums) = (sums[c].chunks_exact(k), sums[3 + c].chunks_exact(k));
-            for (p, (d, s)) in d_sums.zip(s_sums).enumerate() {
-                diffuse[p * 3 + c] = d.iter().sum::<f32>() * w;
-                specular[p * 3 + c] = s.iter().sum::<f32>() * w;
+            for (p, t) in total.iter().enumerate() {
+                out[p * 3 + c] = t * w;
             }
         }
     }
