@@ -232,7 +232,8 @@ fn transform(
     // the fraction truncated); drawn the same, a detailed matcap matches Workbench on a
     // visibly larger share of pixels (on a subdivided Suzanne with metal_carpaint.exr, 98.9
     // → 99.4 % within 2/255 in perspective).
-    let packed = |n: &[f32; 3]| Vec3::from(n.map(|c| (c * 511.0).trunc() / 511.0));
+    // (`as i32` truncates as `trunc` does, |c·511| ≤ 511, without libm's call.)
+    let packed = |n: &[f32; 3]| Vec3::from(n.map(|c| (c * 511.0) as i32 as f32 / 511.0));
     out.par_extend(mesh.positions.par_iter().zip(mesh.normals.par_iter()).map(|(p, n)| {
         let view = model_view.transform_point3(Vec3::from(*p));
         screen.vertex(view, (normal_matrix * packed(n)).normalize_or_zero())
