@@ -5,6 +5,12 @@ VPY := $(VENV)/bin/python
 # The pytest suite runs again on Blender 4.2 LTS, the oldest supported.
 LTS_VENV := .venv-lts
 WHEEL_DIR := addon/wheels
+# Blender's platforms, as the manifest lists them, each with its wheel (scripts/wheels.py);
+# `make extension PLATFORMS=linux-x64` builds one zip.
+ALL_PLATFORMS := linux-x64 linux-arm64 windows-x64 macos-arm64 macos-x64
+PLATFORMS ?= $(ALL_PLATFORMS)
+# The wheel this machine's venvs install.
+HOST_WHEEL = $(WHEEL_DIR)/matcap_native-*-manylinux_2_28_x86_64.whl
 NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi')
 
 .PHONY: demo test wheel extension bench report system-deps clean
@@ -12,7 +18,8 @@ NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -nam
 demo: $(VENV)/.wheel system-deps
 	$(VPY) scripts/demo.py
 
-test: $(VENV)/.wheel $(LTS_VENV)/.wheel system-deps
+# Every platform's wheel is built first: tests/test_wheels.py checks each one's binary.
+test: $(VENV)/.wheel $(VENV)/.wheels $(LTS_VENV)/.wheel system-deps
 	cargo test --workspace
 	$(VPY) -m pytest tests
 	$(LTS_VENV)/bin/python -m pytest tests -p no:cacheprovider
@@ -32,12 +39,12 @@ $(VENV)/.report: $(VENV)/.installed requirements-report.txt
 
 wheel: $(VENV)/.wheel
 
-# The installable extension zip, built and validated by Blender's own extension tool.
-BLENDER_EXT = $(VENV)/lib/python3.11/site-packages/bpy/5.0/scripts/addons_core/bl_pkg/cli/blender_ext.py
-extension: $(VENV)/.wheel
-	rm -rf dist && mkdir -p dist
-	$(VPY) $(BLENDER_EXT) build --source-dir addon --output-dir dist
-	$(VPY) $(BLENDER_EXT) validate dist/matcap_creator-*.zip
+# The installable extension, one zip per platform in dist/, built and validated by Blender's own
+# extension tool.
+extension: $(VENV)/.installed
+	rm -rf dist
+	$(VPY) scripts/wheels.py $(PLATFORMS)
+	$(VPY) scripts/extension.py $(PLATFORMS)
 
 system-deps:
 	scripts/system-deps.sh
@@ -56,16 +63,18 @@ $(LTS_VENV)/.installed: requirements-lts.txt
 	touch $@
 
 $(LTS_VENV)/.wheel: $(LTS_VENV)/.installed $(VENV)/.wheel
-	$(LTS_VENV)/bin/python -m pip install --quiet --force-reinstall --no-deps $(WHEEL_DIR)/*.whl
+	$(LTS_VENV)/bin/python -m pip install --quiet --force-reinstall --no-deps $(HOST_WHEEL)
 	touch $@
 
-# The native wheel, built for the add-on (the manifest names it) and installed in the venv.
-$(VENV)/.wheel: $(VENV)/.installed $(NATIVE_SOURCES) addon/blender_manifest.toml
-	rm -rf $(WHEEL_DIR) && mkdir -p $(WHEEL_DIR)
-	$(VENV)/bin/maturin build --release --quiet -m native/python/Cargo.toml -o $(WHEEL_DIR)
-	@wheel=$$(sed -n 's|^wheels = \["\./wheels/\(.*\)"\]|\1|p' addon/blender_manifest.toml); \
-	  test -f "$(WHEEL_DIR)/$$wheel" || { echo "addon/blender_manifest.toml names wheels/$$wheel but the build made: $$(ls $(WHEEL_DIR))"; exit 1; }
-	$(VPY) -m pip install --quiet --force-reinstall --no-deps $(WHEEL_DIR)/*.whl
+# This machine's wheel (linux-x64), built for the add-on under the name the manifest gives it and
+# installed in the venv.
+$(VENV)/.wheel: $(VENV)/.installed $(NATIVE_SOURCES) addon/blender_manifest.toml scripts/wheels.py
+	$(VPY) -m pip install --quiet --force-reinstall --no-deps $$($(VPY) scripts/wheels.py linux-x64)
+	touch $@
+
+# The other platforms' wheels, cross-built (a few minutes each on 2 cores; cargo reuses the work).
+$(VENV)/.wheels: $(VENV)/.wheel
+	$(VPY) scripts/wheels.py $(filter-out linux-x64,$(ALL_PLATFORMS))
 	touch $@
 
 clean:

@@ -1,15 +1,18 @@
-"""The packaged extension: built with Blender's own extension tool, installed into an
-isolated user folder with `package_install_files`, enabled, and used end to end, in a fresh
-Blender process that can only import the native module from the extension's own wheel."""
+"""The packaged extension: one zip per platform as `make extension` builds them with Blender's
+own extension tool (scripts/extension.py), each with only its platform's wheel; this machine's
+installed into an isolated user folder with `package_install_files`, enabled, and used end to
+end, in a fresh Blender process that can only import the native module from the extension's
+own wheel."""
 
 import pathlib
 import subprocess
 import sys
+import tomllib
+import zipfile
 
-import bpy
-
-ADDON = pathlib.Path(__file__).resolve().parents[1] / "addon"
-TOOL = pathlib.Path(bpy.utils.system_resource("SCRIPTS")) / "addons_core" / "bl_pkg" / "cli" / "blender_ext.py"
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "scripts"))
+import extension  # noqa: E402  (scripts/extension.py, what `make extension` runs)
+import wheels  # noqa: E402
 
 INSTALL_AND_BAKE = r'''
 import importlib.machinery, os, sys
@@ -37,14 +40,23 @@ print("installed:", bpy.context.scene.matcap_creator.installed_name)
 '''
 
 
-def test_the_built_zip_installs_enables_and_bakes(tmp_path):
-    out = tmp_path / "dist"
-    out.mkdir()
-    build = subprocess.run([sys.executable, TOOL, "build", "--source-dir", ADDON, "--output-dir", out], capture_output=True, text=True)
-    assert build.returncode == 0, build.stdout + build.stderr
-    (zip_path,) = out.glob("matcap_creator-*.zip")
-    validate = subprocess.run([sys.executable, TOOL, "validate", zip_path], capture_output=True, text=True)
-    assert validate.returncode == 0, validate.stdout + validate.stderr
+def test_every_platforms_zip_holds_only_its_wheel_and_names_only_its_platform(tmp_path):
+    zips = extension.build(wheels.manifest()["platforms"], tmp_path)
+    for platform, zip_path in zip(wheels.manifest()["platforms"], zips):
+        assert zip_path.name == f"matcap_creator-0.1.0-{platform.replace('-', '_')}.zip"
+        with zipfile.ZipFile(zip_path) as archive:
+            inside = [n for n in archive.namelist() if n.startswith("wheels/")]
+            assert inside == [f"wheels/{wheels.manifest_wheel(platform)}"], inside
+            manifest = tomllib.loads(archive.read("blender_manifest.toml").decode())
+        # As Blender reads a built zip's manifest: its [build.generated] table in effect.
+        wheels.blender_ext().pkg_manifest_dict_apply_build_generated_table(manifest)
+        assert manifest["platforms"] == [platform]
+        assert manifest["wheels"] == [f"./wheels/{wheels.manifest_wheel(platform)}"]
+
+
+def test_the_linux_zip_installs_enables_and_bakes(tmp_path):
+    # The zip `make extension` builds for this machine (scripts/extension.py, validated there).
+    (zip_path,) = extension.build(["linux-x64"], tmp_path / "dist")
     user = tmp_path / "user"
     run = subprocess.run([sys.executable, "-c", INSTALL_AND_BAKE, zip_path, user], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]

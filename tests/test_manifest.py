@@ -15,10 +15,3 @@ def test_manifest_validates_with_blenders_extension_tool():
     run = subprocess.run([sys.executable, tool, "validate", str(ADDON)], capture_output=True, text=True)
     assert run.returncode == 0 and "Success" in run.stdout, run.stdout + run.stderr
 
-
-def test_manifest_names_the_built_wheel():
-    manifest = (ADDON / "blender_manifest.toml").read_text()
-    wheels = [line for line in manifest.splitlines() if line.startswith("wheels")]
-    assert len(wheels) == 1
-    name = wheels[0].split('"')[1]
-    assert (ADDON / name).is_file(), f"{name} is not built (make wheel)"
