@@ -220,71 +220,46 @@ impl<'a> ser::Serializer for Walk<'a> {
     }
 }
 
-impl ser::SerializeSeq for Elements<'_> {
-    type Ok = ();
-    type Error = NotAnObject;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NotAnObject> {
-        self.element(value)
-    }
-    fn end(self) -> Result<(), NotAnObject> {
-        Ok(())
-    }
+/// The walk's sequences of any kind: each element walked, nothing at the end.
+macro_rules! walk_elements {
+    ($($trait:ident::$method:ident),*) => {$(
+        impl ser::$trait for Elements<'_> {
+            type Ok = ();
+            type Error = NotAnObject;
+            fn $method<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NotAnObject> {
+                self.element(value)
+            }
+            fn end(self) -> Result<(), NotAnObject> {
+                Ok(())
+            }
+        }
+    )*};
 }
 
-impl ser::SerializeTuple for Elements<'_> {
-    type Ok = ();
-    type Error = NotAnObject;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NotAnObject> {
-        self.element(value)
-    }
-    fn end(self) -> Result<(), NotAnObject> {
-        Ok(())
-    }
+walk_elements!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
+
+/// The walk's structs, plain or a variant's: each field walked, nothing at the end.
+macro_rules! walk_fields {
+    ($($trait:ident),*) => {$(
+        impl ser::$trait for Fields<'_> {
+            type Ok = ();
+            type Error = NotAnObject;
+            fn serialize_field<T: Serialize + ?Sized>(&mut self, key: &'static str, value: &T) -> Result<(), NotAnObject> {
+                field(self.0, key, value)
+            }
+            fn end(self) -> Result<(), NotAnObject> {
+                Ok(())
+            }
+        }
+    )*};
 }
 
-impl ser::SerializeTupleStruct for Elements<'_> {
-    type Ok = ();
-    type Error = NotAnObject;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NotAnObject> {
-        self.element(value)
-    }
-    fn end(self) -> Result<(), NotAnObject> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeTupleVariant for Elements<'_> {
-    type Ok = ();
-    type Error = NotAnObject;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), NotAnObject> {
-        self.element(value)
-    }
-    fn end(self) -> Result<(), NotAnObject> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeStruct for Fields<'_> {
-    type Ok = ();
-    type Error = NotAnObject;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, key: &'static str, value: &T) -> Result<(), NotAnObject> {
-        field(self.0, key, value)
-    }
-    fn end(self) -> Result<(), NotAnObject> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeStructVariant for Fields<'_> {
-    type Ok = ();
-    type Error = NotAnObject;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, key: &'static str, value: &T) -> Result<(), NotAnObject> {
-        field(self.0, key, value)
-    }
-    fn end(self) -> Result<(), NotAnObject> {
-        Ok(())
-    }
-}
+walk_fields!(SerializeStruct, SerializeStructVariant);
 
 impl ser::SerializeMap for Entries<'_> {
     type Ok = ();
