@@ -91,6 +91,31 @@ def build(platform: str) -> pathlib.Path:
         return pathlib.Path(shutil.move(built, WHEEL_DIR / expected))
 
 
+def cargo_env(platform: str) -> dict:
+    """The environment for a plain `cargo build --target` of a Linux platform with the zig
+    toolchain maturin links the wheels with: zig as the C compiler, archiver and linker, through
+    small wrappers (under target/zig/) that drop cc-rs's `--target=` flag, which zig spells
+    otherwise. For building the core's examples for another CPU (tests/test_cross_check.py)."""
+    target, _ = TARGETS[platform]
+    if not platform.startswith("linux"):
+        sys.exit(f"cargo_env serves the Linux platforms only, not {platform}")
+    zig_target = target.split("-")[0] + "-linux-gnu.2.28"
+    folder = ROOT / "target" / "zig" / target
+    folder.mkdir(parents=True, exist_ok=True)
+    wrappers = {
+        "cc": f'for a in "$@"; do shift; case "$a" in --target=*) ;; *) set -- "$@" "$a";; esac; done\n'
+              f'exec "{sys.executable}" -m ziglang cc -target {zig_target} "$@"\n',
+        "ar": f'exec "{sys.executable}" -m ziglang ar "$@"\n',
+    }
+    for name, body in wrappers.items():
+        path = folder / name
+        path.write_text("#!/bin/sh\n" + body)
+        path.chmod(0o755)
+    key = target.replace("-", "_")
+    return dict(os.environ, **{f"CC_{key}": str(folder / "cc"), f"AR_{key}": str(folder / "ar"),
+                               f"CARGO_TARGET_{key.upper()}_LINKER": str(folder / "cc")})
+
+
 def main(platforms: list[str]) -> None:
     for platform in platforms or manifest()["platforms"]:
         print(build(platform))
