@@ -37,6 +37,9 @@ WINDOWS_SYSTEM = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "advapi32
 MACOS_SYSTEM = {"/usr/lib/libSystem.B.dylib", "/usr/lib/libiconv.2.dylib", "/usr/lib/libcharset.1.dylib"}
 
 
+UNIX_PATH_FUNCTIONS = {"PyUnicode_DecodeFSDefaultAndSize", "PyUnicode_EncodeFSDefault"}
+
+
 def platform_tag(name: str) -> str:
     return pathlib.Path(name).stem.split("-")[-1]
 
@@ -139,8 +142,14 @@ def test_the_library_imports_only_the_system_and_pythons_stable_abi(built):
     allowed = LINUX_SYSTEM if kind == "ELF" else MACOS_SYSTEM
     assert not any("python" in lib.lower() for lib in libraries), f"{name} links {libraries}"
     assert libraries <= allowed, f"{name} links {sorted(libraries - allowed)}"
-    # Python's symbols stay undefined, for the interpreter loading the module to provide.
-    assert {"PyModuleDef_Init", "PyErr_SetString"} <= undefined_python_symbols(binary, kind)
+    # Python's symbols stay undefined, for the interpreter loading the module to provide, and
+    # are all of the stable ABI: what python3.dll gives the Windows build of the same code,
+    # and the two functions only Unix builds call, for OS paths (limited API since 3.2).
+    undefined = undefined_python_symbols(binary, kind)
+    assert {"PyModuleDef_Init", "PyErr_SetString"} <= undefined
+    (windows,) = serving("windows")
+    stable = {e.name for lib in load(windows)[3].imports if lib.name.lower() == "python3.dll" for e in lib.entries}
+    assert undefined <= stable | UNIX_PATH_FUNCTIONS, f"{name} uses {sorted(undefined - stable - UNIX_PATH_FUNCTIONS)}"
 
 
 @each(serving("linux"))
