@@ -113,24 +113,27 @@ fn add_passes(sums: &mut [Vec<f32>; 6], row: &SubSampleRow, n: usize) {
 }
 
 /// Each pixel's mean from `sums` (its `k` sub-sample positions, each summed over `k` rows,
-/// weighted `w` = 1/k²) into `diffuse` and `specular`, RGB per pixel.
+/// weighted `w` = 1/k²) into `diffuse` and `specular`, RGB per pixel; `sums` is spent.
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-fn pixel_means(sums: &[Vec<f32>; 6], k: usize, w: f32, diffuse: &mut [f32], specular: &mut [f32]) {
+fn pixel_means(sums: &mut [Vec<f32>; 6], k: usize, w: f32, diffuse: &mut [f32], specular: &mut [f32]) {
     // The positions were placed offset by offset (`SubSampleRow::place`): pixel p's are p,
-    // p + pixels, p + 2·pixels, ..., added in that order as vectors over the pixels.
+    // p + pixels, p + 2·pixels, ..., added in that order into the first, as vectors over the
+    // pixels.
     let pixels = sums[0].len() / k;
-    let mut total = vec![0.0f32; pixels];
-    for (c, (d_sum, s_sum)) in sums[..3].iter().zip(&sums[3..]).enumerate() {
-        for (sum, out) in [(d_sum, &mut *diffuse), (s_sum, &mut *specular)] {
-            total.copy_from_slice(&sum[..pixels]);
-            for j in 1..k {
-                for (t, v) in total.iter_mut().zip(&sum[j * pixels..(j + 1) * pixels]) {
-                    *t += v;
-                }
+    if pixels == 0 {
+        // (A row may refine no pixel at some level.)
+        return;
+    }
+    for (i, sum) in sums.iter_mut().enumerate() {
+        let (total, rest) = sum.split_at_mut(pixels);
+        for more in rest.chunks_exact(pixels) {
+            for (t, v) in total.iter_mut().zip(more) {
+                *t += v;
             }
-            for (p, t) in total.iter().enumerate() {
-                out[p * 3 + c] = t * w;
-            }
+        }
+        let (out, c) = if i < 3 { (&mut *diffuse, i) } else { (&mut *specular, i - 3) };
+        for (p, t) in total.iter().enumerate() {
+            out[p * 3 + c] = t * w;
         }
     }
 }
