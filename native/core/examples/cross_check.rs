@@ -29,30 +29,6 @@ fn write(folder: &std::path::Path, name: &str, values: &[f32]) {
     std::fs::write(folder.join(format!("{name}.f32")), bytes).expect("the folder is writable");
 }
 
-/// A UV sphere of radius 1 with exact normals.
-fn sphere(rings: u32, segments: u32) -> Mesh {
-    let mut positions = Vec::new();
-    for r in 0..=rings {
-        let theta = std::f32::consts::PI * r as f32 / rings as f32;
-        for s in 0..=segments {
-            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-            positions.push([theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()]);
-        }
-    }
-    let row = segments + 1;
-    let indices = (0..rings)
-        .flat_map(|r| {
-            (0..segments).flat_map(move |s| {
-                [
-                    [r * row + s, (r + 1) * row + s, r * row + s + 1],
-                    [r * row + s + 1, (r + 1) * row + s, (r + 1) * row + s + 1],
-                ]
-            })
-        })
-        .collect();
-    Mesh::new("sphere", positions.clone(), Some(positions), indices).expect("a valid sphere")
-}
-
 fn main() {
     let folder = PathBuf::from(std::env::args().nth(1).expect("usage: cross_check FOLDER"));
     std::fs::create_dir_all(&folder).expect("the folder can be made");
@@ -82,7 +58,7 @@ fn main() {
         last = Some(matcap);
     }
     let matcap = MatcapImage::of_bake(&last.expect("a bake"));
-    let mesh = sphere(24, 48);
+    let mesh = Mesh::uv_sphere(24, 48);
     let camera = Camera::frame(&mesh, 80, 60, Vec3::new(0.3, -1.0, 0.4)).unwrap();
     let settings = Settings { width: 80, height: 60, background: [0.05, 0.05, 0.05, 1.0], flip: false, samples: 2 };
     let objects = [Object { mesh: &mesh, matrix: Mat4::IDENTITY, base_color: [0.8, 0.7, 0.6] }];

@@ -67,6 +67,31 @@ impl Mesh {
         Ok(Mesh { positions, normals, indices })
     }
 
+    /// A UV sphere of radius 1 about the origin, `rings` × `segments` quads, with its exact
+    /// normals: a mesh whose every normal is known, for the renderer's tests and the core's
+    /// cross-check example.
+    pub fn uv_sphere(rings: u32, segments: u32) -> Mesh {
+        let mut positions = Vec::new();
+        for r in 0..=rings {
+            let theta = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..=segments {
+                let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+                positions.push([theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()]);
+            }
+        }
+        let mut indices = Vec::new();
+        let row = segments + 1;
+        for r in 0..rings {
+            for s in 0..segments {
+                let (a, b) = (r * row + s, (r + 1) * row + s);
+                indices.push([a, b, b + 1]);
+                indices.push([a, b + 1, a + 1]);
+            }
+        }
+        let normals = positions.clone();
+        Mesh::new("sphere", positions, Some(normals), indices).expect("a sphere's vertices are valid")
+    }
+
     /// The corners of the triangles as separate vertices with their face's normal: the mesh
     /// drawn flat.
     pub fn flat(&self) -> Mesh {

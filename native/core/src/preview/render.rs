@@ -517,29 +517,6 @@ mod tests {
         MatcapImage { diffuse: Pass { width: size, height: size, texels }, specular: None }
     }
 
-    /// A UV sphere of radius 1 with exact normals.
-    fn sphere(rings: u32, segments: u32) -> Mesh {
-        let mut positions = Vec::new();
-        for r in 0..=rings {
-            let theta = std::f32::consts::PI * r as f32 / rings as f32;
-            for s in 0..=segments {
-                let phi = std::f32::consts::TAU * s as f32 / segments as f32;
-                positions.push([theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()]);
-            }
-        }
-        let mut indices = Vec::new();
-        let row = segments + 1;
-        for r in 0..rings {
-            for s in 0..segments {
-                let (a, b) = (r * row + s, (r + 1) * row + s);
-                indices.push([a, b, b + 1]);
-                indices.push([a, b + 1, a + 1]);
-            }
-        }
-        let normals = positions.clone();
-        Mesh::new("sphere", positions, Some(normals), indices).unwrap()
-    }
-
     /// A square in the plane z = `z`, facing +z, ±`half` wide.
     fn square(half: f32, z: f32) -> Mesh {
         let p = vec![[-half, -half, z], [half, -half, z], [half, half, z], [-half, half, z]];
@@ -570,7 +547,7 @@ mod tests {
     fn an_orthographic_sphere_looks_up_its_normal() {
         // The sphere fills the image's inscribed disk; each pixel's uv is 0.496·N.xy + 0.5
         // for the sphere's normal at that pixel (a fine mesh: within its facets' error).
-        let mesh = sphere(96, 192);
+        let mesh = Mesh::uv_sphere(96, 192);
         let size = 64;
         let image = render(&[object(&mesh)], &uv_matcap(512), &orthographic(1.0), &settings(size)).unwrap();
         let mut covered = 0;
@@ -647,7 +624,7 @@ mod tests {
 
     #[test]
     fn specular_is_added_untinted_and_diffuse_takes_the_base_colour_and_flip_mirrors() {
-        let mesh = sphere(32, 64);
+        let mesh = Mesh::uv_sphere(32, 64);
         let mut matcap = uv_matcap(64);
         matcap.specular = Some(Pass { width: 1, height: 1, texels: vec![[0.0, 0.0, 0.25]] });
         let tinted = Object { base_color: [0.5, 2.0, 1.0], ..object(&mesh) };
@@ -688,7 +665,7 @@ mod tests {
     fn shared_edges_draw_each_sample_once_and_the_image_is_the_same_on_any_thread_count() {
         // A fine sphere: every sample inside its silhouette lies in some triangle, so none is
         // left as background (opaque, and blue 0 where the background has 0.3).
-        let mesh = sphere(40, 80);
+        let mesh = Mesh::uv_sphere(40, 80);
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let render_it = || render(&[object(&mesh)], &uv_matcap(128), &orthographic(1.1), &settings(97)).unwrap();
         let single = one.install(render_it);
