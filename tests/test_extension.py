@@ -55,7 +55,8 @@ def test_every_platforms_zip_holds_only_its_wheel_and_names_only_its_platform(tm
 
 
 def test_the_linux_zip_installs_enables_and_bakes(tmp_path):
-    # The zip `make extension` builds for this machine (scripts/extension.py, validated there).
+    # This machine's zip built alone, as `make extension PLATFORMS=linux-x64` builds it (the
+    # staged one-platform manifest; scripts/extension.py validates the zip).
     (zip_path,) = extension.build(["linux-x64"], tmp_path / "dist")
     user = tmp_path / "user"
     run = subprocess.run([sys.executable, "-c", INSTALL_AND_BAKE, zip_path, user], capture_output=True, text=True, timeout=300)
