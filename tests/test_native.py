@@ -151,6 +151,9 @@ def test_a_texture_array_replaces_the_recipes_texture(tmp_path):
     # Rows may come in any order of strides (a flipped view of Blender's bottom-up rows).
     flipped = np.ascontiguousarray(linear[::-1].astype(np.float32))
     np.testing.assert_array_equal(matcap_native.bake(recipe, texture=flipped[::-1]).diffuse, from_linear)
+    # Rows that are not contiguous themselves (column-major) are made contiguous first.
+    column_major = np.asfortranarray(linear.astype(np.float32))
+    np.testing.assert_array_equal(matcap_native.bake(recipe, texture=column_major).diffuse, from_linear)
     assert not np.array_equal(matcap_native.bake(recipe).diffuse, from_linear)
 
 

@@ -1,8 +1,11 @@
 //! The sphere's texture: linear-light RGB texels and the bilinear lookup of conventions §3
 //! (texel centres at i + 0.5, u wraps, v clamps).
 
+use std::mem::MaybeUninit;
 use std::path::Path;
 use std::sync::OnceLock;
+
+use rayon::prelude::*;
 
 use crate::colour::SrgbDecoder;
 use crate::error::{Error, Result};
@@ -99,15 +102,29 @@ impl Texture {
         data: &[f32],
         encoding: Encoding,
     ) -> Result<Texture> {
-        check_not_empty(width, height)?;
-        if !(channels == 3 || channels == 4) {
-            return Err(Error::invalid("texture", format!("needs 3 or 4 channels (got {channels})")));
-        }
         if data.len() != width * height * channels {
             return Err(Error::invalid(
                 "texture",
                 format!("{width}×{height}×{channels} needs {} values (got {})", width * height * channels, data.len()),
             ));
+        }
+        let row_values = width * channels;
+        Texture::from_rows(width, height, channels, |y| &data[y * row_values..][..row_values], encoding)
+    }
+
+    /// `from_pixels` with each row's `width·channels` values from `row(y)`, so that a
+    /// caller's rows (a numpy array's, bottom-up or not) are decoded where they lie, without
+    /// a copy first. Rows are decoded in parallel; the texels do not depend on the threads.
+    pub fn from_rows<'a>(
+        width: usize,
+        height: usize,
+        channels: usize,
+        row: impl Fn(usize) -> &'a [f32] + Sync,
+        encoding: Encoding,
+    ) -> Result<Texture> {
+        check_not_empty(width, height)?;
+        if !(channels == 3 || channels == 4) {
+            return Err(Error::invalid("texture", format!("needs 3 or 4 channels (got {channels})")));
         }
         if width > MAX_TEXTURE_SIDE as usize || height > MAX_TEXTURE_SIDE as usize {
             return Err(Error::invalid(
@@ -116,10 +133,10 @@ impl Texture {
             ));
         }
         let texels = match encoding {
-            Encoding::Linear => decode_pixels(data, channels, |v| v.clamp(0.0, MAX_TEXEL))?,
+            Encoding::Linear => decode_rows(width, height, channels, row, |v| v.clamp(0.0, MAX_TEXEL))?,
             Encoding::Srgb => {
                 let srgb = SrgbDecoder::new();
-                decode_pixels(data, channels, |v| srgb.decode(v.clamp(0.0, 1.0)))?
+                decode_rows(width, height, channels, row, |v| srgb.decode_unit(v))?
             }
         };
         // Decoded values are finite and non-negative: what `new` checks.
@@ -341,16 +358,78 @@ fn check_not_empty(width: usize, height: usize) -> Result<()> {
     Ok(())
 }
 
-/// The RGB of each `channels`-value pixel through `decode`, refusing NaN and infinities.
-fn decode_pixels(data: &[f32], channels: usize, decode: impl Fn(f32) -> f32) -> Result<Vec<[f32; 3]>> {
-    let mut texels = Vec::with_capacity(data.len() / channels);
-    for (i, p) in data.chunks_exact(channels).enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite() && p[2].is_finite()) {
-            return Err(Error::invalid("texture", format!("pixel {i} is NaN or infinite")));
+/// The RGB of each `channels`-value pixel of each row through `decode`, refusing NaN and
+/// infinities and rows of the wrong length. The first bad pixel is looked for only when a
+/// row has one.
+fn decode_rows<'a>(
+    width: usize,
+    height: usize,
+    channels: usize,
+    row: impl Fn(usize) -> &'a [f32] + Sync,
+    decode: impl Fn(f32) -> f32 + Sync,
+) -> Result<Vec<[f32; 3]>> {
+    let len = width * height;
+    // Allocated, not zeroed: every row writes each of its texels once (a memset would
+    // otherwise come first, on one thread).
+    let mut texels = Vec::with_capacity(len);
+    let rows = texels.spare_capacity_mut()[..len].par_chunks_mut(width).enumerate();
+    let decoded = match channels {
+        3 => rows.map(|(y, out)| decode_row::<3>(out, row(y), &decode)).reduce(|| Row::Finite, Row::worse),
+        _ => rows.map(|(y, out)| decode_row::<4>(out, row(y), &decode)).reduce(|| Row::Finite, Row::worse),
+    };
+    // SAFETY: the rows tile the first `len` texels, and `decode_row` wrote every texel of
+    // its row.
+    unsafe { texels.set_len(len) };
+    let row_values = width * channels;
+    match decoded {
+        Row::Finite => Ok(texels),
+        Row::Short => {
+            let y = (0..height).position(|y| row(y).len() != row_values).unwrap_or_default();
+            Err(Error::invalid("texture", format!("row {y} holds {} values, not {row_values}", row(y).len())))
         }
-        texels.push([decode(p[0]), decode(p[1]), decode(p[2])]);
+        Row::NotFinite => {
+            let bad = (0..height)
+                .flat_map(|y| row(y).chunks_exact(channels))
+                .position(|p| !p[..3].iter().all(|v| v.is_finite()))
+                .unwrap_or_default();
+            Err(Error::invalid("texture", format!("pixel {bad} is NaN or infinite")))
+        }
     }
-    Ok(texels)
+}
+
+/// What decoding a row found, from best to worst.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Row {
+    Finite,
+    NotFinite,
+    Short,
+}
+
+impl Row {
+    fn worse(self, other: Row) -> Row {
+        self.max(other)
+    }
+}
+
+/// One row of `decode_rows`, for pixels of `C` values, writing every texel of `out`: a
+/// branch-free pass (the check folds instead of returning early), whose constant pixel size
+/// lets the loop vectorise.
+#[inline(always)]
+fn decode_row<const C: usize>(out: &mut [MaybeUninit<[f32; 3]>], values: &[f32], decode: impl Fn(f32) -> f32) -> Row {
+    if values.len() != out.len() * C {
+        out.fill(MaybeUninit::new([0.0; 3]));
+        return Row::Short;
+    }
+    let mut finite = true;
+    for (t, p) in out.iter_mut().zip(values.chunks_exact(C)) {
+        finite &= p[0].is_finite() & p[1].is_finite() & p[2].is_finite();
+        t.write([decode(p[0]), decode(p[1]), decode(p[2])]);
+    }
+    if finite {
+        Row::Finite
+    } else {
+        Row::NotFinite
+    }
 }
 
 #[cfg(test)]
@@ -454,6 +533,24 @@ mod tests {
         assert_eq!(linear.texels, vec![[3.5, 0.0, 0.25], [0.0, 1.0, 2.0]]);
         let bright = Texture::from_pixels(1, 1, 3, &[1e24, f32::MAX, 5e3], Encoding::Linear).unwrap();
         assert_eq!(bright.texels, vec![[MAX_TEXEL, MAX_TEXEL, 5e3]], "bounded as colours are");
+    }
+
+    #[test]
+    fn rows_decode_where_they_lie() {
+        // Bottom-up rows, as Blender's pixels arrive, give the texture of the top-down copy.
+        let (w, h) = (5usize, 3usize);
+        let data: Vec<f32> = (0..w * h * 4).map(|i| (i % 7) as f32 / 6.0).collect();
+        let flipped: Vec<f32> = data.chunks_exact(w * 4).rev().flatten().copied().collect();
+        let top_down = Texture::from_pixels(w, h, 4, &data, Encoding::Srgb).unwrap();
+        let rows = Texture::from_rows(w, h, 4, |y| &flipped[(h - 1 - y) * w * 4..][..w * 4], Encoding::Srgb).unwrap();
+        assert_eq!(rows, top_down);
+        let short = [0.0f32; 12];
+        let err = Texture::from_rows(4, 2, 3, |y| if y == 1 { &short[..6] } else { &short }, Encoding::Linear);
+        assert!(err.is_err_and(|e| e.to_string() == "texture: row 1 holds 6 values, not 12"));
+        let mut nan = vec![0.5f32; 4 * 3 * 3];
+        nan[(4 + 2) * 3 + 1] = f32::NAN;
+        let err = Texture::from_pixels(4, 3, 3, &nan, Encoding::Linear).unwrap_err();
+        assert_eq!(err.to_string(), "texture: pixel 6 is NaN or infinite");
     }
 
     #[test]

@@ -263,32 +263,27 @@ impl BakeResult {
     }
 }
 
-/// A texture array's values, copied out of Python so that decoding runs without the GIL.
-struct Pixels {
-    width: usize,
-    height: usize,
-    channels: usize,
-    data: Vec<f32>,
-}
-
-/// A float32 array of shape (height, width, 3 or 4), any strides, copied.
-fn pixels_of(texture: &Bound<'_, PyAny>) -> PyResult<Pixels> {
+/// A float32 array of shape (height, width, 3 or 4), any strides, decoded to a texture.
+/// Decoding is the copy out of Python: it reads the array where it lies, with the GIL held
+/// (the array may change once the GIL is let go), on rayon's threads, none of which ever
+/// takes the GIL.
+fn texture_of_array(pixels: &Bound<'_, PyAny>, encoding: Encoding) -> PyResult<Texture> {
     let bad = || to_py(Error::invalid("texture", "must be a float32 array of shape (height, width, 3 or 4)"));
-    let array: PyReadonlyArrayDyn<'_, f32> = texture.extract().map_err(|_| bad())?;
-    let shape = array.shape().to_vec();
-    if shape.len() != 3 {
-        return Err(bad());
-    }
-    // Copied row by row: Blender's bottom-up rows arrive as a view with a negative stride.
+    let array: PyReadonlyArrayDyn<'_, f32> = pixels.extract().map_err(|_| bad())?;
     let view = array.as_array();
-    let mut data = Vec::with_capacity(view.len());
-    for row in view.outer_iter() {
-        match row.as_slice() {
-            Some(values) => data.extend_from_slice(values),
-            None => data.extend(row.iter().copied()),
+    let &[height, width, channels] = view.shape() else { return Err(bad()) };
+    // Blender's bottom-up rows arrive as a view with a negative stride, each row contiguous
+    // and read in place; any other layout is made contiguous first.
+    let rows: Option<Vec<&[f32]>> = view.outer_iter().map(|row| row.to_slice()).collect();
+    match rows {
+        Some(rows) => Texture::from_rows(width, height, channels, |y| rows[y], encoding),
+        None => {
+            let standard = view.as_standard_layout();
+            let values = standard.as_slice().ok_or_else(bad)?;
+            Texture::from_pixels(width, height, channels, values, encoding)
         }
     }
-    Ok(Pixels { width: shape[1], height: shape[0], channels: shape[2], data })
+    .map_err(to_py)
 }
 
 /// A texture decoded to linear light once, from a float32 (height, width, 3 or 4) array
@@ -303,12 +298,9 @@ struct PyTexture {
 impl PyTexture {
     #[new]
     #[pyo3(signature = (pixels, srgb = false))]
-    fn new(py: Python<'_>, pixels: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Self> {
-        let p = pixels_of(pixels)?;
+    fn new(pixels: &Bound<'_, PyAny>, srgb: bool) -> PyResult<Self> {
         let encoding = if srgb { Encoding::Srgb } else { Encoding::Linear };
-        let texture =
-            py.detach(|| Texture::from_pixels(p.width, p.height, p.channels, &p.data, encoding)).map_err(to_py)?;
-        Ok(PyTexture { texture: Arc::new(texture) })
+        Ok(PyTexture { texture: Arc::new(texture_of_array(pixels, encoding)?) })
     }
 
     /// Decode an image file (PNG and JPEG as sRGB, EXR and HDR linear), once while it is
@@ -337,11 +329,7 @@ impl PyTexture {
 /// A bake's `texture` argument: a `Texture`, or a float32 (height, width, 3 or 4) array with
 /// row 0 = the top, linear light or sRGB-encoded values in [0, 1] with `texture_srgb`, decoded
 /// for this bake only. None: the recipe's own texture.
-fn texture_argument(
-    py: Python<'_>,
-    texture: Option<&Bound<'_, PyAny>>,
-    texture_srgb: bool,
-) -> PyResult<Option<Arc<Texture>>> {
+fn texture_argument(texture: Option<&Bound<'_, PyAny>>, texture_srgb: bool) -> PyResult<Option<Arc<Texture>>> {
     let Some(t) = texture.filter(|t| !t.is_none()) else { return Ok(None) };
     match t.cast::<PyTexture>() {
         Ok(_) if texture_srgb => Err(to_py(Error::invalid(
@@ -349,7 +337,7 @@ fn texture_argument(
             "a Texture is decoded already: give srgb to Texture(...) instead",
         ))),
         Ok(decoded) => Ok(Some(decoded.get().texture.clone())),
-        Err(_) => Ok(Some(PyTexture::new(py, t, texture_srgb)?.texture)),
+        Err(_) => Ok(Some(PyTexture::new(t, texture_srgb)?.texture)),
     }
 }
 
@@ -366,7 +354,7 @@ fn bake(
     texture_srgb: bool,
 ) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
-    let texture = texture_argument(py, texture, texture_srgb)?;
+    let texture = texture_argument(texture, texture_srgb)?;
     let m = py
         .detach(|| match &texture {
             Some(texture) => Ok(matcap_core::bake_with_texture(&recipe, Some(texture))),
@@ -398,7 +386,7 @@ fn bake_to_file(
 ) -> PyResult<()> {
     let recipe = recipe_of(recipe)?;
     let format: Format = format.parse().map_err(to_py)?;
-    let texture = texture_argument(py, texture, texture_srgb)?;
+    let texture = texture_argument(texture, texture_srgb)?;
     py.detach(|| files::bake_to_file(&recipe, texture.as_deref(), &path, format, overwrite)).map_err(to_py)
 }
 
