@@ -36,6 +36,9 @@ const REFINED: usize = 8;
 const FINEST: usize = 12;
 /// A pixel whose 2×2 mean may be off by about this many 8-bit code values is refined.
 const SPREAD_CODES: f32 = 0.5;
+/// How far past the rim, in pixels, pixels are read: Blender's bilinear lookup at the rim
+/// reads the pixels around it.
+const READ_PAST_RIM_PX: f32 = 1.5;
 /// A highlight lobe narrower than this many pixels is refined around its core: 2×2
 /// sub-samples half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
@@ -65,9 +68,9 @@ impl<'a> FirstSamples<'a> {
 }
 
 impl Setup<'_, f32> {
-    /// The sub-samples at (c + `dx`, `y`) for every column c.
-    fn line(&self, y: f32, dx: f32, row: &mut SubSampleRow) {
-        row.place(0..self.size as u32, &[dx]);
+    /// The sub-samples at (c + `dx`, `y`) for every column c of `columns`.
+    fn line(&self, y: f32, dx: f32, columns: Range<usize>, row: &mut SubSampleRow) {
+        row.place(columns.start as u32..columns.end as u32, &[dx]);
         self.evaluate(y, row);
     }
 
@@ -76,17 +79,41 @@ impl Setup<'_, f32> {
         let criterion = Criterion::new(self);
         par_rows(self.size, rows, diffuse, specular, Refinement::default, |work, r, d_row, s_row| {
             work.clear();
-            // The 2×2 sub-samples at (i + ½)/2, each a line of its own, and the centres, so that
-            // a pixel's first sub-samples share its index in every line.
-            for (line, (dx, dy)) in work.lines.iter_mut().zip(FIRST_SUBSAMPLES) {
-                self.line(r as f32 + dy, dx, line);
+            let read = criterion.read_columns(r);
+            // Past the pixels Blender's lookup reads, the image only continues the rim
+            // outwards (conventions §2): one sub-sample at each pixel's centre.
+            let beyond = (0..read.start).chain(read.end..self.size).map(|c| c as u32);
+            let centres = &mut work.scratch_line;
+            centres.place(beyond.clone(), &[0.5]);
+            self.evaluate(r as f32 + 0.5, centres);
+            for (at, c) in beyond.enumerate() {
+                let c = c as usize;
+                for axis in 0..3 {
+                    d_row[c * 3 + axis] = centres.lit[axis][at];
+                    s_row[c * 3 + axis] = centres.specular[axis][at];
+                }
             }
-            first_pass(&criterion, &self.lighting, &work.lines, r, d_row, s_row, &mut work.lighting_levels);
-            for c in 0..self.size {
+            // The 2×2 sub-samples at (i + ½)/2, each a line of its own, and the centres, so that
+            // a pixel's first sub-samples share its index (its column less `read.start`) in
+            // every line.
+            for (line, (dx, dy)) in work.lines.iter_mut().zip(FIRST_SUBSAMPLES) {
+                self.line(r as f32 + dy, dx, read.clone(), line);
+            }
+            let (d_read, s_read) = (&mut d_row[read.start * 3..read.end * 3], &mut s_row[read.start * 3..read.end * 3]);
+            first_pass(
+                &criterion,
+                &self.lighting,
+                &work.lines,
+                (read.start, r),
+                d_read,
+                s_read,
+                &mut work.lighting_levels,
+            );
+            for (at, c) in read.enumerate() {
                 let texture_level =
-                    self.texture.and_then(|texture| criterion.texture_level(texture, c, r, &work.lines));
+                    self.texture.and_then(|texture| criterion.texture_level(texture, c, r, at, &work.lines));
                 // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
-                if let Some(k) = texture_level.max(work.lighting_levels[c]) {
+                if let Some(k) = texture_level.max(work.lighting_levels[at]) {
                     work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32);
                 }
             }
@@ -106,10 +133,10 @@ impl Setup<'_, f32> {
     }
 }
 
-/// The first pass over row `r`, a chunk of pixels at a time: every pixel's 2×2 means (its
-/// answer unless it is refined) into `d_row` and `s_row`, and per pixel the sub-samples per
-/// axis its shading asks for (curvature, a terminator, a narrow highlight's core), if any,
-/// into `levels`.
+/// The first pass over pixels of a row from `first` (column, row) on, a chunk of pixels at a
+/// time: every pixel's 2×2 means (its answer unless it is refined) into `d_row` and `s_row`,
+/// and per pixel the sub-samples per axis its shading asks for (curvature, a terminator, a
+/// narrow highlight's core), if any, into `levels`.
 // (Lane loops index several arrays at once.)
 #[allow(clippy::needless_range_loop)]
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
@@ -117,7 +144,7 @@ fn first_pass(
     criterion: &Criterion,
     lighting: &Lighting<f32>,
     lines: &[SubSampleRow; 5],
-    r: usize,
+    first: (usize, usize),
     d_row: &mut [f32],
     s_row: &mut [f32],
     levels: &mut Vec<Option<usize>>,
@@ -145,7 +172,7 @@ fn first_pass(
         for i in 0..LANES {
             let c = chunk * LANES + i;
             if c < size {
-                let (mx, my) = criterion.m(c, r);
+                let (mx, my) = criterion.m(first.0 + c, first.1);
                 // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
                 let near_core =
                     criterion.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
@@ -185,6 +212,8 @@ const LEVELS: [usize; 3] = [COARSE, REFINED, FINEST];
 struct Refinement {
     /// A row's first sub-samples, a line per `FIRST_SUBSAMPLES`.
     lines: [SubSampleRow; 5],
+    /// The centres of a row's pixels past those Blender reads.
+    scratch_line: SubSampleRow,
     /// Per pixel of the row: the sub-samples per axis its shading asks for, if any.
     lighting_levels: Vec<Option<usize>>,
     columns: [Vec<u32>; LEVELS.len()],
@@ -224,6 +253,22 @@ impl Criterion {
         Criterion { size, flip: setup.flip, pixel_m, rotation: setup.rotation, cores }
     }
 
+    /// The columns of row `r` whose pixels Blender's lookup may read (conventions §7): centres
+    /// inside the disk or within `READ_PAST_RIM_PX` of its rim, a run since the disk is
+    /// convex (empty past its top and bottom).
+    fn read_columns(&self, r: usize) -> Range<usize> {
+        let read = |c: usize| {
+            let (mx, my) = self.m(c, r);
+            let radius = (mx * mx + my * my).sqrt();
+            radius <= 1.0 || (radius - 1.0) / self.pixel_m <= READ_PAST_RIM_PX
+        };
+        let size = self.size as usize;
+        match (0..size).find(|&c| read(c)) {
+            None => 0..0,
+            Some(start) => start..(start..size).rev().find(|&c| read(c)).map_or(start, |end| end + 1),
+        }
+    }
+
     /// Matcap coordinates m of pixel (`c`, `r`)'s centre.
     #[inline(always)]
     fn m(&self, c: usize, r: usize) -> (f32, f32) {
@@ -235,16 +280,18 @@ impl Criterion {
 
     /// The sub-samples per axis pixel (`c`, `r`) needs for its texture, or None when its first
     /// ones (in `lines`, as the first pass has them) suffice.
-    fn texture_level(&self, texture: &Texture, c: usize, r: usize, lines: &[SubSampleRow; 5]) -> Option<usize> {
+    fn texture_level(
+        &self,
+        texture: &Texture,
+        c: usize,
+        r: usize,
+        at: usize,
+        lines: &[SubSampleRow; 5],
+    ) -> Option<usize> {
         let (mx, my) = self.m(c, r);
-        let mut first = FirstSamples::of(lines, c);
+        let mut first = FirstSamples::of(lines, at);
         let radius = (mx * mx + my * my).sqrt();
         let to_rim_px = (radius - 1.0).abs() / self.pixel_m;
-        if radius > 1.0 && to_rim_px > 1.5 {
-            // Outside the disk, past the rim's pixels: Blender's lookup never reads here
-            // (conventions §7), and the sub-samples, all on the silhouette, are its texture's.
-            return None;
-        }
         if to_rim_px <= 1.5 {
             // At the rim the texture is squeezed without bound: the pixel's normals run out to
             // the silhouette's, whose texel joins the footprint. Detail there needs the most
@@ -308,9 +355,9 @@ impl Criterion {
         // Detail the sub-samples may have missed: what the footprint spans beyond what a ramp
         // through them would. The sub-samples span half the pixel, so a ramp spans twice their
         // range over it (which the 2×2 mean integrates; what it misses shows as curvature).
-        // The box reaches a texel further (the bilinear taps), so a ramp spans up to
-        // 2·(1 + 1/span) times their range there, span the pixel's narrower side in texels:
-        // allowed where the texels show no edge (`bends_visibly`).
+        // The box reaches up to a texel further at each end (the bilinear taps), so a ramp
+        // spans up to 2·(1 + 2/span) times their range there, span the pixel's narrower side
+        // in texels: allowed where the texels show no edge (`bends_visibly`).
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
@@ -319,7 +366,7 @@ impl Criterion {
         if within(2.0) {
             return None;
         }
-        let ramp = 2.0 * (1.0 + 1.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
+        let ramp = 2.0 * (1.0 + 2.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
         if within(ramp) && !bends_visibly(texture, cols, rows, (span_u, span_v), centre, first.at) {
             return None;
         }
