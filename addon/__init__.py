@@ -28,6 +28,7 @@ def register():
     properties.attach()
     changes.register()
     preview.register()
+    presets.register()
     live.register()
     session.register()
     _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
@@ -39,6 +40,7 @@ def unregister():
     _command = None
     session.unregister()
     live.unregister()
+    presets.unregister()
     preview.unregister()
     changes.unregister()
     properties.detach()

@@ -2,17 +2,20 @@
 recipe (`bpy.ops.matcap.apply_recipe`). Six ship in `presets/`; users add their own with
 the + button (AddPresetBase writes them to the user's `scripts/presets/matcap_creator`).
 Choosing one in the menu runs it (`matcap.apply_preset`) and names the matcap after it.
-The batch command reads a preset's recipe without running it (`read_preset`)."""
+The menu shows each preset's matcap as the sidebar preview does (bare, on Suzanne or on the
+active mesh), baked and drawn natively (`thumbnails`). The batch command reads a
+preset's recipe without running it (`read_preset`)."""
 
 import ast
 import json
 import os
 
 import bpy
+import bpy.utils.previews
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import bake_service, changes, files, operators, recipe_convert, studio
+from . import bake_service, changes, files, operators, preview, recipe_convert, studio
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -72,6 +75,49 @@ def preset_name(path: str) -> str:
     return name
 
 
+THUMBNAIL_SIZE = 96
+# The menu's thumbnails, in units of an icon (20 px at the default UI scale).
+THUMBNAIL_SCALE = 4.0
+_thumbnails = None
+# Per preset file: what its thumbnail shows (the file's version, what it is shown on) and
+# whether it baked, so that a menu redraw bakes nothing that has not changed.
+_drawn: dict[str, tuple] = {}
+
+
+def thumbnails(paths: list[str], shape: str) -> dict:
+    """Each preset's thumbnail (a bpy.types.ImagePreview): its matcap as the sidebar preview
+    shows it (`shape`, Preview On), baked and drawn natively at THUMBNAIL_SIZE², again only
+    when the preset file or what it is shown on changes (the active mesh is followed by name,
+    not by its edits). None for a preset that does not bake: choosing it reports why."""
+    active = bpy.context.active_object if shape == "ACTIVE" else None
+    shown_on = (shape, active.name if active is not None else "")
+    mesh, mesh_made = None, False
+    shown = {}
+    for path in paths:
+        try:
+            version = os.stat(path).st_mtime_ns
+        except OSError:
+            shown[path] = None
+            continue
+        if _drawn.get(path, (None,))[0] != (version, shown_on):
+            if not mesh_made:
+                try:
+                    mesh = preview.preview_mesh(shape)
+                except (ValueError, OSError):
+                    mesh = None  # an active mesh that will not draw: the bare matcaps
+                mesh_made = True
+            icon = _thumbnails.get(path) or _thumbnails.new(path)
+            try:
+                recipe = json.loads(matcap_native.normalize_recipe(read_preset(path)))
+                result = matcap_native.bake({**recipe, "size": THUMBNAIL_SIZE, "samples": preview.SAMPLES})
+                preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE)
+                _drawn[path] = ((version, shown_on), True)
+            except (ValueError, OSError):
+                _drawn[path] = ((version, shown_on), False)
+        shown[path] = _thumbnails[path] if _drawn[path][1] else None
+    return shown
+
+
 class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
     """Replace the scene's matcap recipe with the given one (what presets run)"""
 
@@ -127,12 +173,14 @@ class MATCAP_MT_presets(bpy.types.Menu):
     active_path = ""
 
     def draw(self, context):
-        self.path_menu(
-            [SHIPPED, *bpy.utils.preset_paths(SUBDIR)],
-            self.preset_operator,
-            filter_ext=lambda ext: ext.lower() == ".py",
-            display_name=preset_name,
-        )
+        # Drawn here, not by Menu.path_menu, which gives every entry the same icon.
+        paths = preset_files()
+        shown = thumbnails(paths, context.scene.matcap_creator.preview_shape)
+        grid = self.layout.grid_flow(columns=3, even_columns=True, even_rows=True)
+        for path in paths:
+            cell = grid.column(align=True)
+            cell.template_icon(icon_value=shown[path].icon_id if shown[path] else 0, scale=THUMBNAIL_SCALE)
+            cell.operator(self.preset_operator, text=preset_name(path), translate=False).filepath = path
 
 
 class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
@@ -189,3 +237,15 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
 
 
 classes = (MATCAP_OT_apply_recipe, MATCAP_OT_apply_preset, MATCAP_MT_presets, MATCAP_OT_add_preset)
+
+
+def register() -> None:
+    global _thumbnails
+    _thumbnails = bpy.utils.previews.new()
+
+
+def unregister() -> None:
+    global _thumbnails
+    bpy.utils.previews.remove(_thumbnails)
+    _thumbnails = None
+    _drawn.clear()

@@ -41,46 +41,50 @@ def pixels() -> np.ndarray:
     return np.array(_previews["matcap"].image_pixels_float[:], dtype=np.float32)
 
 
-def _at_preview_size(linear: np.ndarray) -> np.ndarray:
-    """A bake of a multiple of SIZE (the live viewport's) averaged down to SIZE²; others as
-    they are (the icon is drawn at any size)."""
-    factor = linear.shape[0] // SIZE
-    if factor < 2 or linear.shape[0] != factor * SIZE:
+def _at_size(linear: np.ndarray, size: int) -> np.ndarray:
+    """A bake of a multiple of `size` (the live viewport's) averaged down to `size`²; others as
+    they are (an icon is drawn at any size)."""
+    factor = linear.shape[0] // size
+    if factor < 2 or linear.shape[0] != factor * size:
         return linear
     # A sum of strided views: ten times faster here than a mean over two axes of a reshape.
-    total = np.zeros((SIZE, SIZE, 3), dtype=np.float32)
+    total = np.zeros((size, size, 3), dtype=np.float32)
     for row in range(factor):
         for column in range(factor):
             total += linear[row::factor, column::factor]
     return total / (factor * factor)
 
 
-def _show(result) -> None:
-    scene = bpy.context.scene
-    shape = scene.matcap_creator.preview_shape if scene is not None else "SPHERE"
-    mesh = _preview_mesh(shape)
+def draw_icon(icon, result, mesh, size: int) -> None:
+    """Show a bake in a preview icon (a bpy.types.ImagePreview) as the sidebar shows it: the
+    matcap itself (`mesh` None), or the matcap on `mesh`, framed and drawn natively at `size`²."""
     if mesh is None:
-        linear = _at_preview_size(result.combined)
+        linear = _at_size(result.combined, size)
         rgba = np.ones(linear.shape[:2] + (4,), dtype=np.float32)
         rgba[..., :3] = linear
     else:
-        view, projection = matcap_native.frame(mesh, (SIZE, SIZE))
-        rgba = matcap_native.render_preview(mesh, result, view, projection, size=(SIZE, SIZE), samples=SAMPLES)
-    size = rgba.shape[0]
+        view, projection = matcap_native.frame(mesh, (size, size))
+        rgba = matcap_native.render_preview(mesh, result, view, projection, size=(size, size), samples=SAMPLES)
     rgba[..., :3] = matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3]))
-    preview = _previews["matcap"]
-    preview.image_size = (size, size)
+    icon.image_size = (rgba.shape[1], rgba.shape[0])
     # foreach_set copies the buffer at once; assigning the array converts it value by value
     # (25 ms for 256², on the main thread).
-    preview.image_pixels_float.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
+    icon.image_pixels_float.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
+
+
+def _show(result) -> None:
+    scene = bpy.context.scene
+    shape = scene.matcap_creator.preview_shape if scene is not None else "SPHERE"
+    draw_icon(_previews["matcap"], result, preview_mesh(shape), SIZE)
 
 
 _suzanne = None
 
 
-def _preview_mesh(shape: str):
-    """The mesh the preview shows the matcap on, None for the bare matcap: Suzanne (built
-    once, smooth) or the active mesh object as evaluated, in its own space."""
+def preview_mesh(shape: str):
+    """The mesh a preview shows the matcap on (`shape`, the Preview On setting), None for the
+    bare matcap: Suzanne (built once, smooth) or the active mesh object as evaluated, in its
+    own space."""
     global _suzanne
     if shape == "SUZANNE":
         if _suzanne is None:

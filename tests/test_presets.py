@@ -1,6 +1,7 @@
 """Presets: six shipped ones that bake visibly distinct matcaps, user presets, batch."""
 
 import itertools
+import json
 import os
 import pathlib
 
@@ -160,3 +161,50 @@ def test_apply_recipe_reports_a_bad_recipe_and_changes_nothing(addon, scene):
     assert settings.material.shininess == 55.0
     assert bpy.ops.matcap.apply_recipe(recipe='{"material": {"shininess": 2}}') == {"FINISHED"}
     assert settings.material.shininess == 2.0
+
+
+
+def _thumbnail(addon, path):
+    size = addon.presets.THUMBNAIL_SIZE
+    (shown,) = addon.presets.thumbnails([path], bpy.context.scene.matcap_creator.preview_shape).values()
+    return np.array(shown.image_pixels_float[:], dtype=np.float32).reshape(size, size, 4)
+
+
+def test_each_preset_has_a_thumbnail_of_its_matcap_as_the_preview_shows_it(addon, scene, user_presets, monkeypatch):
+    broken = user_presets / "Broken.py"
+    broken.write_text(addon.presets.preset_text('{"texture": {"image": "/no/such/texture.png"}}'))
+    paths = addon.presets.preset_files()
+    size = addon.presets.THUMBNAIL_SIZE
+    shown = addon.presets.thumbnails(paths, "SPHERE")
+    # The one that cannot bake has none (choosing it reports why).
+    assert shown[str(broken)] is None
+    assert all(shown[p].image_size[:] == (size, size) for p in paths if p != str(broken))
+    # Bare (Preview On: Sphere): the preset's matcap itself, baked natively as the preview bakes.
+    clay = shipped(addon, "clay")
+    recipe = json.loads(matcap_native.normalize_recipe(addon.presets.read_preset(clay)))
+    baked = matcap_native.bake({**recipe, "size": size, "samples": addon.preview.SAMPLES}).combined
+    # (Icons hold 8-bit values.)
+    np.testing.assert_allclose(_thumbnail(addon, clay)[::-1, :, :3], matcap_native.linear_to_srgb(baked), atol=0.51 / 255)
+    sphere = _thumbnail(addon, clay).copy()
+    # Asked again, it bakes nothing that has not changed.
+    bakes = []
+    real_bake = matcap_native.bake
+    monkeypatch.setattr(matcap_native, "bake", lambda *a, **k: bakes.append(1) or real_bake(*a, **k))
+    addon.presets.thumbnails(paths, "SPHERE")
+    assert bakes == []
+    # On Suzanne, as the sidebar's preview shows it: the background around a lit Suzanne.
+    scene.matcap_creator.preview_shape = "SUZANNE"
+    addon.presets.thumbnails(paths, "SUZANNE")
+    assert len(bakes) == len(paths), "every preset again, for its new look"
+    suzanne = _thumbnail(addon, clay)
+    assert abs(suzanne[2, 2, 0] - 0.2474) < 0.01 and suzanne[size // 2, size // 2, :3].max() > 0.3
+    assert not np.allclose(suzanne, sphere)
+    # An edited preset is baked again; the others are not.
+    mine = user_presets / "Mine.py"
+    mine.write_text(addon.presets.preset_text('{"material": {"shininess": 5}}'))
+    before = _thumbnail(addon, str(mine)).copy()
+    bakes.clear()
+    mine.write_text(addon.presets.preset_text('{"material": {"shininess": 5, "diffuse": [1, 0, 0]}}'))
+    os.utime(mine, ns=(os.stat(mine).st_atime_ns, os.stat(mine).st_mtime_ns + 10**9))
+    addon.presets.thumbnails(addon.presets.preset_files(), "SUZANNE")
+    assert len(bakes) == 1 and not np.allclose(_thumbnail(addon, str(mine)), before)

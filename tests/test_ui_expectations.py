@@ -53,18 +53,23 @@ def test_the_image_editor_panel_says_when_the_texture_is_not_painted(scene, addo
     assert [method for method, *_ in calls if method in {"label", "prop_enum"}] == []
 
 
-def test_the_presets_menu_tells_a_user_preset_from_a_shipped_one_of_the_same_name(addon):
+def test_the_presets_menu_tells_a_user_preset_from_a_shipped_one_of_the_same_name(addon, scene):
     folder = bpy.utils.user_resource("SCRIPTS", path=os.path.join("presets", addon.presets.SUBDIR), create=True)
     mine = os.path.join(folder, "clay.py")
     with open(mine, "w", encoding="utf-8") as f:
         f.write(addon.presets.preset_text("{}"))
     try:
         menu = types.SimpleNamespace(preset_operator=bpy.types.MATCAP_MT_presets.preset_operator)
-        menu.path_menu = lambda *args, **kwargs: bpy.types.Menu.path_menu(menu, *args, **kwargs)
-        calls = drawn(bpy.types.MATCAP_MT_presets.draw, menu)
+        calls = drawn(bpy.types.MATCAP_MT_presets.draw, menu, scene=scene)
+        paths = addon.presets.preset_files()
+        shown = addon.presets.thumbnails(paths, scene.matcap_creator.preview_shape)
     finally:
         os.remove(mine)
     items = {kw["text"]: result.filepath for method, args, kw, result in calls if method == "operator"}
     assert items["Clay"] == os.path.join(addon.presets.SHIPPED, "clay.py")
     assert items["Clay (user)"] == mine
     assert {args[0] for method, args, _, _ in calls if method == "operator"} == {"matcap.apply_preset"}
+    # Every preset in the menu's order, each under its own thumbnail.
+    assert [result.filepath for method, _, _, result in calls if method == "operator"] == paths
+    icons = [kw["icon_value"] for method, _, kw, _ in calls if method == "template_icon"]
+    assert icons == [shown[path].icon_id for path in paths]
