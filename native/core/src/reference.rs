@@ -219,13 +219,13 @@ mod tests {
     }
 
     /// At 256² the checker is minified over more of the disk, where a ramp's allowance must not
-    /// pass its edges (docs/conventions.md §6, "texture, minified"): p99 1.55 there, 3.1 if
-    /// it did. The bound of the issue holds at 512²; this pins the smaller size near today's.
+    /// pass its edges (docs/conventions.md §6, "texture, minified"): the bound of the issue,
+    /// stated at 512², holds here too (RMSE 0.23, p99 0.67).
     #[test]
     fn adaptive_checker_at_256_does_not_pass_edges_as_ramps() {
         let recipe = Recipe { size: 256, ..recipes::three_lights() };
         let e = error_of(&recipe, Some(&recipes::checker_texture()));
-        assert!(e.rmse <= 0.45 && e.p99 <= 2.0, "rmse {:.3} p99 {:.3} (max {:.3})", e.rmse, e.p99, e.max);
+        assert!(e.rmse <= 0.25 && e.p99 <= 1.0, "rmse {:.3} p99 {:.3} (max {:.3})", e.rmse, e.p99, e.max);
     }
 
     #[test]

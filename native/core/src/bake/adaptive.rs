@@ -1,11 +1,13 @@
 //! Adaptive sampling, the default bake (docs/conventions.md §6, whose table states each part
-//! and its level): a pixel gets as many sub-samples as it needs. Every pixel first gets 2×2
-//! stratified sub-samples and one at its centre; one that the criterion does not find
-//! converged is baked again with `COARSE`², `REFINED`² or `FINEST`² sub-samples. The 2×2 mean
-//! is exact for colour that varies linearly across the pixel, so the criterion looks for what
-//! is not linear, each part a bound in 8-bit sRGB code values (`SPREAD_CODES`):
-//! - curvature: the 2×2 mean and the centre differ (for a quadratic, by three times the 2×2
-//!   mean's error), graded by how much (`curvature_level`);
+//! and its level): a pixel gets as many sub-samples as it needs. Every pixel Blender reads
+//! first gets a sub-sample at each corner (shared with its neighbours: a corner line serves
+//! the rows above and below it) and one at its centre, whose weighted mean (2/3 the centre,
+//! 1/12 each corner) is exact for colour that varies quadratically across the pixel; one that
+//! the criterion does not find converged is baked again with `COARSE`², `REFINED`² or
+//! `FINEST`² stratified sub-samples. The criterion looks for what is not smooth, each part a
+//! bound in 8-bit sRGB code values (`SPREAD_CODES`):
+//! - curvature: the corners' mean and the centre differ, graded by how much
+//!   (`curvature_level`), and at least `COARSE` where the silhouette crosses the pixel;
 //! - a terminator (N·L = 0, where diffuse bends and the highlight is cut off) that may cross
 //!   the pixel;
 //! - a narrow highlight's core (a directional light's half vector, where the lobe is under
@@ -34,44 +36,88 @@ use crate::texture::Texture;
 const COARSE: usize = 4;
 const REFINED: usize = 8;
 const FINEST: usize = 12;
-/// A pixel whose 2×2 mean may be off by about this many 8-bit code values is refined.
+/// A pixel whose first estimate may be off by about this many 8-bit code values is refined.
 const SPREAD_CODES: f32 = 0.5;
 /// How far past the rim, in pixels, pixels are read: Blender's bilinear lookup at the rim
 /// reads the pixels around it.
 const READ_PAST_RIM_PX: f32 = 1.5;
-/// A highlight lobe narrower than this many pixels is refined around its core: 2×2
-/// sub-samples half a pixel apart may miss its peak.
+/// A pixel whose centre is within this many pixels of the rim holds the silhouette (half a
+/// diagonal, about).
+const RIM_PX: f32 = 0.75;
+/// A highlight lobe narrower than this many pixels is refined around its core: sub-samples
+/// half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
 
-/// Pixel `at`'s first sub-samples as the texture criterion reads them: each line's texture
+/// A row's first sub-samples: the lines of corners above and below it (each shared with the
+/// row beside it; pixel `at`'s corners are at offset + at and offset + at + 1 in each) and the
+/// line of its centres.
+struct FirstLines<'a> {
+    top: (&'a SubSampleRow, usize),
+    bottom: (&'a SubSampleRow, usize),
+    centres: &'a SubSampleRow,
+}
+
+impl<'a> FirstLines<'a> {
+    /// Pixel `at`'s first sub-samples, each a line and an index in it: its corners (top left,
+    /// top right, bottom left, bottom right), then its centre.
+    fn of(&self, at: usize) -> [(&'a SubSampleRow, usize); 5] {
+        let ((top, t), (bottom, b)) = (self.top, self.bottom);
+        [(top, t + at), (top, t + at + 1), (bottom, b + at), (bottom, b + at + 1), (self.centres, at)]
+    }
+}
+
+/// Pixel `at`'s first sub-samples as the texture criterion reads them: each one's texture
 /// coordinate (the rim's criterion puts the silhouette's in the centre's place), and the
 /// centre's light, read only where the texture varies.
 struct FirstSamples<'a> {
-    lines: &'a [SubSampleRow; 5],
-    at: usize,
+    samples: [(&'a SubSampleRow, usize); 5],
     uv: [(f32, f32); 5],
 }
 
 impl<'a> FirstSamples<'a> {
-    fn of(lines: &'a [SubSampleRow; 5], at: usize) -> Self {
-        FirstSamples { lines, at, uv: std::array::from_fn(|k| (lines[k].uv[0][at], lines[k].uv[1][at])) }
+    fn of(lines: &FirstLines<'a>, at: usize) -> Self {
+        let samples = lines.of(at);
+        FirstSamples { samples, uv: samples.map(|(line, i)| (line.uv[0][i], line.uv[1][i])) }
     }
 
-    fn centre(&self) -> &SubSampleRow {
-        &self.lines[4]
+    fn centre(&self) -> (&SubSampleRow, usize) {
+        self.samples[4]
     }
 
     /// Each first sub-sample's colour, diffuse + specular.
     fn colours(&self) -> impl Iterator<Item = V3<f32>> + '_ {
-        self.lines.iter().map(|line| line.lit(self.at) + line.specular(self.at))
+        self.samples.iter().map(|(line, i)| line.lit(*i) + line.specular(*i))
     }
 }
 
+/// A line of pixel corners, at y = the row `y` names (pixels from the top), from column
+/// `start` on; kept by a thread for the row below, which shares it.
+#[derive(Default)]
+struct CornerLine {
+    y: Option<usize>,
+    start: usize,
+    samples: SubSampleRow,
+}
+
 impl Setup<'_, f32> {
-    /// The sub-samples at (c + `dx`, `y`) for every column c of `columns`.
-    fn line(&self, y: f32, dx: f32, columns: Range<usize>, row: &mut SubSampleRow) {
-        row.place(columns.start as u32..columns.end as u32, &[dx]);
-        self.evaluate(y, row);
+    /// Make `line` the corners at y = `y` pixels: those of the pixels Blender reads in the
+    /// rows above and below it (the same line whichever row asks first, so that the bake
+    /// does not depend on how rows are shared out).
+    fn corner_line(&self, criterion: &Criterion, y: usize, line: &mut CornerLine) {
+        if line.y == Some(y) {
+            return;
+        }
+        let [above, below] = [y.checked_sub(1), Some(y).filter(|&r| r < self.size)]
+            .map(|r| r.map_or(0..0, |r| criterion.read_columns(r)));
+        let spans = [above, below].into_iter().filter(|s| !s.is_empty());
+        let (start, end) = spans.fold((usize::MAX, 0), |(a, b), s| (a.min(s.start), b.max(s.end)));
+        // A pixel's corners are at its column and the next: one more than the columns.
+        let (start, end) = if start > end { (0, 0) } else { (start, end + 1) };
+        line.samples.place(start as u32..end as u32, &[0.0]);
+        self.evaluate(y as f32, &mut line.samples);
+        // Room for a whole chunk read one corner to the right.
+        line.samples.pad(LANES);
+        (line.y, line.start) = (Some(y), start);
     }
 
     /// Rows `rows` of both passes, adaptively sampled, rows in parallel (as `band`).
@@ -83,35 +129,39 @@ impl Setup<'_, f32> {
             // Past the pixels Blender's lookup reads, the image only continues the rim
             // outwards (conventions §2): one sub-sample at each pixel's centre.
             let beyond = (0..read.start).chain(read.end..self.size).map(|c| c as u32);
-            let centres = &mut work.scratch_line;
-            centres.place(beyond.clone(), &[0.5]);
-            self.evaluate(r as f32 + 0.5, centres);
+            let unread = &mut work.unread;
+            unread.place(beyond.clone(), &[0.5]);
+            self.evaluate(r as f32 + 0.5, unread);
             for (at, c) in beyond.enumerate() {
                 let c = c as usize;
                 for axis in 0..3 {
-                    d_row[c * 3 + axis] = centres.lit[axis][at];
-                    s_row[c * 3 + axis] = centres.specular[axis][at];
+                    d_row[c * 3 + axis] = unread.lit[axis][at];
+                    s_row[c * 3 + axis] = unread.specular[axis][at];
                 }
             }
-            // The 2×2 sub-samples at (i + ½)/2, each a line of its own, and the centres, so that
-            // a pixel's first sub-samples share its index (its column less `read.start`) in
-            // every line.
-            for (line, (dx, dy)) in work.lines.iter_mut().zip(FIRST_SUBSAMPLES) {
-                self.line(r as f32 + dy, dx, read.clone(), line);
+            if read.is_empty() {
+                return;
             }
+            // The corners above and below the row (the line above is most often the row
+            // above's line below, kept), and the centres.
+            let [above, below] = &mut work.corners;
+            if below.y == Some(r) {
+                std::mem::swap(above, below);
+            }
+            self.corner_line(&criterion, r, above);
+            self.corner_line(&criterion, r + 1, below);
+            let centres = &mut work.centres;
+            centres.place(read.start as u32..read.end as u32, &[0.5]);
+            self.evaluate(r as f32 + 0.5, centres);
+            let lines = FirstLines {
+                top: (&above.samples, read.start - above.start),
+                bottom: (&below.samples, read.start - below.start),
+                centres,
+            };
             let (d_read, s_read) = (&mut d_row[read.start * 3..read.end * 3], &mut s_row[read.start * 3..read.end * 3]);
-            first_pass(
-                &criterion,
-                &self.lighting,
-                &work.lines,
-                (read.start, r),
-                d_read,
-                s_read,
-                &mut work.lighting_levels,
-            );
+            first_pass(&criterion, &self.lighting, &lines, (read.start, r), d_read, s_read, &mut work.lighting_levels);
             for (at, c) in read.enumerate() {
-                let texture_level =
-                    self.texture.and_then(|texture| criterion.texture_level(texture, c, r, at, &work.lines));
+                let texture_level = self.texture.and_then(|texture| criterion.texture_level(texture, c, r, at, &lines));
                 // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
                 if let Some(k) = texture_level.max(work.lighting_levels[at]) {
                     work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32);
@@ -134,16 +184,17 @@ impl Setup<'_, f32> {
 }
 
 /// The first pass over pixels of a row from `first` (column, row) on, a chunk of pixels at a
-/// time: every pixel's 2×2 means (its answer unless it is refined) into `d_row` and `s_row`,
-/// and per pixel the sub-samples per axis its shading asks for (curvature, a terminator, a
-/// narrow highlight's core), if any, into `levels`.
+/// time: every pixel's first estimate (its answer unless it is refined: 2/3 of the centre and
+/// 1/12 of each corner, exact for colour quadratic across the pixel) into `d_row` and
+/// `s_row`, and per pixel the sub-samples per axis its shading asks for (curvature, a
+/// terminator, a narrow highlight's core), if any, into `levels`.
 // (Lane loops index several arrays at once.)
 #[allow(clippy::needless_range_loop)]
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 fn first_pass(
     criterion: &Criterion,
     lighting: &Lighting<f32>,
-    lines: &[SubSampleRow; 5],
+    lines: &FirstLines,
     first: (usize, usize),
     d_row: &mut [f32],
     s_row: &mut [f32],
@@ -152,31 +203,48 @@ fn first_pass(
     let size = d_row.len() / 3;
     let encoder = SrgbEncoder::new();
     levels.clear();
+    let samples = lines.of(0);
     for chunk in 0..size.div_ceil(LANES) {
-        let at = chunk * LANES..(chunk + 1) * LANES;
-        let lanes = |values: &[f32]| -> Lanes { values[at.clone()].try_into().expect("a whole chunk") };
-        let normals: [Lanes3; 5] = std::array::from_fn(|k| std::array::from_fn(|axis| lanes(&lines[k].normal[axis])));
+        let at = chunk * LANES;
+        let lanes = |k: usize, values: fn(&SubSampleRow, usize) -> &[f32], axis: usize| -> Lanes {
+            let (line, offset) = samples[k];
+            values(line, axis)[offset + at..offset + at + LANES].try_into().expect("a whole chunk")
+        };
+        let normals: [Lanes3; 5] =
+            std::array::from_fn(|k| std::array::from_fn(|axis| lanes(k, |l, a| &l.normal[a], axis)));
         let (mut lit, mut specular): (Lanes3, Lanes3) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
         let mut curvature = [0.0f32; LANES];
         for axis in 0..3 {
-            let [a, b, c, d, centre] = std::array::from_fn(|k| lanes(&lines[k].lit[axis]));
-            let [sa, sb, sc, sd, s_centre] = std::array::from_fn(|k| lanes(&lines[k].specular[axis]));
+            let [a, b, c, d, centre] = std::array::from_fn(|k| lanes(k, |l, a| &l.lit[a], axis));
+            let [sa, sb, sc, sd, s_centre] = std::array::from_fn(|k| lanes(k, |l, a| &l.specular[a], axis));
             for i in 0..LANES {
-                lit[axis][i] = (a[i] + b[i] + c[i] + d[i]) * 0.25;
-                specular[axis][i] = (sa[i] + sb[i] + sc[i] + sd[i]) * 0.25;
-                let (mean, centre) = (lit[axis][i] + specular[axis][i], centre[i] + s_centre[i]);
+                let (corners, s_corners) = (a[i] + b[i] + c[i] + d[i], sa[i] + sb[i] + sc[i] + sd[i]);
+                lit[axis][i] = centre[i] * (2.0 / 3.0) + corners * (1.0 / 12.0);
+                specular[axis][i] = s_centre[i] * (2.0 / 3.0) + s_corners * (1.0 / 12.0);
+                let (mean, centre) = ((corners + s_corners) * 0.25, centre[i] + s_centre[i]);
                 curvature[i] = curvature[i].max(255.0 * (encoder.encode(mean) - encoder.encode(centre)).abs());
             }
         }
-        let terminators = lighting.terminators_near(&normals, 0.5);
+        // The corners span the whole pixel.
+        let terminators = lighting.terminators_near(&normals, 0.0);
         for i in 0..LANES {
-            let c = chunk * LANES + i;
+            let c = at + i;
             if c < size {
                 let (mx, my) = criterion.m(first.0 + c, first.1);
                 // (Squared distances: f32 hypot would need a newer glibc than the wheel is built for.)
                 let near_core =
                     criterion.cores.iter().any(|(m, reach)| (mx - m[0]).powi(2) + (my - m[1]).powi(2) <= reach * reach);
-                levels.push(if terminators[i] | near_core { Some(REFINED) } else { curvature_level(curvature[i]) });
+                // Where the silhouette crosses the pixel the colour has a kink (and inside it
+                // N.z steepens without bound), whose error in the first estimate is up to twice
+                // a quadratic's of the same d: at least `COARSE` there.
+                let silhouette = ((mx * mx + my * my).sqrt() - 1.0).abs() <= RIM_PX * criterion.pixel_m;
+                levels.push(if terminators[i] | near_core {
+                    Some(REFINED)
+                } else if silhouette {
+                    Some(COARSE).max(curvature_level(2.0 * curvature[i]))
+                } else {
+                    curvature_level(curvature[i])
+                });
                 for axis in 0..3 {
                     d_row[c * 3 + axis] = lit[axis][i];
                     s_row[c * 3 + axis] = specular[axis][i];
@@ -186,17 +254,15 @@ fn first_pass(
     }
 }
 
-/// A pixel's first sub-samples, (x, y) offsets from its corner: the 2×2 strata's centres, then
-/// the pixel's centre.
-const FIRST_SUBSAMPLES: [(f32, f32); 5] = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75), (0.5, 0.5)];
-
-/// The sub-samples per axis that smooth curvature needs, from the 2×2 mean's distance to the
-/// centre in code values, d: for a quadratic the k×k mean's error is d/3 · (2/k)², so 4×4
-/// leaves d/12 and 8×8 d/48; 4×4 serves where that is within a quarter of `SPREAD_CODES`.
+/// The sub-samples per axis that smooth curvature needs, from the distance in code values, d,
+/// between the corners' mean and the centre. The first pass's rule is exact for a quadratic,
+/// but d is held to what the 2×2 mean would need: for a quadratic the k×k mean's error is
+/// d/(3k²), so d/12 would be the 2×2 mean's, 4×4 leaves d/48 and 8×8 d/192; 4×4 serves where
+/// that is within a quarter of `SPREAD_CODES`.
 fn curvature_level(d: f32) -> Option<usize> {
-    if d <= SPREAD_CODES {
+    if d / 12.0 <= SPREAD_CODES / 3.0 {
         None
-    } else if d / 12.0 <= SPREAD_CODES / 4.0 {
+    } else if d / 48.0 <= SPREAD_CODES / 4.0 {
         Some(COARSE)
     } else {
         Some(REFINED)
@@ -210,10 +276,11 @@ const LEVELS: [usize; 3] = [COARSE, REFINED, FINEST];
 /// refine them.
 #[derive(Default)]
 struct Refinement {
-    /// A row's first sub-samples, a line per `FIRST_SUBSAMPLES`.
-    lines: [SubSampleRow; 5],
+    /// The corners above and below a row, and its pixels' centres: its first sub-samples.
+    corners: [CornerLine; 2],
+    centres: SubSampleRow,
     /// The centres of a row's pixels past those Blender reads.
-    scratch_line: SubSampleRow,
+    unread: SubSampleRow,
     /// Per pixel of the row: the sub-samples per axis its shading asks for, if any.
     lighting_levels: Vec<Option<usize>>,
     columns: [Vec<u32>; LEVELS.len()],
@@ -280,14 +347,7 @@ impl Criterion {
 
     /// The sub-samples per axis pixel (`c`, `r`) needs for its texture, or None when its first
     /// ones (in `lines`, as the first pass has them) suffice.
-    fn texture_level(
-        &self,
-        texture: &Texture,
-        c: usize,
-        r: usize,
-        at: usize,
-        lines: &[SubSampleRow; 5],
-    ) -> Option<usize> {
+    fn texture_level(&self, texture: &Texture, c: usize, r: usize, at: usize, lines: &FirstLines) -> Option<usize> {
         let (mx, my) = self.m(c, r);
         let mut first = FirstSamples::of(lines, at);
         let radius = (mx * mx + my * my).sqrt();
@@ -299,7 +359,7 @@ impl Criterion {
             // half a diagonal of it), and 8×8 next to it.
             let silhouette = self.rotation.apply_transpose(V3::new(mx / radius, my / radius, 0.0));
             first.uv[4] = equirect_uv(silhouette);
-            let level = if to_rim_px <= 0.75 { FINEST } else { REFINED };
+            let level = if to_rim_px <= RIM_PX { FINEST } else { REFINED };
             return self.texture_varies(texture, &first).map(|_| level);
         }
         self.texture_varies(texture, &first)
@@ -309,7 +369,8 @@ impl Criterion {
     /// widened to the whole pixel and the bilinear taps, lit as at the centre), where it spans
     /// more than `SPREAD_CODES`.
     fn texture_varies(&self, texture: &Texture, first: &FirstSamples) -> Option<usize> {
-        let (u0, v0) = (first.centre().uv[0][first.at], first.centre().uv[1][first.at]);
+        let (centre, at) = first.centre();
+        let (u0, v0) = (centre.uv[0][at], centre.uv[1][at]);
         // u relative to the centre, across the seam the short way (|u − u0| < 1).
         let (du_lo, du_hi, v_lo, v_hi) = first.uv.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), &(u, v)| {
             let d = u - u0;
@@ -325,13 +386,12 @@ impl Criterion {
                 (|a: f32, b: f32| if b < a { b } else { a }, |a: f32, b: f32| if b > a { b } else { a });
             (lesser(a, d), greater(b, d), lesser(lo, v), greater(hi, v))
         });
-        // The sub-samples span half the pixel: widen by as much again on each side.
+        // The corners span the pixel.
         let (w, h) = (texture.width as f32, texture.height as f32);
-        let (span_u, span_v) = ((du_hi - du_lo) * 2.0 * w, (v_hi - v_lo) * 2.0 * h);
-        let (pad_u, pad_v) = ((du_hi - du_lo) * 0.5, (v_hi - v_lo) * 0.5);
+        let (span_u, span_v) = ((du_hi - du_lo) * w, (v_hi - v_lo) * h);
         // A bilinear lookup at x reads the texels at floor(x·w − ½) and the next.
-        let (x0, x1) = ((u0 + du_lo - pad_u) * w - 0.5, (u0 + du_hi + pad_u) * w - 0.5);
-        let (y0, y1) = ((v_lo - pad_v) * h - 0.5, (v_hi + pad_v) * h - 0.5);
+        let (x0, x1) = ((u0 + du_lo) * w - 0.5, (u0 + du_hi) * w - 0.5);
+        let (y0, y1) = (v_lo * h - 0.5, v_hi * h - 0.5);
         let (cols, rows) = ((floor_i32(x0), floor_i32(x1)), (floor_i32(y0), floor_i32(y1)));
         if cols.0 == cols.1 && rows.0 == rows.1 {
             // One bilinear cell holds the footprint (no texel centre inside it): there the
@@ -339,8 +399,7 @@ impl Criterion {
             return None;
         }
         let (t_lo, t_hi) = texture.range((cols.0, cols.1 + 1), (rows.0, rows.1 + 1));
-        let centre = first.centre();
-        let (shade, specular) = (centre.light(first.at), centre.specular(first.at));
+        let (shade, specular) = (centre.light(at), centre.specular(at));
         let lo = t_lo.hadamard(shade) + specular;
         let hi = t_hi.hadamard(shade) + specular;
         let footprint = channel_spreads([lo, hi].into_iter());
@@ -350,24 +409,24 @@ impl Criterion {
         }
         if span_u < 1.0 && span_v < 1.0 {
             // Magnified: smooth but bent; `COARSE` resolves the bends.
-            return bends_visibly(texture, cols, rows, (span_u, span_v), centre, first.at).then_some(COARSE);
+            return bends_visibly(texture, cols, rows, (span_u, span_v), centre, at).then_some(COARSE);
         }
         // Detail the sub-samples may have missed: what the footprint spans beyond what a ramp
-        // through them would. The sub-samples span half the pixel, so a ramp spans twice their
-        // range over it (which the 2×2 mean integrates; what it misses shows as curvature).
-        // The box reaches up to a texel further at each end (the bilinear taps), so a ramp
-        // spans up to 2·(1 + 2/span) times their range there, span the pixel's narrower side
-        // in texels: allowed where the texels show no edge (`bends_visibly`).
+        // through them would. The corners span the pixel, so a ramp spans their range over it
+        // (which the first estimate integrates; what it misses shows as curvature). The box
+        // reaches up to a texel further at each end (the bilinear taps), so a ramp spans up
+        // to 1 + 2/span times their range there, span the pixel's narrower side in texels:
+        // allowed where the texels show no edge (`bends_visibly`).
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
         let sampled = channel_spreads(first.colours());
         let within = |factor: f32| footprint.iter().zip(sampled).all(|(f, s)| *f <= factor * s + SPREAD_CODES);
-        if within(2.0) {
+        if within(1.0) {
             return None;
         }
-        let ramp = 2.0 * (1.0 + 2.0 / span_u.min(span_v).max(f32::MIN_POSITIVE));
-        if within(ramp) && !bends_visibly(texture, cols, rows, (span_u, span_v), centre, first.at) {
+        let ramp = 1.0 + 2.0 / span_u.min(span_v).max(f32::MIN_POSITIVE);
+        if within(ramp) && !bends_visibly(texture, cols, rows, (span_u, span_v), centre, at) {
             return None;
         }
         // Minified, detail may be anywhere in the pixel.
@@ -376,11 +435,12 @@ impl Criterion {
 }
 
 /// Whether the bilinear texture over the footprint (whose bilinear cells are `cols` and
-/// `rows`, by their first texel; the pixel is `span` texels wide) bends more than its 2×2 mean
-/// can follow. It bends where a texel centre line crosses the footprint, by the texels' second
-/// difference there; the mean misses at most 1/32 of a bend times the pixel's width (a kink a
-/// quarter of the way in). Magnified (under a texel) at most one line crosses; minified, a
-/// pixel `span` texels wide crosses about `span` of them, so up to span²/32. Doubled for the
+/// `rows`, by their first texel; the pixel is `span` texels wide) bends more than its first
+/// estimate can follow. It bends where a texel centre line crosses the footprint, by the
+/// texels' second difference there; the estimate (along a line, Simpson's rule) misses at
+/// most 1/24 of a bend times the pixel's width (a kink at the centre). Magnified (under a
+/// texel) at most one line crosses; minified, a pixel `span` texels wide crosses about `span`
+/// of them, so up to span²/24. Doubled for the
 /// other axis: visible where that, lit as at the centre (sub-sample `at` of `centre`), is more
 /// than half of `SPREAD_CODES`.
 fn bends_visibly(
@@ -392,7 +452,7 @@ fn bends_visibly(
     at: usize,
 ) -> bool {
     let (along_x, along_y) = texel_bends(texture, cols, rows);
-    let reach = |s: f32| s * s.max(1.0) / 16.0;
+    let reach = |s: f32| s * s.max(1.0) / 12.0;
     misses_visibly(along_x.scale(reach(span.0)).max(along_y.scale(reach(span.1))), centre, at)
 }
 

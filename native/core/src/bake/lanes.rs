@@ -44,6 +44,15 @@ impl SubSampleRow {
         }
     }
 
+    /// `extra` more padding after the sub-samples, for reads of a whole chunk from an offset.
+    pub fn pad(&mut self, extra: usize) {
+        let len = self.x.len() + extra;
+        let outputs = self.normal.iter_mut().chain(&mut self.uv).chain(&mut self.light);
+        for a in outputs.chain(&mut self.lit).chain(&mut self.specular) {
+            a.resize(len, 0.0);
+        }
+    }
+
     pub fn lit(&self, at: usize) -> V3<f32> {
         V3::new(self.lit[0][at], self.lit[1][at], self.lit[2][at])
     }
