@@ -1,7 +1,7 @@
-"""The scene as the native preview renderer takes it: evaluated meshes as numpy arrays (one
-vertex per triangle corner, with Blender's corner normals, so flat faces and sharp edges look
-as in the viewport), object matrices and a camera's view and projection. No per-vertex Python
-loop: everything moves through ``foreach_get``."""
+"""The scene as the native preview renderer takes it: evaluated meshes as numpy arrays (with
+Blender's corner normals, so flat faces and sharp edges look as in the viewport), object
+matrices and a camera's view and projection. No per-vertex Python loop: everything moves
+through ``foreach_get``."""
 
 import bpy
 import matcap_native
@@ -10,19 +10,27 @@ import numpy as np
 
 def mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, normals, indices) of a Mesh datablock's loop triangles, in object space:
-    float32 (3M, 3), float32 (3M, 3), uint32 (M, 3)."""
+    float32 (N, 3), float32 (N, 3), uint32 (M, 3). A mesh smooth all over (its normals are its
+    vertices') is handed over as its vertices, shared by the triangles; any other one vertex per
+    corner with its corner normal, which draws the same picture (6× the vertices to transform,
+    on a subdivided mesh)."""
     mesh.calc_loop_triangles()
     count = len(mesh.loop_triangles)
     corners = np.empty(count * 3, dtype=np.int32)
     mesh.loop_triangles.foreach_get("vertices", corners)
-    loops = np.empty(count * 3, dtype=np.int32)
-    mesh.loop_triangles.foreach_get("loops", loops)
     positions = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
     mesh.vertices.foreach_get("co", positions)
+    positions = positions.reshape(-1, 3)
+    if mesh.normals_domain == "POINT":
+        normals = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+        mesh.vertex_normals.foreach_get("vector", normals)
+        return positions, normals.reshape(-1, 3), corners.astype(np.uint32).reshape(count, 3)
+    loops = np.empty(count * 3, dtype=np.int32)
+    mesh.loop_triangles.foreach_get("loops", loops)
     normals = np.empty(len(mesh.corner_normals) * 3, dtype=np.float32)
     mesh.corner_normals.foreach_get("vector", normals)
     indices = np.arange(count * 3, dtype=np.uint32).reshape(count, 3)
-    return positions.reshape(-1, 3)[corners], normals.reshape(-1, 3)[loops], indices
+    return positions[corners], normals.reshape(-1, 3)[loops], indices
 
 
 def object_entry(obj, depsgraph, base_color=None) -> dict:

@@ -246,3 +246,54 @@ def test_a_file_exported_by_blender_renders_as_the_mesh_handed_over(scene, mesh_
     )
     a = agreement(handed_over, from_file)
     assert a["covered"] > 2000 and a["within 2"] >= 0.999 and a["silhouette"] <= 0.001, a
+
+
+def test_the_hand_over_shares_the_vertices_of_a_smooth_mesh_and_draws_the_same_picture(scene, mesh_arrays):
+    # One vertex per corner, as Blender's loop triangles have them: the reference picture.
+    def per_corner(mesh):
+        mesh.calc_loop_triangles()
+        count = len(mesh.loop_triangles)
+        corners, loops = np.empty(count * 3, np.int32), np.empty(count * 3, np.int32)
+        mesh.loop_triangles.foreach_get("vertices", corners)
+        mesh.loop_triangles.foreach_get("loops", loops)
+        co, normals = np.empty(len(mesh.vertices) * 3, np.float32), np.empty(len(mesh.corner_normals) * 3, np.float32)
+        mesh.vertices.foreach_get("co", co)
+        mesh.corner_normals.foreach_get("vector", normals)
+        return co.reshape(-1, 3)[corners], normals.reshape(-1, 3)[loops], np.arange(count * 3, dtype=np.uint32).reshape(-1, 3)
+
+    _suzanne(scene)
+    smooth = bpy.context.active_object
+    bpy.ops.mesh.primitive_cube_add(location=(2.5, 0, 0))  # flat faces: every corner its own
+    cube = bpy.context.active_object
+    # A sphere smooth but for its first 100 faces: one vertex per corner.
+    bpy.ops.mesh.primitive_uv_sphere_add(location=(-2.5, 0, 0))
+    mixed = bpy.context.active_object
+    _smooth(mixed)
+    for polygon in mixed.data.polygons[:100]:
+        polygon.use_smooth = False
+    camera = _camera(scene, orthographic=False)
+    camera.location = (0.0, -12.0, 0.0)
+    camera.rotation_euler = (1.5707963, 0.0, 0.0)
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    view, projection = mesh_arrays.camera_matrices(camera, depsgraph, *SIZE)
+    matcap = _bundled("metal_carpaint.exr")
+    for obj, vertices in ((smooth, "fewer"), (cube, "all"), (mixed, "all")):
+        mesh = obj.evaluated_get(depsgraph).to_mesh()
+        try:
+            shared, reference = mesh_arrays.mesh_arrays(mesh), per_corner(mesh)
+        finally:
+            obj.evaluated_get(depsgraph).to_mesh_clear()
+        corners = reference[0].shape[0]
+        assert shared[2].shape == reference[2].shape
+        # Each corner keeps its own position and normal.
+        np.testing.assert_array_equal(shared[0][shared[2].ravel()], reference[0])
+        np.testing.assert_array_equal(shared[1][shared[2].ravel()], reference[1])
+        used = len(np.unique(shared[2]))
+        if vertices == "fewer":
+            assert used < corners / 5, f"{used} of {corners}"
+        else:
+            assert used == corners
+        matrix = np.array(obj.matrix_world, dtype=np.float64)
+        draw = lambda arrays: matcap_native.render_preview(  # noqa: E731
+            {"mesh": arrays, "matrix": matrix}, matcap, view, projection, size=SIZE)
+        np.testing.assert_array_equal(draw(shared), draw(reference))
