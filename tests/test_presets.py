@@ -163,7 +163,6 @@ def test_apply_recipe_reports_a_bad_recipe_and_changes_nothing(addon, scene):
     assert settings.material.shininess == 2.0
 
 
-
 def _thumbnail(addon, path):
     size = addon.presets.THUMBNAIL_SIZE
     (shown,) = addon.presets.thumbnails([path], bpy.context.scene.matcap_creator.preview_shape).values()

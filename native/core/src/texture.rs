@@ -374,8 +374,8 @@ fn decode_rows<'a>(
     let mut texels = Vec::with_capacity(len);
     let rows = texels.spare_capacity_mut()[..len].par_chunks_mut(width).enumerate();
     let decoded = match channels {
-        3 => rows.map(|(y, out)| decode_row::<3>(out, row(y), &decode)).reduce(|| Row::Finite, Row::worse),
-        _ => rows.map(|(y, out)| decode_row::<4>(out, row(y), &decode)).reduce(|| Row::Finite, Row::worse),
+        3 => rows.map(|(y, out)| decode_row::<3>(out, row(y), &decode)).reduce(|| Row::Finite, Row::max),
+        _ => rows.map(|(y, out)| decode_row::<4>(out, row(y), &decode)).reduce(|| Row::Finite, Row::max),
     };
     // SAFETY: the rows tile the first `len` texels, and `decode_row` wrote every texel of
     // its row.
@@ -397,18 +397,12 @@ fn decode_rows<'a>(
     }
 }
 
-/// What decoding a row found, from best to worst.
+/// What decoding a row found, from best to worst (the rows' worst is their `max`).
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 enum Row {
     Finite,
     NotFinite,
     Short,
-}
-
-impl Row {
-    fn worse(self, other: Row) -> Row {
-        self.max(other)
-    }
 }
 
 /// One row of `decode_rows`, for pixels of `C` values, writing every texel of `out`: a
