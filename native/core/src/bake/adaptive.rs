@@ -44,6 +44,9 @@ const READ_PAST_RIM_PX: f32 = 1.5;
 /// A pixel whose centre is within this many pixels of the rim holds the silhouette (half a
 /// diagonal, about).
 const RIM_PX: f32 = 0.75;
+/// A pixel whose centre is within this many pixels of the rim has the silhouette in its
+/// texture footprint.
+const RIM_TEXTURE_PX: f32 = 1.5;
 /// A highlight lobe narrower than this many pixels is refined around its core: sub-samples
 /// half a pixel apart may miss its peak.
 const NARROW_LOBE_PX: f32 = 8.0;
@@ -66,27 +69,21 @@ impl<'a> FirstLines<'a> {
     }
 }
 
-/// Pixel `at`'s first sub-samples as the texture criterion reads them: each one's texture
-/// coordinate (the rim's criterion puts the silhouette's in the centre's place), and the
-/// centre's light, read only where the texture varies.
-struct FirstSamples<'a> {
-    samples: [(&'a SubSampleRow, usize); 5],
-    uv: [(f32, f32); 5],
+/// The texels under a pixel's first sub-samples, as the texture criterion reads them: the
+/// bilinear cells (by their first texel) their texture coordinates fall in, columns from the
+/// centre's across the seam the short way, and the pixel's width in texels along u and v.
+/// At the rim the silhouette's coordinate takes the centre's place among the corners'.
+#[derive(Clone, Copy, Default)]
+struct Footprint {
+    cols: (i32, i32),
+    rows: (i32, i32),
+    span: (f32, f32),
 }
 
-impl<'a> FirstSamples<'a> {
-    fn of(lines: &FirstLines<'a>, at: usize) -> Self {
-        let samples = lines.of(at);
-        FirstSamples { samples, uv: samples.map(|(line, i)| (line.uv[0][i], line.uv[1][i])) }
-    }
-
-    fn centre(&self) -> (&SubSampleRow, usize) {
-        self.samples[4]
-    }
-
-    /// Each first sub-sample's colour, diffuse + specular.
-    fn colours(&self) -> impl Iterator<Item = V3<f32>> + '_ {
-        self.samples.iter().map(|(line, i)| line.lit(*i) + line.specular(*i))
+impl Footprint {
+    /// No texel centre inside: one bilinear cell holds the footprint.
+    fn in_one_cell(&self) -> bool {
+        self.cols.0 == self.cols.1 && self.rows.0 == self.rows.1
     }
 }
 
@@ -159,11 +156,15 @@ impl Setup<'_, f32> {
                 centres,
             };
             let (d_read, s_read) = (&mut d_row[read.start * 3..read.end * 3], &mut s_row[read.start * 3..read.end * 3]);
-            first_pass(&criterion, &self.lighting, &lines, (read.start, r), d_read, s_read, &mut work.lighting_levels);
+            let needs = &mut work.needs;
+            first_pass(&criterion, &self.lighting, &lines, (read.start, r), d_read, s_read, needs);
             for (at, c) in read.enumerate() {
-                let texture_level = self.texture.and_then(|texture| criterion.texture_level(texture, c, r, at, &lines));
+                let texture_level = criterion.texture.and_then(|texture| {
+                    let (footprint, to_rim_px) = needs.footprints[at];
+                    criterion.texture_level(texture, &footprint, to_rim_px, &lines.of(at))
+                });
                 // The most any part asks for: a magnified texture edge on a terminator needs 8×8.
-                if let Some(k) = texture_level.max(work.lighting_levels[at]) {
+                if let Some(k) = texture_level.max(needs.lighting[at]) {
                     work.columns[LEVELS.iter().position(|l| *l == k).expect("a level")].push(c as u32);
                 }
             }
@@ -186,8 +187,9 @@ impl Setup<'_, f32> {
 /// The first pass over pixels of a row from `first` (column, row) on, a chunk of pixels at a
 /// time: every pixel's first estimate (its answer unless it is refined: 2/3 of the centre and
 /// 1/12 of each corner, exact for colour quadratic across the pixel) into `d_row` and
-/// `s_row`, and per pixel the sub-samples per axis its shading asks for (curvature, a
-/// terminator, a narrow highlight's core), if any, into `levels`.
+/// `s_row`, and into `needs` per pixel the sub-samples per axis its shading asks for
+/// (curvature, a terminator, a narrow highlight's core), if any, and with a texture the
+/// texels under it.
 // (Lane loops index several arrays at once.)
 #[allow(clippy::needless_range_loop)]
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
@@ -198,11 +200,13 @@ fn first_pass(
     first: (usize, usize),
     d_row: &mut [f32],
     s_row: &mut [f32],
-    levels: &mut Vec<Option<usize>>,
+    needs: &mut FirstNeeds,
 ) {
     let size = d_row.len() / 3;
     let encoder = SrgbEncoder::new();
+    let FirstNeeds { lighting: levels, footprints } = needs;
     levels.clear();
+    footprints.clear();
     let samples = lines.of(0);
     for chunk in 0..size.div_ceil(LANES) {
         let at = chunk * LANES;
@@ -251,6 +255,11 @@ fn first_pass(
                 }
             }
         }
+        if let Some(texture) = criterion.texture {
+            let uv: [[Lanes; 5]; 2] =
+                std::array::from_fn(|axis| std::array::from_fn(|k| lanes(k, |l, a| &l.uv[a], axis)));
+            footprints.extend(criterion.footprints(texture, (first.0 + at, first.1), &uv).into_iter().take(size - at));
+        }
     }
 }
 
@@ -281,8 +290,7 @@ struct Refinement {
     centres: SubSampleRow,
     /// The centres of a row's pixels past those Blender reads.
     unread: SubSampleRow,
-    /// Per pixel of the row: the sub-samples per axis its shading asks for, if any.
-    lighting_levels: Vec<Option<usize>>,
+    needs: FirstNeeds,
     columns: [Vec<u32>; LEVELS.len()],
     scratch: RowScratch,
     diffuse: Vec<f32>,
@@ -295,8 +303,18 @@ impl Refinement {
     }
 }
 
+/// Per pixel of a row, what its first sub-samples say it needs.
+#[derive(Default)]
+struct FirstNeeds {
+    /// The sub-samples per axis its shading asks for, if any.
+    lighting: Vec<Option<usize>>,
+    /// With a texture: the texels under it, and its centre's distance to the rim in pixels.
+    footprints: Vec<(Footprint, f32)>,
+}
+
 /// What the criterion needs beyond the samples, prepared once per bake.
-struct Criterion {
+struct Criterion<'a> {
+    texture: Option<&'a Texture>,
     size: f32,
     flip: bool,
     /// One pixel in matcap coordinates m.
@@ -306,8 +324,8 @@ struct Criterion {
     cores: Vec<([f32; 2], f32)>,
 }
 
-impl Criterion {
-    fn new(setup: &Setup<'_, f32>) -> Self {
+impl<'a> Criterion<'a> {
+    fn new(setup: &Setup<'a, f32>) -> Self {
         let size = setup.size as f32;
         let pixel_m = 1.0 / (BLENDER_MATCAP_SCALE as f32 * size);
         let cores = setup
@@ -317,7 +335,7 @@ impl Criterion {
             .filter(|(_, width)| width / pixel_m < NARROW_LOBE_PX)
             .map(|(half, width)| ([half.x, half.y], width + 2.0 * pixel_m))
             .collect();
-        Criterion { size, flip: setup.flip, pixel_m, rotation: setup.rotation, cores }
+        Criterion { texture: setup.texture, size, flip: setup.flip, pixel_m, rotation: setup.rotation, cores }
     }
 
     /// The columns of row `r` whose pixels Blender's lookup may read (conventions §7): centres
@@ -345,55 +363,100 @@ impl Criterion {
         (if self.flip { -mx } else { mx }, my)
     }
 
-    /// The sub-samples per axis pixel (`c`, `r`) needs for its texture, or None when its first
-    /// ones (in `lines`, as the first pass has them) suffice.
-    fn texture_level(&self, texture: &Texture, c: usize, r: usize, at: usize, lines: &FirstLines) -> Option<usize> {
-        let (mx, my) = self.m(c, r);
-        let mut first = FirstSamples::of(lines, at);
-        let radius = (mx * mx + my * my).sqrt();
-        let to_rim_px = (radius - 1.0).abs() / self.pixel_m;
-        if to_rim_px <= 1.5 {
-            // At the rim the texture is squeezed without bound: the pixel's normals run out to
-            // the silhouette's, whose texel joins the footprint. Detail there needs the most
-            // sub-samples where the pixel holds the silhouette itself (its centre within about
-            // half a diagonal of it), and 8×8 next to it.
-            let silhouette = self.rotation.apply_transpose(V3::new(mx / radius, my / radius, 0.0));
-            first.uv[4] = equirect_uv(silhouette);
-            let level = if to_rim_px <= RIM_PX { FINEST } else { REFINED };
-            return self.texture_varies(texture, &first).map(|_| level);
+    /// The footprints of a chunk of pixels from `first` (column, row) on, whose first
+    /// sub-samples' texture coordinates are `uv` (u, then v; corners, then centres, as
+    /// `FirstLines::of`), each with the pixel's distance to the rim in pixels: vector code
+    /// but for the pixels at the rim, where the silhouette's coordinate is looked up.
+    // (Lane loops index several arrays at once.)
+    #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
+    fn footprints(&self, texture: &Texture, first: (usize, usize), uv: &[[Lanes; 5]; 2]) -> [(Footprint, f32); LANES] {
+        let [u, v] = uv;
+        let (mut last_u, mut last_v) = (u[4], v[4]);
+        let mut to_rim_px = [0.0f32; LANES];
+        for i in 0..LANES {
+            let (mx, my) = self.m(first.0 + i, first.1);
+            to_rim_px[i] = ((mx * mx + my * my).sqrt() - 1.0).abs() / self.pixel_m;
         }
-        self.texture_varies(texture, &first)
+        for i in 0..LANES {
+            if to_rim_px[i] <= RIM_TEXTURE_PX {
+                // At the rim the texture is squeezed without bound: the pixel's normals run out
+                // to the silhouette's, whose texel joins the footprint.
+                let (mx, my) = self.m(first.0 + i, first.1);
+                let radius = (mx * mx + my * my).sqrt();
+                let silhouette = self.rotation.apply_transpose(V3::new(mx / radius, my / radius, 0.0));
+                (last_u[i], last_v[i]) = equirect_uv(silhouette);
+            }
+        }
+        let (w, h) = (texture.width as f32, texture.height as f32);
+        let mut out = [(Footprint::default(), 0.0); LANES];
+        for i in 0..LANES {
+            let (u0, v0) = (u[4][i], v[4][i]);
+            let (mut du_lo, mut du_hi, mut v_lo, mut v_hi) = (0.0f32, 0.0f32, v0, v0);
+            for (uk, vk) in
+                [(u[0][i], v[0][i]), (u[1][i], v[1][i]), (u[2][i], v[2][i]), (u[3][i], v[3][i]), (last_u[i], last_v[i])]
+            {
+                // u relative to the centre, across the seam the short way (|u − u0| < 1).
+                let d = uk - u0;
+                let d = if d > 0.5 {
+                    d - 1.0
+                } else if d < -0.5 {
+                    d + 1.0
+                } else {
+                    d
+                };
+                // (Comparisons: the values are finite, and f32::min's NaN care is slower.)
+                du_lo = if d < du_lo { d } else { du_lo };
+                du_hi = if d > du_hi { d } else { du_hi };
+                v_lo = if vk < v_lo { vk } else { v_lo };
+                v_hi = if vk > v_hi { vk } else { v_hi };
+            }
+            // A bilinear lookup at x reads the texels at floor(x·w − ½) and the next.
+            let (x0, x1) = ((u0 + du_lo) * w - 0.5, (u0 + du_hi) * w - 0.5);
+            let (y0, y1) = (v_lo * h - 0.5, v_hi * h - 0.5);
+            let footprint = Footprint {
+                cols: (floor_i32(x0), floor_i32(x1)),
+                rows: (floor_i32(y0), floor_i32(y1)),
+                // The corners span the pixel.
+                span: ((du_hi - du_lo) * w, (v_hi - v_lo) * h),
+            };
+            out[i] = (footprint, to_rim_px[i]);
+        }
+        out
+    }
+
+    /// The sub-samples per axis a pixel needs for its texture (under it `footprint`, its
+    /// centre `to_rim_px` pixels from the rim, its first sub-samples `first`), or None when its
+    /// first ones suffice.
+    fn texture_level(
+        &self,
+        texture: &Texture,
+        footprint: &Footprint,
+        to_rim_px: f32,
+        first: &[(&SubSampleRow, usize); 5],
+    ) -> Option<usize> {
+        let level = self.texture_varies(texture, footprint, first);
+        if to_rim_px <= RIM_TEXTURE_PX {
+            // Detail at the rim needs the most sub-samples where the pixel holds the
+            // silhouette itself (its centre within about half a diagonal of it), and 8×8 next
+            // to it.
+            return level.map(|_| if to_rim_px <= RIM_PX { FINEST } else { REFINED });
+        }
+        level
     }
 
     /// The sub-samples per axis the texture under the pixel needs (the sub-samples' footprint
     /// widened to the whole pixel and the bilinear taps, lit as at the centre), where it spans
     /// more than `SPREAD_CODES`.
-    fn texture_varies(&self, texture: &Texture, first: &FirstSamples) -> Option<usize> {
-        let (centre, at) = first.centre();
-        let (u0, v0) = (centre.uv[0][at], centre.uv[1][at]);
-        // u relative to the centre, across the seam the short way (|u − u0| < 1).
-        let (du_lo, du_hi, v_lo, v_hi) = first.uv.iter().fold((0.0f32, 0.0f32, v0, v0), |(a, b, lo, hi), &(u, v)| {
-            let d = u - u0;
-            let d = if d > 0.5 {
-                d - 1.0
-            } else if d < -0.5 {
-                d + 1.0
-            } else {
-                d
-            };
-            // (Comparisons: the values are finite, and f32::min's NaN care is slower.)
-            let (lesser, greater) =
-                (|a: f32, b: f32| if b < a { b } else { a }, |a: f32, b: f32| if b > a { b } else { a });
-            (lesser(a, d), greater(b, d), lesser(lo, v), greater(hi, v))
-        });
-        // The corners span the pixel.
-        let (w, h) = (texture.width as f32, texture.height as f32);
-        let (span_u, span_v) = ((du_hi - du_lo) * w, (v_hi - v_lo) * h);
-        // A bilinear lookup at x reads the texels at floor(x·w − ½) and the next.
-        let (x0, x1) = ((u0 + du_lo) * w - 0.5, (u0 + du_hi) * w - 0.5);
-        let (y0, y1) = (v_lo * h - 0.5, v_hi * h - 0.5);
-        let (cols, rows) = ((floor_i32(x0), floor_i32(x1)), (floor_i32(y0), floor_i32(y1)));
-        if cols.0 == cols.1 && rows.0 == rows.1 {
+    fn texture_varies(
+        &self,
+        texture: &Texture,
+        footprint: &Footprint,
+        first: &[(&SubSampleRow, usize); 5],
+    ) -> Option<usize> {
+        let (centre, at) = first[4];
+        let Footprint { cols, rows, span: (span_u, span_v) } = *footprint;
+        if footprint.in_one_cell() {
             // One bilinear cell holds the footprint (no texel centre inside it): there the
             // texture is a smooth polynomial, which the curvature part judges with the light.
             return None;
@@ -420,7 +483,7 @@ impl Criterion {
         if footprint.iter().all(|f| *f <= SPREAD_CODES) {
             return None;
         }
-        let sampled = channel_spreads(first.colours());
+        let sampled = channel_spreads(first.iter().map(|(line, i)| line.lit(*i) + line.specular(*i)));
         let within = |factor: f32| footprint.iter().zip(sampled).all(|(f, s)| *f <= factor * s + SPREAD_CODES);
         if within(1.0) {
             return None;
