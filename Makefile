@@ -11,7 +11,7 @@ ALL_PLATFORMS := linux-x64 linux-arm64 windows-x64 macos-arm64 macos-x64
 PLATFORMS ?= $(ALL_PLATFORMS)
 # The wheel this machine's venvs install.
 HOST_WHEEL = $(WHEEL_DIR)/matcap_native-*-manylinux_2_28_x86_64.whl
-NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi')
+NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi') $(wildcard shaders/*.wgsl)
 
 .PHONY: demo test wheel extension bench report system-deps clean
 
@@ -19,10 +19,11 @@ demo: $(VENV)/.wheel system-deps
 	$(VPY) scripts/demo.py
 
 # Every platform's wheel is built first: tests/test_wheels.py checks each one's binary.
+# MATCAP_REQUIRE_GPU: the GPU tests fail, not skip, without an adapter (lavapipe here).
 test: $(VENV)/.wheel $(VENV)/.wheels $(LTS_VENV)/.wheel system-deps
-	cargo test --workspace
-	$(VPY) -m pytest tests
-	$(LTS_VENV)/bin/python -m pytest tests -p no:cacheprovider
+	MATCAP_REQUIRE_GPU=1 cargo test --workspace
+	MATCAP_REQUIRE_GPU=1 $(VPY) -m pytest tests
+	MATCAP_REQUIRE_GPU=1 $(LTS_VENV)/bin/python -m pytest tests -p no:cacheprovider
 
 bench:
 	cargo bench -p matcap_core --features reference

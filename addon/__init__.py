@@ -31,6 +31,7 @@ def register():
     presets.register()
     live.register()
     session.register()
+    preferences.warm_up()
     _command = bpy.utils.register_cli_command("matcap_creator", batch.execute)
 
 

@@ -47,13 +47,13 @@ def texture_of(scene) -> dict:
 
 
 def bake_scene(scene):
-    """Bake the scene's recipe at its output settings. Raises ValueError or OSError."""
-    return matcap_native.bake(bake_recipe(scene), **texture_of(scene))
+    """Bake the scene's recipe at its output settings. Raises what `native_errors.NATIVE_ERRORS` lists."""
+    return matcap_native.bake(bake_recipe(scene), backend=preferences.backend(), **texture_of(scene))
 
 
 def export_scene(scene, path: str, format: str, overwrite: bool) -> None:
     """Bake the scene's recipe straight into the file `path` as `format`, a band of rows at a
-    time (the whole float passes are never in memory). Raises ValueError or OSError
+    time (the whole float passes are never in memory). Raises `native_errors.NATIVE_ERRORS`
     (FileExistsError for an existing file unless `overwrite`)."""
     matcap_native.bake_to_file(bake_recipe(scene), path, format, overwrite=overwrite, **texture_of(scene))
 
@@ -61,7 +61,7 @@ def export_scene(scene, path: str, format: str, overwrite: bool) -> None:
 def bake_and_install(scene) -> str:
     """Bake the scene's recipe and install it as a studio light of the scene's own (shown in
     `scene` and the 3D views that show a matcap); records and returns its name. Raises
-    ValueError or OSError."""
+    `native_errors.NATIVE_ERRORS`."""
     result = bake_scene(scene)
     return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
 
@@ -79,8 +79,8 @@ class BackgroundBake:
         # (texture key, bake keywords) of the decoded texture the bakes share.
         self._texture = None
 
-    def _bake(self, recipe, **texture):
-        result = matcap_native.bake(recipe, **texture)
+    def _bake(self, recipe, **keywords):
+        result = matcap_native.bake(recipe, **keywords)
         return result if self._then is None else self._then(result)
 
     def submit(self, scene, recipe: dict) -> None:
@@ -92,7 +92,8 @@ class BackgroundBake:
         # An edited Image too large for the timer to hash is read again each time.
         if self._texture is None or self._texture[0] != key[1] or changes.unhashed_edit(scene):
             self._texture = (key[1], texture_of(scene))
-        self._baker.submit(recipe, self._texture[1])
+        # (The backend is read here: the worker thread must not touch bpy.)
+        self._baker.submit(recipe, {**self._texture[1], "backend": preferences.backend()})
         self._submitted = key
 
     def forget(self) -> None:
@@ -103,7 +104,7 @@ class BackgroundBake:
         return self._baker.busy()
 
     def take(self):
-        """The newest finished bake's result (or `then`'s value), or the ValueError or OSError
+        """The newest finished bake's result (or `then`'s value), or the error
         it raised, once; else None."""
         finished = self._baker.take()
         return None if finished is None else finished[1]

@@ -3,10 +3,12 @@ live viewport's, so that dragging a slider never waits for a bake."""
 
 import threading
 
+from .native_errors import NATIVE_ERRORS
+
 
 class LatestOnlyBaker:
     """Bakes submitted recipes on a worker thread, skipping all but the newest pending one.
-    `bake(recipe, **texture)` runs on that thread; the native bake releases the GIL."""
+    `bake(recipe, **keywords)` runs on that thread; the native bake releases the GIL."""
 
     def __init__(self, bake, thread_name: str = "matcap-bake"):
         self._bake = bake
@@ -16,11 +18,11 @@ class LatestOnlyBaker:
         self._result = None
         self._worker = None
 
-    def submit(self, recipe: dict, texture: dict | None = None) -> None:
-        """Bake `recipe` (with `matcap_native.bake`'s `texture` keywords) when the worker is
-        free, replacing any recipe still waiting."""
+    def submit(self, recipe: dict, keywords: dict | None = None) -> None:
+        """Bake `recipe` (with `matcap_native.bake`'s other keywords: the texture's, the
+        backend) when the worker is free, replacing any recipe still waiting."""
         with self._lock:
-            self._pending = (recipe, texture or {})
+            self._pending = (recipe, keywords or {})
             if self._worker is None:
                 self._worker = threading.Thread(target=self._run, name=self._thread_name, daemon=True)
                 self._worker.start()
@@ -32,10 +34,10 @@ class LatestOnlyBaker:
                 if pending is None:
                     self._worker = None
                     return
-            recipe, texture = pending
+            recipe, keywords = pending
             try:
-                outcome = self._bake(recipe, **texture)
-            except (ValueError, OSError) as error:
+                outcome = self._bake(recipe, **keywords)
+            except NATIVE_ERRORS as error:
                 outcome = error
             with self._lock:
                 self._result = (recipe, outcome)

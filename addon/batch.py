@@ -25,6 +25,7 @@ import matcap_native
 
 from . import naming
 from .files import EXTENSIONS
+from .native_errors import NATIVE_ERRORS
 
 
 class _Exit(Exception):
@@ -111,13 +112,13 @@ def contact_sheet(args) -> int:
         return 1
     try:
         mesh = matcap_native.load_mesh(args.mesh)
-    except (ValueError, OSError) as error:
+    except NATIVE_ERRORS as error:
         print(f"matcap_creator: --mesh: {error}", file=err)
         return 1
     try:
         sheet = matcap_native.contact_sheet(mesh, paths, cell=(args.cell, args.cell), samples=2)
         matcap_native.save_image(sheet, args.out, formats[extension], overwrite=args.overwrite)
-    except (ValueError, OSError) as error:
+    except NATIVE_ERRORS as error:
         print(f"matcap_creator: {error}", file=err)
         return 1
     print(f"{len(paths)} matcaps → {args.out} ({sheet.shape[1]}×{sheet.shape[0]})", file=sys.stdout)
@@ -201,7 +202,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
     if args.preview:
         try:
             preview = _Preview(args.preview)
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             print(f"matcap_creator: --preview: {error}", file=err)
             return 1
     failures = 0
@@ -217,7 +218,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
             notes = f", installed as {install(_Recipe(recipe), stem, path)}" if install else ""
             if preview is not None:
                 notes += f", preview {preview.draw(target)}"
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             failures += 1
             print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
             continue

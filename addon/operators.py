@@ -1,4 +1,4 @@
-"""Operators. Errors from the native layer (ValueError, OSError) are reported here, in one
+"""Operators. Errors from the native layer (`native_errors.NATIVE_ERRORS`) are reported here, in one
 place, through ``self.report``."""
 
 import json
@@ -9,6 +9,7 @@ import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import bake_service, changes, files, preferences, recipe_convert, studio
+from .native_errors import NATIVE_ERRORS
 
 
 class _SceneOperator:
@@ -30,7 +31,7 @@ class MATCAP_OT_bake_and_apply(_SceneOperator, bpy.types.Operator):
     def execute(self, context):
         try:
             name = bake_service.bake_and_install(context.scene)
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         self.report({"INFO"}, f"Installed matcap {name}")
@@ -49,7 +50,7 @@ class MATCAP_OT_load_recipe(_SceneOperator, bpy.types.Operator, ImportHelper):
     def execute(self, context):
         try:
             recipe = json.loads(matcap_native.read_recipe(self.filepath))
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
@@ -70,7 +71,7 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
             text = matcap_native.normalize_recipe(bake_service.recipe_of(context.scene))
             # The file browser asked before an existing file is replaced (check_existing).
             files.write_text_atomic(self.filepath, text + "\n")
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         return {"FINISHED"}
@@ -113,7 +114,7 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
         path = files.with_extension(self.filepath, self.format)
         try:
             bake_service.export_scene(context.scene, path, self.format, self.overwrite)
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         self.report({"INFO"}, f"Wrote {path}")

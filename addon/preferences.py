@@ -4,8 +4,28 @@ start with, the live viewport's size, and the bake backend."""
 import os
 
 import bpy
+import matcap_native
 
 from . import changes, properties
+
+# The backend choices as `matcap_native.bake` names them.
+BACKENDS = {"AUTO": "auto", "GPU": "gpu", "CPU": "cpu"}
+
+# `matcap_native.backends()`, asked once per session: the search for GPU adapters takes a while.
+_found = None
+
+
+def backends_found() -> list:
+    global _found
+    if _found is None:
+        _found = matcap_native.backends()
+    return _found
+
+
+def describe(entry: dict) -> str:
+    """One adapter in the user's words, e.g. "llvmpipe (software, vulkan)"."""
+    kind = "software" if entry["type"] == "cpu" else entry["type"]
+    return f"{entry['name']} ({kind}, {entry['api']})"
 
 
 class MATCAP_AP_preferences(bpy.types.AddonPreferences):
@@ -35,12 +55,15 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
     )
     backend: bpy.props.EnumProperty(
         name="Backend",
-        description="Where bakes run",
+        description="Where bakes run: the live preview, Live and Bake & Apply (exports stream from the CPU)",
         items=[
-            ("AUTO", "Automatic", "The fastest available: the CPU until the GPU path ships"),
+            ("AUTO", "Automatic", "A hardware GPU for bakes large enough to gain from it, else the CPU (a "
+             "software GPU adapter is never used)"),
+            ("GPU", "GPU", "The GPU adapter found, a software one included; bakes fail where there is none"),
             ("CPU", "CPU", "The multithreaded CPU bake"),
         ],
         default="AUTO",
+        update=lambda self, context: matcap_native.warm_up(BACKENDS[self.backend]),
     )
 
     def draw(self, context):
@@ -52,10 +75,32 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
         row.prop(self, "default_samples")
         layout.prop(self, "live_size")
         layout.prop(self, "backend")
+        gpus = [entry for entry in backends_found() if entry["backend"] == "gpu"]
+        column = layout.column(align=True)
+        if not gpus:
+            column.label(text="No GPU adapter found: bakes run on the CPU", icon="INFO")
+        for entry in gpus:
+            use = "Automatic uses it" if entry["hardware"] else "only the GPU choice uses it"
+            column.label(text=f"GPU: {describe(entry)}, {use}", icon="CHECKMARK" if entry["hardware"] else "INFO")
 
 
 def get():
     return bpy.context.preferences.addons[__package__].preferences
+
+
+def backend() -> str:
+    """The chosen backend, as `matcap_native.bake`'s `backend` names it."""
+    return BACKENDS[get().backend]
+
+
+def warm_up() -> None:
+    """Open the chosen backend's GPU device on a thread ahead of the first bake, in an
+    interactive session (a batch run opens it when it first bakes). Called at registration,
+    when the preferences exist. (Not from a timer: Blender 4.2 crashes at exit in background
+    mode over a timer that never ran.)"""
+    addon = bpy.context.preferences.addons.get(__package__)
+    if addon is not None and not bpy.app.background:
+        matcap_native.warm_up(BACKENDS[addon.preferences.backend])
 
 
 def output_folder() -> str:

@@ -16,6 +16,7 @@ import matcap_native
 from bl_operators.presets import AddPresetBase
 
 from . import bake_service, changes, files, operators, preview, recipe_convert, studio
+from .native_errors import NATIVE_ERRORS
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -103,7 +104,7 @@ def thumbnails(paths: list[str], shape: str) -> dict:
             if not mesh_made:
                 try:
                     mesh = preview.preview_mesh(shape)
-                except (ValueError, OSError):
+                except NATIVE_ERRORS:
                     mesh = None  # an active mesh that will not draw: the bare matcaps
                 mesh_made = True
             icon = _thumbnails.get(path) or _thumbnails.new(path)
@@ -112,7 +113,7 @@ def thumbnails(paths: list[str], shape: str) -> dict:
                 result = matcap_native.bake({**recipe, "size": THUMBNAIL_SIZE, "samples": preview.SAMPLES})
                 preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE)
                 _drawn[path] = ((version, shown_on), True)
-            except (ValueError, OSError):
+            except NATIVE_ERRORS:
                 _drawn[path] = ((version, shown_on), False)
         shown[path] = _thumbnails[path] if _drawn[path][1] else None
     return shown

@@ -12,7 +12,8 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, mesh_arrays, studio
+from . import bake_service, changes, mesh_arrays, preferences, studio
+from .native_errors import NATIVE_ERRORS
 
 SIZE = 256
 SAMPLES = 2  # 256² × 2×2: 3 ms plain, 6 ms textured (2 cores), on the speed/error front (docs/conventions.md)
@@ -64,7 +65,9 @@ def draw_icon(icon, result, mesh, size: int) -> None:
         rgba[..., :3] = linear
     else:
         view, projection = matcap_native.frame(mesh, (size, size))
-        rgba = matcap_native.render_preview(mesh, result, view, projection, size=(size, size), samples=SAMPLES)
+        rgba = matcap_native.render_preview(
+            mesh, result, view, projection, size=(size, size), samples=SAMPLES, backend=preferences.backend()
+        )
     rgba[..., :3] = matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3]))
     icon.image_size = (rgba.shape[1], rgba.shape[0])
     # foreach_set copies the buffer at once; assigning the array converts it value by value
@@ -108,7 +111,7 @@ def preview_mesh(shape: str):
 
 
 def show_bake(outcome) -> None:
-    """Show a finished bake, or the ValueError or OSError that came instead."""
+    """Show a finished bake, or the error that came instead."""
     global error
     if isinstance(outcome, Exception):
         error = str(outcome)
@@ -116,7 +119,7 @@ def show_bake(outcome) -> None:
         error = ""
         try:
             _show(outcome)
-        except (ValueError, OSError) as problem:
+        except NATIVE_ERRORS as problem:
             # The mesh shown on (the active object) would not draw.
             error = str(problem)
     studio.redraw_3d_views()

@@ -9,6 +9,7 @@ import matcap_native
 import numpy as np
 
 from . import bake_service, changes, mesh_arrays, operators, recipe_convert, scene_lights, studio
+from .native_errors import NATIVE_ERRORS
 
 
 def _image(name: str, rgba: np.ndarray):
@@ -44,7 +45,7 @@ class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
         settings = bake_service.settings_of(context.scene)
         try:
             rgba = matcap_native.paint(recipe_convert.painting(settings.painting, bpy.path.abspath))
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         image = _image(f"{settings.name} texture", rgba)
@@ -85,7 +86,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         if not studio.is_installed(settings.installed_name):
             try:
                 bake_service.bake_and_install(scene)
-            except (ValueError, OSError) as error:
+            except NATIVE_ERRORS as error:
                 self.report({"ERROR"}, str(error))
                 return {"CANCELLED"}
         shading = scene.display.shading
@@ -124,7 +125,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         installed and no render engine runs) into a float Image."""
         try:
             pixels = mesh_arrays.render_scene(scene, bake_service.bake_scene(scene))
-        except (ValueError, OSError) as error:
+        except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
         image = _image(f"{settings.name} preview render", pixels)

@@ -44,7 +44,7 @@ README = ROOT / "README.md"
 # What the README's speed line is written between; the rest of the README is left alone.
 README_MARKERS = ("<!-- speed -->", "<!-- /speed -->")
 # The code whose speed is measured: a report from a working tree that changed it says so.
-MEASURED_PATHS = ["native", "addon", "scripts", "Cargo.toml", "Cargo.lock", "Makefile"]
+MEASURED_PATHS = ["native", "shaders", "addon", "scripts", "Cargo.toml", "Cargo.lock", "Makefile"]
 # The headline: the default bake (adaptive) of the three-light recipe at this size, against a
 # Cycles render with this many samples.
 HEADLINE_SIZE, HEADLINE_CYCLES_SAMPLES = 512, 16
@@ -55,7 +55,8 @@ BLENDER_RUNS, BLENDER_SECONDS = 3, 20.0
 # Sections measured by other parts of the project: scripts/<module>.py with a `measure()`
 # returning markdown, a list of rows (dicts, one column per key) or a dict (figure → value).
 HOOKS = [("api_speed", "Issue 9's cases through the Python API"), ("live_rate", "The live viewport"),
-         ("export_rss", "Streamed exports: memory"), ("preview_speed", "Previews on meshes (issue 10)")]
+         ("export_rss", "Streamed exports: memory"), ("preview_speed", "Previews on meshes (issue 10)"),
+         ("gpu_speed", "The GPU path against the CPU's (issue 12)")]
 
 
 def main() -> None:

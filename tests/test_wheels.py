@@ -33,7 +33,11 @@ EXPECTED = {
 # The libraries a wheel may link besides Python: what every system of its platform has.
 LINUX_SYSTEM = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "librt.so.1", "libgcc_s.so.1",
                 "ld-linux-x86-64.so.2", "ld-linux-aarch64.so.1"}
-WINDOWS_SYSTEM = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "advapi32.dll", "ws2_32.dll", "userenv.dll"}
+# The GPU path (wgpu's DirectX 12 and Vulkan back ends) adds DXGI, the device set-up API and
+# two of Windows' core DLLs, all on every Windows since 7; d3d12.dll and the Vulkan loader are
+# opened at run time, so a machine without them bakes on the CPU.
+WINDOWS_SYSTEM = {"kernel32.dll", "ntdll.dll", "bcryptprimitives.dll", "advapi32.dll", "ws2_32.dll", "userenv.dll",
+                  "dxgi.dll", "setupapi.dll", "user32.dll", "oleaut32.dll"}
 MACOS_SYSTEM = {"/usr/lib/libSystem.B.dylib", "/usr/lib/libiconv.2.dylib", "/usr/lib/libcharset.1.dylib"}
 
 

@@ -6,7 +6,8 @@ given as an array, a set, bytes, a container inside itself or nesting deeper tha
 is refused. Validation errors raise ValueError whose message starts with the field path
 (``lights[2].direction: must be non-zero``); file errors raise the OSError subclass of the
 system's error (FileNotFoundError, PermissionError, ...; ``errno`` and ``filename`` set), and
-FileExistsError when a file would be replaced without ``overwrite=True``.
+FileExistsError when a file would be replaced without ``overwrite=True``; a backend that
+cannot be had here (``backend="gpu"`` without an adapter) raises RuntimeError.
 """
 
 from os import PathLike
@@ -36,6 +37,9 @@ class BakeResult:
     @property
     def combined(self) -> npt.NDArray[np.float32]:
         """diffuse + specular."""
+    @property
+    def backend(self) -> str:
+        """Who made it: "cpu", "cpu (why not the GPU)" or "gpu: adapter (type, api)"."""
     def save(self, path: str | PathLike[str], format: Format = "png", overwrite: bool = False) -> None:
         """Write atomically as "png" (8-bit sRGB), "png16", "exr" (linear combined) or "exr2"
         (Blender's two-pass diffuse + specular, half float)."""
@@ -55,13 +59,37 @@ class Texture:
     @property
     def height(self) -> int: ...
 
+Backend = Literal["auto", "gpu", "cpu"]
+
 def bake(
-    recipe: Mapping[str, Any] | str, texture: Texture | npt.NDArray[np.float32] | None = None, texture_srgb: bool = False
+    recipe: Mapping[str, Any] | str,
+    texture: Texture | npt.NDArray[np.float32] | None = None,
+    texture_srgb: bool = False,
+    backend: Backend = "auto",
 ) -> BakeResult:
     """Validate and bake a recipe; the GIL is released while baking. ``texture`` (a
     ``Texture``, or a float32 array decoded for this bake only: linear light, or sRGB-encoded
     values in [0, 1] with ``texture_srgb``) replaces the recipe's own texture. Files named in
-    the recipe are decoded once while unchanged."""
+    the recipe are decoded once while unchanged. ``backend``: "auto" (a hardware GPU for jobs
+    large enough to gain, else the CPU; never a software adapter), "gpu" (any adapter,
+    RuntimeError where there is none or it fails) or "cpu". On the GPU an adaptive recipe is
+    baked at a fixed 16×16. The result's ``backend`` says who made it."""
+
+class BackendInfo(TypedDict):
+    backend: Literal["cpu", "gpu"]
+    name: str
+    type: Literal["cpu", "discrete", "integrated", "virtual", "other"]
+    driver: str
+    api: str
+    hardware: bool
+
+def backends() -> list[BackendInfo]:
+    """What can bake here: the CPU, then each GPU adapter found ("type" "cpu" for software
+    adapters such as lavapipe, which only "gpu" uses; "hardware" says whether "auto" may)."""
+
+def warm_up(backend: Backend = "auto") -> None:
+    """Start opening the GPU device ``backend`` would use on a thread of its own, so that the
+    first GPU bake does not wait for it; returns at once."""
 
 def bake_to_file(
     recipe: Mapping[str, Any] | str,
@@ -149,10 +177,14 @@ def render_preview(
     background: tuple[float, float, float, float] = (0.05, 0.05, 0.05, 1.0),
     flip: bool = False,
     samples: int = 1,
-) -> npt.NDArray[np.float32]:
-    """Draw meshes with a matcap as Blender's Workbench does (docs/preview.md), on the CPU with
-    no GL context: float32 (height, width, 4), linear, straight alpha, row 0 = top. ``matcap``
-    is a bake or a PNG / EXR / Blender two-pass EXR file; ``view`` maps world → camera and
+    backend: Backend = "auto",
+    report_backend: bool = False,
+) -> npt.NDArray[np.float32] | tuple[npt.NDArray[np.float32], str]:
+    """Draw meshes with a matcap as Blender's Workbench does (docs/preview.md), with no GL
+    context, on ``backend`` (as for ``bake``; "auto" takes a hardware GPU for pictures of at
+    least 2²⁰ samples): float32 (height, width, 4), linear, straight alpha, row 0 = top; with
+    ``report_backend``, (that, who drew it, as ``BakeResult.backend`` says it). ``matcap`` is a
+    bake or a PNG / EXR / Blender two-pass EXR file; ``view`` maps world → camera and
     ``projection`` camera → OpenGL clip (as ``Object.calc_matrix_camera`` returns it);
     ``samples`` sub-samples per axis (1 to 8) anti-alias. ``base_color`` is for entries without
     their own. Save with ``save_image``."""

@@ -1,6 +1,6 @@
 //! The one error type of the core. The Python binding converts it in one place:
 //! `Invalid` → ValueError, `Exists` → FileExistsError, `File` → OSError (the subclass its
-//! `errno` selects: FileNotFoundError, PermissionError, ...).
+//! `errno` selects: FileNotFoundError, PermissionError, ...), `Unavailable` → RuntimeError.
 
 use std::path::{Path, PathBuf};
 
@@ -18,6 +18,10 @@ pub enum Error {
     /// The output file exists and the caller did not ask to overwrite it.
     #[error("{}: already exists (pass overwrite=True to replace it)", path.display())]
     Exists { path: PathBuf },
+    /// What the caller asked for (`field`, e.g. `backend`) cannot be had on this machine: no
+    /// GPU adapter, a lost device, a job over the adapter's limits.
+    #[error("{field}: {message}")]
+    Unavailable { field: String, message: String },
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
@@ -25,6 +29,10 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Invalid { field: field.into(), message: message.into() }
+    }
+
+    pub fn unavailable(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Unavailable { field: field.into(), message: message.into() }
     }
 
     /// A file whose content (or name) is at fault.

@@ -2,12 +2,15 @@
 //! meshes. No Python here: the PyO3 module
 //! in `native/python` only converts types and errors.
 
+pub mod backend;
 pub mod bake;
 pub mod colour;
 pub mod error;
 pub mod file_cache;
 pub mod files;
 pub mod geometry;
+#[cfg(feature = "gpu")]
+mod gpu;
 mod lanes;
 mod objects;
 pub mod paint;
@@ -20,6 +23,7 @@ pub mod shading;
 pub mod texture;
 mod validate;
 
+pub use backend::{bake_on, render_on, Backend, MadeBy};
 pub use bake::{bake, bake_rows, bake_with_texture, Band, Matcap};
 pub use error::{Error, Result};
 pub use recipe::Recipe;

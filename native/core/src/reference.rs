@@ -68,6 +68,30 @@ fn stats(image: &[f32], reference: &[f64], size: usize, map: impl Fn(f64) -> f64
     ErrorStats { rmse, max: *diffs.last().unwrap(), p99 }
 }
 
+/// A UV sphere of radius `r` at `centre`, `rings` × 2·`rings` quads (4·`rings`² triangles),
+/// smooth normals: the meshes of the GPU preview's tests and benchmark.
+pub fn uv_sphere(rings: u32, r: f32, centre: [f32; 3]) -> crate::preview::Mesh {
+    let (mut positions, mut normals, mut indices) = (Vec::new(), Vec::new(), Vec::new());
+    let segments = rings * 2;
+    for i in 0..=rings {
+        let theta = std::f32::consts::PI * i as f32 / rings as f32;
+        for j in 0..=segments {
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            let n = [theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()];
+            normals.push(n);
+            positions.push([centre[0] + r * n[0], centre[1] + r * n[1], centre[2] + r * n[2]]);
+        }
+    }
+    for i in 0..rings {
+        for j in 0..segments {
+            let (a, b) = (i * (segments + 1) + j, (i + 1) * (segments + 1) + j);
+            indices.push([a, b, a + 1]);
+            indices.push([a + 1, b, b + 1]);
+        }
+    }
+    crate::preview::Mesh::new("mesh", positions, Some(normals), indices).unwrap()
+}
+
 /// The fixed recipes every mode is reported on (conventions §6).
 pub mod recipes {
     use crate::recipe::{Light, Material, Recipe};
@@ -108,6 +132,76 @@ pub mod recipes {
         }
     }
 
+    fn one_light(light: Light, shininess: f64) -> Recipe {
+        Recipe {
+            material: Material { shininess, ks: 1.0, ..Material::default() },
+            lights: vec![light],
+            ..Recipe::default()
+        }
+    }
+
+    /// The reference set and the hard cases (rim, poles, seam, light behind, shininess 0 and
+    /// 10⁴, HDR, point light on and inside the surface, 16 lights), by name, at 512², the
+    /// default mode: each recipe, and whether it is baked on `checker_texture`. Every mode
+    /// and backend is held to its bound on all of them.
+    pub const CASES: [&str; 15] = [
+        "plain",
+        "checker",
+        "high shininess",
+        "three lights",
+        "three lights, checker",
+        "HDR",
+        "light behind",
+        "shininess 0",
+        "shininess 1e4",
+        "point light on the surface",
+        "point light inside",
+        "point light near the rim",
+        "poles",
+        "seam",
+        "16 lights",
+    ];
+
+    /// The case `name` of `CASES`.
+    pub fn case(name: &str) -> (Recipe, bool) {
+        match name {
+            "plain" => (plain(), false),
+            "checker" => (plain(), true),
+            "high shininess" => (high_shininess(), false),
+            "three lights" => (three_lights(), false),
+            "three lights, checker" => (three_lights(), true),
+            "HDR" => (hdr(), false),
+            "light behind" => (one_light(Light::directional([0.0, 0.3, -1.0], [1.0; 3], 1.0), 30.0), false),
+            "shininess 0" => (one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 1.0), 0.0), false),
+            "shininess 1e4" => (one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 3.0), 1e4), false),
+            "point light on the surface" => (one_light(Light::point([0.6, 0.0, 0.8], [1.0; 3], 1.0), 50.0), false),
+            "point light inside" => (one_light(Light::point([0.1, 0.2, 0.3], [1.0; 3], 1.0), 50.0), false),
+            "point light near the rim" => (one_light(Light::point([0.9, 0.3, 0.6], [1.0; 3], 2.0), 80.0), false),
+            "poles" => (Recipe { rotation: [-90.0, 0.0, 0.0], ..plain() }, true),
+            "seam" => (Recipe { rotation: [0.0, 180.0, 0.0], ..plain() }, true),
+            "16 lights" => (sixteen_lights(), false),
+            _ => panic!("no case {name:?}"),
+        }
+    }
+
+    /// The most lights a recipe may have, all around the sphere, points and directions, some
+    /// behind it.
+    pub fn sixteen_lights() -> Recipe {
+        let lights = (0..16)
+            .map(|i| {
+                let a = i as f64 * 2.399963; // the golden angle: spread without a pattern
+                let (x, y, z) = (a.cos() * 0.8, a.sin() * 0.8, 1.0 - i as f64 / 8.0);
+                let colour = [0.3 + (i % 3) as f64 * 0.3, 0.4 + (i % 2) as f64 * 0.4, 1.0 - (i % 4) as f64 * 0.2];
+                if i % 2 == 0 {
+                    Light::directional([x, y, z], colour, 0.3)
+                } else {
+                    Light::point([x * 2.0, y * 2.0, z + 0.5], colour, 0.4)
+                }
+            })
+            .collect();
+        Recipe { material: Material { shininess: 60.0, ..Material::default() }, lights, ..Recipe::default() }
+    }
+
     /// Intensities far above 1, as HDR studio matcaps have.
     pub fn hdr() -> Recipe {
         Recipe {
@@ -125,7 +219,7 @@ pub mod recipes {
 mod tests {
     use super::*;
     use crate::bake_with_texture;
-    use crate::recipe::{Light, Material, Samples};
+    use crate::recipe::Samples;
 
     /// Fixed 4×4 (f32, 512²) against the reference (RMSE ≤ 0.5, p99 ≤ 2 in 8-bit sRGB steps).
     /// The checker's worst pixels are at the rim, where the texture is squeezed past what 4×4
@@ -162,40 +256,40 @@ mod tests {
         assert!(e.rmse <= 0.25 && e.p99 <= 1.0, "rmse {:.3} p99 {:.3} (max {:.3})", e.rmse, e.p99, e.max);
     }
 
-    fn one_light(light: Light, shininess: f64) -> Recipe {
-        Recipe {
-            material: Material { shininess, ks: 1.0, ..Material::default() },
-            lights: vec![light],
-            ..Recipe::default()
-        }
-    }
-
     /// One test per case, so that each under-sampled case fails by name.
     macro_rules! adaptive_cases {
-        ($($name:ident: $recipe:expr, $textured:expr;)*) => {$(
+        ($($name:ident: $case:expr;)*) => {$(
             #[test]
             fn $name() {
                 let checker = recipes::checker_texture();
-                assert_adaptive_within_bounds($recipe, $textured.then_some(&checker));
+                let (recipe, textured) = recipes::case($case);
+                assert_adaptive_within_bounds(recipe, textured.then_some(&checker));
             }
         )*};
     }
 
     adaptive_cases! {
-        adaptive_plain: recipes::plain(), false;
-        adaptive_checker: recipes::plain(), true;
-        adaptive_high_shininess: recipes::high_shininess(), false;
-        adaptive_three_lights: recipes::three_lights(), false;
-        adaptive_three_lights_textured: recipes::three_lights(), true;
-        adaptive_hdr: recipes::hdr(), false;
-        adaptive_light_behind: one_light(Light::directional([0.0, 0.3, -1.0], [1.0; 3], 1.0), 30.0), false;
-        adaptive_shininess_zero: one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 1.0), 0.0), false;
-        adaptive_shininess_1e4: one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 3.0), 1e4), false;
-        adaptive_point_light_on_the_surface: one_light(Light::point([0.6, 0.0, 0.8], [1.0; 3], 1.0), 50.0), false;
-        adaptive_point_light_inside: one_light(Light::point([0.1, 0.2, 0.3], [1.0; 3], 1.0), 50.0), false;
-        adaptive_point_light_near_the_rim: one_light(Light::point([0.9, 0.3, 0.6], [1.0; 3], 2.0), 80.0), false;
-        adaptive_poles: Recipe { rotation: [-90.0, 0.0, 0.0], ..recipes::plain() }, true;
-        adaptive_seam: Recipe { rotation: [0.0, 180.0, 0.0], ..recipes::plain() }, true;
+        adaptive_plain: "plain";
+        adaptive_checker: "checker";
+        adaptive_high_shininess: "high shininess";
+        adaptive_three_lights: "three lights";
+        adaptive_three_lights_textured: "three lights, checker";
+        adaptive_hdr: "HDR";
+        adaptive_light_behind: "light behind";
+        adaptive_shininess_zero: "shininess 0";
+        adaptive_shininess_1e4: "shininess 1e4";
+        adaptive_point_light_on_the_surface: "point light on the surface";
+        adaptive_point_light_inside: "point light inside";
+        adaptive_point_light_near_the_rim: "point light near the rim";
+        adaptive_poles: "poles";
+        adaptive_seam: "seam";
+        adaptive_sixteen_lights: "16 lights";
+    }
+
+    #[test]
+    fn every_case_is_tested_by_name() {
+        // (The macro's list and `recipes::CASES` must not drift apart.)
+        assert_eq!(recipes::CASES.len(), 15);
     }
 
     /// A painted texture: soft gradient circles, Gouraud triangles and sharp points (smooth

@@ -10,7 +10,7 @@ use crate::recipe::{LightKind, Recipe, DEFAULT_DIRECTION, DEFAULT_POSITION};
 const DEGENERATE: f64 = 1e-6;
 
 #[derive(Clone, Copy, Debug)]
-enum Source<T> {
+pub(crate) enum Source<T> {
     /// Unit vector towards the light.
     Towards(V3<T>),
     Position(V3<T>),
@@ -37,14 +37,14 @@ impl<T: Real> PreparedLight<T> {
 }
 
 #[derive(Clone, Copy, Debug)]
-struct PreparedLight<T> {
-    source: Source<T>,
+pub(crate) struct PreparedLight<T> {
+    pub source: Source<T>,
     /// kd · material.diffuse ⊙ colour · intensity.
-    diffuse: V3<T>,
+    pub diffuse: V3<T>,
     /// ks · material.specular ⊙ colour · intensity.
-    specular: V3<T>,
+    pub specular: V3<T>,
     /// Below this N·H the highlight adds less than `NEGLIGIBLE` to any channel: skip `powf`.
-    n_dot_h_cutoff: T,
+    pub n_dot_h_cutoff: T,
 }
 
 /// Linear light this far below any channel's value is dropped (far under half-float's and
@@ -55,9 +55,9 @@ const NEGLIGIBLE: f64 = 1e-7;
 #[derive(Clone, Debug)]
 pub struct Lighting<T> {
     /// ka · material.ambient ⊙ ambient_light.
-    ambient: V3<T>,
-    shininess: T,
-    lights: Vec<PreparedLight<T>>,
+    pub(crate) ambient: V3<T>,
+    pub(crate) shininess: T,
+    pub(crate) lights: Vec<PreparedLight<T>>,
 }
 
 /// The two light terms at one normal: what the texture tints and what it does not.

@@ -7,10 +7,10 @@ use std::sync::Arc;
 use matcap_core::files::{self, Format, ImageRef, Passes};
 use matcap_core::paint::PaintSpec;
 use matcap_core::texture::{Encoding, Texture};
-use matcap_core::{At, Error, Recipe};
+use matcap_core::{bake_on, At, Backend, Error, Recipe};
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileExistsError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileExistsError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{
     PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PyMemoryView, PySequence,
@@ -31,6 +31,7 @@ fn to_py(e: Error) -> PyErr {
             PyOSError::new_err((errno, message, path.into_os_string()))
         }
         Error::File { errno: None, .. } => PyOSError::new_err(e.to_string()),
+        Error::Unavailable { .. } => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
@@ -230,6 +231,9 @@ struct BakeResult {
     specular: Py<PyArray3<f32>>,
     #[pyo3(get)]
     combined: Py<PyArray3<f32>>,
+    /// Who made it: "cpu", "cpu (why not the GPU)" or "gpu: adapter (type, api)".
+    #[pyo3(get)]
+    backend: String,
 }
 
 fn read_only_array(py: Python<'_>, size: usize, data: Vec<f32>) -> PyResult<Py<PyArray3<f32>>> {
@@ -341,24 +345,29 @@ fn texture_argument(texture: Option<&Bound<'_, PyAny>>, texture_srgb: bool) -> P
     }
 }
 
-/// Bake a recipe (dict or JSON string); the GIL is released while baking. `texture`, a
-/// `Texture` or a float32 (height, width, 3 or 4) array with row 0 = the top, replaces the
-/// recipe's own; an array is linear light, or sRGB-encoded values in [0, 1] with
-/// `texture_srgb`, and is decoded for this bake only.
+/// Bake a recipe (dict or JSON string) on `backend` ("auto", "gpu" or "cpu"); the GIL is
+/// released while baking. `texture`, a `Texture` or a float32 (height, width, 3 or 4) array
+/// with row 0 = the top, replaces the recipe's own; an array is linear light, or
+/// sRGB-encoded values in [0, 1] with `texture_srgb`, and is decoded for this bake only.
 #[pyfunction]
-#[pyo3(signature = (recipe, texture = None, texture_srgb = false))]
+#[pyo3(signature = (recipe, texture = None, texture_srgb = false, backend = "auto"))]
 fn bake(
     py: Python<'_>,
     recipe: &Bound<'_, PyAny>,
     texture: Option<&Bound<'_, PyAny>>,
     texture_srgb: bool,
+    backend: &str,
 ) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
+    let backend: Backend = backend.parse().map_err(to_py)?;
     let texture = texture_argument(texture, texture_srgb)?;
-    let m = py
-        .detach(|| match &texture {
-            Some(texture) => Ok(matcap_core::bake_with_texture(&recipe, Some(texture))),
-            None => matcap_core::bake(&recipe),
+    let (m, made_by) = py
+        .detach(|| {
+            let texture = match texture {
+                Some(texture) => Some(texture),
+                None => matcap_core::bake::load_texture(&recipe)?,
+            };
+            bake_on(&recipe, texture.as_deref(), backend)
         })
         .map_err(to_py)?;
     Ok(BakeResult {
@@ -366,7 +375,44 @@ fn bake(
         diffuse: read_only_array(py, m.size, m.diffuse)?,
         specular: read_only_array(py, m.size, m.specular)?,
         combined: read_only_array(py, m.size, m.combined)?,
+        backend: made_by.to_string(),
     })
+}
+
+/// What can bake here: the CPU, then each GPU adapter found, as dicts with "backend" ("cpu"
+/// or "gpu"), "name", "type" ("cpu" for the CPU and for software adapters, else "discrete",
+/// "integrated", "virtual" or "other"), "driver", "api" and "hardware" (whether "auto" may
+/// use it). The GIL is released while adapters are searched for.
+#[pyfunction]
+fn backends<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    let adapters = py.detach(matcap_core::backend::adapters);
+    let list = PyList::empty(py);
+    let cpu = PyDict::new(py);
+    for (key, value) in [("backend", "cpu"), ("name", "CPU"), ("type", "cpu"), ("driver", ""), ("api", "")] {
+        cpu.set_item(key, value)?;
+    }
+    cpu.set_item("hardware", true)?;
+    list.append(cpu)?;
+    for adapter in adapters {
+        let entry = PyDict::new(py);
+        entry.set_item("backend", "gpu")?;
+        entry.set_item("name", &adapter.name)?;
+        entry.set_item("type", adapter.kind)?;
+        entry.set_item("driver", &adapter.driver)?;
+        entry.set_item("api", &adapter.api)?;
+        entry.set_item("hardware", adapter.is_hardware())?;
+        list.append(entry)?;
+    }
+    Ok(list)
+}
+
+/// Start opening the GPU device `backend` would use, on a thread of its own, so that the
+/// first GPU bake does not wait for it. Returns at once.
+#[pyfunction]
+#[pyo3(signature = (backend = "auto"))]
+fn warm_up(backend: &str) -> PyResult<()> {
+    matcap_core::backend::warm_up(backend.parse().map_err(to_py)?);
+    Ok(())
 }
 
 /// Bake a recipe straight into a file, a band of rows at a time, so that its whole float
@@ -465,6 +511,8 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<preview::PyMesh>()?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;
+    m.add_function(wrap_pyfunction!(backends, m)?)?;
+    m.add_function(wrap_pyfunction!(warm_up, m)?)?;
     m.add_function(wrap_pyfunction!(paint, m)?)?;
     m.add_function(wrap_pyfunction!(save_image, m)?)?;
     m.add_function(wrap_pyfunction!(linear_to_srgb, m)?)?;

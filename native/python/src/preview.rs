@@ -235,13 +235,14 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
     py.detach(|| matcap_core::file_cache::matcap(&path)).map_err(to_py)
 }
 
-/// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on the CPU:
-/// float32 (height, width, 4), linear, straight alpha, row 0 = the top. `view` (world →
+/// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on `backend`
+/// ("auto", "gpu" or "cpu", as for `bake`): float32 (height, width, 4), linear, straight
+/// alpha, row 0 = the top; with `report_backend`, (that, who drew it). `view` (world →
 /// camera) and `projection` (camera → OpenGL clip, as `Object.calc_matrix_camera` returns
 /// it) are row-major 4×4s. The GIL is released while drawing.
 #[pyfunction]
 #[pyo3(signature = (meshes, matcap, view, projection, size = (512, 512), base_color = (0.8, 0.8, 0.8),
-    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1))]
+    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1, backend = "auto", report_backend = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_preview<'py>(
     py: Python<'py>,
@@ -254,23 +255,30 @@ pub fn render_preview<'py>(
     background: (f32, f32, f32, f32),
     flip: bool,
     samples: usize,
-) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    backend: &str,
+    report_backend: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let backend: matcap_core::Backend = backend.parse().map_err(to_py)?;
     let scene = scene_of(py, meshes)?;
     let camera = Camera::new(matrix_of("view", view)?, matrix_of("projection", projection)?).map_err(to_py)?;
     let matcap = matcap_of(py, matcap)?;
     let default_colour = default_colour_of(base_color)?;
     let settings = settings_of(size, background, flip, samples);
-    let image = py
+    let (image, made_by) = py
         .detach(|| {
             let objects: Vec<Object> = scene
                 .iter()
                 .map(|o| Object { mesh: &o.mesh, matrix: o.matrix, base_color: o.base_color.unwrap_or(default_colour) })
                 .collect();
-            preview::render(&objects, &matcap, &camera, &settings)
+            matcap_core::render_on(&objects, &matcap, &camera, &settings, backend)
         })
         .map_err(to_py)?;
     let array = Array3::from_shape_vec((image.height, image.width, 4), image.rgba).expect("height·width·4 floats");
-    Ok(PyArray3::from_owned_array(py, array))
+    let array = PyArray3::from_owned_array(py, array).into_any();
+    if report_backend {
+        return Ok((array, made_by.to_string()).into_pyobject(py)?.into_any());
+    }
+    Ok(array)
 }
 
 /// The base colour of meshes without their own, checked here: the core checks the colours of

@@ -79,13 +79,7 @@ struct Triangle {
 
 /// Render `objects` with `matcap` from `camera`.
 pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, settings: &Settings) -> Result<Image> {
-    check_settings(settings)?;
-    for (i, o) in objects.iter().enumerate() {
-        check_colour(&format!("meshes[{i}].base_color"), &o.base_color)?;
-        if !o.matrix.is_finite() || o.matrix.determinant() == 0.0 {
-            return Err(Error::invalid(format!("meshes[{i}].matrix"), "must be finite and invertible"));
-        }
-    }
+    check(objects, camera, settings)?;
     let s = settings.samples;
     let (width, height) = (settings.width * s, settings.height * s);
     let (vertices, triangles) = set_up(objects, camera, width, height)?;
@@ -108,6 +102,19 @@ pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, setting
         },
     );
     Ok(Image { width: settings.width, height: settings.height, rgba })
+}
+
+/// Everything `render` checks before drawing (the GPU's twin checks the same).
+pub(crate) fn check(objects: &[Object], camera: &Camera, settings: &Settings) -> Result<()> {
+    check_settings(settings)?;
+    for (i, o) in objects.iter().enumerate() {
+        check_colour(&format!("meshes[{i}].base_color"), &o.base_color)?;
+        if !o.matrix.is_finite() || o.matrix.determinant() == 0.0 {
+            return Err(Error::invalid(format!("meshes[{i}].matrix"), "must be finite and invertible"));
+        }
+        transforms(o, camera, i)?;
+    }
+    Ok(())
 }
 
 fn check_settings(settings: &Settings) -> Result<()> {
@@ -220,13 +227,7 @@ fn transform(
     screen: &Screen,
     out: &mut Vec<ScreenVertex>,
 ) -> Result<()> {
-    let model_view = camera.view * object.matrix;
-    // Normals go through the inverse transpose, so that non-uniform scale keeps them normal.
-    let linear = Mat3::from_mat4(model_view);
-    if linear.determinant() == 0.0 || !linear.determinant().is_finite() {
-        return Err(Error::invalid(format!("meshes[{index}].matrix"), "with the view, maps the mesh flat"));
-    }
-    let normal_matrix = linear.inverse().transpose();
+    let (model_view, normal_matrix) = transforms(object, camera, index)?;
     let mesh = object.mesh;
     // Blender hands the GPU each corner normal packed to 10 bits a component (GPU_COMP_I10,
     // the fraction truncated); drawn the same, a detailed matcap matches Workbench on a
@@ -239,6 +240,17 @@ fn transform(
         screen.vertex(view, (normal_matrix * packed(n)).normalize_or_zero())
     }));
     Ok(())
+}
+
+/// Object `index`'s model-view matrix and the normal matrix: the inverse transpose of its
+/// upper 3×3, so that non-uniform scale keeps normals normal.
+pub(crate) fn transforms(object: &Object, camera: &Camera, index: usize) -> Result<(Mat4, Mat3)> {
+    let model_view = camera.view * object.matrix;
+    let linear = Mat3::from_mat4(model_view);
+    if linear.determinant() == 0.0 || !linear.determinant().is_finite() {
+        return Err(Error::invalid(format!("meshes[{index}].matrix"), "with the view, maps the mesh flat"));
+    }
+    Ok((model_view, linear.inverse().transpose()))
 }
 
 /// Triangle `corners`, some corner outside the near plane (z ≥ −w) or w ≥ `MIN_W`, clipped as
@@ -467,7 +479,7 @@ pub(crate) fn matcap_uv(i: Vec3, n: Vec3, flip: bool) -> (f32, f32) {
 
 /// Average each `s`×`s` block of a band's samples (premultiplied, so that a pixel half over a
 /// transparent background is half as opaque) into its output rows `out`.
-fn resolve(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [f32]) {
+pub(crate) fn resolve(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [f32]) {
     let out_width = width / s;
     let weight = 1.0 / (s * s) as f32;
     for (p, pixel) in out.chunks_exact_mut(4).enumerate() {

@@ -1,0 +1,79 @@
+//! The GPU path (wgpu): the bake's and the mesh preview's kernels (shaders/bake.wgsl,
+//! shaders/preview.wgsl) on one shared device. Every kernel has a CPU twin that tests hold
+//! it to (docs/gpu.md).
+
+mod bake;
+mod device;
+mod preview;
+
+pub(crate) use device::{adapters, warm_up};
+
+use crate::backend::{Adapter, Backend};
+use crate::bake::Matcap;
+use crate::preview::{Camera, Image, MatcapImage, Object, Settings};
+use crate::recipe::{Recipe, Samples};
+use crate::texture::Texture;
+
+/// Sub-samples per axis the GPU gives an adaptive recipe: the adaptive bake's own cap, where
+/// fixed sampling meets adaptive's accuracy bound at every size (a GPU has the throughput
+/// for it, and no per-pixel decisions to diverge on).
+pub(crate) const ADAPTIVE_ON_GPU: u32 = 16;
+
+/// Below this many sub-samples (of a bake, or samples of a preview) `Auto` takes the CPU,
+/// which answers small jobs (the live preview's 256² at 2×2) before a GPU's upload and
+/// read-back would (docs/gpu.md).
+const AUTO_MIN_SUB_SAMPLES: u64 = 1 << 20;
+
+/// Bake a validated recipe on the GPU that `backend` (`Auto` or `Gpu`) picks: the result and
+/// the adapter; None where `Auto` leaves the job to the CPU (no hardware GPU, or a job too
+/// small to gain); an error message where the GPU failed or cannot take the job.
+pub(crate) fn bake(
+    recipe: &Recipe,
+    texture: Option<&Texture>,
+    backend: Backend,
+) -> Result<Option<(Matcap, Adapter)>, String> {
+    let k = match recipe.samples {
+        Samples::Fixed(k) => k,
+        Samples::Adaptive => ADAPTIVE_ON_GPU,
+    };
+    let sub_samples = (recipe.size as u64).pow(2) * (k as u64).pow(2);
+    if backend == Backend::Auto && sub_samples < AUTO_MIN_SUB_SAMPLES {
+        return Ok(None);
+    }
+    on_device(backend, |gpu| bake::bake(gpu, recipe, texture, k))
+}
+
+/// Render a checked preview (`preview::render::check`) on the GPU that `backend` picks, as
+/// `bake` does.
+pub(crate) fn render(
+    objects: &[Object],
+    matcap: &MatcapImage,
+    camera: &Camera,
+    settings: &Settings,
+    backend: Backend,
+) -> Result<Option<(Image, Adapter)>, String> {
+    let samples = (settings.width * settings.height * settings.samples * settings.samples) as u64;
+    if backend == Backend::Auto && samples < AUTO_MIN_SUB_SAMPLES {
+        return Ok(None);
+    }
+    on_device(backend, |gpu| preview::render(gpu, objects, matcap, camera, settings))
+}
+
+/// `job` on `backend`'s device with the adapter that ran it; None where `Auto` has no
+/// hardware GPU.
+fn on_device<T>(
+    backend: Backend,
+    job: impl FnOnce(&device::Gpu) -> Result<T, String>,
+) -> Result<Option<(T, Adapter)>, String> {
+    // (A panic inside wgpu or a driver must not cross into Python or take Blender down.)
+    let run = || -> Result<Option<(T, Adapter)>, String> {
+        let Some(gpu) = device::device(backend)? else { return Ok(None) };
+        let done = job(&gpu).map_err(|e| format!("{}: {e}", gpu.adapter.name))?;
+        Ok(Some((done, gpu.adapter.clone())))
+    };
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
+        .unwrap_or_else(|_| Err("the GPU failed unexpectedly".to_owned()))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,275 @@
+//! The GPU bake against its CPU twin and against the f64 reference, on a software adapter in
+//! CI (lavapipe). With MATCAP_REQUIRE_GPU set (`make test` sets it) a missing adapter fails
+//! every test here; without it they say they were skipped.
+
+use std::sync::Arc;
+
+use super::bake::{bake_in_bands, band_rows, over_limits};
+use super::device::{device, Gpu};
+use super::*;
+use crate::backend::{bake_on, MadeBy};
+use crate::bake::bake_with_texture;
+use crate::reference::{bake_reference, recipes, srgb8_error};
+use crate::Recipe;
+
+/// The device the tests run on (any adapter), logged; None (with a message) only where no
+/// adapter is found and MATCAP_REQUIRE_GPU is unset.
+fn gpu() -> Option<Arc<Gpu>> {
+    match device(Backend::Gpu) {
+        Ok(Some(gpu)) => {
+            eprintln!(
+                "GPU tests on {} ({}, {}, {})",
+                gpu.adapter.name, gpu.adapter.kind, gpu.adapter.api, gpu.adapter.driver
+            );
+            Some(gpu)
+        }
+        Ok(None) => unreachable!("the Gpu choice opens any adapter or says why not"),
+        Err(e) if std::env::var_os("MATCAP_REQUIRE_GPU").is_some() => panic!("MATCAP_REQUIRE_GPU is set, but {e}"),
+        Err(e) => {
+            eprintln!("SKIPPED (set MATCAP_REQUIRE_GPU=1 to fail instead): {e}");
+            None
+        }
+    }
+}
+
+/// Every case of the reference set and the hard cases at `size`², `samples` a pixel.
+fn cases(size: u32, samples: Samples) -> impl Iterator<Item = (&'static str, Recipe, bool)> {
+    recipes::CASES.into_iter().map(move |name| {
+        let (recipe, textured) = recipes::case(name);
+        (name, Recipe { size, samples, ..recipe }, textured)
+    })
+}
+
+fn the_gpu_bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
+    let k = match recipe.samples {
+        Samples::Fixed(k) => k,
+        Samples::Adaptive => ADAPTIVE_ON_GPU,
+    };
+    let matcap = bake::bake(gpu, recipe, texture, k).unwrap_or_else(|e| panic!("{e}"));
+    let finite = matcap.diffuse.iter().chain(&matcap.specular).chain(&matcap.combined).all(|v| v.is_finite());
+    assert!(finite, "no NaN or Inf");
+    matcap
+}
+
+/// The kernel against its twin, the CPU's fixed 4×4 bake: RMSE ≤ 0.1 and max ≤ 2 (8-bit sRGB
+/// steps) on every case at 128².
+#[test]
+fn the_bake_kernel_matches_its_cpu_twin() {
+    let Some(gpu) = gpu() else { return };
+    let checker = recipes::checker_texture();
+    for (name, recipe, textured) in cases(128, Samples::Fixed(4)) {
+        let texture = textured.then_some(&checker);
+        let on_gpu = the_gpu_bake(&gpu, &recipe, texture);
+        let on_cpu = bake_with_texture(&recipe, texture);
+        for (pass, (g, c)) in [
+            ("diffuse", (&on_gpu.diffuse, &on_cpu.diffuse)),
+            ("specular", (&on_gpu.specular, &on_cpu.specular)),
+            ("combined", (&on_gpu.combined, &on_cpu.combined)),
+        ] {
+            let twin: Vec<f64> = c.iter().map(|v| *v as f64).collect();
+            let e = srgb8_error(g, &twin, 128);
+            eprintln!("{name}, {pass}: rmse {:.4} max {:.3} against the CPU", e.rmse, e.max);
+            assert!(e.rmse <= 0.1 && e.max <= 2.0, "{name}, {pass}: rmse {:.3} max {:.3}", e.rmse, e.max);
+        }
+    }
+}
+
+/// What the GPU gives an adaptive recipe (fixed `ADAPTIVE_ON_GPU`²) meets the CPU default's
+/// bound against the f64 reference, RMSE ≤ 0.25 and p99 ≤ 1.0, on every case: at 128², or at
+/// MATCAP_GPU_CHECK_SIZE (scripts/gpu_check.sh checks 512²).
+#[test]
+fn adaptive_on_the_gpu_meets_the_default_bound() {
+    let Some(gpu) = gpu() else { return };
+    let size = std::env::var("MATCAP_GPU_CHECK_SIZE").map_or(128, |s| s.parse().expect("a size"));
+    let checker = recipes::checker_texture();
+    for (name, recipe, textured) in cases(size, Samples::Adaptive) {
+        let texture = textured.then_some(&checker);
+        let on_gpu = the_gpu_bake(&gpu, &recipe, texture);
+        let e = srgb8_error(&on_gpu.combined, &bake_reference(&recipe, texture).combined, size as usize);
+        eprintln!("{name}: rmse {:.3} p99 {:.3} max {:.3} against the reference", e.rmse, e.p99, e.max);
+        assert!(e.rmse <= 0.25 && e.p99 <= 1.0, "{name}: rmse {:.3} p99 {:.3} (max {:.3})", e.rmse, e.p99, e.max);
+    }
+}
+
+/// A bake split into bands of rows is the same, bit for bit, as one band: the bands' rows and
+/// offsets line up.
+#[test]
+fn bands_join_without_a_seam() {
+    let Some(gpu) = gpu() else { return };
+    let checker = recipes::checker_texture();
+    let recipe =
+        Recipe { size: 61, samples: Samples::Fixed(3), rotation: [10.0, 40.0, 0.0], ..recipes::three_lights() };
+    let whole = bake_in_bands(&gpu, &recipe, Some(&checker), 3, 61).unwrap();
+    for rows in [1, 7, 60] {
+        assert_eq!(bake_in_bands(&gpu, &recipe, Some(&checker), 3, rows).unwrap(), whole, "{rows} rows a band");
+    }
+}
+
+#[test]
+fn one_pixel_and_no_lights_are_baked() {
+    let Some(gpu) = gpu() else { return };
+    let recipe = Recipe { size: 1, samples: Samples::Fixed(5), lights: vec![], ..Recipe::default() };
+    let on_gpu = the_gpu_bake(&gpu, &recipe, None);
+    let on_cpu = bake_with_texture(&recipe, None);
+    for (g, c) in on_gpu.combined.iter().zip(&on_cpu.combined) {
+        assert!((g - c).abs() <= 1e-5, "{g} vs {c}");
+    }
+}
+
+/// The backend choices on this machine: `Gpu` says which adapter made the result; `Auto`
+/// takes the CPU where there is no hardware GPU (a software one is never picked) or the job is
+/// small.
+#[test]
+fn the_choice_of_backend_is_honoured_and_reported() {
+    let Some(gpu) = gpu() else { return };
+    let recipe = Recipe { size: 64, samples: Samples::Fixed(2), ..recipes::three_lights() };
+    let (_, made_by) = bake_on(&recipe, None, Backend::Gpu).unwrap();
+    assert_eq!(made_by, MadeBy::Gpu(gpu.adapter.clone()));
+    assert!(made_by.to_string().starts_with("gpu: "), "{made_by}");
+    let (_, small) = bake_on(&recipe, None, Backend::Auto).unwrap();
+    assert_eq!(small, MadeBy::Cpu { reason: None }, "a 64² 2×2 bake is left to the CPU");
+    let large = Recipe { size: 512, samples: Samples::Fixed(4), ..recipe };
+    let (_, made_by) = bake_on(&large, None, Backend::Auto).unwrap();
+    let hardware = adapters().into_iter().find(|a| a.is_hardware());
+    match hardware {
+        None => assert_eq!(made_by, MadeBy::Cpu { reason: None }, "no hardware GPU here"),
+        Some(_) => assert!(matches!(made_by, MadeBy::Gpu(ref a) if a.is_hardware()), "{made_by}"),
+    }
+    assert!(adapters().contains(&gpu.adapter), "the adapter in use is listed");
+}
+
+/// Jobs over the adapter's buffers are refused with the reason (which `Auto` bakes on the CPU
+/// and reports), and bands shrink to fit the buffers and the work a dispatch may hold.
+#[test]
+fn limits_are_respected() {
+    let limits = wgpu::Limits { max_storage_buffer_binding_size: 1 << 20, ..wgpu::Limits::default() };
+    let small = Texture::new(4, 2, vec![[0.5; 3]; 8]).unwrap();
+    assert_eq!(over_limits(1024, Some(&small), &limits), None);
+    let wide = Texture::new(512, 256, vec![[0.5; 3]; 512 * 256]).unwrap();
+    let reason = over_limits(64, Some(&wide), &limits).expect("1.5 MB of texels over a 1 MB buffer");
+    assert!(reason.contains("512×256 texture") && reason.contains("limit of 1 MB"), "{reason}");
+    assert!(over_limits(1 << 16, None, &limits).is_some(), "a 65,536-pixel row is 1.5 MB");
+    // 1 MB holds 43 rows of 1024 pixels; 2^27 sub-samples hold 8 rows of 1024 at 128×128.
+    assert_eq!(band_rows(1024, 1, &limits), 42);
+    assert_eq!(band_rows(1024, 128, &limits), 8);
+    assert_eq!(band_rows(8, 1, &limits), 8);
+    // A preview's supersampled target must fit the adapter's textures.
+    use crate::preview::{MatcapImage, Object, Settings};
+    let mesh = crate::reference::uv_sphere(2, 1.0, [0.0; 3]);
+    let objects = [Object { mesh: &mesh, matrix: glam::Mat4::IDENTITY, base_color: [1.0; 3] }];
+    let matcap = MatcapImage::of_passes(4, &[0.5; 48], &[0.0; 48]);
+    let small = wgpu::Limits { max_texture_dimension_2d: 1024, ..wgpu::Limits::default() };
+    let settings = Settings { width: 600, height: 100, background: [0.0; 4], flip: false, samples: 1 };
+    assert_eq!(super::preview::over_limits(&objects, &matcap, &settings, &small), None);
+    let supersampled = Settings { samples: 2, ..settings };
+    let reason = super::preview::over_limits(&objects, &matcap, &supersampled, &small).expect("1200 > 1024");
+    assert!(reason.contains("1200-pixel side") && reason.contains("limit of 1024"), "{reason}");
+}
+
+/// The share of pixels whose every channel is within 1/255 of the CPU's, display-encoded
+/// (sRGB colour, alpha as it is).
+fn share_within_one_code(gpu: &crate::preview::Image, cpu: &crate::preview::Image) -> f64 {
+    let code = |v: f32| crate::colour::linear_to_srgb(v) * 255.0;
+    let close =
+        gpu.rgba.chunks_exact(4).zip(cpu.rgba.chunks_exact(4)).filter(|(g, c)| {
+            (0..3).all(|k| (code(g[k]) - code(c[k])).abs() <= 1.0) && (g[3] - c[3]).abs() * 255.0 <= 1.0
+        });
+    close.count() as f64 / (gpu.rgba.len() / 4) as f64
+}
+
+/// The preview kernel against its twin, the CPU renderer: at least 99.5 % of pixels within
+/// 1/255, on scenes that exercise each part: perspective and orthographic, supersampling,
+/// flip, a transparent background, overlapping objects (depth), non-uniform scale (the normal
+/// matrix), back faces, base colours, a one-pass matcap.
+#[test]
+fn the_preview_kernel_matches_its_cpu_twin() {
+    use crate::preview::{render, Camera, MatcapImage, Object, Settings};
+    use glam::{Mat4, Quat, Vec3};
+    let Some(gpu) = gpu() else { return };
+    let checker = recipes::checker_texture();
+    let baked =
+        bake_with_texture(&Recipe { size: 128, samples: Samples::Fixed(2), ..recipes::three_lights() }, Some(&checker));
+    let two_pass = MatcapImage::of_bake(&baked);
+    let one_pass = MatcapImage { specular: None, ..two_pass.clone() };
+    let sphere = crate::reference::uv_sphere(24, 1.0, [0.0; 3]);
+    let cube_ish = crate::reference::uv_sphere(3, 0.8, [0.0; 3]);
+    // Cut open: the inside (back faces) shows through.
+    let open =
+        crate::preview::Mesh { indices: sphere.indices[..sphere.indices.len() * 2 / 3].to_vec(), ..sphere.clone() };
+    let framed = Camera::frame(&sphere, 240, 180, Vec3::new(0.3, -1.0, 0.4)).unwrap();
+    // GL's orthographic projection of x in ±2, y in ±1.5, depth 0.1 to 20, by columns.
+    let (near, far) = (0.1, 20.0);
+    let ortho = [
+        0.5,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        1.0 / 1.5,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -2.0 / (far - near),
+        0.0,
+        0.0,
+        0.0,
+        -(far + near) / (far - near),
+        1.0,
+    ];
+    let orthographic = Camera::new(framed.view, Mat4::from_cols_array(&ortho)).unwrap();
+    let squashed = Mat4::from_scale_rotation_translation(
+        Vec3::new(1.6, 0.5, 0.9),
+        Quat::from_rotation_z(0.6),
+        Vec3::new(0.5, 0.2, 0.3),
+    );
+    let settings = |samples, flip, background| Settings { width: 240, height: 180, background, flip, samples };
+    let scenes: Vec<(&str, Vec<Object>, &MatcapImage, &Camera, Settings)> = vec![
+        (
+            "sphere, perspective",
+            vec![Object { mesh: &sphere, matrix: Mat4::IDENTITY, base_color: [1.0; 3] }],
+            &two_pass,
+            &framed,
+            settings(1, false, [0.05, 0.05, 0.05, 1.0]),
+        ),
+        (
+            "sphere, 3×3 samples, flip, transparent",
+            vec![Object { mesh: &sphere, matrix: Mat4::IDENTITY, base_color: [0.8, 0.6, 0.4] }],
+            &two_pass,
+            &framed,
+            settings(3, true, [0.0; 4]),
+        ),
+        (
+            "two objects, orthographic, squashed",
+            vec![
+                Object {
+                    mesh: &sphere,
+                    matrix: Mat4::from_translation(Vec3::new(-0.6, 0.0, 0.0)),
+                    base_color: [1.0; 3],
+                },
+                Object { mesh: &cube_ish, matrix: squashed, base_color: [0.3, 0.9, 0.5] },
+            ],
+            &two_pass,
+            &orthographic,
+            settings(2, false, [0.2, 0.3, 0.4, 1.0]),
+        ),
+        (
+            "open sphere, back faces, one pass",
+            vec![Object { mesh: &open, matrix: Mat4::IDENTITY, base_color: [1.0; 3] }],
+            &one_pass,
+            &framed,
+            settings(2, false, [0.0, 0.0, 0.0, 1.0]),
+        ),
+    ];
+    for (name, objects, matcap, camera, settings) in scenes {
+        let on_gpu =
+            super::preview::render(&gpu, &objects, matcap, camera, &settings).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let on_cpu = render(&objects, matcap, camera, &settings).unwrap();
+        assert!(on_gpu.rgba.iter().all(|v| v.is_finite()), "{name}: no NaN or Inf");
+        let drawn = on_cpu.rgba.chunks_exact(4).filter(|p| **p != settings.background).count();
+        assert!(drawn * 10 > on_cpu.rgba.len() / 4, "{name}: the meshes cover a tenth of the picture at least");
+        let share = share_within_one_code(&on_gpu, &on_cpu);
+        eprintln!("{name}: {:.3} % of pixels within 1/255 of the CPU", share * 100.0);
+        assert!(share >= 0.995, "{name}: {:.3} % within 1/255", share * 100.0);
+    }
+}

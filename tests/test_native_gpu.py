@@ -1,0 +1,116 @@
+"""The GPU path as Python sees it (inside bpy): the backends listed, the choice honoured and
+reported, the GPU's bake close to the CPU's. `make test` sets MATCAP_REQUIRE_GPU, under which a
+machine without an adapter fails these tests instead of skipping them (lavapipe in CI)."""
+
+import os
+import time
+
+import matcap_native
+import numpy as np
+import pytest
+
+RECIPE = {"size": 96, "samples": 3, "material": {"shininess": 60.0}, "lights": [{"direction": [-0.5, 0.6, 0.6]}]}
+
+
+@pytest.fixture(scope="module")
+def adapter():
+    """The first GPU adapter found; a failure under MATCAP_REQUIRE_GPU where there is none."""
+    found = [b for b in matcap_native.backends() if b["backend"] == "gpu"]
+    if not found:
+        if os.environ.get("MATCAP_REQUIRE_GPU"):
+            pytest.fail("MATCAP_REQUIRE_GPU is set but no GPU adapter was found")
+        pytest.skip("no GPU adapter (set MATCAP_REQUIRE_GPU=1 to fail instead)")
+    print("GPU adapter:", found[0])
+    return found[0]
+
+
+def test_backends_list_the_cpu_then_each_adapter(adapter):
+    listed = matcap_native.backends()
+    assert listed[0] == {"backend": "cpu", "name": "CPU", "type": "cpu", "driver": "", "api": "", "hardware": True}
+    for entry in listed[1:]:
+        assert set(entry) == {"backend", "name", "type", "driver", "api", "hardware"}
+        assert entry["type"] in {"discrete", "integrated", "virtual", "cpu", "other"}
+        assert entry["hardware"] == (entry["type"] in {"discrete", "integrated", "virtual"})
+        assert entry["name"] and entry["api"] in {"vulkan", "dx12", "metal", "gl"}
+
+
+def test_the_gpu_bake_says_so_and_matches_the_cpu(adapter):
+    on_gpu = matcap_native.bake(RECIPE, backend="gpu")
+    on_cpu = matcap_native.bake(RECIPE, backend="cpu")
+    assert on_gpu.backend == f"gpu: {adapter['name']} ({adapter['type']}, {adapter['api']})"
+    assert on_cpu.backend == "cpu"
+    for g, c in [(on_gpu.diffuse, on_cpu.diffuse), (on_gpu.specular, on_cpu.specular)]:
+        assert g.shape == c.shape == (96, 96, 3) and g.dtype == np.float32
+        assert not g.flags.writeable
+        np.testing.assert_allclose(g, c, rtol=1e-4, atol=1e-5)
+
+
+def test_a_texture_bakes_on_the_gpu(adapter):
+    texture = np.random.default_rng(1).random((32, 64, 3), dtype=np.float32)
+    on_gpu = matcap_native.bake(RECIPE, texture=matcap_native.Texture(texture), backend="gpu")
+    on_cpu = matcap_native.bake(RECIPE, texture=texture, backend="cpu")
+    np.testing.assert_allclose(on_gpu.combined, on_cpu.combined, rtol=1e-4, atol=1e-5)
+
+
+def test_auto_never_picks_a_software_adapter(adapter):
+    large = {**RECIPE, "size": 512, "samples": 4}
+    made_by = matcap_native.bake(large, backend="auto").backend
+    hardware = [b for b in matcap_native.backends()[1:] if b["hardware"]]
+    assert made_by.startswith("gpu: ") if hardware else made_by == "cpu"
+
+
+def test_a_bad_backend_names_the_field():
+    with pytest.raises(ValueError, match=r'^backend: must be "auto", "gpu" or "cpu", not "metal"'):
+        matcap_native.bake(RECIPE, backend="metal")
+    with pytest.raises(ValueError, match=r"^backend:"):
+        matcap_native.warm_up("fast")
+    matcap_native.warm_up("auto")
+
+
+def test_the_addon_bakes_on_the_chosen_backend(scene, addon, adapter):
+    import bpy
+    from blender_dev import ADDON_MODULE
+
+    prefs = bpy.context.preferences.addons[ADDON_MODULE].preferences
+    settings = addon.bake_service.settings_of(scene)
+    settings.size = 64
+    try:
+        prefs.backend = "GPU"
+        assert addon.bake_service.bake_scene(scene).backend.startswith(f"gpu: {adapter['name']}")
+        # The live preview's worker thread bakes on the backend read when the recipe was given.
+        background = addon.bake_service.BackgroundBake("matcap-test")
+        background.submit(scene, addon.bake_service.bake_recipe(scene))
+        deadline = time.monotonic() + 30
+        while (result := background.take()) is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert result is not None and result.backend.startswith("gpu: ")
+        prefs.backend = "CPU"
+        assert addon.bake_service.bake_scene(scene).backend == "cpu"
+    finally:
+        prefs.backend = "AUTO"
+
+
+def test_the_preferences_show_the_adapter(addon, adapter):
+    described = addon.preferences.describe(adapter)
+    assert adapter["name"] in described and adapter["api"] in described
+    assert ("software" in described) == (adapter["type"] == "cpu")
+    assert adapter in addon.preferences.backends_found()
+
+
+def test_a_preview_draws_on_the_gpu_as_on_the_cpu(adapter):
+    from test_native_preview import _sphere
+
+    mesh = matcap_native.Mesh(*_sphere())
+    matcap = matcap_native.bake({"size": 64, "samples": 2})
+    view, projection = matcap_native.frame(mesh, (160, 120))
+    arguments = dict(size=(160, 120), samples=2, report_backend=True)
+    on_gpu, gpu_made_it = matcap_native.render_preview(mesh, matcap, view, projection, backend="gpu", **arguments)
+    on_cpu, cpu_made_it = matcap_native.render_preview(mesh, matcap, view, projection, backend="cpu", **arguments)
+    assert gpu_made_it.startswith(f"gpu: {adapter['name']}") and cpu_made_it == "cpu"
+    assert on_gpu.shape == on_cpu.shape == (120, 160, 4) and on_gpu.dtype == np.float32
+    codes = lambda rgba: np.concatenate([matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3])), rgba[..., 3:]], -1) * 255
+    within = (np.abs(codes(on_gpu) - codes(on_cpu)) <= 1.0).all(-1).mean()
+    assert within >= 0.995, f"{within:.2%} of pixels within 1/255"
+    assert (on_cpu[..., :3] != (0.05, 0.05, 0.05)).any(-1).mean() > 0.1, "the sphere is in the picture"
+    plain = matcap_native.render_preview(mesh, matcap, view, projection, size=(160, 120), samples=2, backend="cpu")
+    assert isinstance(plain, np.ndarray) and np.array_equal(plain, on_cpu)
