@@ -7,8 +7,6 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import preferences
-
 
 def mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, normals, indices) of a Mesh datablock's loop triangles, in object space:
@@ -57,11 +55,12 @@ def camera_matrices(camera_object, depsgraph, width: int, height: int) -> tuple[
     return view, np.array(projection, dtype=np.float64)
 
 
-def render_scene(scene, matcap) -> np.ndarray:
+def render_scene(scene, matcap, backend: str = "auto") -> np.ndarray:
     """The scene's visible meshes drawn natively with `matcap` (a BakeResult or a matcap file)
     through its camera at its render size, tinted as its Workbench single colour, as Workbench
-    would draw them, on the preferences' backend: float32 (height, width, 4), linear, row 0 =
-    the top. Raises what `native_errors.NATIVE_ERRORS` lists."""
+    would draw them, on `backend` (as `matcap_native.render_preview` names it): float32
+    (height, width, 4), linear, row 0 = the top. Raises what `native_errors.NATIVE_ERRORS`
+    lists."""
     depsgraph = bpy.context.evaluated_depsgraph_get()
     scale = scene.render.resolution_percentage / 100
     width, height = max(1, round(scene.render.resolution_x * scale)), max(1, round(scene.render.resolution_y * scale))
@@ -70,5 +69,5 @@ def render_scene(scene, matcap) -> np.ndarray:
     entries = [object_entry(o, depsgraph) for o in scene.objects if o.type == "MESH" and not o.hide_render]
     view, projection = camera_matrices(scene.camera, depsgraph, width, height)
     return matcap_native.render_preview(
-        entries, matcap, view, projection, size=(width, height), base_color=base, backend=preferences.backend()
+        entries, matcap, view, projection, size=(width, height), base_color=base, backend=backend
     )
