@@ -46,16 +46,27 @@ def texture_of(scene) -> dict:
     return {"texture": matcap_native.Texture(pixels["texture"], srgb=pixels["texture_srgb"])}
 
 
+def backend() -> str:
+    """The preferences' backend, as `matcap_native` names it, for callers that draw as well as
+    bake. (scene_tools takes it from here: importing preferences there made Blender 4.2's bpy
+    module crash at exit, in a Python class's free after Python had finalised; caught by
+    tests/test_ownership.py's second process.)"""
+    return preferences.backend()
+
+
 def bake_scene(scene):
     """Bake the scene's recipe at its output settings. Raises what `native_errors.NATIVE_ERRORS` lists."""
     return matcap_native.bake(bake_recipe(scene), backend=preferences.backend(), **texture_of(scene))
 
 
 def export_scene(scene, path: str, format: str, overwrite: bool) -> None:
-    """Bake the scene's recipe straight into the file `path` as `format`, a band of rows at a
-    time (the whole float passes are never in memory). Raises `native_errors.NATIVE_ERRORS`
+    """Bake the scene's recipe straight into the file `path` as `format` on the preferences'
+    backend (from the CPU a band of rows at a time: the whole float passes are never in
+    memory). Raises `native_errors.NATIVE_ERRORS`
     (FileExistsError for an existing file unless `overwrite`)."""
-    matcap_native.bake_to_file(bake_recipe(scene), path, format, overwrite=overwrite, **texture_of(scene))
+    matcap_native.bake_to_file(
+        bake_recipe(scene), path, format, overwrite=overwrite, backend=preferences.backend(), **texture_of(scene)
+    )
 
 
 def bake_and_install(scene) -> str:

@@ -60,6 +60,9 @@ def parser() -> argparse.ArgumentParser:
         command.add_argument("--overwrite", action="store_true", help="replace existing output files")
         command.add_argument("--install", action="store_true", help="also install each as a studio light")
         command.add_argument("--preview", metavar="MESH", help="also draw this glTF/OBJ mesh with each matcap")
+        command.add_argument("--backend", choices=("auto", "gpu", "cpu"), default="auto",
+                             help="where to bake and draw: auto (a hardware GPU for large jobs, else the CPU), "
+                             "gpu (any adapter; an error without one) or cpu (docs/gpu.md)")
     sheet = commands.add_parser("contact-sheet", help="one mesh with many matcaps in a labelled grid")
     sheet.add_argument("--mesh", required=True, help="a glTF (.gltf, .glb) or OBJ file")
     sheet.add_argument("--matcaps", nargs="+", required=True, help="matcap files, or folders of them")
@@ -75,9 +78,10 @@ PREVIEW_SIZE = 512
 
 
 class _Preview:
-    """A mesh to draw beside each baked matcap, framed from the front once."""
+    """A mesh to draw beside each baked matcap, framed from the front once, on `backend`."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, backend: str):
+        self.backend = backend
         self.mesh = matcap_native.load_mesh(path)
         self.view, self.projection = matcap_native.frame(self.mesh, (PREVIEW_SIZE, PREVIEW_SIZE))
 
@@ -85,7 +89,8 @@ class _Preview:
         """Draw the mesh with the matcap file into `<name>_preview.png` beside it (replaced: it
         belongs to the matcap just written)."""
         image = matcap_native.render_preview(
-            self.mesh, matcap_path, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2
+            self.mesh, matcap_path, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2,
+            backend=self.backend,
         )
         target = os.path.splitext(matcap_path)[0] + "_preview.png"
         matcap_native.save_image(image, target, "png", overwrite=True)
@@ -174,11 +179,11 @@ class _Recipe:
     """A recipe standing in for the bake `studio.install` saves: its `save` bakes the recipe
     straight into the file, as the batch writes every file, so no whole bake is ever held."""
 
-    def __init__(self, recipe: dict):
-        self.recipe = recipe
+    def __init__(self, recipe: dict, backend: str):
+        self.recipe, self.backend = recipe, backend
 
     def save(self, path, format="png", overwrite=False):
-        matcap_native.bake_to_file(self.recipe, path, format, overwrite=overwrite)
+        matcap_native.bake_to_file(self.recipe, path, format, overwrite=overwrite, backend=self.backend)
 
 
 def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
@@ -201,7 +206,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
     preview = None
     if args.preview:
         try:
-            preview = _Preview(args.preview)
+            preview = _Preview(args.preview, args.backend)
         except NATIVE_ERRORS as error:
             print(f"matcap_creator: --preview: {error}", file=err)
             return 1
@@ -214,8 +219,11 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
             recipe = read(path)
             if args.size is not None:
                 recipe["size"] = args.size
-            matcap_native.bake_to_file(recipe, target, args.format, overwrite=args.overwrite)
-            notes = f", installed as {install(_Recipe(recipe), stem, path)}" if install else ""
+            made_by = matcap_native.bake_to_file(
+                recipe, target, args.format, overwrite=args.overwrite, backend=args.backend
+            )
+            notes = f", {made_by}"
+            notes += f", installed as {install(_Recipe(recipe, args.backend), stem, path)}" if install else ""
             if preview is not None:
                 notes += f", preview {preview.draw(target)}"
         except NATIVE_ERRORS as error:

@@ -55,7 +55,7 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
     )
     backend: bpy.props.EnumProperty(
         name="Backend",
-        description="Where bakes run: the live preview, Live and Bake & Apply (exports stream from the CPU)",
+        description="Where bakes and mesh previews run: the live preview, Live, Bake & Apply, Export and Render Preview",
         items=[
             ("AUTO", "Automatic", "A hardware GPU for bakes large enough to gain from it, else the CPU (a "
              "software GPU adapter is never used)"),

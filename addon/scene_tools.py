@@ -8,7 +8,7 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, mesh_arrays, operators, preferences, recipe_convert, scene_lights, studio
+from . import bake_service, changes, mesh_arrays, operators, recipe_convert, scene_lights, studio
 from .native_errors import NATIVE_ERRORS
 
 
@@ -124,7 +124,7 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         """The recipe baked in memory and the scene drawn with it natively (no studio light is
         installed and no render engine runs) into a float Image."""
         try:
-            pixels = mesh_arrays.render_scene(scene, bake_service.bake_scene(scene), preferences.backend())
+            pixels = mesh_arrays.render_scene(scene, bake_service.bake_scene(scene), bake_service.backend())
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

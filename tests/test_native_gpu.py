@@ -2,6 +2,7 @@
 reported, the GPU's bake close to the CPU's. `make test` sets MATCAP_REQUIRE_GPU, under which a
 machine without an adapter fails these tests instead of skipping them (lavapipe in CI)."""
 
+import json
 import os
 import time
 
@@ -114,3 +115,23 @@ def test_a_preview_draws_on_the_gpu_as_on_the_cpu(adapter):
     assert (on_cpu[..., :3] != (0.05, 0.05, 0.05)).any(-1).mean() > 0.1, "the sphere is in the picture"
     plain = matcap_native.render_preview(mesh, matcap, view, projection, size=(160, 120), samples=2, backend="cpu")
     assert isinstance(plain, np.ndarray) and np.array_equal(plain, on_cpu)
+
+
+def test_exports_and_the_batch_bake_on_the_chosen_backend(addon, adapter, tmp_path, capsys):
+    recipe = {**RECIPE, "size": 64}
+    made_by = matcap_native.bake_to_file(recipe, tmp_path / "gpu.exr", "exr2", backend="gpu")
+    assert made_by.startswith(f"gpu: {adapter['name']}")
+    assert matcap_native.bake_to_file(recipe, tmp_path / "cpu.exr", "exr2", backend="cpu") == "cpu"
+    with pytest.raises(FileExistsError):
+        matcap_native.bake_to_file(recipe, tmp_path / "gpu.exr", "exr2", backend="gpu")
+    file = tmp_path / "clay.json"
+    file.write_text(json.dumps(recipe))
+    mesh = tmp_path / "tri.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n")
+    argv = ["bake", str(file), "--out", str(tmp_path / "out"), "--backend", "gpu", "--preview", str(mesh)]
+    assert addon.batch.execute(argv) == 0
+    line = capsys.readouterr().out.strip()
+    assert f", gpu: {adapter['name']}" in line and (tmp_path / "out" / "clay.exr").is_file(), line
+    assert (tmp_path / "out" / "clay_preview.png").is_file()
+    assert addon.batch.execute(["bake", str(file), "--out", str(tmp_path / "o2"), "--backend", "cpu"]) == 0
+    assert capsys.readouterr().out.strip().endswith(" ms, cpu)")

@@ -98,12 +98,16 @@ def bake_to_file(
     overwrite: bool = False,
     texture: Texture | npt.NDArray[np.float32] | None = None,
     texture_srgb: bool = False,
-) -> None:
-    """Validate a recipe and bake it straight into a file, a band of rows at a time: the file
-    ``bake(recipe).save(path, format, overwrite)`` writes, without the whole float passes in
-    memory (an 8192² two-pass EXR needs tens of MB, not three 805 MB arrays). Written
-    atomically; FileExistsError, before anything is baked, unless ``overwrite``. ``texture``
-    and ``texture_srgb`` are as for ``bake``. The GIL is released while baking and writing."""
+    backend: Backend = "auto",
+) -> str:
+    """Validate a recipe and bake it straight into a file on ``backend`` (as for ``bake``), and
+    return who made it (as ``BakeResult.backend`` says it): the file
+    ``bake(recipe).save(path, format, overwrite)`` writes. On the CPU, and for files over
+    4096², a band of rows at a time, without the whole float passes in memory (an 8192²
+    two-pass EXR needs tens of MB, not three 805 MB arrays); on the GPU baked whole, then
+    written. Written atomically; FileExistsError, before anything is baked, unless
+    ``overwrite``. ``texture`` and ``texture_srgb`` are as for ``bake``. The GIL is released
+    while baking and writing."""
 
 @overload
 def paint(spec: Mapping[str, Any] | str, srgb8: Literal[False] = False) -> npt.NDArray[np.float32]: ...

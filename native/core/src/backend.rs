@@ -2,10 +2,12 @@
 //! that honours the choice and says who made the result.
 
 use std::fmt;
+use std::path::Path;
 use std::str::FromStr;
 
 use crate::bake::{bake_with_texture, Matcap};
 use crate::error::{Error, Result};
+use crate::files::{self, Format};
 use crate::preview::{self, Camera, Image, MatcapImage, Object, Settings};
 use crate::recipe::Recipe;
 use crate::texture::Texture;
@@ -114,6 +116,55 @@ pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend) -> 
         Backend::Auto => Ok(on_cpu(None)),
         #[cfg(not(feature = "gpu"))]
         Backend::Gpu => Err(Error::unavailable("backend", NO_GPU_PATH)),
+    }
+}
+
+/// The largest export baked whole on the GPU: a larger one streams bands of rows from the CPU,
+/// since three 8192² float images would hold 2.4 GB where the streamed export holds tens of MB.
+pub const GPU_EXPORT_MAX_SIZE: u32 = 4096;
+
+/// `files::bake_to_file` on `backend`, saying who made the file: where the GPU takes the job
+/// (up to `GPU_EXPORT_MAX_SIZE`), baked whole there and written; else streamed from the CPU
+/// (with the reason where the GPU was asked for or found). An existing file is refused before
+/// anything is baked. `Gpu` fails as for `bake_on` when the GPU fails.
+pub fn bake_to_file_on(
+    recipe: &Recipe,
+    texture: Option<&Texture>,
+    path: &Path,
+    format: Format,
+    overwrite: bool,
+    backend: Backend,
+) -> Result<MadeBy> {
+    recipe.validate()?;
+    let stream = |texture: Option<&Texture>, reason: Option<String>| -> Result<MadeBy> {
+        files::bake_to_file(recipe, texture, path, format, overwrite)?;
+        Ok(MadeBy::Cpu { reason })
+    };
+    if backend == Backend::Cpu {
+        return stream(texture, None);
+    }
+    if recipe.size > GPU_EXPORT_MAX_SIZE {
+        return stream(texture, Some(format!("exports over {GPU_EXPORT_MAX_SIZE}² stream from the CPU")));
+    }
+    #[cfg(feature = "gpu")]
+    {
+        files::check_target(path, overwrite)?;
+        let own = if texture.is_none() { crate::bake::load_texture(recipe)? } else { None };
+        let texture = texture.or(own.as_deref());
+        match crate::gpu::bake(recipe, texture, backend) {
+            Ok(Some((matcap, adapter))) => {
+                files::save(matcap.passes(), path, format, overwrite)?;
+                Ok(MadeBy::Gpu(adapter))
+            }
+            Ok(None) => stream(texture, None),
+            Err(reason) if backend == Backend::Auto => stream(texture, Some(reason)),
+            Err(reason) => Err(Error::unavailable("backend", reason)),
+        }
+    }
+    #[cfg(not(feature = "gpu"))]
+    match backend {
+        Backend::Gpu => Err(Error::unavailable("backend", NO_GPU_PATH)),
+        _ => stream(texture, None),
     }
 }
 

@@ -266,14 +266,9 @@ impl From<exr::error::Error> for Failure {
     }
 }
 
-/// Write through a temporary file in the target's folder, then rename it into place, so a
-/// reader never sees half a file and a failure leaves the old file (or none) behind. Errors
-/// name `path`, never the temporary file.
-pub fn write_atomic(
-    path: &Path,
-    overwrite: bool,
-    write: impl FnOnce(&mut BufWriter<File>) -> std::result::Result<(), Failure>,
-) -> Result<()> {
+/// Why `path` cannot be written (with `overwrite` as given), if it cannot: checked before
+/// anything is baked for it.
+pub fn check_target(path: &Path, overwrite: bool) -> Result<()> {
     if path.as_os_str().is_empty() {
         return Err(Error::invalid("path", "is empty: name the file to write"));
     }
@@ -284,6 +279,18 @@ pub fn write_atomic(
     if !overwrite && path.exists() {
         return Err(Error::Exists { path: path.to_path_buf() });
     }
+    Ok(())
+}
+
+/// Write through a temporary file in the target's folder, then rename it into place, so a
+/// reader never sees half a file and a failure leaves the old file (or none) behind. Errors
+/// name `path`, never the temporary file.
+pub fn write_atomic(
+    path: &Path,
+    overwrite: bool,
+    write: impl FnOnce(&mut BufWriter<File>) -> std::result::Result<(), Failure>,
+) -> Result<()> {
+    check_target(path, overwrite)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

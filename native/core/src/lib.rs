@@ -23,7 +23,7 @@ pub mod shading;
 pub mod texture;
 mod validate;
 
-pub use backend::{bake_on, render_on, Backend, MadeBy};
+pub use backend::{bake_on, bake_to_file_on, render_on, Backend, MadeBy};
 pub use bake::{bake, bake_rows, bake_with_texture, Band, Matcap};
 pub use error::{Error, Result};
 pub use recipe::Recipe;

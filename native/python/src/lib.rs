@@ -415,12 +415,15 @@ fn warm_up(backend: &str) -> PyResult<()> {
     Ok(())
 }
 
-/// Bake a recipe straight into a file, a band of rows at a time, so that its whole float
-/// passes are never in memory; the file is as `bake(recipe).save(path, format, overwrite)`
-/// writes it. `texture` and `texture_srgb` are as for `bake`. The GIL is released while
-/// baking and writing.
+/// Bake a recipe straight into a file on `backend` (as for `bake`) and say who made it. On
+/// the CPU, and for files over 4096², a band of rows at a time, so that the whole float
+/// passes are never in memory; on the GPU baked whole, then written. The file is as
+/// `bake(recipe).save(path, format, overwrite)` writes it. `texture` and `texture_srgb` are
+/// as for `bake`. The GIL is released while baking and writing.
 #[pyfunction]
-#[pyo3(signature = (recipe, path, format = "png", overwrite = false, texture = None, texture_srgb = false))]
+#[pyo3(signature = (recipe, path, format = "png", overwrite = false, texture = None, texture_srgb = false,
+    backend = "auto"))]
+#[allow(clippy::too_many_arguments)]
 fn bake_to_file(
     py: Python<'_>,
     recipe: &Bound<'_, PyAny>,
@@ -429,11 +432,16 @@ fn bake_to_file(
     overwrite: bool,
     texture: Option<&Bound<'_, PyAny>>,
     texture_srgb: bool,
-) -> PyResult<()> {
+    backend: &str,
+) -> PyResult<String> {
     let recipe = recipe_of(recipe)?;
     let format: Format = format.parse().map_err(to_py)?;
+    let backend: Backend = backend.parse().map_err(to_py)?;
     let texture = texture_argument(texture, texture_srgb)?;
-    py.detach(|| files::bake_to_file(&recipe, texture.as_deref(), &path, format, overwrite)).map_err(to_py)
+    let made_by = py
+        .detach(|| matcap_core::bake_to_file_on(&recipe, texture.as_deref(), &path, format, overwrite, backend))
+        .map_err(to_py)?;
+    Ok(made_by.to_string())
 }
 
 /// Paint a texture: float32 (height, width, 4), linear light, straight alpha, row 0 = top;

@@ -273,3 +273,32 @@ fn the_preview_kernel_matches_its_cpu_twin() {
         assert!(share >= 0.995, "{name}: {:.3} % within 1/255", share * 100.0);
     }
 }
+
+/// Exports: up to `GPU_EXPORT_MAX_SIZE` baked whole on the GPU and written as `save` writes
+/// that bake; an existing file refused before anything is baked; larger ones streamed from
+/// the CPU, saying so.
+#[test]
+fn exports_bake_on_the_gpu_up_to_their_size_limit() {
+    use crate::backend::{bake_to_file_on, GPU_EXPORT_MAX_SIZE};
+    use crate::files::{save, Format};
+    let Some(gpu) = gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let recipe = Recipe { size: 48, samples: Samples::Fixed(3), ..recipes::three_lights() };
+    let exported = dir.path().join("gpu.exr");
+    let made_by = bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu).unwrap();
+    assert_eq!(made_by, MadeBy::Gpu(gpu.adapter.clone()));
+    let (matcap, _) = bake_on(&recipe, None, Backend::Gpu).unwrap();
+    let saved = dir.path().join("saved.exr");
+    save(matcap.passes(), &saved, Format::BlenderExr, false).unwrap();
+    assert_eq!(std::fs::read(&exported).unwrap(), std::fs::read(&saved).unwrap());
+    let again = bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu);
+    assert!(matches!(again, Err(crate::Error::Exists { .. })), "{again:?}");
+    let large =
+        Recipe { size: GPU_EXPORT_MAX_SIZE + 1, samples: Samples::Fixed(1), lights: vec![], ..Recipe::default() };
+    let made_by =
+        bake_to_file_on(&large, None, &dir.path().join("large.png"), Format::Png8, false, Backend::Gpu).unwrap();
+    assert_eq!(
+        made_by,
+        MadeBy::Cpu { reason: Some(format!("exports over {GPU_EXPORT_MAX_SIZE}² stream from the CPU")) }
+    );
+}
