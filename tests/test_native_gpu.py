@@ -135,3 +135,60 @@ def test_exports_and_the_batch_bake_on_the_chosen_backend(addon, adapter, tmp_pa
     assert (tmp_path / "out" / "clay_preview.png").is_file()
     assert addon.batch.execute(["bake", str(file), "--out", str(tmp_path / "o2"), "--backend", "cpu"]) == 0
     assert capsys.readouterr().out.strip().endswith(" ms, cpu)")
+
+
+@pytest.mark.parametrize("projection", ["perspective", "orthographic"])
+def test_the_preview_issues_scenes_draw_on_the_gpu_as_on_the_cpu(scene, addon, adapter, projection):
+    """Issue 12 §3 on the preview issue's scenes (tests/test_preview_mesh.py: a sphere, Suzanne
+    subdivided, a torus, Suzanne turned and squashed, flat faces), through the add-on's
+    hand-over, with a detailed bundled matcap: ≥ 99.5 % of pixels within 1/255."""
+    import importlib
+
+    import bpy
+    import test_preview_mesh as scenes
+
+    mesh_arrays = importlib.import_module(f"{addon.__name__}.mesh_arrays")
+    matcap = scenes._bundled("metal_carpaint.exr")
+    for name, add in sorted(scenes.MESHES.items()):
+        bpy.ops.wm.read_homefile(use_empty=True)
+        scene = bpy.context.scene
+        add(scene)
+        camera = scenes._camera(scene, projection == "orthographic")
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        entries = [mesh_arrays.object_entry(o, depsgraph) for o in scene.objects if o.type == "MESH"]
+        view, projection_matrix = mesh_arrays.camera_matrices(camera, depsgraph, *scenes.SIZE)
+        drawn = {
+            backend: matcap_native.render_preview(
+                entries, matcap, view, projection_matrix, size=scenes.SIZE, base_color=scenes.BASE,
+                background=(0, 0, 0, 0), samples=2, backend=backend,
+            )
+            for backend in ("gpu", "cpu")
+        }
+        codes = {b: np.concatenate([matcap_native.linear_to_srgb(np.ascontiguousarray(p[..., :3])), p[..., 3:]], -1) * 255
+                 for b, p in drawn.items()}
+        within = (np.abs(codes["gpu"] - codes["cpu"]) <= 1.0).all(-1).mean()
+        assert (drawn["cpu"][..., 3] > 0.5).mean() > 0.05, f"{name}: the mesh is in the picture"
+        assert within >= 0.995, f"{name}, {projection}: {within:.3%} of pixels within 1/255"
+
+
+def test_without_an_adapter_auto_bakes_on_the_cpu_and_gpu_says_why():
+    """No adapter (WGPU_BACKEND names an API this machine has none of): the CPU is all
+    `backends()` lists, "auto" bakes there, "gpu" raises RuntimeError naming the field."""
+    import subprocess
+    import sys
+
+    script = (
+        "import matcap_native\n"
+        "print([b['backend'] for b in matcap_native.backends()])\n"
+        "print(matcap_native.bake({'size': 600}, backend='auto').backend)\n"
+        "try:\n"
+        "    matcap_native.bake({'size': 16}, backend='gpu')\n"
+        "except RuntimeError as e:\n"
+        "    print('RuntimeError', e)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "WGPU_BACKEND": "dx12"})
+    assert run.returncode == 0, run.stderr[-2000:]
+    listed, auto, gpu = run.stdout.strip().splitlines()
+    assert listed == "['cpu']" and auto == "cpu"
+    assert gpu.startswith("RuntimeError backend: no GPU adapter was found"), gpu
