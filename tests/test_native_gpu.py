@@ -13,6 +13,15 @@ import pytest
 RECIPE = {"size": 96, "samples": 3, "material": {"shininess": 60.0}, "lights": [{"direction": [-0.5, 0.6, 0.6]}]}
 
 
+def _share_within_one_code(a: np.ndarray, b: np.ndarray) -> float:
+    """The share of pixels of two RGBA pictures whose every channel is within 1/255, display
+    encoded (sRGB colour, alpha as it is)."""
+    codes = lambda rgba: np.concatenate(  # noqa: E731
+        [matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3])), rgba[..., 3:]], -1
+    ) * 255
+    return float((np.abs(codes(a) - codes(b)) <= 1.0).all(-1).mean())
+
+
 @pytest.fixture(scope="module")
 def adapter():
     """The first GPU adapter found; a failure under MATCAP_REQUIRE_GPU where there is none."""
@@ -109,8 +118,7 @@ def test_a_preview_draws_on_the_gpu_as_on_the_cpu(adapter):
     on_cpu, cpu_made_it = matcap_native.render_preview(mesh, matcap, view, projection, backend="cpu", **arguments)
     assert gpu_made_it.startswith(f"gpu: {adapter['name']}") and cpu_made_it == "cpu"
     assert on_gpu.shape == on_cpu.shape == (120, 160, 4) and on_gpu.dtype == np.float32
-    codes = lambda rgba: np.concatenate([matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3])), rgba[..., 3:]], -1) * 255
-    within = (np.abs(codes(on_gpu) - codes(on_cpu)) <= 1.0).all(-1).mean()
+    within = _share_within_one_code(on_gpu, on_cpu)
     assert within >= 0.995, f"{within:.2%} of pixels within 1/255"
     assert (on_cpu[..., :3] != (0.05, 0.05, 0.05)).any(-1).mean() > 0.1, "the sphere is in the picture"
     plain = matcap_native.render_preview(mesh, matcap, view, projection, size=(160, 120), samples=2, backend="cpu")
@@ -164,9 +172,7 @@ def test_the_preview_issues_scenes_draw_on_the_gpu_as_on_the_cpu(scene, addon, a
             )
             for backend in ("gpu", "cpu")
         }
-        codes = {b: np.concatenate([matcap_native.linear_to_srgb(np.ascontiguousarray(p[..., :3])), p[..., 3:]], -1) * 255
-                 for b, p in drawn.items()}
-        within = (np.abs(codes["gpu"] - codes["cpu"]) <= 1.0).all(-1).mean()
+        within = _share_within_one_code(drawn["gpu"], drawn["cpu"])
         assert (drawn["cpu"][..., 3] > 0.5).mean() > 0.05, f"{name}: the mesh is in the picture"
         assert within >= 0.995, f"{name}, {projection}: {within:.3%} of pixels within 1/255"
 

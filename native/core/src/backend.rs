@@ -12,6 +12,9 @@ use crate::preview::{self, Camera, Image, MatcapImage, Object, Settings};
 use crate::recipe::Recipe;
 use crate::texture::Texture;
 
+#[cfg(feature = "gpu")]
+use crate::gpu;
+
 /// A caller's choice of processor.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Backend {
@@ -75,48 +78,46 @@ impl fmt::Display for MadeBy {
     }
 }
 
-/// Why `Backend::Gpu` fails in a build without the GPU path.
-#[cfg(not(feature = "gpu"))]
-const NO_GPU_PATH: &str = "this build has no GPU path (the macOS wheels bake on the CPU)";
+/// What a GPU job gave: its result and the adapter, None where `Auto` leaves the job to the
+/// CPU, or why it failed.
+type GpuOutcome<T> = std::result::Result<Option<(T, Adapter)>, String>;
+
+/// A job on `backend`: `on_gpu`'s outcome for `Auto` and `Gpu`, `on_cpu` for the CPU. `Auto` falls back to
+/// the CPU and says why where the GPU failed; `Gpu` reports that as an error instead.
+fn on_backend<T>(
+    backend: Backend,
+    on_gpu: impl FnOnce() -> GpuOutcome<T>,
+    on_cpu: impl FnOnce() -> Result<T>,
+) -> Result<(T, MadeBy)> {
+    let cpu = |reason: Option<String>| Ok((on_cpu()?, MadeBy::Cpu { reason }));
+    if backend == Backend::Cpu {
+        return cpu(None);
+    }
+    match on_gpu() {
+        Ok(Some((done, adapter))) => Ok((done, MadeBy::Gpu(adapter))),
+        Ok(None) => cpu(None),
+        Err(reason) if backend == Backend::Auto => cpu(Some(reason)),
+        Err(reason) => Err(Error::unavailable("backend", reason)),
+    }
+}
 
 /// Every processor available to bake: the CPU, then each GPU adapter found (empty in a build
 /// without the GPU path).
 pub fn adapters() -> Vec<Adapter> {
-    #[cfg(feature = "gpu")]
-    return crate::gpu::adapters();
-    #[cfg(not(feature = "gpu"))]
-    Vec::new()
+    gpu::adapters()
 }
 
 /// Start creating the device `backend` would use on a thread of its own, so that the first
 /// bake does not wait for it; returns at once.
 pub fn warm_up(backend: Backend) {
-    #[cfg(feature = "gpu")]
-    crate::gpu::warm_up(backend);
-    #[cfg(not(feature = "gpu"))]
-    let _ = backend;
+    gpu::warm_up(backend)
 }
 
 /// Bake a validated recipe (with `texture` in place of its own, where given) on `backend`,
 /// and say who made it. `Auto` falls back to the CPU where the GPU fails or cannot take the
 /// job, and says why; `Gpu` reports that as an error instead.
 pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend) -> Result<(Matcap, MadeBy)> {
-    let on_cpu = |reason: Option<String>| (bake_with_texture(recipe, texture), MadeBy::Cpu { reason });
-    match backend {
-        Backend::Cpu => Ok(on_cpu(None)),
-        #[cfg(feature = "gpu")]
-        Backend::Auto | Backend::Gpu => match crate::gpu::bake(recipe, texture, backend) {
-            Ok(Some((matcap, adapter))) => Ok((matcap, MadeBy::Gpu(adapter))),
-            // Auto found no hardware GPU: the CPU, as asked.
-            Ok(None) => Ok(on_cpu(None)),
-            Err(reason) if backend == Backend::Auto => Ok(on_cpu(Some(reason))),
-            Err(reason) => Err(Error::unavailable("backend", reason)),
-        },
-        #[cfg(not(feature = "gpu"))]
-        Backend::Auto => Ok(on_cpu(None)),
-        #[cfg(not(feature = "gpu"))]
-        Backend::Gpu => Err(Error::unavailable("backend", NO_GPU_PATH)),
-    }
+    on_backend(backend, || gpu::bake(recipe, texture, backend), || Ok(bake_with_texture(recipe, texture)))
 }
 
 /// The largest export baked whole on the GPU: a larger one streams bands of rows from the CPU,
@@ -136,36 +137,27 @@ pub fn bake_to_file_on(
     backend: Backend,
 ) -> Result<MadeBy> {
     recipe.validate()?;
-    let stream = |texture: Option<&Texture>, reason: Option<String>| -> Result<MadeBy> {
-        files::bake_to_file(recipe, texture, path, format, overwrite)?;
-        Ok(MadeBy::Cpu { reason })
-    };
+    let stream = |texture: Option<&Texture>| files::bake_to_file(recipe, texture, path, format, overwrite);
     if backend == Backend::Cpu {
-        return stream(texture, None);
+        stream(texture)?;
+        return Ok(MadeBy::Cpu { reason: None });
     }
     if recipe.size > GPU_EXPORT_MAX_SIZE {
-        return stream(texture, Some(format!("exports over {GPU_EXPORT_MAX_SIZE}² stream from the CPU")));
+        stream(texture)?;
+        return Ok(MadeBy::Cpu { reason: Some(format!("exports over {GPU_EXPORT_MAX_SIZE}² stream from the CPU")) });
     }
-    #[cfg(feature = "gpu")]
-    {
-        files::check_target(path, overwrite)?;
-        let own = if texture.is_none() { crate::bake::load_texture(recipe)? } else { None };
-        let texture = texture.or(own.as_deref());
-        match crate::gpu::bake(recipe, texture, backend) {
-            Ok(Some((matcap, adapter))) => {
-                files::save(matcap.passes(), path, format, overwrite)?;
-                Ok(MadeBy::Gpu(adapter))
-            }
-            Ok(None) => stream(texture, None),
-            Err(reason) if backend == Backend::Auto => stream(texture, Some(reason)),
-            Err(reason) => Err(Error::unavailable("backend", reason)),
-        }
+    // The GPU bakes the whole file before it is written: an existing file is refused, and the
+    // recipe's own texture loaded, first.
+    files::check_target(path, overwrite)?;
+    let own = if texture.is_none() { crate::bake::load_texture(recipe)? } else { None };
+    let texture = texture.or(own.as_deref());
+    let whole_on_gpu =
+        || gpu::bake(recipe, texture, backend).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
+    let (baked, made_by) = on_backend(backend, whole_on_gpu, || stream(texture).map(|()| None))?;
+    if let Some(matcap) = baked {
+        files::save(matcap.passes(), path, format, overwrite)?;
     }
-    #[cfg(not(feature = "gpu"))]
-    match backend {
-        Backend::Gpu => Err(Error::unavailable("backend", NO_GPU_PATH)),
-        _ => stream(texture, None),
-    }
+    Ok(made_by)
 }
 
 /// Render a mesh preview on `backend`, and say who made it; checked first as the CPU renderer
@@ -178,22 +170,44 @@ pub fn render_on(
     backend: Backend,
 ) -> Result<(Image, MadeBy)> {
     preview::render::check(objects, camera, settings)?;
-    let on_cpu = |reason: Option<String>| -> Result<(Image, MadeBy)> {
-        Ok((preview::render(objects, matcap, camera, settings)?, MadeBy::Cpu { reason }))
-    };
-    match backend {
-        Backend::Cpu => on_cpu(None),
-        #[cfg(feature = "gpu")]
-        Backend::Auto | Backend::Gpu => match crate::gpu::render(objects, matcap, camera, settings, backend) {
-            Ok(Some((image, adapter))) => Ok((image, MadeBy::Gpu(adapter))),
-            Ok(None) => on_cpu(None),
-            Err(reason) if backend == Backend::Auto => on_cpu(Some(reason)),
-            Err(reason) => Err(Error::unavailable("backend", reason)),
-        },
-        #[cfg(not(feature = "gpu"))]
-        Backend::Auto => on_cpu(None),
-        #[cfg(not(feature = "gpu"))]
-        Backend::Gpu => Err(Error::unavailable("backend", NO_GPU_PATH)),
+    on_backend(
+        backend,
+        || gpu::render(objects, matcap, camera, settings, backend),
+        || preview::render(objects, matcap, camera, settings),
+    )
+}
+
+/// Without the GPU path (the macOS wheels): no adapters, nothing to open, `Auto` on the CPU
+/// and `Gpu` refused.
+#[cfg(not(feature = "gpu"))]
+mod gpu {
+    use super::*;
+
+    pub(super) fn adapters() -> Vec<Adapter> {
+        Vec::new()
+    }
+
+    pub(super) fn warm_up(_: Backend) {}
+
+    pub(super) fn bake(_: &Recipe, _: Option<&Texture>, backend: Backend) -> GpuOutcome<Matcap> {
+        none(backend)
+    }
+
+    pub(super) fn render(
+        _: &[Object],
+        _: &MatcapImage,
+        _: &Camera,
+        _: &Settings,
+        backend: Backend,
+    ) -> GpuOutcome<Image> {
+        none(backend)
+    }
+
+    fn none<T>(backend: Backend) -> GpuOutcome<T> {
+        match backend {
+            Backend::Gpu => Err("this build has no GPU path (the macOS wheels bake on the CPU)".to_owned()),
+            _ => Ok(None),
+        }
     }
 }
 

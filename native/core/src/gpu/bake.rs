@@ -2,8 +2,7 @@
 //! the texture and the passes in storage buffers, the image baked a band of rows at a time.
 //! Its CPU twin is the fixed k×k bake (`Setup::pixels`), which tests hold it to.
 
-use std::time::Duration;
-
+use super::buffers::{buffer_limit, floats_of, read_back, scoped, texels, upload, words, TIMEOUT};
 use super::device::Gpu;
 use crate::bake::{Matcap, Setup};
 use crate::recipe::Recipe;
@@ -17,10 +16,6 @@ pub(crate) const SHADER: &str = include_str!("../../../../shaders/bake.wgsl");
 /// a driver's watchdog (Windows resets a GPU busy for two seconds).
 const SUB_SAMPLES_PER_DISPATCH: u64 = 1 << 27;
 
-/// How long one submission (a band of the bake, a preview) may take before the job gives up
-/// (a software adapter's largest band takes seconds).
-pub(crate) const TIMEOUT: Duration = Duration::from_secs(120);
-
 /// Bytes per pixel of the passes' buffer: diffuse RGB, specular RGB, f32.
 const PIXEL_BYTES: u64 = 24;
 
@@ -31,30 +26,23 @@ pub(crate) struct BakePipeline {
 
 impl BakePipeline {
     pub fn new(device: &wgpu::Device) -> Result<Self, String> {
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("bake.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("bake"),
-            layout: None,
-            module: &module,
-            entry_point: Some("bake"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(format!("the bake kernel could not be built: {e}"));
-        }
+        let pipeline = scoped(device, "the bake kernel", || {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("bake.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+            });
+            Ok(device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("bake"),
+                layout: None,
+                module: &module,
+                entry_point: Some("bake"),
+                compilation_options: Default::default(),
+                cache: None,
+            }))
+        })?;
         let layout = pipeline.get_bind_group_layout(0);
         Ok(BakePipeline { pipeline, layout })
     }
-}
-
-/// Little-endian bytes of 32-bit words.
-fn bytes(words: impl IntoIterator<Item = u32>) -> Vec<u8> {
-    words.into_iter().flat_map(u32::to_le_bytes).collect()
 }
 
 fn vec4(v: [f32; 3], w: f32) -> [u32; 4] {
@@ -73,7 +61,7 @@ fn lights(setup: &Setup<'_, f32>) -> Vec<u8> {
     });
     let mut words: Vec<u32> = packed.collect();
     words.resize(words.len().max(12), 0);
-    bytes(words)
+    self::words(words)
 }
 
 /// The shader's `Params` for rows `first_row..first_row + rows`.
@@ -96,12 +84,7 @@ fn params_bytes(setup: &Setup<'_, f32>, k: u32, first_row: u32, rows: u32) -> Ve
     ];
     let a = lighting.ambient;
     let rotation = setup.rotation.rows.iter().flat_map(|r| vec4([r.x, r.y, r.z], 0.0));
-    bytes(head.into_iter().chain(vec4([a.x, a.y, a.z], 0.0)).chain(rotation))
-}
-
-/// The largest storage buffer the adapter can bind.
-pub(crate) fn buffer_limit(limits: &wgpu::Limits) -> u64 {
-    limits.max_storage_buffer_binding_size.min(limits.max_buffer_size)
+    words(head.into_iter().chain(vec4([a.x, a.y, a.z], 0.0)).chain(rotation))
 }
 
 /// Rows per band: as many as the adapter's buffers and `SUB_SAMPLES_PER_DISPATCH` allow.
@@ -150,113 +133,67 @@ pub(crate) fn bake_in_bands(
     let (device, queue) = (&gpu.device, &gpu.queue);
     let setup = Setup::<f32>::new(recipe, texture);
     let size = setup.size as u64;
-    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-    let storage = |label: &str, contents: &[u8]| {
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: contents.len() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+    scoped(device, "the bake", || {
+        let storage =
+            |label: &str, contents: &[u8]| upload(device, queue, label, contents, wgpu::BufferUsages::STORAGE);
+        let lights = storage("lights", &lights(&setup));
+        let texels = storage("texels", &texture.map_or(vec![], |t| texels(&t.texels)));
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("params"),
+            size: params_bytes(&setup, k, 0, 0).len() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        queue.write_buffer(&buffer, 0, contents);
-        buffer
-    };
-    let lights = storage("lights", &lights(&setup));
-    let texels: Vec<u8> = match texture {
-        Some(t) => t.texels.iter().flatten().flat_map(|c| c.to_le_bytes()).collect(),
-        None => vec![0; 12],
-    };
-    let texels = storage("texels", &texels);
-    let params = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("params"),
-        size: params_bytes(&setup, k, 0, 0).len() as u64,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let band_bytes = rows_per_band * size * PIXEL_BYTES;
-    let passes = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("passes"),
-        size: band_bytes,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: band_bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("bake"),
-        layout: &gpu.bake.layout,
-        entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 2, resource: texels.as_entire_binding() },
-            wgpu::BindGroupEntry { binding: 3, resource: passes.as_entire_binding() },
-        ],
-    });
-    let pixels = (size * size) as usize;
-    let (mut diffuse, mut specular) = (Vec::with_capacity(pixels * 3), Vec::with_capacity(pixels * 3));
-    let mut first_row = 0;
-    while first_row < size {
-        let rows = rows_per_band.min(size - first_row);
-        queue.write_buffer(&params, 0, &params_bytes(&setup, k, first_row as u32, rows as u32));
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bake") });
-        {
-            let mut pass = encoder
-                .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("bake"), timestamp_writes: None });
-            pass.set_pipeline(&gpu.bake.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(size.div_ceil(8) as u32, rows.div_ceil(8) as u32, 1);
-        }
-        let bytes = rows * size * PIXEL_BYTES;
-        encoder.copy_buffer_to_buffer(&passes, 0, &readback, 0, bytes);
-        let submission = queue.submit([encoder.finish()]);
-        read_back(device, &readback, bytes, submission, TIMEOUT, |view| {
-            for pixel in view.chunks_exact(PIXEL_BYTES as usize) {
-                let value = |i: usize| f32::from_le_bytes(pixel[i * 4..i * 4 + 4].try_into().expect("4 bytes"));
-                diffuse.extend([value(0), value(1), value(2)]);
-                specular.extend([value(3), value(4), value(5)]);
+        let band_bytes = rows_per_band * size * PIXEL_BYTES;
+        let passes = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("passes"),
+            size: band_bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: band_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("bake"),
+            layout: &gpu.bake.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: texels.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: passes.as_entire_binding() },
+            ],
+        });
+        let pixels = (size * size) as usize;
+        let (mut diffuse, mut specular) = (Vec::with_capacity(pixels * 3), Vec::with_capacity(pixels * 3));
+        let mut first_row = 0;
+        while first_row < size {
+            let rows = rows_per_band.min(size - first_row);
+            queue.write_buffer(&params, 0, &params_bytes(&setup, k, first_row as u32, rows as u32));
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bake") });
+            {
+                let mut pass = encoder
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("bake"), timestamp_writes: None });
+                pass.set_pipeline(&gpu.bake.pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups(size.div_ceil(8) as u32, rows.div_ceil(8) as u32, 1);
             }
-        })?;
-        first_row += rows;
-    }
-    if let Some(e) = pollster::block_on(memory.pop()) {
-        return Err(format!("the GPU ran out of memory: {e}"));
-    }
-    if let Some(e) = pollster::block_on(validation.pop()) {
-        return Err(format!("the GPU refused the bake: {e}"));
-    }
-    let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
-    Ok(Matcap { size: setup.size, diffuse, specular, combined })
-}
-
-/// Wait (at most `timeout`) for `submission`, which copies into `buffer`, then hand its first
-/// `bytes` to `read` and unmap it.
-pub(crate) fn read_back(
-    device: &wgpu::Device,
-    buffer: &wgpu::Buffer,
-    bytes: u64,
-    submission: wgpu::SubmissionIndex,
-    timeout: Duration,
-    read: impl FnOnce(&[u8]),
-) -> Result<(), String> {
-    let slice = buffer.slice(..bytes);
-    let (sender, receiver) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |result| {
-        let _ = sender.send(result);
-    });
-    device
-        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: Some(timeout) })
-        .map_err(|e| format!("the GPU did not finish: {e}"))?;
-    match receiver.try_recv() {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => return Err(format!("the result could not be read back: {e}")),
-        Err(_) => return Err("the result was not ready after the GPU finished".to_owned()),
-    }
-    read(&slice.get_mapped_range().map_err(|e| format!("the result could not be read: {e}"))?);
-    buffer.unmap();
-    Ok(())
+            let bytes = rows * size * PIXEL_BYTES;
+            encoder.copy_buffer_to_buffer(&passes, 0, &readback, 0, bytes);
+            let submission = queue.submit([encoder.finish()]);
+            read_back(device, &readback, bytes, submission, TIMEOUT, |view| {
+                let values: Vec<f32> = floats_of(view).collect();
+                for pixel in values.chunks_exact(6) {
+                    diffuse.extend_from_slice(&pixel[..3]);
+                    specular.extend_from_slice(&pixel[3..]);
+                }
+            })?;
+            first_row += rows;
+        }
+        let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
+        Ok(Matcap { size: setup.size, diffuse, specular, combined })
+    })
 }

@@ -3,6 +3,7 @@
 //! it to (docs/gpu.md).
 
 mod bake;
+mod buffers;
 mod device;
 mod preview;
 
@@ -17,7 +18,7 @@ use crate::texture::Texture;
 /// Sub-samples per axis the GPU gives an adaptive recipe: the adaptive bake's own cap, where
 /// fixed sampling meets adaptive's accuracy bound at every size (a GPU has the throughput
 /// for it, and no per-pixel decisions to diverge on).
-pub(crate) const ADAPTIVE_ON_GPU: u32 = 16;
+const ADAPTIVE_ON_GPU: u32 = 16;
 
 /// Below this many sub-samples (of a bake, or samples of a preview) `Auto` takes the CPU,
 /// which answers small jobs (the live preview's 256² at 2×2) before a GPU's upload and
@@ -32,15 +33,17 @@ pub(crate) fn bake(
     texture: Option<&Texture>,
     backend: Backend,
 ) -> Result<Option<(Matcap, Adapter)>, String> {
-    let k = match recipe.samples {
+    let k = samples_per_axis(recipe.samples);
+    let sub_samples = (recipe.size as u64).pow(2) * (k as u64).pow(2);
+    on_device(backend, sub_samples, |gpu| bake::bake(gpu, recipe, texture, k))
+}
+
+/// Sub-samples per axis the GPU bakes a pixel with.
+pub(crate) fn samples_per_axis(samples: Samples) -> u32 {
+    match samples {
         Samples::Fixed(k) => k,
         Samples::Adaptive => ADAPTIVE_ON_GPU,
-    };
-    let sub_samples = (recipe.size as u64).pow(2) * (k as u64).pow(2);
-    if backend == Backend::Auto && sub_samples < AUTO_MIN_SUB_SAMPLES {
-        return Ok(None);
     }
-    on_device(backend, |gpu| bake::bake(gpu, recipe, texture, k))
 }
 
 /// Render a checked preview (`preview::render::check`) on the GPU that `backend` picks, as
@@ -53,18 +56,19 @@ pub(crate) fn render(
     backend: Backend,
 ) -> Result<Option<(Image, Adapter)>, String> {
     let samples = (settings.width * settings.height * settings.samples * settings.samples) as u64;
+    on_device(backend, samples, |gpu| preview::render(gpu, objects, matcap, camera, settings))
+}
+
+/// `job` (of `samples` sub-samples) on `backend`'s device with the adapter that ran it; None
+/// where `Auto` leaves it to the CPU (too small to gain, or no hardware GPU).
+fn on_device<T>(
+    backend: Backend,
+    samples: u64,
+    job: impl FnOnce(&device::Gpu) -> Result<T, String>,
+) -> Result<Option<(T, Adapter)>, String> {
     if backend == Backend::Auto && samples < AUTO_MIN_SUB_SAMPLES {
         return Ok(None);
     }
-    on_device(backend, |gpu| preview::render(gpu, objects, matcap, camera, settings))
-}
-
-/// `job` on `backend`'s device with the adapter that ran it; None where `Auto` has no
-/// hardware GPU.
-fn on_device<T>(
-    backend: Backend,
-    job: impl FnOnce(&device::Gpu) -> Result<T, String>,
-) -> Result<Option<(T, Adapter)>, String> {
     // (A panic inside wgpu or a driver must not cross into Python or take Blender down.)
     let run = || -> Result<Option<(T, Adapter)>, String> {
         let Some(gpu) = device::device(backend)? else { return Ok(None) };

@@ -41,11 +41,7 @@ fn cases(size: u32, samples: Samples) -> impl Iterator<Item = (&'static str, Rec
 }
 
 fn the_gpu_bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let k = match recipe.samples {
-        Samples::Fixed(k) => k,
-        Samples::Adaptive => ADAPTIVE_ON_GPU,
-    };
-    let matcap = bake::bake(gpu, recipe, texture, k).unwrap_or_else(|e| panic!("{e}"));
+    let matcap = bake::bake(gpu, recipe, texture, samples_per_axis(recipe.samples)).unwrap_or_else(|e| panic!("{e}"));
     let finite = matcap.diffuse.iter().chain(&matcap.specular).chain(&matcap.combined).all(|v| v.is_finite());
     assert!(finite, "no NaN or Inf");
     matcap
