@@ -47,27 +47,56 @@ class _Parser(argparse.ArgumentParser):
         raise ValueError(message)
 
 
+def _whole(lo: int, hi: int):
+    """An argparse type: a whole number in lo..hi, refused in the recipe's words."""
+
+    def whole(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"must be a whole number between {lo} and {hi} (got {text!r})")
+        return value
+
+    return whole
+
+
+def _one_of(words):
+    """An argparse type: one of `words`, refused as the native layer refuses a word. (argparse's
+    own `choices` message changes between Python versions.)"""
+
+    def word(text: str) -> str:
+        if text not in words:
+            listed = ", ".join(f'"{w}"' for w in words[:-1]) + f' or "{words[-1]}"'
+            raise argparse.ArgumentTypeError(f"must be {listed} (got {text!r})")
+        return text
+
+    return word
+
+
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog="blender --background --command matcap_creator", description="Bake matcaps from recipe files.")
     commands = p.add_subparsers(dest="command", required=True)
     bake = commands.add_parser("bake", help="bake recipe files")
     bake.add_argument("recipes", nargs="+", help="recipe JSON files (docs/recipe.md)")
     presets = commands.add_parser("presets", help="bake every preset (shipped and the user's)")
+    formats = sorted(EXTENSIONS)
     for command in (bake, presets):
         command.add_argument("--out", required=True, help="output folder (created if missing)")
-        command.add_argument("--size", type=int, help="override each recipe's size")
-        command.add_argument("--format", choices=sorted(EXTENSIONS), default="exr2", help="file format (default: Blender two-pass EXR)")
+        command.add_argument("--size", type=_whole(1, matcap_native.MAX_SIZE), help="override each recipe's size")
+        command.add_argument("--format", type=_one_of(formats), metavar="|".join(formats), default="exr2", help="file format (default: Blender two-pass EXR)")
         command.add_argument("--overwrite", action="store_true", help="replace existing output files")
         command.add_argument("--install", action="store_true", help="also install each as a studio light")
         command.add_argument("--preview", metavar="MESH", help="also draw this glTF/OBJ mesh with each matcap")
-        command.add_argument("--backend", choices=("auto", "gpu", "cpu"), default="auto",
+        command.add_argument("--backend", type=_one_of(("auto", "gpu", "cpu")), metavar="auto|gpu|cpu", default="auto",
                              help="where to bake and draw: auto (a hardware GPU for large jobs, else the CPU), "
                              "gpu (any adapter; an error without one) or cpu (docs/gpu.md)")
     sheet = commands.add_parser("contact-sheet", help="one mesh with many matcaps in a labelled grid")
     sheet.add_argument("--mesh", required=True, help="a glTF (.gltf, .glb) or OBJ file")
     sheet.add_argument("--matcaps", nargs="+", required=True, help="matcap files, or folders of them")
     sheet.add_argument("--out", required=True, help="the sheet to write: a .png or .exr file")
-    sheet.add_argument("--cell", type=int, default=256, help="each picture's size in pixels (default 256)")
+    sheet.add_argument("--cell", type=_whole(1, matcap_native.MAX_SIZE), default=256, help="each picture's size in pixels (default 256)")
     sheet.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     return p
 

@@ -70,7 +70,7 @@ def test_auto_never_picks_a_software_adapter(adapter):
 
 
 def test_a_bad_backend_names_the_field():
-    with pytest.raises(ValueError, match=r'^backend: must be "auto", "gpu" or "cpu", not "metal"'):
+    with pytest.raises(ValueError, match=r'^backend: must be "auto", "gpu" or "cpu" \(got "metal"\)'):
         matcap_native.bake(RECIPE, backend="metal")
     with pytest.raises(ValueError, match=r"^backend:"):
         matcap_native.warm_up("fast")

@@ -80,7 +80,7 @@ def test_numpy_object_arrays_are_refused_even_inside_themselves():
 
 
 def test_json_text_nested_too_deep_is_an_error():
-    with pytest.raises(ValueError, match="recursion limit exceeded"):
+    with pytest.raises(ValueError, match=r"^recipe: not valid JSON at line 1, column 140: nested more than 128 levels deep$"):
         matcap_native.bake('{"rotation": ' + "[" * 6000 + "]" * 6000 + "}")
 
 
@@ -229,7 +229,7 @@ def test_texture_files_whose_names_are_not_utf8_are_read(tmp_path):
     assert painted.shape == (4, 8, 4)
     with pytest.raises(ValueError, match=r"^texture\.image: .* not UTF-8"):
         matcap_native.normalize_recipe({"texture": {"image": path}})
-    with pytest.raises(ValueError, match=r"^lights\[0\]\.type: unknown variant"):
+    with pytest.raises(ValueError, match=r'^lights\[0\]\.type: must be "directional" or "point" \(got the text'):
         matcap_native.bake({"lights": [{"type": os.fsdecode(b"\xff")}]})
     matcap_native.bake({"size": 4}).save(tmp_path / os.fsdecode(b"m\xfe.png"))
     assert os.path.exists(os.path.join(os.fsencode(tmp_path), b"m\xfe.png"))

@@ -194,7 +194,7 @@ def test_painting_errors_name_the_shape_and_field():
         matcap_native.paint({"shapes": [{"type": "point", "position": [1, float("inf")]}]})
     with pytest.raises(ValueError, match=r"^width: "):
         matcap_native.paint({"width": 0, "height": 0})
-    with pytest.raises(ValueError, match=r"^shapes\[0\]\.type: unknown variant `spiral`"):
+    with pytest.raises(ValueError, match=r'^shapes\[0\]\.type: must be one of .* \(got the text "spiral"\); at line 1, column 22$'):
         matcap_native.paint(json.dumps({"shapes": [{"type": "spiral"}]}))
     with pytest.raises(ValueError, match=r"^texture\.paint\.shapes\[0\]\.opacity: "):
         matcap_native.bake({"texture": {"paint": {"shapes": [{"type": "point", "position": [1, 1], "opacity": 2}]}}})

@@ -35,7 +35,10 @@ impl FromStr for Backend {
             "auto" => Ok(Backend::Auto),
             "gpu" => Ok(Backend::Gpu),
             "cpu" => Ok(Backend::Cpu),
-            _ => Err(Error::invalid("backend", format!("must be \"auto\", \"gpu\" or \"cpu\", not {s:?}"))),
+            _ => Err(Error::invalid(
+                "backend",
+                crate::validate::must_be("\"auto\", \"gpu\" or \"cpu\"", format!("{s:?}")),
+            )),
         }
     }
 }

@@ -207,7 +207,8 @@ mod tests {
 
     #[test]
     fn the_brightest_texture_with_the_largest_coefficients_stays_finite() {
-        use crate::recipe::{Material, MAX_LEVEL, MAX_LIGHTS};
+        use crate::limits::{MAX_LEVEL, MAX_LIGHTS};
+        use crate::recipe::Material;
         use crate::texture::Encoding;
         let texture = Texture::from_pixels(4, 4, 3, &[1e24; 48], Encoding::Linear).unwrap();
         let light = Light::directional([0.2, 0.3, 1.0], [MAX_LEVEL; 3], MAX_LEVEL);

@@ -50,7 +50,7 @@ impl FromStr for Format {
             "exr2" => Ok(Format::BlenderExr),
             other => Err(Error::invalid(
                 "format",
-                format!("unknown format {other:?} (expected \"png\", \"png16\", \"exr\" or \"exr2\")"),
+                crate::validate::must_be("one of \"png\", \"png16\", \"exr\" or \"exr2\"", format!("{other:?}")),
             )),
         }
     }
@@ -682,7 +682,11 @@ mod tests {
             .unwrap_err()
             .to_string()
             .starts_with("combined: "));
-        assert!("tiff".parse::<Format>().unwrap_err().to_string().starts_with("format: unknown format"));
+        assert!("tiff"
+            .parse::<Format>()
+            .unwrap_err()
+            .to_string()
+            .starts_with("format: must be one of \"png\", \"png16\", \"exr\" or \"exr2\" (got \"tiff\")"));
         let err = save(m.passes(), Path::new(""), Format::Png8, false).unwrap_err();
         assert!(matches!(err, Error::Invalid { .. }) && err.to_string().starts_with("path: "), "{err}");
     }

@@ -12,13 +12,14 @@ pub mod geometry;
 #[cfg(feature = "gpu")]
 mod gpu;
 mod lanes;
-mod objects;
+pub mod limits;
 pub mod paint;
 pub mod preview;
 pub mod real;
 pub mod recipe;
 #[cfg(any(test, feature = "reference"))]
 pub mod reference;
+mod schema;
 pub mod shading;
 pub mod texture;
 mod validate;

@@ -7,19 +7,12 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::limits::{MAX_COORDINATE, MAX_LEVEL, MAX_LIGHTS, MAX_SAMPLES, MAX_SHININESS, MAX_SIZE};
 use crate::paint::PaintSpec;
-use crate::validate::{check_colour, check_each, check_finite, check_int, check_range, At};
+use crate::schema::{self, RECIPE};
+use crate::validate::{check_colour, check_each, check_finite, check_int, check_range, At, ONLY_PATHS_MAY_BE_OS_NAMES};
 
 pub const RECIPE_VERSION: u32 = 1;
-pub const MAX_SIZE: u32 = 8192;
-pub const MAX_SAMPLES: u32 = 16;
-pub const MAX_LIGHTS: usize = 16;
-/// Upper bound of colours, intensities and coefficients: far into HDR (Blender's brightest
-/// bundled matcap peaks near 158) while products of them stay finite in f32.
-pub const MAX_LEVEL: f64 = 1.0e4;
-pub const MAX_SHININESS: f64 = 1.0e6;
-/// Bound on angles (degrees) and point-light coordinates, so f32 stays exact enough.
-pub const MAX_COORDINATE: f64 = 1.0e6;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -124,9 +117,6 @@ fn one() -> f64 {
     1.0
 }
 
-/// The error for a name JSON cannot hold in a field that is not a file path.
-pub(crate) const ONLY_PATHS_MAY_BE_OS_NAMES: &str = "must be UTF-8 text (only file paths may be other names)";
-
 /// A directional light without a direction is a headlight, from the viewer.
 pub const DEFAULT_DIRECTION: [f64; 3] = [0.0, 0.0, 1.0];
 /// A point light without a position sits in front of the sphere, on the view axis.
@@ -178,17 +168,19 @@ impl Default for Recipe {
 }
 
 impl Recipe {
-    /// Parse and validate a JSON recipe.
+    /// Parse and validate a JSON recipe; errors say where in the text.
     pub fn from_json(text: &str) -> Result<Recipe> {
-        let mut de = serde_json::Deserializer::from_str(text);
-        let value = serde_path_to_error::deserialize(&mut de).map_err(|e| named(e, "recipe"))?;
-        de.end().map_err(|e| Error::invalid("recipe", e.to_string()))?;
-        Recipe::from_value(value)
+        schema::parse_text(text, "recipe", Recipe::from_value)
     }
 
     /// Parse and validate a recipe given as a JSON value (what the Python binding builds).
+    /// A recipe from a newer version is refused before its fields are read: they may be
+    /// ones this build does not know.
     pub fn from_value(value: serde_json::Value) -> Result<Recipe> {
-        let recipe: Recipe = parse(value, "recipe")?;
+        if let Some(version) = value.get("version").and_then(serde_json::Value::as_u64) {
+            check_version(version)?;
+        }
+        let recipe: Recipe = schema::parse(value, &RECIPE, "recipe")?;
         recipe.validate()?;
         Ok(recipe)
     }
@@ -239,12 +231,7 @@ impl Recipe {
     /// Check every value's domain (docs/recipe.md); the error names the field.
     pub fn validate(&self) -> Result<()> {
         let root = At::root("");
-        if self.version != RECIPE_VERSION {
-            return Err(root.field("version").invalid(format!(
-                "unsupported recipe version {} (this build reads version {RECIPE_VERSION})",
-                self.version
-            )));
-        }
+        check_version(u64::from(self.version))?;
         check_int(&root.field("size"), self.size, 1, MAX_SIZE)?;
         if let Samples::Fixed(k) = self.samples {
             check_int(&root.field("samples"), k, 1, MAX_SAMPLES)?;
@@ -312,30 +299,16 @@ impl Light {
     }
 }
 
-/// `T` from a JSON value, with errors that name the field, and read from objects wherever it
-/// is one (`objects::check`). `root` names the whole document in errors.
-pub(crate) fn parse<T: serde::de::DeserializeOwned + Serialize>(value: serde_json::Value, root: &str) -> Result<T> {
-    // Tracking the path costs a third of a large painting's parse: it is only followed to
-    // name the field of an error, so the document is read again for that.
-    let parsed = match T::deserialize(&value) {
-        Ok(parsed) => parsed,
-        Err(_) => {
-            return Err(serde_path_to_error::deserialize::<_, T>(&value).map_or_else(
-                |e| named(e, root),
-                |_| Error::invalid(root, "was read differently on its second reading"),
-            ))
-        }
-    };
-    crate::objects::check(&parsed, &value, root)?;
-    Ok(parsed)
-}
-
-/// A serde error under the field it happened at.
-fn named(e: serde_path_to_error::Error<serde_json::Error>, root: &str) -> Error {
-    let path = e.path().to_string();
-    // An error before any field (not an object at all) has the path "." or "?".
-    let field = if path == "." || path == "?" { root.to_string() } else { path };
-    Error::invalid(field, e.into_inner().to_string())
+/// Only this build's recipe version is read: a newer one may mean fields differently.
+fn check_version(version: u64) -> Result<()> {
+    match version {
+        v if v == u64::from(RECIPE_VERSION) => Ok(()),
+        v if v > u64::from(RECIPE_VERSION) => Err(Error::invalid(
+            "version",
+            format!("the recipe is version {v}, from a newer MatCap Creator; this one reads version {RECIPE_VERSION}: update the add-on to use it"),
+        )),
+        v => Err(Error::invalid("version", format!("must be {RECIPE_VERSION} (got {v})"))),
+    }
 }
 
 #[cfg(test)]
@@ -367,44 +340,46 @@ mod tests {
     }
 
     #[test]
-    fn errors_name_the_field() {
-        assert!(err(r#"{"size": 0}"#).starts_with("size: must be between 1 and 8192"));
-        assert!(err(r#"{"size": 9000}"#).starts_with("size: "));
-        assert!(err(r#"{"size": -3}"#).starts_with("size: "));
-        assert!(err(r#"{"samples": 17}"#).starts_with("samples: "));
-        assert!(err(r#"{"samples": 0}"#).starts_with("samples: "));
-        let word = err(r#"{"samples": "fast"}"#);
-        assert!(word.starts_with("samples: ") && word.contains("adaptive"), "{word}");
-        assert!(err(r#"{"material": {"shininess": -1}}"#).starts_with("material.shininess: "));
-        assert!(err(r#"{"material": {"ks": 1e400}}"#).starts_with("material.ks: "));
-        assert!(err(r#"{"wat": 1}"#).contains("unknown field `wat`"));
-        let unknown = err(r#"{"material": {"colour": [1,1,1]}}"#);
-        assert!(unknown.starts_with("material.colour: unknown field `colour`"), "{unknown}");
-        let zero = r#"{"lights": [{}, {}, {"type": "directional", "direction": [0, 0, 0]}]}"#;
-        assert_eq!(err(zero), "lights[2].direction: must be non-zero");
-        let bad_type = r#"{"lights": [{"type": "spot"}]}"#;
-        assert!(err(bad_type).starts_with("lights[0].type: unknown variant `spot`"), "{}", err(bad_type));
+    fn errors_name_the_field_and_say_what_is_allowed() {
+        let cases = [
+            (r#"{"size": 0}"#, "size: must be a whole number between 1 and 8192 (got 0); at line 1, column 10"),
+            (r#"{"size": -5}"#, "size: must be a whole number between 1 and 8192 (got -5); at line 1, column 10"),
+            (r#"{"samples": "fast"}"#, "samples: must be \"adaptive\" or a whole number between 1 and 16 (got the text \"fast\"); at line 1, column 13"),
+            (r#"{"material": {"shininess": -1}}"#, "material.shininess: must be a number between 0 and 1000000 (got -1); at line 1, column 28"),
+            (r#"{"material": {"colour": [1,1,1]}}"#, "material.colour: unknown field; the material has ka, kd, ks, shininess, ambient, diffuse, specular; at line 1, column 25"),
+            (r#"{"lights": [{}, {}, {"type": "directional", "direction": [0, 0, 0]}]}"#, "lights[2].direction: must be non-zero; at line 1, column 58"),
+            (r#"{"lights": [{"type": "spot"}]}"#, "lights[0].type: must be \"directional\" or \"point\" (got the text \"spot\"); at line 1, column 22"),
+            (r#"{"lights": [{"color": [1, -1, 1]}]}"#, "lights[0].color[1]: must be a number between 0 and 10000 (got -1); at line 1, column 27"),
+            (r#"{"version": 2}"#, "version: the recipe is version 2, from a newer MatCap Creator; this one reads version 1: update the add-on to use it; at line 1, column 13"),
+            (r#"{"texture": {"video": "a.mp4"}}"#, "texture.video: unknown field; a texture has image, paint; at line 1, column 23"),
+            ("{", "recipe: not valid JSON at line 1, column 1: the text ends too soon (a closing bracket or quote is missing)"),
+            ("{} {}", "recipe: not valid JSON at line 1, column 4: more text after the end of the document"),
+            ("{\n  \"material\": {\"ks\": NaN}\n}", "recipe: not valid JSON at line 2, column 22: NaN and infinity are not numbers JSON can hold: write a finite number"),
+            (r#"{"texture": {"paint": {"shapes": [{"type": "circle", "colour": [1,1,1]}]}}}"#,
+             "texture.paint.shapes[0].colour: unknown field (did you mean \"color\"?); a circle has type, center, radius, color, edge_color, softness, opacity; at line 1, column 64"),
+        ];
+        for (json, message) in cases {
+            assert_eq!(err(json), message);
+        }
         let mixed = r#"{"lights": [{"type": "directional", "position": [0, 0, 1]}]}"#;
         assert!(err(mixed).starts_with("lights[0].position: only point lights"));
-        assert!(err(r#"{"lights": [{"color": [1, -1, 1]}]}"#).starts_with("lights[0].color[1]: "));
-        assert!(err(r#"{"version": 2}"#).starts_with("version: unsupported"));
         assert!(err(r#"{"texture": {"image": ""}}"#).starts_with("texture.image: "));
-        assert!(err(r#"{"texture": {"video": "a.mp4"}}"#).starts_with("texture: unknown variant"));
-        assert!(err("{").starts_with("recipe: "), "{}", err("{"));
-        assert!(err("{} {}").starts_with("recipe: trailing characters"));
+        // A byte-order mark, as Windows editors write one, is no error.
+        assert_eq!(Recipe::from_json("\u{feff}{\"size\": 64}").unwrap().size, 64);
     }
 
     #[test]
     fn objects_must_be_objects_not_arrays() {
-        assert_eq!(err("[]"), "recipe: must be an object (an array)");
-        assert_eq!(err(r#"{"material": [2.0, 1, 0.5, 40]}"#), "material: must be an object (an array)");
-        assert_eq!(err(r#"{"lights": [{}, []]}"#), "lights[1]: must be an object (an array)");
+        assert_eq!(err("[]"), "recipe: must be an object (the recipe, a dict in Python), got an empty list");
+        assert!(err(r#"{"material": [2.0, 1, 0.5, 40]}"#).starts_with("material: must be an object (the material"));
+        assert!(err(r#"{"lights": [{}, []]}"#).starts_with("lights[1]: must be an object (a light"));
         let shape =
             r#"{"texture": {"paint": {"shapes": [{"type": "point", "position": [1, 1]}, ["circle", [5, 5], 3]]}}}"#;
-        assert_eq!(err(shape), "texture.paint.shapes[1]: must be an object (an array)");
-        assert_eq!(err(r#"{"texture": {"paint": [8, 4]}}"#), "texture.paint: must be an object (an array)");
+        assert!(err(shape).starts_with("texture.paint.shapes[1]: must be an object (a shape)"), "{}", err(shape));
+        assert!(err(r#"{"texture": {"paint": [8, 4]}}"#).starts_with("texture.paint: must be an object (a painting"));
         // Arrays stay arrays.
-        assert!(err(r#"{"rotation": {"x": 1}}"#).starts_with("rotation: invalid type: map"));
+        assert!(err(r#"{"rotation": {"x": 1}}"#)
+            .starts_with("rotation: must be 3 numbers (degrees about X, Y, Z), got an object"));
     }
 
     #[cfg(unix)]
@@ -433,7 +408,11 @@ mod tests {
     fn non_finite_values_from_rust_callers_are_rejected() {
         let mut r = Recipe::default();
         r.material.shininess = f64::NAN;
-        assert!(r.validate().unwrap_err().to_string().starts_with("material.shininess: must be a finite"));
+        assert!(r
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("material.shininess: must be a finite number (got NaN)"));
         let mut r = Recipe::default();
         r.lights[1].direction = Some([0.0, f64::INFINITY, 0.0]);
         assert!(r.validate().unwrap_err().to_string().starts_with("lights[1].direction[1]: "));

@@ -17,6 +17,28 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 /// Largest decoder allocation for a texture file.
 pub const MAX_TEXTURE_ALLOC: u64 = 1 << 30;
 
+/// Why a texture file could not be decoded, in our words; the decoder's detail after them.
+fn unreadable(e: &image::ImageError) -> String {
+    use image::error::{ImageError, ImageFormatHint};
+    let said = match e {
+        ImageError::Decoding(d) => {
+            let format = match d.format_hint() {
+                ImageFormatHint::Exact(f) => f.extensions_str().first().map(|x| x.to_uppercase()),
+                _ => None,
+            };
+            let detail = std::error::Error::source(d).map_or_else(String::new, |s| format!(" (the decoder says: {s})"));
+            format!("the file is damaged or not a {} image{detail}", format.as_deref().unwrap_or("known"))
+        }
+        ImageError::Unsupported(_) => "not an image this build reads (PNG, JPEG, OpenEXR or Radiance HDR)".into(),
+        ImageError::Limits(_) => format!(
+            "too large: a texture may have at most {MAX_TEXTURE_SIDE} pixels a side and decode to {} MiB",
+            MAX_TEXTURE_ALLOC >> 20
+        ),
+        other => other.to_string(),
+    };
+    format!("not a readable texture: {said}")
+}
+
 /// How a texture's values are encoded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Encoding {
@@ -82,7 +104,7 @@ impl Texture {
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
         limits.max_alloc = Some(MAX_TEXTURE_ALLOC);
         reader.limits(limits);
-        let decoded = reader.decode().map_err(|e| Error::file(path, format!("not a readable texture: {e}")))?;
+        let decoded = reader.decode().map_err(|e| Error::file(path, unreadable(&e)))?;
         let is_float = matches!(decoded.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
         let (width, height) = (decoded.width() as usize, decoded.height() as usize);
         let rgb = decoded.into_rgb32f();
@@ -514,8 +536,14 @@ mod tests {
             assert!(err.to_string().starts_with(&path.display().to_string()), "{err}");
         }
         for path in [&wide_png, &tall_exr] {
-            assert!(Texture::load(path).unwrap_err().to_string().contains("limit"), "{path:?}");
+            let e = Texture::load(path).unwrap_err().to_string();
+            assert!(e.ends_with("not a readable texture: too large: a texture may have at most 16384 pixels a side and decode to 1024 MiB"), "{e}");
         }
+        let e = Texture::load(&corrupt).unwrap_err().to_string();
+        assert!(
+            e.contains("not a readable texture: the file is damaged or not a PNG image (the decoder says: "),
+            "{e}"
+        );
     }
 
     #[test]

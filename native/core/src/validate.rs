@@ -4,7 +4,10 @@
 use std::fmt;
 
 use crate::error::{Error, Result};
-use crate::recipe::MAX_LEVEL;
+use crate::limits::MAX_LEVEL;
+
+/// The error for a name JSON cannot hold in a field that is not a file path.
+pub(crate) const ONLY_PATHS_MAY_BE_OS_NAMES: &str = "must be UTF-8 text (only file paths may be other names)";
 
 /// A field's path: a chain of names and indices, printed as `a.b[3].c`.
 #[derive(Clone, Copy)]
@@ -56,16 +59,30 @@ impl fmt::Display for At<'_> {
     }
 }
 
+/// "must be {wanted} (got {got})": the one shape of a wrong value's message, from the schema
+/// and the checks alike. After a closing parenthesis, ", got" reads better.
+pub(crate) fn must_be(wanted: &str, got: impl fmt::Display) -> String {
+    if wanted.ends_with(')') {
+        format!("must be {wanted}, got {got}")
+    } else {
+        format!("must be {wanted} (got {got})")
+    }
+}
+
+pub(crate) fn whole_between(lo: u32, hi: u32) -> String {
+    format!("a whole number between {lo} and {hi}")
+}
+
 pub(crate) fn check_int(at: &At, v: u32, lo: u32, hi: u32) -> Result<()> {
     if v < lo || v > hi {
-        return Err(at.invalid(format!("must be between {lo} and {hi} (got {v})")));
+        return Err(at.invalid(must_be(&whole_between(lo, hi), v)));
     }
     Ok(())
 }
 
 pub(crate) fn check_finite(at: &At, v: f64) -> Result<()> {
     if !v.is_finite() {
-        return Err(at.invalid(format!("must be a finite number (got {v})")));
+        return Err(at.invalid(must_be("a finite number", v)));
     }
     Ok(())
 }
@@ -73,7 +90,7 @@ pub(crate) fn check_finite(at: &At, v: f64) -> Result<()> {
 pub(crate) fn check_range(at: &At, v: f64, lo: f64, hi: f64) -> Result<()> {
     check_finite(at, v)?;
     if v < lo || v > hi {
-        return Err(at.invalid(format!("must be between {lo} and {hi} (got {v})")));
+        return Err(at.invalid(must_be(&format!("a number between {lo} and {hi}"), v)));
     }
     Ok(())
 }

@@ -85,9 +85,14 @@ impl<'py> ToJson<'py> {
             return self.number(obj.extract()?, at);
         }
         if obj.is_instance_of::<PyInt>() {
-            return match obj.extract::<i64>() {
-                Ok(v) => Ok(Value::from(v)),
-                Err(_) => Err(self.invalid(at, format!("integer {obj} is out of range"))),
+            // Past i64, as the float it is close to: the field's own check then says what
+            // is allowed (`size: must be a whole number between 1 and 8192 (got 1e30)`).
+            return match (obj.extract::<i64>(), obj.extract::<f64>()) {
+                (Ok(v), _) => Ok(Value::from(v)),
+                (_, Ok(v)) => self.number(v, at),
+                _ => {
+                    Err(self.invalid(at, format!("must be a number (got an integer of {} digits)", obj.str()?.len()?)))
+                }
             };
         }
         if let Ok(text) = obj.cast::<PyString>() {
@@ -184,13 +189,9 @@ impl<'py> ToJson<'py> {
     }
 }
 
-/// A recipe or painting given as JSON text or a Mapping, as a JSON value and the OS paths set
-/// aside by `ToJson`.
+/// A recipe or painting given as a Mapping, as a JSON value and the OS paths set aside by
+/// `ToJson`.
 fn document_of(obj: &Bound<'_, PyAny>, root: &'static str) -> PyResult<(Value, Vec<(String, PathBuf)>)> {
-    if let Ok(text) = obj.cast::<PyString>() {
-        let value = serde_json::from_str(text.to_str()?).map_err(|e| to_py(Error::invalid(root, e.to_string())))?;
-        return Ok((value, Vec::new()));
-    }
     if obj.cast::<PyMapping>().is_err() {
         return Err(to_py(Error::invalid(root, "must be a mapping (a dict) or JSON text")));
     }
@@ -201,6 +202,9 @@ fn document_of(obj: &Bound<'_, PyAny>, root: &'static str) -> PyResult<(Value, V
 
 /// A recipe from a dict (or any Mapping) or a JSON string, validated.
 fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
+    if let Ok(text) = recipe.cast::<PyString>() {
+        return Recipe::from_json(text.to_str()?).map_err(to_py);
+    }
     let (value, os_paths) = document_of(recipe, "recipe")?;
     let mut recipe = Recipe::from_value(value).map_err(to_py)?;
     for (field, path) in os_paths {
@@ -211,6 +215,9 @@ fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
 
 /// A painting (the object under a recipe's `texture.paint`) from a dict or JSON string.
 fn painting_of(spec: &Bound<'_, PyAny>) -> PyResult<PaintSpec> {
+    if let Ok(text) = spec.cast::<PyString>() {
+        return PaintSpec::from_json(text.to_str()?).map_err(to_py);
+    }
     let (value, os_paths) = document_of(spec, "painting")?;
     let mut spec = PaintSpec::from_value(value).map_err(to_py)?;
     for (field, path) in os_paths {
@@ -513,7 +520,7 @@ fn read_recipe(path: PathBuf) -> PyResult<String> {
 fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FORMATS", ("png", "png16", "exr", "exr2"))?;
-    m.add("MAX_SIZE", matcap_core::recipe::MAX_SIZE)?;
+    m.add("MAX_SIZE", matcap_core::limits::MAX_SIZE)?;
     m.add_class::<BakeResult>()?;
     m.add_class::<PyTexture>()?;
     m.add_class::<preview::PyMesh>()?;

@@ -18,7 +18,7 @@ use crate::error::Result;
 use crate::texture::{Texture, MAX_TEXEL};
 use band::Band;
 use raster::{Prepared, SphereGrid};
-pub use spec::{Interpolation, PaintSpec, Shape, MAX_CANVAS_SIDE, MAX_SHAPES};
+pub use spec::{Interpolation, PaintSpec, Shape};
 
 /// Rows per parallel band: small enough to balance two cores, large enough that a shape's
 /// set-up is shared by many rows.
@@ -310,6 +310,7 @@ fn tent_taps(from: usize, to: usize, wrap: bool) -> Vec<Vec<(usize, f32)>> {
 mod tests {
     use super::*;
     use crate::colour::{encode_srgb, srgb_to_linear};
+    use crate::limits::MAX_SHAPES;
 
     fn canvas(width: u32, height: u32, interpolation: Interpolation, shapes: Vec<Shape>) -> PaintSpec {
         PaintSpec { width, height, background: [0.0; 3], interpolation, image: None, shapes }
@@ -494,7 +495,8 @@ mod tests {
             opacity: 1.0,
         };
         assert!(err(canvas(8, 8, Interpolation::Srgb, vec![inf])).starts_with("shapes[0].points[1][1]: "));
-        assert!(err(canvas(0, 0, Interpolation::Srgb, vec![])).starts_with("width: must be between 1 and 8192"));
+        assert!(err(canvas(0, 0, Interpolation::Srgb, vec![]))
+            .starts_with("width: must be a whole number between 1 and 8192 (got 0)"));
         assert!(err(canvas(8, 9000, Interpolation::Srgb, vec![])).starts_with("height: "));
         let soft = Shape::Circle {
             center: [1.0, 1.0],
@@ -519,10 +521,10 @@ mod tests {
         assert!(err(canvas(8, 8, Interpolation::Srgb, too_many)).starts_with("shapes: at most 100000"));
         let json = serde_json::json!({"shapes": [{"type": "circle", "center": [1, 1]}, {"type": "blob"}]});
         let e = PaintSpec::from_value(json).unwrap_err().to_string();
-        assert!(e.starts_with("shapes[1]") && e.contains("blob"), "{e}");
+        assert!(e.starts_with("shapes[1].type: ") && e.contains("blob"), "{e}");
         let json = serde_json::json!({"shapes": [{"type": "point", "position": [1, 1], "colour": [1, 0, 0]}]});
         let e = PaintSpec::from_value(json).unwrap_err().to_string();
-        assert!(e.starts_with("shapes[0]") && e.contains("colour"), "{e}");
+        assert!(e.starts_with("shapes[0].colour: unknown field (did you mean \"color\"?)"), "{e}");
     }
 
     #[test]

@@ -5,12 +5,10 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::Result;
-use crate::recipe::MAX_COORDINATE;
-use crate::validate::{check_colour, check_each, check_int, check_range, At};
-
-pub const MAX_CANVAS_SIDE: u32 = 8192;
-pub const MAX_SHAPES: usize = 100_000;
+use crate::error::{Error, Result};
+use crate::limits::{MAX_CANVAS_SIDE, MAX_COORDINATE, MAX_SHAPES};
+use crate::schema::{self, PAINTING};
+use crate::validate::{check_colour, check_each, check_int, check_range, At, ONLY_PATHS_MAY_BE_OS_NAMES};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -132,9 +130,14 @@ fn yes() -> bool {
 impl PaintSpec {
     /// Parse and validate a painting given as a JSON value (field paths start at the painting).
     pub fn from_value(value: serde_json::Value) -> Result<PaintSpec> {
-        let spec: PaintSpec = crate::recipe::parse(value, "painting")?;
+        let spec: PaintSpec = schema::parse(value, &PAINTING, "painting")?;
         spec.validate(&At::root(""))?;
         Ok(spec)
+    }
+
+    /// Parse and validate a painting written as JSON text; errors say where in the text.
+    pub fn from_json(text: &str) -> Result<PaintSpec> {
+        schema::parse_text(text, "painting", PaintSpec::from_value)
     }
 
     /// Give the path field `field` (only `image` is one) an operating-system path that JSON
@@ -142,7 +145,7 @@ impl PaintSpec {
     pub fn set_path(&mut self, field: &str, path: PathBuf) -> Result<()> {
         match (field, &mut self.image) {
             ("image", Some(image)) => *image = path,
-            _ => return Err(crate::error::Error::invalid(field, crate::recipe::ONLY_PATHS_MAY_BE_OS_NAMES)),
+            _ => return Err(Error::invalid(field, ONLY_PATHS_MAY_BE_OS_NAMES)),
         }
         Ok(())
     }
