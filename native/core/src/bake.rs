@@ -115,13 +115,25 @@ pub struct Band {
 /// Rows `rows` (within 0..size) of a validated recipe's bake, each exactly as the whole
 /// bake's.
 pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>) -> Band {
-    let setup = Setup::<f32>::new(recipe, texture);
+    let mut setup = Setup::<f32>::new(recipe, texture);
+    // A flipped bake is the unflipped one with each row reversed, exactly: baking with
+    // m.x → −m.x instead would round a few values differently.
+    let flip = std::mem::take(&mut setup.flip);
     let rows = rows.start.min(setup.size)..rows.end.min(setup.size);
     let len = rows.len() * setup.size * 3;
     let (mut diffuse, mut specular) = (vec![0.0; len], vec![0.0; len]);
     match recipe.samples {
         Samples::Adaptive => setup.adaptive_band(rows.clone(), &mut diffuse, &mut specular),
         Samples::Fixed(k) => setup.band(k as usize, rows.clone(), &mut diffuse, &mut specular),
+    }
+    if flip {
+        for pass in [&mut diffuse, &mut specular] {
+            pass.par_chunks_mut(setup.size * 3).for_each(|row| {
+                row.reverse();
+                // Reversing the floats reversed each pixel's RGB too: put it back.
+                row.chunks_exact_mut(3).for_each(|rgb| rgb.reverse());
+            });
+        }
     }
     Band { rows, diffuse, specular }
 }

@@ -8,6 +8,8 @@ pub mod colour;
 pub mod error;
 pub mod file_cache;
 pub mod files;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod geometry;
 #[cfg(feature = "gpu")]
 mod gpu;

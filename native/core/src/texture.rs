@@ -14,8 +14,104 @@ use crate::real::{Real, V3};
 
 /// Largest texture side accepted from a file.
 pub const MAX_TEXTURE_SIDE: u32 = 16384;
+/// Most texels a texture file is kept at: 8192×4096, an equirectangular texture fine enough
+/// for the largest bake. A larger file is averaged down by a power of two in each axis as it
+/// is loaded, so the texture's floats (12 bytes a texel, its mip pyramid a third more) stay
+/// near 0.5 GiB beside the decoder's own buffer.
+pub const MAX_TEXTURE_TEXELS: u64 = 1 << 25;
 /// Largest decoder allocation for a texture file.
 pub const MAX_TEXTURE_ALLOC: u64 = 1 << 30;
+
+/// The OpenEXR header of the file at `path`, or None when the file is not an OpenEXR one
+/// (or too short to be: the image decoder then says what it is). Each part's size is checked
+/// against the texture limits before any pixel is read.
+pub(crate) fn exr_header(path: &Path) -> Result<Option<exr::meta::MetaData>> {
+    let mut magic = [0u8; 4];
+    let is_exr = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .is_ok_and(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
+    if !is_exr {
+        return Ok(None);
+    }
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| unreadable_exr(path, &e))?;
+    for h in &meta.headers {
+        let (w, hgt) = (h.layer_size.width(), h.layer_size.height());
+        let too_big = w > MAX_TEXTURE_SIDE as usize || hgt > MAX_TEXTURE_SIDE as usize;
+        if too_big || (w * hgt * h.channels.list.len() * 4) as u64 > MAX_TEXTURE_ALLOC {
+            return Err(Error::file(path, format!("not a readable texture: {}", too_large())));
+        }
+    }
+    Ok(Some(meta))
+}
+
+pub(crate) fn unreadable_exr(path: &Path, e: &exr::error::Error) -> Error {
+    Error::file(path, format!("not a readable OpenEXR file: {e}"))
+}
+
+/// A grey OpenEXR file (a `Y` channel, with or without `A`, and no R, G or B), which the image
+/// decoder refuses, as the grey texture its luminance is. None for any other file.
+fn read_grey_exr(path: &Path) -> Result<Option<Texture>> {
+    use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
+    let Some(meta) = exr_header(path)? else { return Ok(None) };
+    let names: Vec<String> =
+        meta.headers.first().map_or_else(Vec::new, |h| h.channels.list.iter().map(|c| c.name.to_string()).collect());
+    let has = |name: &str| names.iter().any(|n| n == name);
+    if !has("Y") || has("R") || has("G") || has("B") {
+        return Ok(None);
+    }
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .specific_channels()
+        .required("Y")
+        .collect_pixels(
+            |size, _| (size.width(), vec![0.0f32; size.area()]),
+            |(width, grey): &mut (usize, Vec<f32>), at, (y,): (f32,)| grey[at.y() * *width + at.x()] = y,
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| unreadable_exr(path, &e))?;
+    let (width, height) = (image.layer_data.size.width(), image.layer_data.size.height());
+    let (_, grey) = image.layer_data.channel_data.pixels;
+    if !grey.iter().all(|v| v.is_finite()) {
+        return Err(Error::file(path, "the texture holds NaN or infinite values"));
+    }
+    let Some((w, h)) = reduced_size(width as u32, height as u32) else {
+        let texels = grey.into_iter().map(|y| [y.clamp(0.0, MAX_TEXEL); 3]).collect();
+        return Texture::new(width, height, texels).map(Some);
+    };
+    // Averaged down as the image decoder's files are (`reduced_size`): each texel the mean of
+    // its block of the file.
+    let (w, h) = (w as usize, h as usize);
+    let (fx, fy) = (width.div_ceil(w), height.div_ceil(h));
+    let texels = (0..w * h)
+        .map(|i| {
+            let (x0, y0) = (i % w * fx, i / w * fy);
+            let (x1, y1) = ((x0 + fx).min(width), (y0 + fy).min(height));
+            let sum: f32 = (y0..y1).flat_map(|y| &grey[y * width + x0..y * width + x1]).sum();
+            [(sum / ((x1 - x0) * (y1 - y0)) as f32).clamp(0.0, MAX_TEXEL); 3]
+        })
+        .collect();
+    Texture::new(w, h, texels).map(Some)
+}
+
+/// The size a `width`×`height` file is averaged down to (halved in both axes until it holds
+/// at most `MAX_TEXTURE_TEXELS`), or None when it fits as it is.
+fn reduced_size(width: u32, height: u32) -> Option<(u32, u32)> {
+    let mut factor = 1u32;
+    while u64::from(width.div_ceil(factor)) * u64::from(height.div_ceil(factor)) > MAX_TEXTURE_TEXELS {
+        factor *= 2;
+    }
+    (factor > 1).then(|| (width.div_ceil(factor), height.div_ceil(factor)))
+}
+
+fn too_large() -> String {
+    format!(
+        "too large: a texture may have at most {MAX_TEXTURE_SIDE} pixels a side and decode to {} MiB",
+        MAX_TEXTURE_ALLOC >> 20
+    )
+}
 
 /// Why a texture file could not be decoded, in our words; the decoder's detail after them.
 fn unreadable(e: &image::ImageError) -> String {
@@ -30,10 +126,7 @@ fn unreadable(e: &image::ImageError) -> String {
             format!("the file is damaged or not a {} image{detail}", format.as_deref().unwrap_or("known"))
         }
         ImageError::Unsupported(_) => "not an image this build reads (PNG, JPEG, OpenEXR or Radiance HDR)".into(),
-        ImageError::Limits(_) => format!(
-            "too large: a texture may have at most {MAX_TEXTURE_SIDE} pixels a side and decode to {} MiB",
-            MAX_TEXTURE_ALLOC >> 20
-        ),
+        ImageError::Limits(_) => too_large(),
         other => other.to_string(),
     };
     format!("not a readable texture: {said}")
@@ -95,6 +188,9 @@ impl Texture {
     /// Decode an image file: 8/16-bit files are taken as sRGB and linearised, float files
     /// (EXR, HDR) as linear; alpha is ignored, as Blender ignores it.
     pub fn load(path: &Path) -> Result<Texture> {
+        if let Some(grey) = read_grey_exr(path)? {
+            return Ok(grey);
+        }
         let mut reader = image::ImageReader::open(path)
             .map_err(|e| Error::io(path, "cannot open the texture", &e))?
             .with_guessed_format()
@@ -105,6 +201,14 @@ impl Texture {
         limits.max_alloc = Some(MAX_TEXTURE_ALLOC);
         reader.limits(limits);
         let decoded = reader.decode().map_err(|e| Error::file(path, unreadable(&e)))?;
+        let decoded = match reduced_size(decoded.width(), decoded.height()) {
+            Some((width, height)) => {
+                let smaller = decoded.thumbnail_exact(width, height);
+                drop(decoded);
+                smaller
+            }
+            None => decoded,
+        };
         let is_float = matches!(decoded.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
         let (width, height) = (decoded.width() as usize, decoded.height() as usize);
         let rgb = decoded.into_rgb32f();
@@ -503,6 +607,51 @@ mod tests {
         exr::prelude::write_rgb_file(&exr, 2, 1, |x, _| (3.5f32 * (x + 1) as f32, 0.25f32, 0.0f32)).unwrap();
         let te = Texture::load(&exr).unwrap();
         assert_eq!(te.texels, vec![[3.5, 0.25, 0.0], [7.0, 0.25, 0.0]]);
+    }
+
+    #[test]
+    fn files_over_the_texel_bound_are_averaged_down_by_powers_of_two() {
+        assert_eq!(reduced_size(8192, 4096), None);
+        assert_eq!(reduced_size(8193, 4096), Some((4097, 2048)));
+        assert_eq!(reduced_size(16384, 16384), Some((4096, 4096)));
+        assert_eq!(reduced_size(1, 16384), None);
+        let dir = tempfile::tempdir().unwrap();
+        // Left half black, right half white: the average survives the reduction.
+        let (w, h) = (8200u32, 4100u32);
+        let pixels: Vec<u8> = (0..h).flat_map(|_| (0..w).map(|x| if x < w / 2 { 0 } else { 255 })).collect();
+        let path = dir.path().join("big.png");
+        write_png(&path, w, h, &pixels, image::ExtendedColorType::L8);
+        let t = Texture::load(&path).unwrap();
+        assert_eq!((t.width, t.height), (4100, 2050));
+        let mean = t.texels.iter().map(|c| f64::from(c[0])).sum::<f64>() / t.texels.len() as f64;
+        assert!((mean - 0.5).abs() < 0.01, "{mean}");
+    }
+
+    #[test]
+    fn grey_exr_files_read_as_grey() {
+        use exr::prelude::{Image, SpecificChannels, WritableImage};
+        let dir = tempfile::tempdir().unwrap();
+        let grey = |x: usize, y: usize| 0.25 * x as f32 + 2.0 * y as f32;
+        let y_only = dir.path().join("y.exr");
+        let channels = SpecificChannels::build().with_channel("Y").with_pixel_fn(|p| (grey(p.x(), p.y()),));
+        Image::from_channels((4, 2), channels).write().to_file(&y_only).unwrap();
+        let y_alpha = dir.path().join("ya.exr");
+        let channels = SpecificChannels::build()
+            .with_channel("Y")
+            .with_channel("A")
+            .with_pixel_fn(|p| (grey(p.x(), p.y()), 0.5f32));
+        Image::from_channels((4, 2), channels).write().to_file(&y_alpha).unwrap();
+        for path in [&y_only, &y_alpha] {
+            let t = Texture::load(path).unwrap();
+            assert_eq!((t.width, t.height), (4, 2));
+            for (i, texel) in t.texels.iter().enumerate() {
+                assert_eq!(*texel, [grey(i % 4, i / 4); 3], "{path:?} texel {i}");
+            }
+        }
+        // Colour EXRs still go through the image decoder.
+        let rgb = dir.path().join("rgb.exr");
+        exr::prelude::write_rgb_file(&rgb, 2, 1, |x, _| (x as f32, 0.5f32, 0.25f32)).unwrap();
+        assert_eq!(Texture::load(&rgb).unwrap().texels, vec![[0.0, 0.5, 0.25], [1.0, 0.5, 0.25]]);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
 
 use crate::bake::Matcap;
 use crate::error::{Error, Result};
-use crate::texture::{Texture, MAX_TEXEL, MAX_TEXTURE_ALLOC, MAX_TEXTURE_SIDE};
+use crate::texture::{exr_header, unreadable_exr, Texture, MAX_TEXEL};
 
 /// One pass: linear RGB texels, rows from the file's top.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,17 +77,8 @@ impl MatcapImage {
 /// has no diffuse pass (then it is read as a plain image). Sizes are checked from the header
 /// before any pixel is read.
 fn read_two_pass_exr(path: &Path) -> Result<Option<MatcapImage>> {
-    let mut magic = [0u8; 4];
-    let is_exr = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
-        .map(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
-    match is_exr {
-        Ok(true) => {}
-        // Too short to be an EXR, or unreadable: the image reader says which.
-        _ => return Ok(None),
-    }
-    let bad = |e: exr::error::Error| Error::file(path, format!("not a readable OpenEXR file: {e}"));
-    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(bad)?;
+    let Some(meta) = exr_header(path)? else { return Ok(None) };
+    let bad = |e: exr::error::Error| unreadable_exr(path, &e);
     let pass_of = |name: &exr::prelude::Text| {
         let name = name.to_string();
         let mut parts = name.rsplit('.');
@@ -98,15 +89,6 @@ fn read_two_pass_exr(path: &Path) -> Result<Option<MatcapImage>> {
         meta.headers.iter().any(|h| h.channels.list.iter().any(|c| pass_of(&c.name).0.as_deref() == Some("diffuse")));
     if !has_diffuse {
         return Ok(None);
-    }
-    for h in &meta.headers {
-        let (w, hgt) = (h.layer_size.width(), h.layer_size.height());
-        if w > MAX_TEXTURE_SIDE as usize || hgt > MAX_TEXTURE_SIDE as usize {
-            return Err(Error::file(path, format!("{w}×{hgt} is over the limit of {MAX_TEXTURE_SIDE} pixels a side")));
-        }
-        if (w * hgt * h.channels.list.len() * 4) as u64 > MAX_TEXTURE_ALLOC {
-            return Err(Error::file(path, "the image is too large to read"));
-        }
     }
     let image = exr::prelude::read()
         .no_deep_data()

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Fuzz every target (or those named) for SECONDS each, then merge what adds coverage into the
+# checked-in corpus fuzz/corpus/<target>/ (which the stable tests replay). A crash leaves its
+# input in fuzz/artifacts/<target>/: fix it, then copy the input into fuzz/regressions/<target>/.
+#   scripts/fuzz.sh SECONDS [TARGET...]
+# Needs the nightly toolchain (rustup toolchain install nightly) and cargo-fuzz
+# (cargo install cargo-fuzz). Limits as docs/reliability.md states them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:?usage: scripts/fuzz.sh SECONDS [TARGET...]}
+shift
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(recipe_json painting_json texture_file matcap_file mesh_file)
+found=$(mktemp -d)
+trap 'rm -rf "$found"' EXIT
+for target in "${targets[@]}"; do
+  mkdir -p "$found/$target"
+  cargo +nightly fuzz run "$target" "$found/$target" "fuzz/corpus/$target" -- \
+    -max_total_time="$seconds" -timeout=1 -rss_limit_mb=1024 -malloc_limit_mb=1024 -print_final_stats=1
+  cargo +nightly fuzz run "$target" "fuzz/corpus/$target" "$found/$target" -- -merge=1
+done
