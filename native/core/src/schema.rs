@@ -51,10 +51,10 @@ pub(crate) enum Kind {
         plural: &'static str,
     },
     Object(&'static Object),
-    /// An object with exactly one of `fields`; `what` says what each holds.
+    /// An object with exactly one of `object`'s fields; `choices` says what each holds.
     OneOf {
-        fields: &'static [Field],
-        what: &'static str,
+        object: &'static Object,
+        choices: &'static str,
     },
     /// An object whose `type` word chooses its fields; `what` names it ("a shape").
     Tagged {
@@ -200,8 +200,8 @@ static RECIPE_FIELDS: Object = Object {
         field(
             "texture",
             Kind::Optional(&Kind::OneOf {
-                fields: &[field("image", Kind::Path), field("paint", PAINTING)],
-                what: "\"image\" (a file path) or \"paint\" (a painting)",
+                object: &Object { what: "a texture", fields: &[field("image", Kind::Path), field("paint", PAINTING)] },
+                choices: "\"image\" (a file path) or \"paint\" (a painting)",
             }),
         ),
         field("material", Kind::Object(&MATERIAL)),
@@ -227,7 +227,7 @@ impl Kind {
             Kind::Samples => format!("\"adaptive\" or {}", whole_between(1, MAX_SAMPLES)),
             Kind::List { plural, .. } => format!("a list of {plural}"),
             Kind::Object(object) => format!("an object ({}, a dict in Python)", object.what),
-            Kind::OneOf { what, .. } => format!("an object with {what}"),
+            Kind::OneOf { choices, .. } => format!("an object with {choices}"),
             Kind::Tagged { variants, what } => {
                 let names: Vec<&str> = variants.iter().map(|(name, _)| *name).collect();
                 format!("an object ({what}) with a \"type\": {}", either(&names))
@@ -298,23 +298,14 @@ fn check(value: &mut Value, kind: &Kind, at: &At) -> Result<()> {
         Kind::Path if value.is_string() => Ok(()),
         Kind::Word(words) if value.as_str().is_some_and(|w| words.contains(&w)) => Ok(()),
         Kind::Samples if value.as_str() == Some("adaptive") => Ok(()),
-        Kind::Samples => match whole(value) {
-            Some(k) if (1..=u64::from(MAX_SAMPLES)).contains(&k) => {
-                *value = Value::from(k);
-                Ok(())
-            }
-            _ => Err(wrong(value)),
-        },
-        Kind::Numbers { n, .. } => match value {
-            Value::Array(items) if items.len() == n => match items.iter().position(|item| !item.is_number()) {
-                Some(i) => Err(at.index(i).invalid(must_be("a number", given(&items[i])))),
-                None => Ok(()),
-            },
-            Value::Array(items) => Err(at.invalid(must_be(&kind.wanted(), items.len()))),
-            _ => Err(wrong(value)),
-        },
-        Kind::Several { n, item, .. } => match value {
+        // A count of sub-samples is a whole number, refused in the words of both choices.
+        Kind::Samples => check(value, &Kind::Whole { lo: 1, hi: MAX_SAMPLES }, at).map_err(|_| wrong(value)),
+        Kind::Numbers { n, .. } | Kind::Several { n, .. } => match value {
             Value::Array(items) if items.len() == n => {
+                let item = match *kind {
+                    Kind::Several { item, .. } => item,
+                    _ => &Kind::Number,
+                };
                 items.iter_mut().enumerate().try_for_each(|(i, v)| check(v, item, &at.index(i)))
             }
             Value::Array(items) => Err(at.invalid(must_be(&kind.wanted(), items.len()))),
@@ -328,15 +319,14 @@ fn check(value: &mut Value, kind: &Kind, at: &At) -> Result<()> {
             Value::Object(map) => fields(map, object, None, at),
             _ => Err(wrong(value)),
         },
-        Kind::OneOf { fields: choices, what } => match value {
+        Kind::OneOf { object, choices } => match value {
             Value::Object(map) if map.is_empty() => Err(wrong(value)),
             Value::Object(map) => {
                 let count = map.len();
-                let object = Object { what: "a texture", fields: choices };
-                fields(map, &object, None, at)?;
+                fields(map, object, None, at)?;
                 match count {
                     1 => Ok(()),
-                    _ => Err(at.invalid(format!("must have just one field, {what}, not {count}"))),
+                    _ => Err(at.invalid(format!("must have just one field, {choices}, not {count}"))),
                 }
             }
             _ => Err(wrong(value)),
