@@ -54,27 +54,41 @@ def backend() -> str:
     return preferences.backend()
 
 
+def scene_bake(scene):
+    """The bake of the scene's recipe at its output settings, read from bpy now and run later
+    on any thread: `run(job=None)` returns the BakeResult (as `matcap_native.bake`, with its
+    job) and raises what `native_errors.NATIVE_ERRORS` lists."""
+    recipe, keywords = bake_recipe(scene), {"backend": preferences.backend(), **texture_of(scene)}
+    return lambda job=None: matcap_native.bake(recipe, job=job, **keywords)
+
+
 def bake_scene(scene):
-    """Bake the scene's recipe at its output settings. Raises what `native_errors.NATIVE_ERRORS` lists."""
-    return matcap_native.bake(bake_recipe(scene), backend=preferences.backend(), **texture_of(scene))
+    """Bake the scene's recipe at its output settings now (`scene_bake`, run here). Raises what
+    `native_errors.NATIVE_ERRORS` lists."""
+    return scene_bake(scene)()
 
 
-def export_scene(scene, path: str, format: str, overwrite: bool) -> None:
-    """Bake the scene's recipe straight into the file `path` as `format` on the preferences'
-    backend (from the CPU a band of rows at a time: the whole float passes are never in
-    memory). Raises `native_errors.NATIVE_ERRORS`
-    (FileExistsError for an existing file unless `overwrite`)."""
-    matcap_native.bake_to_file(
-        bake_recipe(scene), path, format, overwrite=overwrite, backend=preferences.backend(), **texture_of(scene)
-    )
+def scene_export(scene, path: str, format: str, overwrite: bool):
+    """The export of the scene's recipe straight into the file `path` as `format` on the
+    preferences' backend (from the CPU a band of rows at a time: the whole float passes are
+    never in memory), read from bpy now and run later on any thread: `run(job=None)` raises
+    `native_errors.NATIVE_ERRORS` (FileExistsError for an existing file unless `overwrite`;
+    cancelled, it leaves no file and an earlier one as it was)."""
+    recipe, keywords = bake_recipe(scene), {"backend": preferences.backend(), **texture_of(scene)}
+    return lambda job=None: matcap_native.bake_to_file(recipe, path, format, overwrite=overwrite, job=job, **keywords)
+
+
+def install_bake(scene, result) -> str:
+    """Install a bake of the scene's recipe as a studio light of the scene's own (shown in
+    `scene` and the 3D views that show a matcap); records and returns its name. Raises
+    `native_errors.NATIVE_ERRORS`."""
+    return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
 
 
 def bake_and_install(scene) -> str:
-    """Bake the scene's recipe and install it as a studio light of the scene's own (shown in
-    `scene` and the 3D views that show a matcap); records and returns its name. Raises
+    """Bake the scene's recipe and install it (`install_bake`). Raises
     `native_errors.NATIVE_ERRORS`."""
-    result = bake_scene(scene)
-    return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
+    return install_bake(scene, bake_scene(scene))
 
 
 class BackgroundBake:

@@ -9,15 +9,19 @@
 `--preview MESH` (bake and presets) also writes `<name>_preview.png` beside each matcap: the
 mesh (glTF or OBJ) drawn with it as Workbench would, natively (docs/preview.md).
 
-One line of progress per recipe; exit code 0, or 1 with a clear message for each failed
-recipe (the others still finish). An unusable --out folder, or two recipes that would write
+One line per recipe (and its progress every 2 s while a large one bakes), then a summary; exit
+code 0, or 1 with a clear message for each failed recipe (the others still finish). Ctrl+C
+(SIGINT) stops the bake under way within a band of rows, leaves no partial file (an earlier file
+of that name as it was), skips the rest and exits with 130. An unusable --out folder, or two recipes that would write
 the same file (same name, different folders), stops the batch before anything is written.
 `--help` prints the help and returns 0, bad arguments return 1: never SystemExit, which
 would escape Blender's command callback."""
 
 import argparse
 import json
+import contextlib
 import os
+import signal
 import sys
 import time
 
@@ -215,6 +219,38 @@ class _Recipe:
         matcap_native.bake_to_file(self.recipe, path, format, overwrite=overwrite, backend=self.backend)
 
 
+# Seconds between progress lines of one recipe's bake.
+PROGRESS_EVERY_S = 2.0
+
+
+@contextlib.contextmanager
+def _interruptible():
+    """Ctrl+C raises KeyboardInterrupt while the batch runs: `blender --background` installs a
+    SIGINT handler of its own, which the native bakes would never see. Blender's is put back
+    after (a handler set outside Python cannot be, and leaves the default: the command is
+    Blender's last act)."""
+    previous = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
+
+
+def _progress_lines(label: str, out):
+    """A `progress` callback printing `label: NN%` every PROGRESS_EVERY_S while a bake runs."""
+    last = time.perf_counter()
+
+    def report(fraction: float) -> None:
+        nonlocal last
+        now = time.perf_counter()
+        if now - last >= PROGRESS_EVERY_S:
+            last = now
+            print(f"{label}: {fraction:.0%}", file=out, flush=True)
+
+    return report
+
+
 def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
     """Bake each file of `paths` (its recipe from `read(path)`, its output named
     `name_of(path)`) with parsed `args`, straight into its file (the whole float passes of an
@@ -239,28 +275,39 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
         except NATIVE_ERRORS as error:
             print(f"matcap_creator: --preview: {error}", file=err)
             return 1
-    failures = 0
+    failures = written = 0
     total = len(paths)
-    for i, path in enumerate(paths, 1):
-        stem, target = _target(args, path, name_of)
-        start = time.perf_counter()
-        try:
-            recipe = read(path)
-            if args.size is not None:
-                recipe["size"] = args.size
-            made_by = matcap_native.bake_to_file(
-                recipe, target, args.format, overwrite=args.overwrite, backend=args.backend
-            )
-            notes = f", {made_by}"
-            notes += f", installed as {install(_Recipe(recipe, args.backend), stem, path)}" if install else ""
-            if preview is not None:
-                notes += f", preview {preview.draw(target)}"
-        except NATIVE_ERRORS as error:
-            failures += 1
-            print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
-            continue
-        ms = (time.perf_counter() - start) * 1000
-        print(f"[{i}/{total}] {path} → {target} ({ms:.0f} ms{notes})", file=out, flush=True)
+    began = time.perf_counter()
+    with _interruptible():
+        for i, path in enumerate(paths, 1):
+            stem, target = _target(args, path, name_of)
+            start = time.perf_counter()
+            try:
+                recipe = read(path)
+                if args.size is not None:
+                    recipe["size"] = args.size
+                made_by = matcap_native.bake_to_file(
+                    recipe, target, args.format, overwrite=args.overwrite, backend=args.backend,
+                    progress=_progress_lines(f"[{i}/{total}] {path}", out),
+                )
+                written += 1
+                notes = f", {made_by}"
+                notes += f", installed as {install(_Recipe(recipe, args.backend), stem, path)}" if install else ""
+                if preview is not None:
+                    notes += f", preview {preview.draw(target)}"
+            except NATIVE_ERRORS as error:
+                failures += 1
+                print(f"[{i}/{total}] {path}: FAILED: {error}", file=err, flush=True)
+                continue
+            except KeyboardInterrupt:
+                print(f"[{i}/{total}] {path}: interrupted, nothing written for it", file=err, flush=True)
+                print(f"matcap_creator: interrupted: {written} of {total} written, {failures} failed, "
+                      f"{total - i} not started", file=err, flush=True)
+                return 130
+            ms = (time.perf_counter() - start) * 1000
+            print(f"[{i}/{total}] {path} → {target} ({ms:.0f} ms{notes})", file=out, flush=True)
+    seconds = time.perf_counter() - began
+    print(f"matcap_creator: {written} of {total} written, {failures} failed ({seconds:.1f} s)", file=out, flush=True)
     return 1 if failures else 0
 
 

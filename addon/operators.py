@@ -1,5 +1,7 @@
 """Operators. Errors from the native layer (`native_errors.NATIVE_ERRORS`) are reported here, in one
-place, through ``self.report``."""
+place, through ``self.report``. Bakes started from the UI run off the main thread (`_ModalWork`):
+Blender's progress indicator shows them and Esc cancels; from scripts and `--background` they
+run to their end before the operator returns."""
 
 import json
 import os
@@ -8,7 +10,7 @@ import bpy
 import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import bake_service, changes, files, preferences, recipe_convert, studio
+from . import bake_service, changes, files, long_work, preferences, recipe_convert, studio
 from .native_errors import NATIVE_ERRORS
 
 
@@ -21,16 +23,89 @@ class _SceneOperator:
         return True
 
 
-class MATCAP_OT_bake_and_apply(_SceneOperator, bpy.types.Operator):
-    """Bake the scene's matcap recipe, install it as a studio light and show it in every 3D view"""
+def _in_a_window(context) -> bool:
+    """Whether work may run modally: Blender has a window to run the modal loop in."""
+    return not bpy.app.background and context.window is not None
+
+
+class _ModalWork:
+    """Runs work (`run(job)`, which must not touch bpy) on a worker thread while a modal loop
+    shows its progress (the window manager's indicator, the status bar) and Esc cancels it;
+    `finish(context, value)` then does the bpy part on the main thread. Other events pass
+    through: the user keeps working while it bakes."""
+
+    POLL_S = 0.1
+
+    def start(self, context, run) -> set:
+        self._work = long_work.Work(run)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(self.POLL_S, window=context.window)
+        wm.progress_begin(0, 100)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self._work.cancel()
+        if not self._work.done():
+            progress = self._work.progress
+            context.window_manager.progress_update(round(progress * 100))
+            if context.workspace is not None:
+                context.workspace.status_text_set(f"{self.bl_label}: {progress:.0%} (Esc to cancel)")
+            return {"RUNNING_MODAL"} if event.type == "ESC" else {"PASS_THROUGH"}
+        self._end(context)
+        try:
+            value = self._work.outcome()
+        except matcap_native.Cancelled:
+            self.report({"WARNING"}, f"{self.bl_label} cancelled: nothing was changed")
+            return {"CANCELLED"}
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.finish(context, value)
+
+    def cancel(self, context):
+        # Blender ends the loop itself (a file is loaded, the window closes): stop the work
+        # and let it end before anything it would write to is freed.
+        self._work.cancel()
+        self._work.wait()
+        self._end(context)
+
+    def _end(self, context):
+        context.window_manager.event_timer_remove(self._timer)
+        context.window_manager.progress_end()
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+
+
+class MATCAP_OT_bake_and_apply(_ModalWork, _SceneOperator, bpy.types.Operator):
+    """Bake the scene's matcap recipe, install it as a studio light and show it in every 3D view (Esc cancels the bake)"""
 
     bl_idname = "matcap.bake_and_apply"
     bl_label = "Bake & Apply"
     bl_options = {"REGISTER", "UNDO"}
 
+    def invoke(self, context, event):
+        if not _in_a_window(context):
+            return self.execute(context)
+        try:
+            run = bake_service.scene_bake(context.scene)
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start(context, run)
+
     def execute(self, context):
         try:
-            name = bake_service.bake_and_install(context.scene)
+            result = bake_service.bake_scene(context.scene)
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.finish(context, result)
+
+    def finish(self, context, result):
+        try:
+            name = bake_service.install_bake(context.scene, result)
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
@@ -77,8 +152,8 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
-class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
-    """Bake the scene's matcap and write it to a file"""
+class MATCAP_OT_export(_ModalWork, _SceneOperator, bpy.types.Operator, ExportHelper):
+    """Bake the scene's matcap and write it to a file (Esc cancels, leaving no file)"""
 
     bl_idname = "matcap.export"
     bl_label = "Export Matcap"
@@ -113,11 +188,17 @@ class MATCAP_OT_export(_SceneOperator, bpy.types.Operator, ExportHelper):
     def execute(self, context):
         path = files.with_extension(self.filepath, self.format)
         try:
-            bake_service.export_scene(context.scene, path, self.format, self.overwrite)
+            run = bake_service.scene_export(context.scene, path, self.format, self.overwrite)
+            if _in_a_window(context):
+                return self.start(context, run)
+            run()
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        self.report({"INFO"}, f"Wrote {path}")
+        return self.finish(context, None)
+
+    def finish(self, context, _):
+        self.report({"INFO"}, f"Wrote {files.with_extension(self.filepath, self.format)}")
         return {"FINISHED"}
 
 

@@ -22,7 +22,8 @@ def test_bake_every_recipe_with_a_line_each(addon, recipes, tmp_path, capsys):
     out = tmp_path / "out"
     assert addon.batch.execute(["bake", str(good), str(second), "--out", str(out), "--format", "png", "--size", "32"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
-    assert len(lines) == 2 and lines[0].startswith("[1/2] ") and "clay.png" in lines[0]
+    assert len(lines) == 3 and lines[0].startswith("[1/2] ") and "clay.png" in lines[0]
+    assert lines[2].startswith("matcap_creator: 2 of 2 written, 0 failed (") and lines[2].endswith(" s)")
     assert sorted(p.name for p in out.iterdir()) == ["clay.png", "gloss.png"]
     image = bpy.data.images.load(str(out / "clay.png"))
     assert tuple(image.size) == (32, 32), "--size overrides the recipe"

@@ -138,11 +138,11 @@ def test_exports_and_the_batch_bake_on_the_chosen_backend(addon, adapter, tmp_pa
     mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n")
     argv = ["bake", str(file), "--out", str(tmp_path / "out"), "--backend", "gpu", "--preview", str(mesh)]
     assert addon.batch.execute(argv) == 0
-    line = capsys.readouterr().out.strip()
+    line = capsys.readouterr().out.splitlines()[0]
     assert f", gpu: {adapter['name']}" in line and (tmp_path / "out" / "clay.exr").is_file(), line
     assert (tmp_path / "out" / "clay_preview.png").is_file()
     assert addon.batch.execute(["bake", str(file), "--out", str(tmp_path / "o2"), "--backend", "cpu"]) == 0
-    assert capsys.readouterr().out.strip().endswith(" ms, cpu)")
+    assert capsys.readouterr().out.splitlines()[0].endswith(" ms, cpu)")
 
 
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])

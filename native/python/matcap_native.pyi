@@ -8,10 +8,17 @@ is refused. Validation errors raise ValueError whose message starts with the fie
 system's error (FileNotFoundError, PermissionError, ...; ``errno`` and ``filename`` set), and
 FileExistsError when a file would be replaced without ``overwrite=True``; a backend that
 cannot be had here (``backend="gpu"`` without an adapter) raises RuntimeError.
+
+Long work (``bake``, ``bake_to_file``, ``paint``, ``render_preview``) runs on a thread of its
+own with the GIL released while the calling thread waits: Ctrl+C stops it within a band of rows
+and raises KeyboardInterrupt; ``progress(fraction)`` is called on the calling thread every
+50 ms while it runs (an exception it raises stops the work and is raised); ``job`` (a ``Job``)
+lets another thread read its progress and cancel it, which raises ``Cancelled``. Stopped work
+returns nothing and writes nothing.
 """
 
 from os import PathLike
-from typing import Any, Final, Literal, Mapping, Required, TypedDict, overload
+from typing import Any, Callable, Final, Literal, Mapping, Required, TypedDict, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +28,26 @@ FORMATS: Final[tuple[str, str, str, str]]
 MAX_SIZE: Final[int]
 
 Format = Literal["png", "png16", "exr", "exr2"]
+
+class Cancelled(Exception):
+    """The work's Job was cancelled (``Job.cancel()``) before it finished: nothing was
+    returned or written."""
+
+class Job:
+    """A handle on one long call: pass it as ``job=``, then from any thread read
+    ``progress`` or ``cancel()`` it; the work stops within a band of rows and raises
+    ``Cancelled``."""
+
+    def __init__(self) -> None: ...
+    def cancel(self) -> None:
+        """Ask the work to stop at its next band of rows."""
+    @property
+    def cancelled(self) -> bool: ...
+    @property
+    def progress(self) -> float:
+        """The fraction of the work done so far, 0 to 1."""
+
+Progress = Callable[[float], object]
 
 class BakeResult:
     """A baked matcap: float32 arrays of shape (size, size, 3), linear light, row 0 = top,
@@ -66,6 +93,8 @@ def bake(
     texture: Texture | npt.NDArray[np.float32] | None = None,
     texture_srgb: bool = False,
     backend: Backend = "auto",
+    job: Job | None = None,
+    progress: Progress | None = None,
 ) -> BakeResult:
     """Validate and bake a recipe; the GIL is released while baking. ``texture`` (a
     ``Texture``, or a float32 array decoded for this bake only: linear light, or sRGB-encoded
@@ -73,7 +102,8 @@ def bake(
     the recipe are decoded once while unchanged. ``backend``: "auto" (a hardware GPU for jobs
     large enough to gain, else the CPU; never a software adapter), "gpu" (any adapter,
     RuntimeError where there is none or it fails) or "cpu". On the GPU an adaptive recipe is
-    baked at a fixed 16×16. The result's ``backend`` says who made it."""
+    baked at a fixed 16×16. The result's ``backend`` says who made it. ``job`` and ``progress``:
+    see the module's notes on long work."""
 
 class BackendInfo(TypedDict):
     backend: Literal["cpu", "gpu"]
@@ -99,6 +129,8 @@ def bake_to_file(
     texture: Texture | npt.NDArray[np.float32] | None = None,
     texture_srgb: bool = False,
     backend: Backend = "auto",
+    job: Job | None = None,
+    progress: Progress | None = None,
 ) -> str:
     """Validate a recipe and bake it straight into a file on ``backend`` (as for ``bake``), and
     return who made it (as ``BakeResult.backend`` says it): the file
@@ -106,17 +138,26 @@ def bake_to_file(
     4096², a band of rows at a time, without the whole float passes in memory (an 8192²
     two-pass EXR needs tens of MB, not three 805 MB arrays); on the GPU baked whole, then
     written. Written atomically; FileExistsError, before anything is baked, unless
-    ``overwrite``. ``texture`` and ``texture_srgb`` are as for ``bake``. The GIL is released
+    ``overwrite``. ``texture``, ``texture_srgb``, ``job`` and ``progress`` are as for ``bake``;
+    stopped, it leaves no file and an earlier file of that name as it was. The GIL is released
     while baking and writing."""
 
 @overload
-def paint(spec: Mapping[str, Any] | str, srgb8: Literal[False] = False) -> npt.NDArray[np.float32]: ...
+def paint(
+    spec: Mapping[str, Any] | str, srgb8: Literal[False] = False, job: Job | None = None, progress: Progress | None = None
+) -> npt.NDArray[np.float32]: ...
 @overload
-def paint(spec: Mapping[str, Any] | str, srgb8: Literal[True]) -> npt.NDArray[np.uint8]: ...
-def paint(spec: Mapping[str, Any] | str, srgb8: bool = False) -> npt.NDArray[np.float32] | npt.NDArray[np.uint8]:
+def paint(
+    spec: Mapping[str, Any] | str, srgb8: Literal[True], job: Job | None = None, progress: Progress | None = None
+) -> npt.NDArray[np.uint8]: ...
+def paint(
+    spec: Mapping[str, Any] | str, srgb8: bool = False, job: Job | None = None, progress: Progress | None = None
+) -> npt.NDArray[np.float32] | npt.NDArray[np.uint8]:
     """Paint a texture (the object under a recipe's ``texture.paint``, docs/painting.md):
     float32 (height, width, 4), linear light, straight alpha, row 0 = top; with ``srgb8``,
-    uint8 8-bit sRGB. Errors name the field, e.g. ``shapes[3].radius: ...``."""
+    uint8 8-bit sRGB. Errors name the field, e.g. ``shapes[3].radius: ...``; shapes covering
+    more than 2³³ canvas pixels in all (each shape's box, summed) are refused. ``job`` and
+    ``progress`` as for ``bake``."""
 
 def save_image(
     image: npt.NDArray[np.float32], path: str | PathLike[str], format: Literal["png", "png16", "exr"] = "png", overwrite: bool = False
@@ -183,6 +224,8 @@ def render_preview(
     samples: int = 1,
     backend: Backend = "auto",
     report_backend: bool = False,
+    job: Job | None = None,
+    progress: Progress | None = None,
 ) -> npt.NDArray[np.float32] | tuple[npt.NDArray[np.float32], str]:
     """Draw meshes with a matcap as Blender's Workbench does (docs/preview.md), with no GL
     context, on ``backend`` (as for ``bake``; "auto" takes a hardware GPU for pictures of at
@@ -191,7 +234,7 @@ def render_preview(
     bake or a PNG / EXR / Blender two-pass EXR file; ``view`` maps world → camera and
     ``projection`` camera → OpenGL clip (as ``Object.calc_matrix_camera`` returns it);
     ``samples`` sub-samples per axis (1 to 8) anti-alias. ``base_color`` is for entries without
-    their own. Save with ``save_image``."""
+    their own. ``job`` and ``progress`` as for ``bake``. Save with ``save_image``."""
 
 def frame(
     mesh: MeshLike, size: tuple[int, int] = (512, 512), direction: tuple[float, float, float] = (0.0, -1.0, 0.0)

@@ -7,11 +7,11 @@
 use std::time::{Duration, Instant};
 
 use matcap_core::backend::{bake_on, render_on, Backend, MadeBy};
-use matcap_core::bake_with_texture;
 use matcap_core::preview::{Camera, MatcapImage, Object, Settings};
 use matcap_core::recipe::{Recipe, Samples};
 use matcap_core::reference::recipes;
 use matcap_core::texture::Texture;
+use matcap_core::{bake_with_texture, Job};
 
 /// Each cell is timed for about this long (at least three runs), and its median reported.
 const CELL_BUDGET: Duration = Duration::from_secs(2);
@@ -39,7 +39,7 @@ fn median_ms(mut job: impl FnMut() -> MadeBy) -> (f64, MadeBy) {
 /// `median_ms` of baking `recipe` on `backend`.
 fn bake_ms(recipe: &Recipe, texture: &Texture, backend: Backend) -> (f64, MadeBy) {
     median_ms(|| {
-        let (matcap, made_by) = bake_on(recipe, Some(texture), backend).expect("a bake");
+        let (matcap, made_by) = bake_on(recipe, Some(texture), backend, &Job::default()).expect("a bake");
         std::hint::black_box(matcap);
         made_by
     })
@@ -50,7 +50,7 @@ fn main() {
     let texture = recipes::checker_texture();
     // The first GPU bake opens the device and builds the kernel: its cost, once per process.
     let t = Instant::now();
-    let (_, made_by) = bake_on(&recipe(16, 1), Some(&texture), Backend::Gpu).expect("a GPU adapter");
+    let (_, made_by) = bake_on(&recipe(16, 1), Some(&texture), Backend::Gpu, &Job::default()).expect("a GPU adapter");
     let first = t.elapsed().as_secs_f64() * 1e3;
     let steady = bake_ms(&recipe(16, 1), &texture, Backend::Gpu).0;
     println!("GPU: {made_by}; CPU: {} threads", rayon::current_num_threads());
@@ -77,7 +77,8 @@ fn main() {
             Settings { width: 1024, height: 1024, background: [0.05, 0.05, 0.05, 1.0], flip: false, samples };
         let render = |backend| {
             median_ms(|| {
-                let (image, made_by) = render_on(&objects, &matcap, &camera, &settings, backend).expect("a preview");
+                let (image, made_by) =
+                    render_on(&objects, &matcap, &camera, &settings, backend, &Job::default()).expect("a preview");
                 std::hint::black_box(image);
                 made_by
             })

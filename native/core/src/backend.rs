@@ -5,9 +5,10 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
-use crate::bake::{bake_with_texture, Matcap};
+use crate::bake::{bake_cancellable, Matcap};
 use crate::error::{Error, Result};
 use crate::files::{self, Format};
+use crate::job::Job;
 use crate::preview::{self, Camera, Image, MatcapImage, Object, Settings};
 use crate::recipe::Recipe;
 use crate::texture::Texture;
@@ -86,18 +87,22 @@ impl fmt::Display for MadeBy {
 type GpuOutcome<T> = std::result::Result<Option<(T, Adapter)>, String>;
 
 /// A job on `backend`: `on_gpu`'s outcome for `Auto` and `Gpu`, `on_cpu` for the CPU. `Auto` falls back to
-/// the CPU and says why where the GPU failed; `Gpu` reports that as an error instead.
+/// the CPU and says why where the GPU failed; `Gpu` reports that as an error instead. The CPU
+/// checks `job` as it goes; a GPU job is checked before it starts and after it ends (its
+/// dispatches are not interrupted).
 fn on_backend<T>(
     backend: Backend,
+    job: &Job,
     on_gpu: impl FnOnce() -> GpuOutcome<T>,
     on_cpu: impl FnOnce() -> Result<T>,
 ) -> Result<(T, MadeBy)> {
+    job.check()?;
     let cpu = |reason: Option<String>| Ok((on_cpu()?, MadeBy::Cpu { reason }));
     if backend == Backend::Cpu {
         return cpu(None);
     }
     match on_gpu() {
-        Ok(Some((done, adapter))) => Ok((done, MadeBy::Gpu(adapter))),
+        Ok(Some((done, adapter))) => job.check().map(|()| (done, MadeBy::Gpu(adapter))),
         Ok(None) => cpu(None),
         Err(reason) if backend == Backend::Auto => cpu(Some(reason)),
         Err(reason) => Err(Error::unavailable("backend", reason)),
@@ -118,9 +123,10 @@ pub fn warm_up(backend: Backend) {
 
 /// Bake a validated recipe (with `texture` in place of its own, where given) on `backend`,
 /// and say who made it. `Auto` falls back to the CPU where the GPU fails or cannot take the
-/// job, and says why; `Gpu` reports that as an error instead.
-pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend) -> Result<(Matcap, MadeBy)> {
-    on_backend(backend, || gpu::bake(recipe, texture, backend), || Ok(bake_with_texture(recipe, texture)))
+/// job, and says why; `Gpu` reports that as an error instead. As `job`'s work
+/// (`bake_cancellable`).
+pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend, job: &Job) -> Result<(Matcap, MadeBy)> {
+    on_backend(backend, job, || gpu::bake(recipe, texture, backend), || bake_cancellable(recipe, texture, job))
 }
 
 /// The largest export baked whole on the GPU: a larger one streams bands of rows from the CPU,
@@ -130,7 +136,8 @@ pub const GPU_EXPORT_MAX_SIZE: u32 = 4096;
 /// `files::bake_to_file` on `backend`, saying who made the file: where the GPU takes the job
 /// (up to `GPU_EXPORT_MAX_SIZE`), baked whole there and written; else streamed from the CPU
 /// (with the reason where the GPU was asked for or found). An existing file is refused before
-/// anything is baked. `Gpu` fails as for `bake_on` when the GPU fails.
+/// anything is baked. `Gpu` fails as for `bake_on` when the GPU fails. As `job`'s work: a
+/// cancelled export leaves no file.
 pub fn bake_to_file_on(
     recipe: &Recipe,
     texture: Option<&Texture>,
@@ -138,9 +145,10 @@ pub fn bake_to_file_on(
     format: Format,
     overwrite: bool,
     backend: Backend,
+    job: &Job,
 ) -> Result<MadeBy> {
     recipe.validate()?;
-    let stream = |texture: Option<&Texture>| files::bake_to_file(recipe, texture, path, format, overwrite);
+    let stream = |texture: Option<&Texture>| files::bake_to_file(recipe, texture, path, format, overwrite, job);
     if backend == Backend::Cpu {
         stream(texture)?;
         return Ok(MadeBy::Cpu { reason: None });
@@ -152,11 +160,11 @@ pub fn bake_to_file_on(
     // The GPU bakes the whole file before it is written: an existing file is refused, and the
     // recipe's own texture loaded, first.
     files::check_target(path, overwrite)?;
-    let own = if texture.is_none() { crate::bake::load_texture(recipe)? } else { None };
+    let own = if texture.is_none() { crate::bake::load_texture(recipe, job)? } else { None };
     let texture = texture.or(own.as_deref());
     let whole_on_gpu =
         || gpu::bake(recipe, texture, backend).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
-    let (baked, made_by) = on_backend(backend, whole_on_gpu, || stream(texture).map(|()| None))?;
+    let (baked, made_by) = on_backend(backend, job, whole_on_gpu, || stream(texture).map(|()| None))?;
     if let Some(matcap) = baked {
         files::save(matcap.passes(), path, format, overwrite)?;
     }
@@ -164,19 +172,21 @@ pub fn bake_to_file_on(
 }
 
 /// Render a mesh preview on `backend`, and say who made it; checked first as the CPU renderer
-/// checks, whichever renders. `Auto` and `Gpu` as for `bake_on`.
+/// checks, whichever renders. `Auto` and `Gpu` as for `bake_on`; as `job`'s work.
 pub fn render_on(
     objects: &[Object],
     matcap: &MatcapImage,
     camera: &Camera,
     settings: &Settings,
     backend: Backend,
+    job: &Job,
 ) -> Result<(Image, MadeBy)> {
     preview::render::check(objects, camera, settings)?;
     on_backend(
         backend,
+        job,
         || gpu::render(objects, matcap, camera, settings, backend),
-        || preview::render(objects, matcap, camera, settings),
+        || preview::render_cancellable(objects, matcap, camera, settings, job),
     )
 }
 
@@ -230,9 +240,9 @@ mod tests {
     #[test]
     fn the_cpu_backend_is_the_cpu_bake() {
         let recipe = Recipe { size: 16, ..Recipe::default() };
-        let (matcap, made_by) = bake_on(&recipe, None, Backend::Cpu).unwrap();
+        let (matcap, made_by) = bake_on(&recipe, None, Backend::Cpu, &Job::default()).unwrap();
         assert_eq!(made_by, MadeBy::Cpu { reason: None });
         assert_eq!(made_by.to_string(), "cpu");
-        assert_eq!(matcap, bake_with_texture(&recipe, None));
+        assert_eq!(matcap, crate::bake_with_texture(&recipe, None));
     }
 }

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use crate::error::Result;
 use crate::geometry::Rotation;
+use crate::job::Job;
 use crate::real::Real;
 use crate::recipe::{Recipe, Samples, TextureSource};
 
@@ -54,53 +55,69 @@ impl<'a, T: Real> Setup<'a, T> {
 
 impl Setup<'_, f32> {
     /// Rows `rows` of both passes (RGB triples, rows from the top) into `diffuse` and
-    /// `specular`, `k`×`k` sub-samples a pixel.
-    pub fn band(&self, k: usize, rows: Range<usize>, diffuse: &mut [f32], specular: &mut [f32]) {
+    /// `specular`, `k`×`k` sub-samples a pixel (as `par_rows`, for `job`).
+    pub fn band(&self, k: usize, rows: Range<usize>, job: &Job, diffuse: &mut [f32], specular: &mut [f32]) {
         let all: Vec<u32> = (0..self.size as u32).collect();
-        par_rows(self.size, rows, diffuse, specular, RowScratch::default, |scratch, r, d_row, s_row| {
+        par_rows(self.size, rows, job, diffuse, specular, RowScratch::default, |scratch, r, d_row, s_row| {
             self.pixels(r, &all, k, scratch, d_row, s_row)
         });
     }
 }
 
 /// Rows `rows` of a `size`-wide image's two passes, in parallel: `row` fills row r's RGB
-/// triples of each, with a working state `S` per thread.
+/// triples of each, with a working state `S` per thread. Each row done advances `job` by one;
+/// once it is cancelled the rows left are skipped (the caller checks it).
 fn par_rows<T: Send, S>(
     size: usize,
     rows: Range<usize>,
+    job: &Job,
     diffuse: &mut [T],
     specular: &mut [T],
     init: impl Fn() -> S + Send + Sync,
     row: impl Fn(&mut S, usize, &mut [T], &mut [T]) + Send + Sync,
 ) {
-    diffuse
-        .par_chunks_mut(size * 3)
-        .zip(specular.par_chunks_mut(size * 3))
-        .zip(rows)
-        .for_each_init(init, |state, ((d_row, s_row), r)| row(state, r, d_row, s_row));
+    diffuse.par_chunks_mut(size * 3).zip(specular.par_chunks_mut(size * 3)).zip(rows).for_each_init(
+        init,
+        |state, ((d_row, s_row), r)| {
+            if !job.is_cancelled() {
+                row(state, r, d_row, s_row);
+                job.advance(1);
+            }
+        },
+    );
 }
 
 /// Validate `recipe`, load its texture and bake it.
 pub fn bake(recipe: &Recipe) -> Result<Matcap> {
     recipe.validate()?;
-    let texture = load_texture(recipe)?;
+    let texture = load_texture(recipe, &Job::default())?;
     Ok(bake_with_texture(recipe, texture.as_deref()))
 }
 
-/// The recipe's texture, decoded to linear light (a file: once, while it is unchanged).
-pub fn load_texture(recipe: &Recipe) -> Result<Option<Arc<Texture>>> {
+/// The recipe's texture, decoded to linear light (a file: once, while it is unchanged); a
+/// painting is painted as `job`'s work.
+pub fn load_texture(recipe: &Recipe, job: &Job) -> Result<Option<Arc<Texture>>> {
     match &recipe.texture {
         None => Ok(None),
         Some(TextureSource::Image(path)) => crate::file_cache::texture(path).map(Some),
-        Some(TextureSource::Paint(spec)) => Ok(Some(Arc::new(crate::paint::paint(spec)?.to_texture()))),
+        Some(TextureSource::Paint(spec)) => {
+            Ok(Some(Arc::new(crate::paint::paint_cancellable(spec, job)?.to_texture())))
+        }
     }
 }
 
 /// Bake a validated recipe with an already decoded texture (which replaces the recipe's own).
 pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let Band { diffuse, specular, .. } = bake_rows(recipe, texture, 0..recipe.size as usize);
+    bake_cancellable(recipe, texture, &Job::default()).expect("only its holder can cancel a job")
+}
+
+/// `bake_with_texture` as `job`'s work: a unit of progress a row, `Error::Cancelled` once it
+/// is cancelled (within a row's time on each thread).
+pub fn bake_cancellable(recipe: &Recipe, texture: Option<&Texture>, job: &Job) -> Result<Matcap> {
+    job.expect(recipe.size as u64);
+    let Band { diffuse, specular, .. } = bake_rows(recipe, texture, 0..recipe.size as usize, job)?;
     let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
-    Matcap { size: recipe.size as usize, diffuse, specular, combined }
+    Ok(Matcap { size: recipe.size as usize, diffuse, specular, combined })
 }
 
 /// Some rows of a matcap's two passes: what a writer that streams bands of rows holds.
@@ -113,8 +130,9 @@ pub struct Band {
 }
 
 /// Rows `rows` (within 0..size) of a validated recipe's bake, each exactly as the whole
-/// bake's.
-pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>) -> Band {
+/// bake's. Each row advances `job` by one (the caller says how many to expect);
+/// `Error::Cancelled` once it is cancelled.
+pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>, job: &Job) -> Result<Band> {
     let mut setup = Setup::<f32>::new(recipe, texture);
     // A flipped bake is the unflipped one with each row reversed, exactly: baking with
     // m.x → −m.x instead would round a few values differently.
@@ -123,9 +141,10 @@ pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>)
     let len = rows.len() * setup.size * 3;
     let (mut diffuse, mut specular) = (vec![0.0; len], vec![0.0; len]);
     match recipe.samples {
-        Samples::Adaptive => setup.adaptive_band(rows.clone(), &mut diffuse, &mut specular),
-        Samples::Fixed(k) => setup.band(k as usize, rows.clone(), &mut diffuse, &mut specular),
+        Samples::Adaptive => setup.adaptive_band(rows.clone(), job, &mut diffuse, &mut specular),
+        Samples::Fixed(k) => setup.band(k as usize, rows.clone(), job, &mut diffuse, &mut specular),
     }
+    job.check()?;
     if flip {
         for pass in [&mut diffuse, &mut specular] {
             pass.par_chunks_mut(setup.size * 3).for_each(|row| {
@@ -135,7 +154,7 @@ pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>)
             });
         }
     }
-    Band { rows, diffuse, specular }
+    Ok(Band { rows, diffuse, specular })
 }
 
 #[cfg(test)]
@@ -304,12 +323,42 @@ mod tests {
             let r = Recipe { size: 40, samples, ..Recipe::default() };
             let whole = bake(&r).unwrap();
             for rows in [0..1, 7..23, 39..40, 30..40] {
-                let band = bake_rows(&r, None, rows.clone());
+                let band = bake_rows(&r, None, rows.clone(), &Job::default()).unwrap();
                 let at = rows.start * 40 * 3..rows.end * 40 * 3;
                 assert_eq!(band.diffuse, whole.diffuse[at.clone()], "{samples:?} {rows:?}");
                 assert_eq!(band.specular, whole.specular[at], "{samples:?} {rows:?}");
             }
         }
+    }
+
+    #[test]
+    fn a_bake_counts_its_rows_and_a_cancelled_one_stops() {
+        let recipe = Recipe { size: 64, ..Recipe::default() };
+        let job = Job::default();
+        let matcap = bake_cancellable(&recipe, None, &job).unwrap();
+        assert_eq!(matcap, bake_with_texture(&recipe, None));
+        assert_eq!(job.progress(), 1.0);
+        let cancelled = Job::default();
+        cancelled.cancel();
+        assert!(matches!(bake_cancellable(&recipe, None, &cancelled), Err(crate::Error::Cancelled)));
+        assert_eq!(cancelled.progress(), 0.0, "no row is baked once cancelled");
+    }
+
+    #[test]
+    fn a_bake_cancelled_from_another_thread_stops_within_rows() {
+        let recipe = Recipe { size: 2048, samples: Samples::Fixed(16), ..Recipe::default() };
+        let job = Job::default();
+        let outcome = std::thread::scope(|s| {
+            let bake = s.spawn(|| bake_cancellable(&recipe, None, &job));
+            while job.progress() == 0.0 {
+                std::thread::yield_now();
+            }
+            job.cancel();
+            bake.join().unwrap()
+        });
+        assert!(matches!(outcome, Err(crate::Error::Cancelled)));
+        let done = job.progress();
+        assert!(done > 0.0 && done < 0.5, "stopped after {done} of the rows");
     }
 
     #[test]

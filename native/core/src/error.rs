@@ -1,6 +1,7 @@
 //! The one error type of the core. The Python binding converts it in one place:
 //! `Invalid` → ValueError, `Exists` → FileExistsError, `File` → OSError (the subclass its
-//! `errno` selects: FileNotFoundError, PermissionError, ...), `Unavailable` → RuntimeError.
+//! `errno` selects: FileNotFoundError, PermissionError, ...), `Unavailable` → RuntimeError,
+//! `Cancelled` → `matcap_native.Cancelled` (or the KeyboardInterrupt that cancelled it).
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +23,9 @@ pub enum Error {
     /// GPU adapter, a lost device, a job over the adapter's limits.
     #[error("{field}: {message}")]
     Unavailable { field: String, message: String },
+    /// The work's `Job` was cancelled before it finished; nothing was kept or written.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

@@ -16,6 +16,7 @@ use std::str::FromStr;
 
 use crate::bake::{bake_rows, load_texture, Band, Matcap};
 use crate::error::{Error, Result};
+use crate::job::Job;
 use crate::texture::Texture;
 use crate::Recipe;
 use exr_writer::Channel;
@@ -122,43 +123,44 @@ impl Shape {
 enum MatcapRows<'a> {
     /// A whole bake in memory: its rows are borrowed.
     Passes(Passes<'a>),
-    /// A validated recipe, each band baked when the file needs it (`bake_rows`).
-    Recipe(&'a Recipe, Option<&'a Texture>),
+    /// A validated recipe, each band baked when the file needs it (`bake_rows`), as `job`'s
+    /// work.
+    Recipe(&'a Recipe, Option<&'a Texture>, &'a Job),
 }
 
 impl<'a> MatcapRows<'a> {
     fn size(self) -> usize {
         match self {
             MatcapRows::Passes(passes) => passes.size,
-            MatcapRows::Recipe(recipe, _) => recipe.size as usize,
+            MatcapRows::Recipe(recipe, ..) => recipe.size as usize,
         }
     }
 
-    /// Rows `rows` of the diffuse and specular passes.
-    fn passes(self, rows: Range<usize>) -> [Cow<'a, [f32]>; 2] {
-        match self {
+    /// Rows `rows` of the diffuse and specular passes (a bake's error: it was cancelled).
+    fn passes(self, rows: Range<usize>) -> Result<[Cow<'a, [f32]>; 2]> {
+        Ok(match self {
             MatcapRows::Passes(p) => {
                 let at = Shape::square_rgb(p.size).floats_of(rows);
                 [Cow::Borrowed(&p.diffuse[at.clone()]), Cow::Borrowed(&p.specular[at])]
             }
-            MatcapRows::Recipe(recipe, texture) => {
-                let Band { diffuse, specular, .. } = bake_rows(recipe, texture, rows);
+            MatcapRows::Recipe(recipe, texture, job) => {
+                let Band { diffuse, specular, .. } = bake_rows(recipe, texture, rows, job)?;
                 [Cow::Owned(diffuse), Cow::Owned(specular)]
             }
-        }
+        })
     }
 
     /// Rows `rows` of the combined image.
-    fn combined(self, rows: Range<usize>) -> Cow<'a, [f32]> {
-        match self {
+    fn combined(self, rows: Range<usize>) -> Result<Cow<'a, [f32]>> {
+        Ok(match self {
             MatcapRows::Passes(p) => Cow::Borrowed(&p.combined[Shape::square_rgb(p.size).floats_of(rows)]),
             MatcapRows::Recipe(..) => {
-                let [diffuse, specular] = self.passes(rows);
+                let [diffuse, specular] = self.passes(rows)?;
                 let mut combined = diffuse.into_owned();
                 combined.iter_mut().zip(specular.iter()).for_each(|(c, s)| *c += s);
                 Cow::Owned(combined)
             }
-        }
+        })
     }
 }
 
@@ -179,17 +181,21 @@ pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) ->
 
 /// Validate `recipe` and bake it straight into `path` as `format`, a band of rows at a time,
 /// atomically (as `save`): only a band of its passes is ever in memory. `texture`, when given,
-/// replaces the recipe's own. An existing file is refused before anything is baked.
+/// replaces the recipe's own. An existing file is refused before anything is baked. As
+/// `job`'s work, a unit a row: cancelled, it stops within a band and leaves no file (and an
+/// earlier one of that name as it was).
 pub fn bake_to_file(
     recipe: &Recipe,
     texture: Option<&Texture>,
     path: &Path,
     format: Format,
     overwrite: bool,
+    job: &Job,
 ) -> Result<()> {
     recipe.validate()?;
-    let own = if texture.is_none() { load_texture(recipe)? } else { None };
-    let rows = MatcapRows::Recipe(recipe, texture.or(own.as_deref()));
+    let own = if texture.is_none() { load_texture(recipe, job)? } else { None };
+    job.expect(recipe.size as u64);
+    let rows = MatcapRows::Recipe(recipe, texture.or(own.as_deref()), job);
     write_matcap(rows, path, format, overwrite, Shape::square_rgb(recipe.size as usize).band_rows())
 }
 
@@ -197,14 +203,16 @@ pub fn bake_to_file(
 fn write_matcap(rows: MatcapRows<'_>, path: &Path, format: Format, overwrite: bool, band_rows: usize) -> Result<()> {
     let shape = Shape::square_rgb(rows.size());
     if format != Format::BlenderExr {
-        return write_image(shape, path, format, overwrite, band_rows, |r| rows.combined(r));
+        return write_image(shape, path, format, overwrite, band_rows, |r| Ok(rows.combined(r)?));
     }
     let channels = ["diffuse", "specular"]
         .into_iter()
         .enumerate()
         .flat_map(|(image, pass)| Channel::rgb(image, shape.channels, move |rgb| format!("{pass}.{rgb}"), true))
         .collect();
-    write_atomic(path, overwrite, |out| exr_writer::write(out, shape, channels, band_rows, |r| rows.passes(r).into()))
+    write_atomic(path, overwrite, |out| {
+        exr_writer::write(out, shape, channels, band_rows, |r| Ok(rows.passes(r)?.into()))
+    })
 }
 
 /// Write a linear image as PNG (sRGB-encoded colour, linear alpha) or single-layer float EXR.
@@ -227,7 +235,9 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
         return Err(Error::invalid("format", "exr2 (two-pass) needs a matcap's diffuse and specular passes"));
     }
     let shape = image.shape();
-    write_image(shape, path, format, overwrite, shape.band_rows(), |rows| Cow::Borrowed(&data[shape.floats_of(rows)]))
+    write_image(shape, path, format, overwrite, shape.band_rows(), |rows| {
+        Ok(Cow::Borrowed(&data[shape.floats_of(rows)]))
+    })
 }
 
 /// Write one image as PNG or single-layer EXR, `band_rows` rows at a time from `band(rows)`.
@@ -237,24 +247,32 @@ fn write_image<'a>(
     format: Format,
     overwrite: bool,
     band_rows: usize,
-    mut band: impl FnMut(Range<usize>) -> Cow<'a, [f32]>,
+    mut band: impl FnMut(Range<usize>) -> std::result::Result<Cow<'a, [f32]>, Failure>,
 ) -> Result<()> {
     write_atomic(path, overwrite, |out| match format {
         Format::Png8 => png_writer::write(out, shape, png::BitDepth::Eight, band_rows, band),
         Format::Png16 => png_writer::write(out, shape, png::BitDepth::Sixteen, band_rows, band),
         Format::Exr => {
             let channels = Channel::rgb(0, shape.channels, str::to_owned, false).collect();
-            exr_writer::write(out, shape, channels, band_rows, |rows| vec![band(rows)])
+            exr_writer::write(out, shape, channels, band_rows, |rows| Ok(vec![band(rows)?]))
         }
         Format::BlenderExr => unreachable!("a two-pass file holds two images: write_matcap writes it"),
     })
 }
 
-/// Why writing a file's content failed: the system refused (a full disk), or the encoder did.
+/// Why writing a file's content failed: the system refused (a full disk), the encoder did, or
+/// making the content did (a bake cancelled).
 #[derive(Debug)]
 pub enum Failure {
     Io(std::io::Error),
     Encode(String),
+    Content(Error),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        Failure::Content(e)
+    }
 }
 
 impl From<exr::error::Error> for Failure {
@@ -310,6 +328,7 @@ pub fn write_atomic(
     write(&mut out).map_err(|failure| match failure {
         Failure::Io(e) => cannot_write(e),
         Failure::Encode(message) => Error::file(path, format!("cannot encode: {message}")),
+        Failure::Content(e) => e,
     })?;
     out.flush().map_err(cannot_write)?;
     out.get_ref().sync_all().map_err(cannot_write)?;
@@ -461,8 +480,14 @@ mod tests {
                 save(m.passes(), &whole, format, true).unwrap();
                 for band_rows in [1, 7, 16, 17, 64] {
                     let streamed = dir.path().join("streamed");
-                    write_matcap(MatcapRows::Recipe(&recipe, Some(&texture)), &streamed, format, true, band_rows)
-                        .unwrap();
+                    write_matcap(
+                        MatcapRows::Recipe(&recipe, Some(&texture), &Job::default()),
+                        &streamed,
+                        format,
+                        true,
+                        band_rows,
+                    )
+                    .unwrap();
                     let case = format!("{size}², bands of {band_rows} rows");
                     assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap(), "{case}: {format:?}");
                     write_matcap(MatcapRows::Passes(m.passes()), &streamed, format, true, band_rows).unwrap();
@@ -473,24 +498,51 @@ mod tests {
     }
 
     #[test]
+    fn a_cancelled_export_leaves_no_file_and_the_earlier_one_intact() {
+        let dir = tempfile::tempdir().unwrap();
+        // Two bands of rows at least in every format; the job is cancelled once the first is
+        // baked, so the file stops in the middle.
+        let recipe = Recipe { size: 2048, samples: Samples::Fixed(4), ..Recipe::default() };
+        for format in FORMATS {
+            let path = dir.path().join(format!("kept-{format:?}"));
+            std::fs::write(&path, b"precious").unwrap();
+            let job = Job::default();
+            let outcome = std::thread::scope(|s| {
+                let export = s.spawn(|| bake_to_file(&recipe, None, &path, format, true, &job));
+                while job.progress() == 0.0 {
+                    std::thread::yield_now();
+                }
+                job.cancel();
+                export.join().unwrap()
+            });
+            assert!(matches!(outcome, Err(Error::Cancelled)), "{format:?}: {outcome:?}");
+            assert!(job.progress() < 1.0, "{format:?}");
+            assert_eq!(std::fs::read(&path).unwrap(), b"precious", "{format:?}");
+        }
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), FORMATS.len(), "no temporary file is left: {names:?}");
+    }
+
+    #[test]
     fn bake_to_file_writes_what_save_does_and_refuses_before_baking() {
         let dir = tempfile::tempdir().unwrap();
         let recipe = Recipe { size: 24, ..Recipe::default() };
         for format in FORMATS {
             let (saved, baked) = (dir.path().join("saved"), dir.path().join("baked"));
             save(bake(&recipe).unwrap().passes(), &saved, format, true).unwrap();
-            bake_to_file(&recipe, None, &baked, format, true).unwrap();
+            bake_to_file(&recipe, None, &baked, format, true, &Job::default()).unwrap();
             assert!(std::fs::read(&saved).unwrap() == std::fs::read(&baked).unwrap(), "{format:?}");
         }
         let kept = dir.path().join("kept.png");
         std::fs::write(&kept, b"precious").unwrap();
         // Refused before the bake: a recipe whose texture file is missing fails on the texture
         // first, so here the texture is valid and the file is what stops it.
-        let err = bake_to_file(&recipe, None, &kept, Format::Png8, false).unwrap_err();
+        let err = bake_to_file(&recipe, None, &kept, Format::Png8, false, &Job::default()).unwrap_err();
         assert!(matches!(err, Error::Exists { .. }), "{err}");
         assert_eq!(std::fs::read(&kept).unwrap(), b"precious");
         let bad = Recipe { size: 0, ..Recipe::default() };
-        let err = bake_to_file(&bad, None, &dir.path().join("bad.png"), Format::Png8, false).unwrap_err();
+        let err =
+            bake_to_file(&bad, None, &dir.path().join("bad.png"), Format::Png8, false, &Job::default()).unwrap_err();
         assert!(err.to_string().starts_with("size: "), "{err}");
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert!(!names.iter().any(|n| n.to_string_lossy().ends_with(".part")), "{names:?}");
@@ -510,7 +562,7 @@ mod tests {
             let path = dir.path().join("m");
             write_image(shape, &path, format, true, band_rows, |rows| {
                 asked.push(rows.clone());
-                Cow::Borrowed(&data[shape.floats_of(rows)])
+                Ok(Cow::Borrowed(&data[shape.floats_of(rows)]))
             })
             .unwrap();
             assert_eq!(asked, expected, "{format:?}");
@@ -533,7 +585,7 @@ mod tests {
                 save_image(image, &streamed, format, true).unwrap();
                 assert_same_file(&whole, &streamed, format, &format!("{width}×{height}×{channels}"));
                 for band_rows in [1, 7] {
-                    let band = |rows| Cow::Borrowed(&data[image.shape().floats_of(rows)]);
+                    let band = |rows| Ok(Cow::Borrowed(&data[image.shape().floats_of(rows)]));
                     write_image(image.shape(), &streamed, format, true, band_rows, band).unwrap();
                     assert_same_file(&whole, &streamed, format, &format!("{width}×{height}×{channels}, {band_rows}"));
                 }

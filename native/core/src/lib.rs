@@ -13,6 +13,7 @@ pub mod fuzzing;
 pub mod geometry;
 #[cfg(feature = "gpu")]
 mod gpu;
+pub mod job;
 mod lanes;
 pub mod limits;
 pub mod paint;
@@ -29,5 +30,6 @@ mod validate;
 pub use backend::{bake_on, bake_to_file_on, render_on, Backend, MadeBy};
 pub use bake::{bake, bake_rows, bake_with_texture, Band, Matcap};
 pub use error::{Error, Result};
+pub use job::Job;
 pub use recipe::Recipe;
 pub use validate::At;

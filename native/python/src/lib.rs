@@ -18,7 +18,10 @@ use pyo3::types::{
 };
 use serde_json::Value;
 
+mod job;
 mod preview;
+
+use job::PyJob;
 
 /// The one conversion of core errors into Python exceptions. A file error with the system's
 /// error number becomes OSError(errno, message, path), which Python turns into the matching
@@ -32,6 +35,7 @@ fn to_py(e: Error) -> PyErr {
         }
         Error::File { errno: None, .. } => PyOSError::new_err(e.to_string()),
         Error::Unavailable { .. } => PyRuntimeError::new_err(e.to_string()),
+        Error::Cancelled => job::Cancelled::new_err(e.to_string()),
     }
 }
 
@@ -356,27 +360,32 @@ fn texture_argument(texture: Option<&Bound<'_, PyAny>>, texture_srgb: bool) -> P
 /// released while baking. `texture`, a `Texture` or a float32 (height, width, 3 or 4) array
 /// with row 0 = the top, replaces the recipe's own; an array is linear light, or
 /// sRGB-encoded values in [0, 1] with `texture_srgb`, and is decoded for this bake only.
+/// Long work (here and in `bake_to_file`, `paint`, `render_preview`): Ctrl+C stops it within
+/// a band of rows and raises KeyboardInterrupt; `progress(fraction)` is called on the calling
+/// thread every 50 ms while it runs (an exception it raises stops the work and is raised);
+/// `job` (a `Job`) lets another thread read the progress and cancel (`Cancelled` is raised).
 #[pyfunction]
-#[pyo3(signature = (recipe, texture = None, texture_srgb = false, backend = "auto"))]
+#[pyo3(signature = (recipe, texture = None, texture_srgb = false, backend = "auto", job = None, progress = None))]
+#[allow(clippy::too_many_arguments)]
 fn bake(
     py: Python<'_>,
     recipe: &Bound<'_, PyAny>,
     texture: Option<&Bound<'_, PyAny>>,
     texture_srgb: bool,
     backend: &str,
+    job: Option<&Bound<'_, PyJob>>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<BakeResult> {
     let recipe = recipe_of(recipe)?;
     let backend: Backend = backend.parse().map_err(to_py)?;
     let texture = texture_argument(texture, texture_srgb)?;
-    let (m, made_by) = py
-        .detach(|| {
-            let texture = match texture {
-                Some(texture) => Some(texture),
-                None => matcap_core::bake::load_texture(&recipe)?,
-            };
-            bake_on(&recipe, texture.as_deref(), backend)
-        })
-        .map_err(to_py)?;
+    let (m, made_by) = job::run(py, job, progress, |job| {
+        let texture = match texture {
+            Some(texture) => Some(texture),
+            None => matcap_core::bake::load_texture(&recipe, job)?,
+        };
+        bake_on(&recipe, texture.as_deref(), backend, job)
+    })?;
     Ok(BakeResult {
         size: m.size,
         diffuse: read_only_array(py, m.size, m.diffuse)?,
@@ -426,10 +435,11 @@ fn warm_up(backend: &str) -> PyResult<()> {
 /// the CPU, and for files over 4096², a band of rows at a time, so that the whole float
 /// passes are never in memory; on the GPU baked whole, then written. The file is as
 /// `bake(recipe).save(path, format, overwrite)` writes it. `texture` and `texture_srgb` are
-/// as for `bake`. The GIL is released while baking and writing.
+/// as for `bake`. The GIL is released while baking and writing. `job` and `progress` as for
+/// `bake`: work stopped leaves no file, and an earlier file of that name as it was.
 #[pyfunction]
 #[pyo3(signature = (recipe, path, format = "png", overwrite = false, texture = None, texture_srgb = false,
-    backend = "auto"))]
+    backend = "auto", job = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn bake_to_file(
     py: Python<'_>,
@@ -440,24 +450,33 @@ fn bake_to_file(
     texture: Option<&Bound<'_, PyAny>>,
     texture_srgb: bool,
     backend: &str,
+    job: Option<&Bound<'_, PyJob>>,
+    progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<String> {
     let recipe = recipe_of(recipe)?;
     let format: Format = format.parse().map_err(to_py)?;
     let backend: Backend = backend.parse().map_err(to_py)?;
     let texture = texture_argument(texture, texture_srgb)?;
-    let made_by = py
-        .detach(|| matcap_core::bake_to_file_on(&recipe, texture.as_deref(), &path, format, overwrite, backend))
-        .map_err(to_py)?;
+    let made_by = job::run(py, job, progress, |job| {
+        matcap_core::bake_to_file_on(&recipe, texture.as_deref(), &path, format, overwrite, backend, job)
+    })?;
     Ok(made_by.to_string())
 }
 
 /// Paint a texture: float32 (height, width, 4), linear light, straight alpha, row 0 = top;
-/// with `srgb8`, uint8 8-bit sRGB instead. The GIL is released while painting.
+/// with `srgb8`, uint8 8-bit sRGB instead. The GIL is released while painting; `job` and
+/// `progress` as for `bake`.
 #[pyfunction]
-#[pyo3(signature = (spec, srgb8 = false))]
-fn paint<'py>(py: Python<'py>, spec: &Bound<'py, PyAny>, srgb8: bool) -> PyResult<Bound<'py, PyAny>> {
+#[pyo3(signature = (spec, srgb8 = false, job = None, progress = None))]
+fn paint<'py>(
+    py: Python<'py>,
+    spec: &Bound<'py, PyAny>,
+    srgb8: bool,
+    job: Option<&Bound<'py, PyJob>>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
     let spec = painting_of(spec)?;
-    let painting = py.detach(|| matcap_core::paint::paint(&spec)).map_err(to_py)?;
+    let painting = job::run(py, job, progress, |job| matcap_core::paint::paint_cancellable(&spec, job))?;
     let shape = (painting.height, painting.width, 4);
     if srgb8 {
         let codes = Array3::from_shape_vec(shape, painting.to_srgb8()).expect("a painting fills height·width·4 codes");
@@ -524,6 +543,8 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<BakeResult>()?;
     m.add_class::<PyTexture>()?;
     m.add_class::<preview::PyMesh>()?;
+    m.add_class::<PyJob>()?;
+    m.add("Cancelled", m.py().get_type::<job::Cancelled>())?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;
     m.add_function(wrap_pyfunction!(backends, m)?)?;

@@ -11,7 +11,7 @@ use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArray
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::{to_py, BakeResult};
+use crate::{to_py, BakeResult, PyJob};
 
 /// A triangle mesh in world space (Blender's +Z up): `positions` and `normals` float32 (N, 3),
 /// `indices` uint32 (M, 3). From `load_mesh`, or built from arrays.
@@ -239,10 +239,12 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
 /// ("auto", "gpu" or "cpu", as for `bake`): float32 (height, width, 4), linear, straight
 /// alpha, row 0 = the top; with `report_backend`, (that, who drew it). `view` (world →
 /// camera) and `projection` (camera → OpenGL clip, as `Object.calc_matrix_camera` returns
-/// it) are row-major 4×4s. The GIL is released while drawing.
+/// it) are row-major 4×4s. The GIL is released while drawing; `job` and `progress` as for
+/// `bake`.
 #[pyfunction]
 #[pyo3(signature = (meshes, matcap, view, projection, size = (512, 512), base_color = (0.8, 0.8, 0.8),
-    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1, backend = "auto", report_backend = false))]
+    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1, backend = "auto", report_backend = false,
+    job = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_preview<'py>(
     py: Python<'py>,
@@ -257,6 +259,8 @@ pub fn render_preview<'py>(
     samples: usize,
     backend: &str,
     report_backend: bool,
+    job: Option<&Bound<'py, PyJob>>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let backend: matcap_core::Backend = backend.parse().map_err(to_py)?;
     let scene = scene_of(py, meshes)?;
@@ -264,15 +268,13 @@ pub fn render_preview<'py>(
     let matcap = matcap_of(py, matcap)?;
     let default_colour = default_colour_of(base_color)?;
     let settings = settings_of(size, background, flip, samples);
-    let (image, made_by) = py
-        .detach(|| {
-            let objects: Vec<Object> = scene
-                .iter()
-                .map(|o| Object { mesh: &o.mesh, matrix: o.matrix, base_color: o.base_color.unwrap_or(default_colour) })
-                .collect();
-            matcap_core::render_on(&objects, &matcap, &camera, &settings, backend)
-        })
-        .map_err(to_py)?;
+    let (image, made_by) = crate::job::run(py, job, progress, |job| {
+        let objects: Vec<Object> = scene
+            .iter()
+            .map(|o| Object { mesh: &o.mesh, matrix: o.matrix, base_color: o.base_color.unwrap_or(default_colour) })
+            .collect();
+        matcap_core::render_on(&objects, &matcap, &camera, &settings, backend, job)
+    })?;
     let array = Array3::from_shape_vec((image.height, image.width, 4), image.rgba).expect("height·width·4 floats");
     let array = PyArray3::from_owned_array(py, array).into_any();
     if report_backend {

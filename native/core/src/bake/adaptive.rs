@@ -26,6 +26,7 @@ use super::lanes::{RowScratch, SubSampleRow};
 use super::{par_rows, Setup};
 use crate::colour::SrgbEncoder;
 use crate::geometry::{equirect_uv, Rotation, BLENDER_MATCAP_SCALE};
+use crate::job::Job;
 use crate::lanes::{floor_i32, Lanes, Lanes3, LANES};
 use crate::real::V3;
 use crate::shading::Lighting;
@@ -118,9 +119,9 @@ impl Setup<'_, f32> {
     }
 
     /// Rows `rows` of both passes, adaptively sampled, rows in parallel (as `band`).
-    pub fn adaptive_band(&self, rows: Range<usize>, diffuse: &mut [f32], specular: &mut [f32]) {
+    pub fn adaptive_band(&self, rows: Range<usize>, job: &Job, diffuse: &mut [f32], specular: &mut [f32]) {
         let criterion = Criterion::new(self);
-        par_rows(self.size, rows, diffuse, specular, Refinement::default, |work, r, d_row, s_row| {
+        par_rows(self.size, rows, job, diffuse, specular, Refinement::default, |work, r, d_row, s_row| {
             work.clear();
             let read = criterion.read_columns(r);
             // Past the pixels Blender's lookup reads, the image only continues the rim

@@ -5,6 +5,7 @@ use std::ops::Range;
 
 use super::{par_rows, Setup};
 use crate::geometry::{equirect_uv, matcap_normal};
+use crate::job::Job;
 use crate::real::{Real, V3};
 
 impl<T: Real> Setup<'_, T> {
@@ -71,9 +72,15 @@ impl<T: Real> Setup<'_, T> {
     /// `band` in the formulas' scalar form, at precision `T`: the reference's.
     pub fn scalar_band(&self, k: usize, rows: Range<usize>, diffuse: &mut [T], specular: &mut [T]) {
         let all: Vec<u32> = (0..self.size as u32).collect();
-        par_rows(self.size, rows, diffuse, specular, ScalarScratch::default, |scratch, r, d_row, s_row| {
-            self.scalar_pixels(r, &all, k, scratch, d_row, s_row)
-        });
+        par_rows(
+            self.size,
+            rows,
+            &Job::default(),
+            diffuse,
+            specular,
+            ScalarScratch::default,
+            |scratch, r, d_row, s_row| self.scalar_pixels(r, &all, k, scratch, d_row, s_row),
+        );
     }
 }
 

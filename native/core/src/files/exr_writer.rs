@@ -42,28 +42,37 @@ impl Channel {
 }
 
 /// Write an EXR of `shape` holding `channels`, taking the images' rows from `band(rows)`, a
-/// band of `band_rows` rows (rounded up to whole blocks) at a time from the top.
+/// band of `band_rows` rows (rounded up to whole blocks) at a time from the top; the first
+/// band that fails ends the file there, with its failure.
 pub(super) fn write<'a>(
     out: impl Write + Seek,
     shape: Shape,
     mut channels: Vec<Channel>,
     band_rows: usize,
-    mut band: impl FnMut(Range<usize>) -> Vec<Cow<'a, [f32]>>,
+    mut band: impl FnMut(Range<usize>) -> Result<Vec<Cow<'a, [f32]>>, Failure>,
 ) -> Result<(), Failure> {
     // The file's channels are in name order, as the crate's own writer sorts them.
     channels.sort_by(|a, b| a.name.cmp(&b.name));
-    exr::block::write(out, headers(shape, &channels), true, |meta, chunks| {
+    let mut failed = None;
+    let written = exr::block::write(out, headers(shape, &channels), true, |meta, chunks| {
         let header = &meta.headers[0];
         let block_rows = header.max_block_pixel_size().height();
         // Whole blocks in every band: a block is compressed from one band's rows.
         let band_rows = band_rows.max(1).div_ceil(block_rows) * block_rows;
         let mut rows = 0..0;
         let mut images = Vec::new();
-        let blocks = meta.enumerate_ordered_header_block_indices().map(|(index, block)| {
+        let blocks = meta.enumerate_ordered_header_block_indices().map_while(|(index, block)| {
             let top = block.pixel_position.y();
             if top >= rows.end {
                 rows = top..(top + band_rows).min(shape.height);
-                images = band(rows.clone());
+                match band(rows.clone()) {
+                    Ok(band) => images = band,
+                    // The blocks end here; the crate then refuses the unfinished file.
+                    Err(failure) => {
+                        failed = Some(failure);
+                        return None;
+                    }
+                }
             }
             let data = UncompressedBlock::from_lines(&header.channels, block, |line| {
                 let channel = &channels[line.location.channel];
@@ -77,12 +86,15 @@ pub(super) fn write<'a>(
                 };
                 written.expect("a line holds a row of samples");
             });
-            (index, data)
+            Some((index, data))
         });
         // `on_progress` lends the writer by value, as `compress_all_blocks_parallel` takes it.
         chunks.on_progress(|_| ()).compress_all_blocks_parallel(&meta, blocks)
-    })
-    .map_err(Failure::from)
+    });
+    match failed {
+        Some(failure) => Err(failure),
+        None => written.map_err(Failure::from),
+    }
 }
 
 /// The headers the crate's own writer makes for a whole image with these channels (the

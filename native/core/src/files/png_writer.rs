@@ -22,7 +22,7 @@ pub(super) fn write<'a>(
     shape: Shape,
     depth: BitDepth,
     band_rows: usize,
-    band: impl FnMut(Range<usize>) -> Cow<'a, [f32]>,
+    band: impl FnMut(Range<usize>) -> Result<Cow<'a, [f32]>, Failure>,
 ) -> Result<(), Failure> {
     let mut file = FirstError { out, error: None };
     let written = write_rows(&mut file, shape, depth, band_rows, band);
@@ -37,7 +37,7 @@ fn write_rows<'a>(
     shape: Shape,
     depth: BitDepth,
     band_rows: usize,
-    mut band: impl FnMut(Range<usize>) -> Cow<'a, [f32]>,
+    mut band: impl FnMut(Range<usize>) -> Result<Cow<'a, [f32]>, Failure>,
 ) -> Result<(), Failure> {
     let mut encoder = png::Encoder::new(out, shape.width as u32, shape.height as u32);
     encoder.set_color(if shape.channels == 4 { png::ColorType::Rgba } else { png::ColorType::Rgb });
@@ -48,7 +48,7 @@ fn write_rows<'a>(
     let mut stream = writer.stream_writer_with_size(IDAT_BYTES)?;
     let mut codes = Vec::new();
     for top in (0..shape.height).step_by(band_rows.max(1)) {
-        let floats = band(top..(top + band_rows).min(shape.height));
+        let floats = band(top..(top + band_rows).min(shape.height))?;
         codes.clear();
         encode(&floats, shape.channels, depth, &mut codes);
         stream.write_all(&codes).map_err(Failure::Io)?;

@@ -10,7 +10,7 @@ use super::*;
 use crate::backend::{bake_on, MadeBy};
 use crate::bake::bake_with_texture;
 use crate::reference::{bake_reference, recipes, srgb8_error};
-use crate::Recipe;
+use crate::{Job, Recipe};
 
 /// The device the tests run on (any adapter), logged; None (with a message) only where no
 /// adapter is found and MATCAP_REQUIRE_GPU is unset.
@@ -119,13 +119,13 @@ fn one_pixel_and_no_lights_are_baked() {
 fn the_choice_of_backend_is_honoured_and_reported() {
     let Some(gpu) = gpu() else { return };
     let recipe = Recipe { size: 64, samples: Samples::Fixed(2), ..recipes::three_lights() };
-    let (_, made_by) = bake_on(&recipe, None, Backend::Gpu).unwrap();
+    let (_, made_by) = bake_on(&recipe, None, Backend::Gpu, &Job::default()).unwrap();
     assert_eq!(made_by, MadeBy::Gpu(gpu.adapter.clone()));
     assert!(made_by.to_string().starts_with("gpu: "), "{made_by}");
-    let (_, small) = bake_on(&recipe, None, Backend::Auto).unwrap();
+    let (_, small) = bake_on(&recipe, None, Backend::Auto, &Job::default()).unwrap();
     assert_eq!(small, MadeBy::Cpu { reason: None }, "a 64² 2×2 bake is left to the CPU");
     let large = Recipe { size: 512, samples: Samples::Fixed(4), ..recipe };
-    let (_, made_by) = bake_on(&large, None, Backend::Auto).unwrap();
+    let (_, made_by) = bake_on(&large, None, Backend::Auto, &Job::default()).unwrap();
     let hardware = adapters().into_iter().find(|a| a.is_hardware());
     match hardware {
         None => assert_eq!(made_by, MadeBy::Cpu { reason: None }, "no hardware GPU here"),
@@ -281,18 +281,27 @@ fn exports_bake_on_the_gpu_up_to_their_size_limit() {
     let dir = tempfile::tempdir().unwrap();
     let recipe = Recipe { size: 48, samples: Samples::Fixed(3), ..recipes::three_lights() };
     let exported = dir.path().join("gpu.exr");
-    let made_by = bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu).unwrap();
+    let made_by =
+        bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu, &Job::default()).unwrap();
     assert_eq!(made_by, MadeBy::Gpu(gpu.adapter.clone()));
-    let (matcap, _) = bake_on(&recipe, None, Backend::Gpu).unwrap();
+    let (matcap, _) = bake_on(&recipe, None, Backend::Gpu, &Job::default()).unwrap();
     let saved = dir.path().join("saved.exr");
     save(matcap.passes(), &saved, Format::BlenderExr, false).unwrap();
     assert_eq!(std::fs::read(&exported).unwrap(), std::fs::read(&saved).unwrap());
-    let again = bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu);
+    let again = bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu, &Job::default());
     assert!(matches!(again, Err(crate::Error::Exists { .. })), "{again:?}");
     let large =
         Recipe { size: GPU_EXPORT_MAX_SIZE + 1, samples: Samples::Fixed(1), lights: vec![], ..Recipe::default() };
-    let made_by =
-        bake_to_file_on(&large, None, &dir.path().join("large.png"), Format::Png8, false, Backend::Gpu).unwrap();
+    let made_by = bake_to_file_on(
+        &large,
+        None,
+        &dir.path().join("large.png"),
+        Format::Png8,
+        false,
+        Backend::Gpu,
+        &Job::default(),
+    )
+    .unwrap();
     assert_eq!(
         made_by,
         MadeBy::Cpu { reason: Some(format!("exports over {GPU_EXPORT_MAX_SIZE}² stream from the CPU")) }

@@ -14,7 +14,9 @@ use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::colour::{encode_srgb, linear_to_srgb8, SrgbDecoder};
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::job::Job;
+use crate::limits::MAX_PAINTED_PIXELS;
 use crate::texture::{Texture, MAX_TEXEL};
 use band::Band;
 use raster::{Prepared, SphereGrid};
@@ -140,6 +142,18 @@ impl Plan {
         let prepared: Vec<Prepared> =
             spec.shapes.iter().filter_map(|s| Prepared::new(s, width, height, &encode)).collect();
         let placed = instances(&prepared, width, height);
+        let covered: u64 = placed.iter().map(|p| ((p.cols.1 - p.cols.0) * (p.rows.1 - p.rows.0)) as u64).sum();
+        if covered > MAX_PAINTED_PIXELS {
+            return Err(Error::invalid(
+                "shapes",
+                format!(
+                    "cover {:.1} billion canvas pixels in all (each shape's box on the canvas, summed); at most \
+                     {:.1} billion can be painted: use fewer or smaller shapes, or a smaller canvas",
+                    covered as f64 / 1e9,
+                    MAX_PAINTED_PIXELS as f64 / 1e9
+                ),
+            ));
+        }
         let mut per_band: Vec<Vec<u32>> = vec![Vec::new(); height.div_ceil(BAND_ROWS)];
         for (i, inst) in placed.iter().enumerate() {
             for band in per_band.iter_mut().take((inst.rows.1 - 1) / BAND_ROWS + 1).skip(inst.rows.0 / BAND_ROWS) {
@@ -183,9 +197,13 @@ impl Plan {
 /// The operations are the same IEEE ones on every target (Rust never fuses a multiply and an
 /// add), so the output is too. (An AVX-512 build measured slower here: 6.3 against 6.1 ms for
 /// 1,000 shapes, 56 against 48 ms for 10,000.)
+/// Once `job` is cancelled the shapes left are skipped.
 #[multiversion(targets("x86_64+avx2+fma", "aarch64+neon"))]
-fn paint_shapes(plan: &Plan, band: &mut Band, b: usize) {
+fn paint_shapes(plan: &Plan, band: &mut Band, b: usize, job: &Job) {
     for &i in &plan.per_band[b] {
+        if job.is_cancelled() {
+            return;
+        }
         let inst = &plan.placed[i as usize];
         paint_instance(band, inst, &plan.prepared[inst.shape], plan.rows(b), &plan.grid);
     }
@@ -232,8 +250,15 @@ fn paint_instance(band: &mut Band, inst: &Instance, shape: &Prepared, rows: Rang
 /// Paint a validated (or to be validated) painting; the image background, if any, is loaded
 /// and resampled here.
 pub fn paint(spec: &PaintSpec) -> Result<Painting> {
+    paint_cancellable(spec, &Job::default())
+}
+
+/// `paint` as `job`'s work: a unit of progress a band of rows, `Error::Cancelled` once it is
+/// cancelled (within a shape's time on each thread).
+pub fn paint_cancellable(spec: &PaintSpec, job: &Job) -> Result<Painting> {
     spec.validate(&crate::validate::At::root(""))?;
     let plan = Plan::new(spec)?;
+    job.expect(plan.per_band.len() as u64);
     let decoder = plan.srgb.then(SrgbDecoder::new);
     // Allocated, not zeroed: the bands write each value once (an 8 MB memset would otherwise
     // come first, on one thread).
@@ -243,13 +268,19 @@ pub fn paint(spec: &PaintSpec) -> Result<Painting> {
     bands.for_each_init(
         || Band::new(width, BAND_ROWS),
         |band, (b, out)| {
+            if job.is_cancelled() {
+                return;
+            }
             plan.fill(band, b);
-            paint_shapes(&plan, band, b);
+            paint_shapes(&plan, band, b, job);
             band.write_rgba(out, decoder.as_ref());
+            job.advance(1);
         },
     );
+    // A cancelled painting skipped bands: the canvas is dropped unset.
+    job.check()?;
     // SAFETY: the bands tile the first `len` values, and `write_rgba` wrote every value of
-    // its band.
+    // its band (none was skipped: the job was not cancelled).
     unsafe { canvas.set_len(len) };
     Ok(Painting { width, height: plan.height, rgba: canvas })
 }
@@ -323,6 +354,41 @@ mod tests {
 
     fn circle(center: [f64; 2], radius: f64, color: [f64; 3]) -> Shape {
         Shape::Circle { center, radius, color, edge_color: None, softness: 0.0, opacity: 1.0 }
+    }
+
+    #[test]
+    fn a_painting_that_would_take_hours_is_refused_naming_its_shapes() {
+        let big =
+            |n: usize| canvas(8192, 8192, Interpolation::Srgb, vec![circle([4096.0, 4096.0], 3000.0, [1.0; 3]); n]);
+        let e = paint(&big(100_000)).unwrap_err().to_string();
+        // Each box is 6,002 pixels square (a pixel of antialiasing each side).
+        assert!(e.starts_with("shapes: cover 3602.4 billion canvas pixels in all"), "{e}");
+        assert!(e.contains("at most 8.6 billion can be painted"), "{e}");
+        // Just under the bound: planned, then cancelled before a band is painted.
+        let job = Job::default();
+        job.cancel();
+        assert!(matches!(paint_cancellable(&big(238), &job), Err(Error::Cancelled)));
+        assert!(matches!(paint(&big(239)), Err(Error::Invalid { .. })));
+    }
+
+    #[test]
+    fn a_painting_counts_its_bands_and_a_cancelled_one_stops() {
+        let spec = canvas(64, 40, Interpolation::Srgb, vec![circle([20.0, 20.0], 10.0, [1.0, 0.0, 0.0])]);
+        let job = Job::default();
+        assert_eq!(paint_cancellable(&spec, &job).unwrap(), paint(&spec).unwrap());
+        assert_eq!(job.progress(), 1.0);
+        let heavy = canvas(8192, 8192, Interpolation::Srgb, vec![circle([4096.0, 4096.0], 3000.0, [1.0; 3]); 100]);
+        let job = Job::default();
+        let outcome = std::thread::scope(|s| {
+            let painting = s.spawn(|| paint_cancellable(&heavy, &job));
+            while job.progress() == 0.0 {
+                std::thread::yield_now();
+            }
+            job.cancel();
+            painting.join().unwrap()
+        });
+        assert!(matches!(outcome, Err(Error::Cancelled)));
+        assert!(job.progress() < 0.5, "stopped after {} of the bands", job.progress());
     }
 
     #[test]

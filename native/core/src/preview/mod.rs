@@ -13,5 +13,5 @@ pub use camera::Camera;
 pub use load::load_mesh;
 pub use matcap::MatcapImage;
 pub use mesh::Mesh;
-pub use render::{render, Image, Object, Settings};
+pub use render::{render, render_cancellable, Image, Object, Settings};
 pub use sheet::{contact_sheet, Cell, Layout};

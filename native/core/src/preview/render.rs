@@ -14,6 +14,7 @@ use super::matcap::MatcapImage;
 use super::mesh::Mesh;
 use crate::error::{Error, Result};
 use crate::geometry::BLENDER_MATCAP_SCALE;
+use crate::job::Job;
 use crate::real::Real;
 
 /// Largest image side, before supersampling.
@@ -79,6 +80,18 @@ struct Triangle {
 
 /// Render `objects` with `matcap` from `camera`.
 pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, settings: &Settings) -> Result<Image> {
+    render_cancellable(objects, matcap, camera, settings, &Job::default())
+}
+
+/// `render` as `job`'s work: a unit of progress a band of rows, `Error::Cancelled` once it is
+/// cancelled (within a band's time on each thread).
+pub fn render_cancellable(
+    objects: &[Object],
+    matcap: &MatcapImage,
+    camera: &Camera,
+    settings: &Settings,
+    job: &Job,
+) -> Result<Image> {
     check(objects, camera, settings)?;
     let s = settings.samples;
     let (width, height) = (settings.width * s, settings.height * s);
@@ -86,8 +99,12 @@ pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, setting
     let bands = bin(&vertices, &triangles, height, BAND_ROWS * s);
     let perspective = camera.is_perspective();
     let mut rgba = vec![0.0f32; settings.width * settings.height * 4];
+    job.expect(bands.len() as u64);
     rgba.par_chunks_mut(settings.width * BAND_ROWS * 4).zip(bands.par_iter()).enumerate().for_each(
         |(band, (out, list))| {
+            if job.is_cancelled() {
+                return;
+            }
             let rows = band * BAND_ROWS * s..((band + 1) * BAND_ROWS * s).min(height);
             let hits = rasterise(&vertices, &triangles, list, width, rows);
             let scene = Scene { vertices: &vertices, triangles: &triangles, objects, matcap, settings, perspective };
@@ -99,8 +116,10 @@ pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, setting
                 shade(&hits, &scene, &mut samples);
                 resolve(samples.as_chunks::<4>().0, width, s, out);
             }
+            job.advance(1);
         },
     );
+    job.check()?;
     Ok(Image { width: settings.width, height: settings.height, rgba })
 }
 

@@ -1,0 +1,108 @@
+//! Long work from Python: the core's `Job` as `matcap_native.Job`, and the one way every
+//! long call runs, so that Ctrl+C, a `progress` callback and `Job.cancel()` from another
+//! thread all stop it within a band of rows.
+
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::sync::Arc;
+use std::time::Duration;
+
+use matcap_core::Job;
+use pyo3::prelude::*;
+
+use crate::to_py;
+
+pyo3::create_exception!(
+    matcap_native,
+    Cancelled,
+    pyo3::exceptions::PyException,
+    "The work's Job was cancelled (Job.cancel()) before it finished: nothing was returned or written."
+);
+
+/// How often the calling thread looks for Ctrl+C and reports progress while work runs.
+const POLL: Duration = Duration::from_millis(50);
+
+/// A handle on long work (`bake`, `bake_to_file`, `paint`, `render_preview`): pass it as
+/// `job=`, then from any thread read `progress` (0 to 1) or `cancel()` it; the work stops
+/// within a band of rows and raises `Cancelled`. A Job is for one call.
+#[pyclass(name = "Job", module = "matcap_native", frozen)]
+#[derive(Default)]
+pub struct PyJob {
+    job: Arc<Job>,
+}
+
+#[pymethods]
+impl PyJob {
+    #[new]
+    fn new() -> Self {
+        PyJob::default()
+    }
+
+    /// Ask the work to stop at its next band of rows.
+    fn cancel(&self) {
+        self.job.cancel();
+    }
+
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.job.is_cancelled()
+    }
+
+    /// The fraction of the work done so far, 0 to 1.
+    #[getter]
+    fn progress(&self) -> f64 {
+        self.job.progress()
+    }
+
+    fn __repr__(&self) -> String {
+        let cancelled = if self.job.is_cancelled() { "True" } else { "False" };
+        format!("Job(progress={:.3}, cancelled={cancelled})", self.job.progress())
+    }
+}
+
+/// Run `work` as `job`'s (a fresh one when None) with the GIL released, on a thread of its
+/// own while the calling thread waits: every `POLL` it takes the GIL to look for a signal
+/// (Ctrl+C: Python only sees those on the main thread) and to call `progress(fraction)`. A
+/// signal's exception, or one `progress` raised, cancels the work, waits for it to stop and is
+/// raised in place of its outcome.
+pub fn run<T: Send>(
+    py: Python<'_>,
+    job: Option<&Bound<'_, PyJob>>,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce(&Job) -> matcap_core::Result<T> + Send,
+) -> PyResult<T> {
+    let job = job.map_or_else(Arc::default, |j| j.get().job.clone());
+    let progress = progress.map(|p| p.clone().unbind());
+    let mut raised = None;
+    let outcome = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (done, finished) = channel();
+            let on_worker = &*job;
+            scope.spawn(move || done.send(work(on_worker)));
+            loop {
+                match finished.recv_timeout(POLL) {
+                    Ok(outcome) => return Some(outcome),
+                    // The work panicked: the scope passes the panic on.
+                    Err(RecvTimeoutError::Disconnected) => return None,
+                    Err(RecvTimeoutError::Timeout) if raised.is_some() => {}
+                    Err(RecvTimeoutError::Timeout) => {
+                        let looked = Python::attach(|py| -> PyResult<()> {
+                            py.check_signals()?;
+                            if let Some(progress) = &progress {
+                                progress.call1(py, (job.progress(),))?;
+                            }
+                            Ok(())
+                        });
+                        if let Err(e) = looked {
+                            raised = Some(e);
+                            job.cancel();
+                        }
+                    }
+                }
+            }
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    outcome.expect("a worker that sent nothing panicked, and the scope re-raised it").map_err(to_py)
+}
