@@ -3,6 +3,7 @@ here: settings objects are read and written by attribute, so any object with the
 fields (a PropertyGroup, or a plain namespace in a test) converts the same way."""
 
 import math
+import struct
 
 LIGHT_TYPES = {"DIRECTIONAL": "directional", "POINT": "point"}
 SHAPE_TYPES = {"POINT": "point", "TRIANGLE": "triangle", "CIRCLE": "circle", "SPHERE_CIRCLE": "sphere_circle"}
@@ -21,16 +22,26 @@ def _pair(v) -> list[float]:
     return [float(v[0]), float(v[1])]
 
 
+# The recipe's bound on angles in degrees (the sphere's rotation, a sphere circle's longitude).
+_MAX_COORDINATE = 1e6
 # A sphere circle's angles: the recipe's degree range of each (docs/painting.md).
-_ANGLE_RANGES = {"longitude": (-1e6, 1e6), "latitude": (-90.0, 90.0), "angular_radius": (0.0, 180.0)}
+_ANGLE_RANGES = {"longitude": (-_MAX_COORDINATE, _MAX_COORDINATE), "latitude": (-90.0, 90.0), "angular_radius": (0.0, 180.0)}
 
 
-def _degrees(radians: float, field: str) -> float:
-    """An angle property (radians) in the recipe's degrees, rounded to 1e-4° (a float32 of
-    radians holds 30° as 30.0000009°; within a turn it is off by at most 2e-5°) and clamped
-    (90° reads back as a little more than 90°, past the recipe's limit)."""
-    low, high = _ANGLE_RANGES[field]
-    return min(max(round(math.degrees(radians), 4), low), high)
+def _float32(value: float) -> float:
+    return struct.unpack("f", struct.pack("f", value))[0]
+
+
+def _degrees(radians: float, low: float, high: float) -> float:
+    """An angle property (radians, a float32) in degrees: the shortest decimal whose radians
+    are the same float32 (30° is held as 30.0000009°, and reads back as 30; a tiny angle keeps
+    its digits), clamped to [low, high] (90° reads back as a little more than 90°)."""
+    exact = math.degrees(radians)
+    for digits in range(1, 18):
+        shortest = float(f"{exact:.{digits}g}")
+        if _float32(math.radians(shortest)) == _float32(radians):
+            break
+    return min(max(shortest, low), high)
 
 
 # What the scene settings mean: 0, before the sphere circle's angles were angle properties
@@ -39,8 +50,20 @@ def _degrees(radians: float, field: str) -> float:
 SETTINGS_VERSION = 2
 
 
+def newer_settings_message(settings) -> str | None:
+    """What to tell the user about settings saved by a newer add-on, which this one leaves as
+    they are (it cannot know what they mean); None for settings it reads."""
+    if settings.version <= SETTINGS_VERSION:
+        return None
+    return (f"Saved by a newer MatCap Creator (settings version {settings.version}; this one reads up to "
+            f"{SETTINGS_VERSION}): kept as saved, update the add-on to bake them as they were meant")
+
+
 def migrate(settings) -> None:
-    """Bring settings saved by an earlier version of the add-on to this one's units."""
+    """Bring settings saved by an earlier version of the add-on to this one's units; a newer
+    version's are left as they are (`newer_settings_message`)."""
+    if settings.version > SETTINGS_VERSION:
+        return
     if settings.version < 1:
         for shape in settings.painting.shapes:
             for field in _ANGLE_RANGES:
@@ -60,7 +83,7 @@ def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:
         "version": 1,
         "size": int(settings.size),
         "samples": "adaptive" if settings.sampling == "ADAPTIVE" else int(settings.samples),
-        "rotation": [math.degrees(a) for a in settings.rotation],
+        "rotation": [_degrees(a, -_MAX_COORDINATE, _MAX_COORDINATE) for a in settings.rotation],
         "flip": bool(settings.flip),
         "texture": _texture(settings, resolve_path, image_as_file),
         "material": {
@@ -124,7 +147,7 @@ def _shape(s) -> dict:
         if kind == "circle":
             out.update(center=_pair(s.position), radius=float(s.radius))
         else:
-            out.update({field: _degrees(getattr(s, field), field) for field in _ANGLE_RANGES})
+            out.update({field: _degrees(getattr(s, field), *_ANGLE_RANGES[field]) for field in _ANGLE_RANGES})
         if out["edge_color"] is None:
             del out["edge_color"]
     return out

@@ -15,6 +15,9 @@ def initialize_scenes() -> None:
     for scene in bpy.data.scenes:
         if scene.matcap_creator.initialized:
             recipe_convert.migrate(scene.matcap_creator)
+            # (No operator runs at load to report it: the console says it, the panel shows it.)
+            if message := recipe_convert.newer_settings_message(scene.matcap_creator):
+                print(f"MatCap Creator: scene {scene.name!r}: {message}")
         bake_service.settings_of(scene)
 
 

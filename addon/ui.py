@@ -3,7 +3,7 @@ lights, sphere and output, and the Bake & Apply and Live buttons."""
 
 import bpy
 
-from . import live, paint_tool, preview, studio
+from . import live, paint_tool, preview, recipe_convert, studio
 
 
 class MATCAP_UL_lights(bpy.types.UIList):
@@ -48,6 +48,8 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         row.menu("MATCAP_MT_presets", text=bpy.types.MATCAP_MT_presets.bl_label)
         row.operator("matcap.add_preset", text="", icon="ADD")
         row.operator("matcap.add_preset", text="", icon="REMOVE").remove_active = True
+        if newer := recipe_convert.newer_settings_message(settings):
+            layout.label(text=newer, icon="ERROR")
         layout.template_icon(icon_value=preview.icon_id(), scale=8.0)
         layout.prop(settings, "preview_shape", text="On")
         if preview.error:
