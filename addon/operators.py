@@ -23,7 +23,7 @@ class _SceneOperator:
         return True
 
 
-def _in_a_window(context) -> bool:
+def in_a_window(context) -> bool:
     """Whether work may run modally: Blender has a window to run the modal loop in."""
     return not bpy.app.background and context.window is not None
 
@@ -35,6 +35,15 @@ class _ModalWork:
     through: the user keeps working while it bakes."""
 
     POLL_S = 0.1
+
+    def start_scene_bake(self, context) -> set:
+        """`start` the bake of the scene's recipe (`bake_service.scene_bake`), or say why not."""
+        try:
+            run = bake_service.scene_bake(context.scene)
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.start(context, run)
 
     def start(self, context, run) -> set:
         self._work = long_work.Work(run)
@@ -86,14 +95,7 @@ class MATCAP_OT_bake_and_apply(_ModalWork, _SceneOperator, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     def invoke(self, context, event):
-        if not _in_a_window(context):
-            return self.execute(context)
-        try:
-            run = bake_service.scene_bake(context.scene)
-        except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return self.start(context, run)
+        return self.start_scene_bake(context) if in_a_window(context) else self.execute(context)
 
     def execute(self, context):
         try:
@@ -189,7 +191,7 @@ class MATCAP_OT_export(_ModalWork, _SceneOperator, bpy.types.Operator, ExportHel
         path = files.with_extension(self.filepath, self.format)
         try:
             run = bake_service.scene_export(context.scene, path, self.format, self.overwrite)
-            if _in_a_window(context):
+            if in_a_window(context):
                 return self.start(context, run)
             run()
         except NATIVE_ERRORS as error:

@@ -57,8 +57,8 @@ class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
-    """Render the scene's visible meshes through Workbench with this matcap into an Image"""
+class MATCAP_OT_preview_render(operators._ModalWork, operators._SceneOperator, bpy.types.Operator):
+    """Render the scene's visible meshes through Workbench with this matcap into an Image (a bake it needs first runs off the main thread; Esc cancels it)"""
 
     bl_idname = "matcap.preview_render"
     bl_label = "Preview Render"
@@ -78,14 +78,31 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
             return False
         return True
 
+    def _needs_bake(self, scene) -> bool:
+        return self.native or not studio.is_installed(bake_service.settings_of(scene).installed_name)
+
+    def invoke(self, context, event):
+        if operators.in_a_window(context) and self._needs_bake(context.scene):
+            return self.start_scene_bake(context)
+        return self.execute(context)
+
     def execute(self, context):
+        try:
+            result = bake_service.bake_scene(context.scene) if self._needs_bake(context.scene) else None
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        return self.finish(context, result)
+
+    def finish(self, context, result):
+        """Draw with the bake `result` (None: the installed matcap is up to date)."""
         scene = context.scene
         settings = bake_service.settings_of(scene)
         if self.native:
-            return self._native(context, scene, settings)
-        if not studio.is_installed(settings.installed_name):
+            return self._native(context, scene, settings, result)
+        if result is not None:
             try:
-                bake_service.bake_and_install(scene)
+                bake_service.install_bake(scene, result)
             except NATIVE_ERRORS as error:
                 self.report({"ERROR"}, str(error))
                 return {"CANCELLED"}
@@ -120,11 +137,11 @@ class MATCAP_OT_preview_render(operators._SceneOperator, bpy.types.Operator):
         self.report({"INFO"}, f"Rendered {image.name}")
         return {"FINISHED"}
 
-    def _native(self, context, scene, settings):
-        """The recipe baked in memory and the scene drawn with it natively (no studio light is
-        installed and no render engine runs) into a float Image."""
+    def _native(self, context, scene, settings, result):
+        """The scene drawn natively with `result`, the recipe baked in memory (no studio light is
+        installed and no render engine runs), into a float Image."""
         try:
-            pixels = mesh_arrays.render_scene(scene, bake_service.bake_scene(scene), bake_service.backend())
+            pixels = mesh_arrays.render_scene(scene, result, bake_service.backend())
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}

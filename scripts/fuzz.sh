@@ -3,6 +3,9 @@
 # checked-in corpus fuzz/corpus/<target>/ (which the stable tests replay). A crash leaves its
 # input in fuzz/artifacts/<target>/: fix it, then copy the input into fuzz/regressions/<target>/.
 #   scripts/fuzz.sh SECONDS [TARGET...]
+#   FUZZ_SANITIZER=none scripts/fuzz.sh SECONDS texture_file
+# (AddressSanitizer by default. The image decoders run 15× slower under it, so that a valid
+# 210×8452 JPEG, 65 ms in a release build, passes the 1 s timeout only without it.)
 # Needs the nightly toolchain (rustup toolchain install nightly) and cargo-fuzz
 # (cargo install cargo-fuzz). Limits as docs/reliability.md states them.
 set -euo pipefail
@@ -15,7 +18,7 @@ found=$(mktemp -d)
 trap 'rm -rf "$found"' EXIT
 for target in "${targets[@]}"; do
   mkdir -p "$found/$target"
-  cargo +nightly fuzz run "$target" "$found/$target" "fuzz/corpus/$target" -- \
+  cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-address}" "$target" "$found/$target" "fuzz/corpus/$target" -- \
     -max_total_time="$seconds" -timeout=1 -rss_limit_mb=1024 -malloc_limit_mb=1024 -print_final_stats=1
-  cargo +nightly fuzz run "$target" "fuzz/corpus/$target" "$found/$target" -- -merge=1
+  cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-address}" "$target" "fuzz/corpus/$target" "$found/$target" -- -merge=1
 done

@@ -234,16 +234,19 @@ class _Events:
         self.status.append(text)
 
 
-def _modal(addon, operator_class):
-    """An object running `operator_class`'s modal loop and finish outside Blender's event loop."""
+def _modal(addon, operator_class, **members):
+    """An object running `operator_class`'s modal loop and finish outside Blender's event loop
+    (with `members` of the operator that its finish uses)."""
     reports = []
     run = type("Run", (addon.operators._ModalWork,), {
         "bl_label": operator_class.bl_label,
         "finish": operator_class.finish,
         "report": lambda self, kind, message: reports.append((kind.pop(), message)),
+        **members,
     })()
     events = _Events()
-    context = types.SimpleNamespace(window_manager=events, workspace=events, window=None, scene=bpy.context.scene)
+    context = types.SimpleNamespace(window_manager=events, workspace=events, window=None, scene=bpy.context.scene,
+                                    screen=bpy.context.screen)
     return run, context, events, reports
 
 
@@ -298,6 +301,28 @@ def test_esc_cancels_an_export_and_leaves_the_earlier_file(addon, scene, tmp_pat
     assert _drive(run, context, presses_esc_at=0.0) == {"CANCELLED"}
     assert reports[0][0] == "WARNING" and path.read_bytes() == b"earlier"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.exr"]
+
+
+@pytest.mark.parametrize("esc", [False, True])
+def test_the_preview_render_bakes_off_the_main_thread_and_esc_cancels_it(addon, scene, esc):
+    import workbench
+
+    workbench.add_sphere(scene)
+    scene.render.resolution_x = scene.render.resolution_y = 32
+    settings = addon.bake_service.settings_of(scene)
+    settings.name, settings.size = "Modal", 2048
+    if esc:
+        settings.sampling, settings.samples = "FIXED", 16
+    operator = addon.scene_tools.MATCAP_OT_preview_render
+    run, context, events, reports = _modal(addon, operator, native=True, _native=operator._native)
+    run.start(context, addon.bake_service.scene_bake(scene))
+    state = _drive(run, context, presses_esc_at=0.0 if esc else None)
+    if esc:
+        assert state == {"CANCELLED"} and "Modal preview render" not in bpy.data.images
+        assert reports == [("WARNING", "Preview Render cancelled: nothing was changed")]
+    else:
+        assert state == {"FINISHED"} and tuple(bpy.data.images["Modal preview render"].size) == (32, 32)
+    assert events.timers == 0 and events.progress[-1] == "end"
 
 
 def test_blender_ending_the_loop_stops_the_work_before_it_returns(addon, scene):

@@ -17,6 +17,7 @@ pub const MAX_COORDINATE: f64 = 1.0e6;
 pub const MAX_CANVAS_SIDE: u32 = 8192;
 pub const MAX_SHAPES: usize = 100_000;
 /// The canvas pixels a painting's shapes may cover in all (each shape's box on the canvas,
-/// summed): about half a minute of painting on two cores. 100,000 circles of radius 3000 on an
-/// 8192² canvas would be 3.6·10¹² (three hours); 100 of them, 3.6·10⁹ (12 s).
+/// summed): about 10 s of painting on two cores. 100,000 soft circles of radius 3000 on an
+/// 8192² canvas would be 3.6·10¹² (hours); 100 of them, 3.6·10⁹, paint in 3.7 s
+/// (docs/reliability.md, "Scale").
 pub const MAX_PAINTED_PIXELS: u64 = 1 << 33;
