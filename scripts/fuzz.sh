@@ -14,11 +14,14 @@ seconds=${1:?usage: scripts/fuzz.sh SECONDS [TARGET...]}
 shift
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(recipe_json painting_json texture_file matcap_file mesh_file)
+sanitizer=${FUZZ_SANITIZER:-address}
+# A build directory per sanitizer: runs with either can go on side by side.
+build=(-s "$sanitizer" --target-dir "fuzz/target/$sanitizer")
 found=$(mktemp -d)
 trap 'rm -rf "$found"' EXIT
 for target in "${targets[@]}"; do
   mkdir -p "$found/$target"
-  cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-address}" "$target" "$found/$target" "fuzz/corpus/$target" -- \
+  cargo +nightly fuzz run "${build[@]}" "$target" "$found/$target" "fuzz/corpus/$target" -- \
     -max_total_time="$seconds" -timeout=1 -rss_limit_mb=1024 -malloc_limit_mb=1024 -print_final_stats=1
-  cargo +nightly fuzz run -s "${FUZZ_SANITIZER:-address}" "$target" "fuzz/corpus/$target" "$found/$target" -- -merge=1
+  cargo +nightly fuzz run "${build[@]}" "$target" "fuzz/corpus/$target" "$found/$target" -- -merge=1
 done

@@ -48,37 +48,47 @@ pub(crate) fn unreadable_exr(path: &Path, e: &exr::error::Error) -> Error {
     Error::file(path, format!("not a readable OpenEXR file: {e}"))
 }
 
-/// A grey OpenEXR file (a `Y` channel, with or without `A`, and no R, G or B), which the image
-/// decoder refuses, as the grey texture its luminance is. None for any other file.
-fn read_grey_exr(path: &Path) -> Result<Option<Texture>> {
-    use exr::prelude::{ReadChannels, ReadLayers, ReadSpecificChannel};
-    let Some(meta) = exr_header(path)? else { return Ok(None) };
-    let names: Vec<String> =
-        meta.headers.first().map_or_else(Vec::new, |h| h.channels.list.iter().map(|c| c.name.to_string()).collect());
-    let has = |name: &str| names.iter().any(|n| n == name);
-    if !has("Y") || has("R") || has("G") || has("B") {
+/// An OpenEXR file's first layer as a texture: its R, G and B channels, or a grey one's Y (with
+/// or without A); None for any other file. Read by the exr crate over the header's data window,
+/// as Blender reads it (the image decoder would allocate the whole display window, which a
+/// 1 KB file may declare 1793×8186 while holding 8×8 pixels).
+fn read_exr(path: &Path) -> Result<Option<Texture>> {
+    use exr::prelude::{ReadChannels, ReadLayers};
+    if exr_header(path)?.is_none() {
         return Ok(None);
     }
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
-        .specific_channels()
-        .required("Y")
-        .collect_pixels(
-            |size, _| (size.width(), vec![0.0f32; size.area()]),
-            |(width, grey): &mut (usize, Vec<f32>), at, (y,): (f32,)| grey[at.y() * *width + at.x()] = y,
-        )
+        .all_channels()
         .first_valid_layer()
         .all_attributes()
         .from_file(path)
         .map_err(|e| unreadable_exr(path, &e))?;
-    let (width, height) = (image.layer_data.size.width(), image.layer_data.size.height());
-    let (_, grey) = image.layer_data.channel_data.pixels;
-    if !grey.iter().all(|v| v.is_finite()) {
+    let layer = &image.layer_data;
+    let (width, height) = (layer.size.width(), layer.size.height());
+    let channel =
+        |name: &str| layer.channel_data.list.iter().find(|c| c.name.to_string() == name).map(|c| &c.sample_data);
+    let names = match (channel("R"), channel("G"), channel("B"), channel("Y")) {
+        (Some(r), Some(g), Some(b), _) => [r, g, b],
+        (None, None, None, Some(y)) => [y, y, y],
+        _ => {
+            return Err(Error::file(
+                path,
+                "not a readable texture: an OpenEXR texture needs R, G and B channels, or a Y (grey) one",
+            ))
+        }
+    };
+    let [r, g, b] = names.map(|samples| samples.values_as_f32().collect::<Vec<f32>>());
+    if [&r, &g, &b].iter().any(|c| c.len() != width * height) {
+        return Err(Error::file(path, "not a readable texture: a channel is truncated"));
+    }
+    if ![&r, &g, &b].iter().all(|c| c.iter().all(|v| v.is_finite())) {
         return Err(Error::file(path, "the texture holds NaN or infinite values"));
     }
+    let texel = |i: usize| [r[i], g[i], b[i]];
     let Some((w, h)) = reduced_size(width as u32, height as u32) else {
-        let texels = grey.into_iter().map(|y| [y.clamp(0.0, MAX_TEXEL); 3]).collect();
+        let texels = (0..width * height).map(|i| texel(i).map(|v| v.clamp(0.0, MAX_TEXEL))).collect();
         return Texture::new(width, height, texels).map(Some);
     };
     // Averaged down as the image decoder's files are (`reduced_size`): each texel the mean of
@@ -89,8 +99,10 @@ fn read_grey_exr(path: &Path) -> Result<Option<Texture>> {
         .map(|i| {
             let (x0, y0) = (i % w * fx, i / w * fy);
             let (x1, y1) = ((x0 + fx).min(width), (y0 + fy).min(height));
-            let sum: f32 = (y0..y1).flat_map(|y| &grey[y * width + x0..y * width + x1]).sum();
-            [(sum / ((x1 - x0) * (y1 - y0)) as f32).clamp(0.0, MAX_TEXEL); 3]
+            let sum = (y0..y1)
+                .flat_map(|y| y * width + x0..y * width + x1)
+                .fold([0.0f32; 3], |sum, i| [sum[0] + r[i], sum[1] + g[i], sum[2] + b[i]]);
+            sum.map(|v| (v / ((x1 - x0) * (y1 - y0)) as f32).clamp(0.0, MAX_TEXEL))
         })
         .collect();
     Texture::new(w, h, texels).map(Some)
@@ -188,8 +200,8 @@ impl Texture {
     /// Decode an image file: 8/16-bit files are taken as sRGB and linearised, float files
     /// (EXR, HDR) as linear; alpha is ignored, as Blender ignores it.
     pub fn load(path: &Path) -> Result<Texture> {
-        if let Some(grey) = read_grey_exr(path)? {
-            return Ok(grey);
+        if let Some(exr) = read_exr(path)? {
+            return Ok(exr);
         }
         let mut reader = image::ImageReader::open(path)
             .map_err(|e| Error::io(path, "cannot open the texture", &e))?
@@ -628,7 +640,7 @@ mod tests {
     }
 
     #[test]
-    fn grey_exr_files_read_as_grey() {
+    fn grey_and_colour_exr_files_read_through_the_exr_crate() {
         use exr::prelude::{Image, SpecificChannels, WritableImage};
         let dir = tempfile::tempdir().unwrap();
         let grey = |x: usize, y: usize| 0.25 * x as f32 + 2.0 * y as f32;
@@ -648,10 +660,34 @@ mod tests {
                 assert_eq!(*texel, [grey(i % 4, i / 4); 3], "{path:?} texel {i}");
             }
         }
-        // Colour EXRs still go through the image decoder.
         let rgb = dir.path().join("rgb.exr");
         exr::prelude::write_rgb_file(&rgb, 2, 1, |x, _| (x as f32, 0.5f32, 0.25f32)).unwrap();
         assert_eq!(Texture::load(&rgb).unwrap().texels, vec![[0.0, 0.5, 0.25], [1.0, 0.5, 0.25]]);
+    }
+
+    #[test]
+    fn an_exr_texture_is_its_data_window_whatever_display_window_it_declares() {
+        use exr::prelude::{Image, IntegerBounds, SpecificChannels, Vec2, WritableImage};
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("small.exr");
+        let channels = SpecificChannels::rgb(|p: Vec2<usize>| (p.x() as f32, p.y() as f32, 0.5f32));
+        let mut image = Image::from_channels((3, 2), channels);
+        // As a fuzzed 1 KB file had it: a huge display window around 3×2 pixels.
+        image.attributes.display_window = IntegerBounds::new((0, 0), (1793, 8186));
+        image.write().to_file(&path).unwrap();
+        let t = Texture::load(&path).unwrap();
+        assert_eq!((t.width, t.height), (3, 2));
+        assert_eq!(t.texels[5], [2.0, 1.0, 0.5]);
+        let none = dir.path().join("none.exr");
+        let channels = SpecificChannels::build().with_channel("Z").with_pixel_fn(|_| (1.0f32,));
+        Image::from_channels((2, 2), channels).write().to_file(&none).unwrap();
+        let e = Texture::load(&none).unwrap_err().to_string();
+        assert!(
+            e.ends_with(
+                "none.exr: not a readable texture: an OpenEXR texture needs R, G and B channels, or a Y (grey) one"
+            ),
+            "{e}"
+        );
     }
 
     #[test]
