@@ -1,4 +1,4 @@
-"""Add, remove, duplicate and move items of the recipe's lists (lights, painted shapes)."""
+"""Add, remove, duplicate, move and clear items of the recipe's lists (lights, painted shapes)."""
 
 import bpy
 
@@ -11,6 +11,8 @@ LISTS = {
     "SHAPES": (("painting",), "shapes", "active_shape"),
 }
 _LIST_ITEMS = [("LIGHTS", "Lights", ""), ("SHAPES", "Shapes", "")]
+# Clear All asks first when the list holds more items than this.
+CONFIRM_CLEAR_OVER = 3
 
 
 def _copy(source, target) -> None:
@@ -33,20 +35,39 @@ class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
         ("DUPLICATE", "Duplicate", "Duplicate the active item"),
         ("UP", "Move Up", "Move the active item up"),
         ("DOWN", "Move Down", "Move the active item down"),
+        ("CLEAR", "Clear All", "Remove every item"),
     ])
 
     @classmethod
     def description(cls, context, properties):
         return f"{properties.action.title()} ({properties.list.lower()})"
 
-    def execute(self, context):
-        changes.notify()
+    def _owner(self, context):
+        """(the settings holding the list, the list, the name of its active-index property)."""
         owner_path, collection, index_name = LISTS[self.list]
         index_owner = bake_service.settings_of(context.scene)
         for name in owner_path:
             index_owner = getattr(index_owner, name)
-        items = getattr(index_owner, collection)
+        return index_owner, getattr(index_owner, collection), index_name
+
+    def invoke(self, context, event):
+        count = len(self._owner(context)[1])
+        if self.action == "CLEAR" and count > CONFIRM_CLEAR_OVER:
+            message = f"Remove all {count} {self.list.lower()}?"
+            return context.window_manager.invoke_confirm(self, event, message=message)
+        return self.execute(context)
+
+    def execute(self, context):
+        changes.notify()
+        index_owner, items, index_name = self._owner(context)
         active = getattr(index_owner, index_name)
+        if self.action == "CLEAR":
+            if not items:
+                self.report({"WARNING"}, "Nothing to clear")
+                return {"CANCELLED"}
+            items.clear()
+            setattr(index_owner, index_name, 0)
+            return {"FINISHED"}
         if self.action == "ADD":
             items.add()
             setattr(index_owner, index_name, len(items) - 1)

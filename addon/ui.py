@@ -23,7 +23,8 @@ class MATCAP_UL_shapes(bpy.types.UIList):
 
 def _list_buttons(layout, which):
     column = layout.column(align=True)
-    for action, icon in (("ADD", "ADD"), ("REMOVE", "REMOVE"), ("DUPLICATE", "DUPLICATE"), ("UP", "TRIA_UP"), ("DOWN", "TRIA_DOWN")):
+    for action, icon in (("ADD", "ADD"), ("REMOVE", "REMOVE"), ("DUPLICATE", "DUPLICATE"), ("UP", "TRIA_UP"),
+                         ("DOWN", "TRIA_DOWN"), ("CLEAR", "TRASH")):
         op = column.operator("matcap.list_edit", text="", icon=icon)
         op.list, op.action = which, action
 

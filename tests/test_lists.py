@@ -1,5 +1,7 @@
 """The list operators (lights, painted shapes) and the sidebar's registration."""
 
+import types
+
 import bpy
 
 
@@ -45,3 +47,40 @@ def test_the_sidebar_is_registered():
     for name in ("MATCAP_PT_main", "MATCAP_PT_texture", "MATCAP_PT_material", "MATCAP_PT_lights", "MATCAP_PT_sphere_output"):
         panel = getattr(bpy.types, name)
         assert (panel.bl_space_type, panel.bl_region_type, panel.bl_category) == ("VIEW_3D", "UI", "MatCap")
+
+
+def test_clear_all_empties_either_list_and_undo_brings_it_back(scene, addon):
+    edit = bpy.ops.matcap.list_edit
+    settings = addon.bake_service.settings_of(scene)
+    for _ in range(5):
+        edit(list="SHAPES", action="ADD")
+    bpy.ops.ed.undo_push(message="five shapes")
+    assert edit(list="SHAPES", action="CLEAR") == {"FINISHED"}
+    assert len(settings.painting.shapes) == 0
+    bpy.ops.ed.undo_push(message="cleared")
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    assert len(bpy.context.scene.matcap_creator.painting.shapes) == 5
+    settings = bpy.context.scene.matcap_creator
+    assert edit(list="LIGHTS", action="CLEAR") == {"FINISHED"}
+    assert len(settings.lights) == 0 and addon.bake_service.recipe_of(bpy.context.scene)["lights"] == []
+    assert len(addon.bake_service.settings_of(bpy.context.scene).lights) == 0, "the default lights do not come back"
+    assert edit(list="LIGHTS", action="CLEAR") == {"CANCELLED"}, "an empty list: nothing to clear"
+
+
+def test_clear_all_asks_first_only_for_more_than_a_few(scene, addon):
+    asked = []
+    manager = types.SimpleNamespace(invoke_confirm=lambda op, event, **kw: asked.append(kw) or {"RUNNING_MODAL"})
+    context = types.SimpleNamespace(scene=scene, window_manager=manager)
+    settings = addon.bake_service.settings_of(scene)
+    cleared = []
+    operator = types.SimpleNamespace(
+        list="SHAPES", action="CLEAR", execute=lambda context: cleared.append(True) or {"FINISHED"},
+        _owner=lambda context: addon.lists.MATCAP_OT_list_edit._owner(operator, context),
+    )
+    for _ in range(addon.lists.CONFIRM_CLEAR_OVER):
+        settings.painting.shapes.add()
+    assert addon.lists.MATCAP_OT_list_edit.invoke(operator, context, None) == {"FINISHED"} and cleared
+    settings.painting.shapes.add()
+    assert addon.lists.MATCAP_OT_list_edit.invoke(operator, context, None) == {"RUNNING_MODAL"}
+    assert asked == [{"message": f"Remove all {addon.lists.CONFIRM_CLEAR_OVER + 1} shapes?"}]
+    assert len(settings.painting.shapes) == addon.lists.CONFIRM_CLEAR_OVER + 1, "asking removed nothing"
