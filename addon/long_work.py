@@ -6,8 +6,6 @@ import threading
 
 import matcap_native
 
-from .native_errors import NATIVE_ERRORS
-
 
 class Work:
     """`run(job)` on a worker thread, where `job` is this work's `matcap_native.Job`: it must
@@ -22,9 +20,11 @@ class Work:
         self._thread.start()
 
     def _run(self, run) -> None:
+        # Any exception, not only the native ones: `outcome` raises it on the main thread,
+        # where the operator reports what it can and Blender shows the rest.
         try:
             self._outcome = (True, run(self.job))
-        except NATIVE_ERRORS as error:
+        except Exception as error:
             self._outcome = (False, error)
 
     @property

@@ -361,3 +361,14 @@ def test_a_thousand_property_changes_only_schedule_and_the_timer_shows_the_last(
     preview_driver.run(preview)
     assert [r["material"]["shininess"] for r in baked] == [1000.0], "one bake, of the latest recipe"
     assert preview.error == ""
+
+
+def test_work_that_fails_unexpectedly_raises_on_the_main_thread(addon):
+    def broken(job):
+        raise KeyError("a bug")
+
+    work = addon.long_work.Work(broken)
+    work.wait(10)
+    assert work.done()
+    with pytest.raises(KeyError, match="a bug"):
+        work.outcome()
