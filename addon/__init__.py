@@ -4,7 +4,8 @@ as Blender studio lights."""
 import bpy
 
 from . import (
-    batch, changes, lists, live, operators, paint_tool, preferences, presets, preview, properties, scene_tools, session, ui,
+    batch, changes, lists, live, operators, paint_tool, place_light, preferences, presets, preview, properties, scene_tools,
+    session, ui,
 )
 
 classes = (
@@ -14,6 +15,7 @@ classes = (
     *live.classes,
     *scene_tools.classes,
     *paint_tool.classes,
+    *place_light.classes,
     *presets.classes,
     *lists.classes,
     *ui.classes,

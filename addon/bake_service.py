@@ -5,7 +5,7 @@ so that none of them imports another (data flows properties → recipe → bake 
 import bpy
 import matcap_native
 
-from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio
+from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio, worlds
 
 
 def settings_of(scene):
@@ -31,8 +31,10 @@ def recipe_of(scene) -> dict:
 
 
 def bake_recipe(scene) -> dict:
-    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`."""
-    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
+    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`, and
+    a bundled world HDRI is given as its file."""
+    recipe = recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
+    return worlds.resolve(recipe, worlds.folder())
 
 
 def texture_of(scene) -> dict:

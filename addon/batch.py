@@ -27,7 +27,7 @@ import time
 
 import matcap_native
 
-from . import naming
+from . import naming, worlds
 from .files import EXTENSIONS
 from .native_errors import NATIVE_ERRORS
 
@@ -283,9 +283,12 @@ def bake_files(args, paths, read, install=None, name_of=file_stem) -> int:
             stem, target = _target(args, path, name_of)
             start = time.perf_counter()
             try:
-                recipe = read(path)
+                recipe = worlds.resolve(read(path), worlds.folder())
                 if args.size is not None:
                     recipe["size"] = args.size
+                image = (recipe.get("environment") or {}).get("image")
+                for note in matcap_native.environment_warnings(image) if image else ():
+                    print(f"[{i}/{total}] {path}: warning: {note}", file=err, flush=True)
                 made_by = matcap_native.bake_to_file(
                     recipe, target, args.format, overwrite=args.overwrite, backend=args.backend,
                     progress=_progress_lines(f"[{i}/{total}] {path}", out),

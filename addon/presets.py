@@ -1,5 +1,5 @@
 """Presets through Blender's preset system: each preset is a small Python file that applies a
-recipe (`bpy.ops.matcap.apply_recipe`). Six ship in `presets/`; users add their own with
+recipe (`bpy.ops.matcap.apply_recipe`). Seven ship in `presets/`; users add their own with
 the + button (AddPresetBase writes them to the user's `scripts/presets/matcap_creator`).
 Choosing one in the menu runs it (`matcap.apply_preset`) and names the matcap after it.
 The menu shows each preset's matcap as the sidebar preview does (bare, on Suzanne or on the
@@ -15,7 +15,7 @@ import bpy.utils.previews
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import bake_service, changes, files, operators, preview, recipe_convert, studio
+from . import bake_service, changes, files, operators, preview, recipe_convert, studio, worlds
 from .native_errors import NATIVE_ERRORS
 
 SUBDIR = "matcap_creator"
@@ -109,7 +109,7 @@ def thumbnails(paths: list[str], shape: str) -> dict:
                 mesh_made = True
             icon = _thumbnails.get(path) or _thumbnails.new(path)
             try:
-                recipe = json.loads(matcap_native.normalize_recipe(read_preset(path)))
+                recipe = worlds.resolve(json.loads(matcap_native.normalize_recipe(read_preset(path))), worlds.folder())
                 result = matcap_native.bake({**recipe, "size": THUMBNAIL_SIZE, "samples": preview.SAMPLES})
                 preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE)
                 _drawn[path] = ((version, shown_on), True)

@@ -208,6 +208,18 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
     image_path: file_path("Image File", "Equirectangular image file: longitude across, north pole at the top")
     painting: PointerProperty(type=MATCAP_PG_painting, name="Painting", description="The texture painted from shapes")
     material: PointerProperty(type=MATCAP_PG_material, name="Material", description="The sphere's material")
+    environment_source: EnumProperty(name="Environment", description="An HDRI that lights the sphere besides the lights", items=[
+        ("NONE", "None", "No image-based light"),
+        ("WORLD", "Blender World", "One of Blender's bundled studio-light world HDRIs, by name: works on any install"),
+        ("FILE", "File", "An equirectangular HDRI file (EXR, HDR: linear; PNG, JPEG: sRGB)"),
+    ], default="NONE")
+    environment_world: StringProperty(name="World HDRI", description="File name of one of Blender's bundled world HDRIs",
+                                      default="forest.exr")
+    environment_image: file_path("HDRI File", "Equirectangular HDRI: longitude across, +Z at the top, +X in the middle")
+    environment_strength: FloatProperty(name="Strength", description="Scales the HDRI's light", min=0.0, max=1e4,
+                                        soft_max=10.0, default=1.0)
+    environment_rotation: FloatVectorProperty(name="World Rotation", subtype="EULER", size=3, default=(0.0, 0.0, 0.0),
+                                              description="Rotation of the world around the sphere (Blender's XYZ Euler order)")
     ambient_light: colour("Ambient Light", DEFAULT["ambient_light"], "Light reaching every point from every direction")
     lights: CollectionProperty(type=MATCAP_PG_light, name="Lights", description="The lights, in view space")
     active_light: IntProperty(name="Active Light", description="The light being edited", default=0)

@@ -92,7 +92,22 @@ def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:
         },
         "ambient_light": _triple(settings.ambient_light),
         "lights": [_light(light) for light in settings.lights],
+        "environment": _environment(settings, resolve_path),
     }
+
+
+def _environment(settings, resolve_path):
+    if settings.environment_source == "NONE":
+        return None
+    out = {
+        "strength": float(settings.environment_strength),
+        "rotation": [_degrees(a, -_MAX_COORDINATE, _MAX_COORDINATE) for a in settings.environment_rotation],
+    }
+    if settings.environment_source == "WORLD":
+        out["world"] = settings.environment_world
+    else:
+        out["image"] = resolve_path(settings.environment_image)
+    return out
 
 
 def _light(light) -> dict:
@@ -179,6 +194,16 @@ def from_recipe(settings, recipe: dict) -> None:
     else:
         settings.texture_source = "PAINT"
         _painting_from(settings.painting, texture["paint"])
+    environment = recipe.get("environment")
+    if environment is None:
+        settings.environment_source = "NONE"
+        return
+    settings.environment_strength = environment["strength"]
+    settings.environment_rotation = [math.radians(a) for a in environment["rotation"]]
+    if environment.get("world") is not None:
+        settings.environment_source, settings.environment_world = "WORLD", environment["world"]
+    else:
+        settings.environment_source, settings.environment_image = "FILE", environment["image"]
 
 
 def add_lights(settings, lights: list) -> None:

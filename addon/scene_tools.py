@@ -7,12 +7,13 @@ import tempfile
 import bpy
 import matcap_native
 import numpy as np
+from mathutils import Euler, Matrix
 
-from . import bake_service, changes, mesh_arrays, operators, recipe_convert, scene_lights, studio
+from . import bake_service, changes, mesh_arrays, operators, recipe_convert, scene_lights, studio, worlds
 from .native_errors import NATIVE_ERRORS
 
 
-def _image(name: str, rgba: np.ndarray):
+def float_image(name: str, rgba: np.ndarray):
     """The float Image datablock `name` holding `rgba` (height, width, 4, row 0 = the top),
     created or resized to it."""
     height, width = rgba.shape[:2]
@@ -48,7 +49,7 @@ class MATCAP_OT_paint_to_image(operators._SceneOperator, bpy.types.Operator):
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        image = _image(f"{settings.name} texture", rgba)
+        image = float_image(f"{settings.name} texture", rgba)
         image.update()
         if self.pack:
             image.pack()
@@ -145,7 +146,7 @@ class MATCAP_OT_preview_render(operators._ModalWork, operators._SceneOperator, b
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
-        image = _image(f"{settings.name} preview render", pixels)
+        image = float_image(f"{settings.name} preview render", pixels)
         image.pack()
         _show_in_image_editors(context, image)
         self.report({"INFO"}, f"Drew {image.name} natively")
@@ -188,4 +189,83 @@ class MATCAP_OT_use_scene_lights(operators._SceneOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (MATCAP_OT_paint_to_image, MATCAP_OT_preview_render, MATCAP_OT_use_scene_lights)
+# View space to world space in Blender's front view (docs/conventions.md, Environment): view x
+# → world X, view y → world Z, view z → world −Y.
+FRONT_VIEW = Matrix(((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0)))
+
+
+def world_environment(world):
+    """The image file and the lookup rotation (a 3×3: the Mapping node's, inverted for its
+    Texture type, which turns the texture rather than the vector) of `world`'s Environment
+    Texture; None where it has none with an image."""
+    tree = getattr(world, "node_tree", None) if world is not None else None
+    for node in tree.nodes if tree is not None else ():
+        if node.type != "TEX_ENVIRONMENT" or node.image is None:
+            continue
+        rotation = Matrix.Identity(3)
+        links = node.inputs["Vector"].links
+        if links and links[0].from_node.type == "MAPPING":
+            mapping = links[0].from_node
+            rotation = Euler(mapping.inputs["Rotation"].default_value, "XYZ").to_matrix()
+            if mapping.vector_type == "TEXTURE":
+                rotation.invert()
+        return bpy.path.abspath(node.image.filepath, library=node.image.library), rotation
+    return None
+
+
+def environment_rotation(lookup, view_to_world):
+    """The recipe's environment rotation (Euler XYZ, radians) that shows the world looked up
+    with `lookup` as the view whose view-to-world rotation is `view_to_world` sees it:
+    R·B = lookup·view_to_world, B the front view's."""
+    return (lookup @ view_to_world @ FRONT_VIEW.transposed()).to_euler("XYZ")
+
+
+_world_items_kept = []
+
+
+def _world_items(_self, _context):
+    # Blender reads the strings after this returns: they are kept here.
+    _world_items_kept[:] = [("SCENE", "Scene World", "The scene world's Environment Texture, turned by its Mapping node")] + [
+        (name, os.path.splitext(name)[0].title(), f"Blender's bundled world HDRI {name}") for name in worlds.names(worlds.folder())
+    ]
+    return _world_items_kept
+
+
+class MATCAP_OT_from_world(operators._SceneOperator, bpy.types.Operator):
+    """Light the matcap with the scene world's HDRI or one of Blender's bundled world HDRIs, as the active 3D view sees it"""
+
+    bl_idname = "matcap.from_world"
+    bl_label = "From World"
+    bl_options = {"REGISTER", "UNDO"}
+
+    source: bpy.props.EnumProperty(name="World", description="Where the HDRI comes from", items=_world_items)
+
+    def execute(self, context):
+        settings = bake_service.settings_of(context.scene)
+        # The 3D view it runs in (from its sidebar: the view's own region), else the front view.
+        region = getattr(context, "region_data", None) or getattr(context.space_data, "region_3d", None)
+        view_to_world = region.view_matrix.to_3x3().transposed() if region is not None else FRONT_VIEW
+        if self.source == "SCENE":
+            found = world_environment(context.scene.world)
+            if found is None:
+                self.report({"WARNING"}, "The scene's world has no Environment Texture with an image: add one, "
+                                         "or pick one of Blender's world HDRIs")
+                return {"CANCELLED"}
+            path, lookup = found
+            try:
+                notes = matcap_native.environment_warnings(path)
+            except NATIVE_ERRORS as e:
+                self.report({"ERROR"}, f"The world's image cannot be used: {e}")
+                return {"CANCELLED"}
+            settings.environment_source, settings.environment_image = "FILE", path
+        else:
+            lookup, notes = Matrix.Identity(3), []
+            settings.environment_source, settings.environment_world = "WORLD", self.source
+        settings.environment_rotation = environment_rotation(lookup, view_to_world)
+        for note in notes:
+            self.report({"WARNING"}, note)
+        changes.notify()
+        return {"FINISHED"}
+
+
+classes = (MATCAP_OT_paint_to_image, MATCAP_OT_preview_render, MATCAP_OT_use_scene_lights, MATCAP_OT_from_world)

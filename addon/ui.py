@@ -172,6 +172,23 @@ class MATCAP_PT_lights(_Section, bpy.types.Panel):
         layout.prop(settings, "ambient_light")
 
 
+class MATCAP_PT_environment(_Section, bpy.types.Panel):
+    bl_label = "Environment"
+    bl_parent_id = "MATCAP_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        settings = context.scene.matcap_creator
+        layout = self.layout
+        layout.operator_menu_enum("matcap.from_world", "source", icon="WORLD")
+        layout.prop(settings, "environment_source", expand=True)
+        if settings.environment_source == "NONE":
+            return
+        layout.prop(settings, "environment_world" if settings.environment_source == "WORLD" else "environment_image")
+        layout.prop(settings, "environment_strength")
+        layout.prop(settings, "environment_rotation")
+
+
 class MATCAP_PT_sphere_output(_Section, bpy.types.Panel):
     bl_label = "Sphere & Output"
     bl_parent_id = "MATCAP_PT_main"
@@ -192,15 +209,18 @@ class MATCAP_PT_sphere_output(_Section, bpy.types.Panel):
         column.operator("matcap.export", icon="EXPORT")
 
 
-class MATCAP_PT_image_paint(bpy.types.Panel):
+class _ImageEditorPanel:
     bl_space_type = "IMAGE_EDITOR"
     bl_region_type = "UI"
     bl_category = "MatCap"
-    bl_label = "MatCap Painting"
 
     @classmethod
     def poll(cls, context):
         return context.scene is not None and hasattr(context.scene, "matcap_creator")
+
+
+class MATCAP_PT_image_paint(_ImageEditorPanel, bpy.types.Panel):
+    bl_label = "MatCap Painting"
 
     def draw(self, context):
         settings = context.scene.matcap_creator
@@ -219,6 +239,17 @@ class MATCAP_PT_image_paint(bpy.types.Panel):
         layout.prop(painting, "tool_softness")
 
 
+class MATCAP_PT_image_lights(_ImageEditorPanel, bpy.types.Panel):
+    bl_label = "MatCap Lights"
+
+    def draw(self, context):
+        settings = context.scene.matcap_creator
+        layout = self.layout
+        row = layout.row()
+        row.template_list("MATCAP_UL_lights", "image_editor", settings, "lights", settings, "active_light", rows=3)
+        layout.operator("matcap.place_light", icon="LIGHT_SUN")
+
+
 classes = (
     MATCAP_UL_lights,
     MATCAP_UL_shapes,
@@ -226,6 +257,8 @@ classes = (
     MATCAP_PT_texture,
     MATCAP_PT_material,
     MATCAP_PT_lights,
+    MATCAP_PT_environment,
     MATCAP_PT_sphere_output,
     MATCAP_PT_image_paint,
+    MATCAP_PT_image_lights,
 )

@@ -4,7 +4,7 @@ to docs/speed.md with its plot docs/images/speed_vs_error.png and the README's s
 It measures, in this order (the phases never overlap, so none slows another):
 - the bake at 1×1 … 8×8 and adaptive, and the seed's per-vertex Gouraud sphere, each against
   the f64 32×32 reference (native/core/examples/speed_report);
-- the live preview's bake and the painter (their criterion benches), and the preview's bake
+- the live preview's bake, the painter and the environment (their criterion benches), and the preview's bake
   through the Python API;
 - what a Blender user does instead: a lit sphere rendered with Cycles and Workbench;
 - any section another part of the project measures, through a hook (`HOOKS`).
@@ -124,12 +124,13 @@ def native() -> dict:
 
 
 def criterion() -> list[tuple[str, float, float, float]]:
-    """The live preview's bake and the painter, as their criterion benches time them."""
-    log("criterion: the live preview's bake and the painter")
+    """The live preview's bake, the painter and the environment, as their criterion benches
+    time them."""
+    log("criterion: the live preview's bake, the painter and the environment")
     since = time.time()
     subprocess.run(
         ["cargo", "bench", "--quiet", "-p", "matcap_core", "--features", "reference", "--bench", "bake",
-         "--bench", "paint", "--", "preview_256x2|^paint/"],
+         "--bench", "paint", "--bench", "environment", "--", "preview_256x2|^paint/|^environment"],
         cwd=ROOT, check=True, stdout=subprocess.DEVNULL, env={**os.environ, "MATCAP_BENCH_TIMES_ONLY": "1"},
     )
     return bench_table.medians(ROOT / "target" / "criterion", since=since)
@@ -283,7 +284,7 @@ def hook(module: str):
 
 def speed_md(figures: dict) -> str:
     sections = [header, how_measured, *[size_section(size) for size in sizes(figures)], blender_section,
-                preview_section, painter_section, *[hook_section(module, title) for module, title in HOOKS]]
+                preview_section, painter_section, environment_section, *[hook_section(module, title) for module, title in HOOKS]]
     return "\n\n".join(text for section in sections if (text := section(figures))) + "\n"
 
 
@@ -482,6 +483,21 @@ def painter_section(figures: dict) -> str:
              "", "| canvas / shapes | median ms |", "|---|---|"]
     rows.sort(key=lambda r: [int(part) if part.isdigit() else part for part in r[0].split("/")])
     lines += [f"| {name.replace('/', ', ')} | {ms(point)} |" for name, point in rows]
+    return "\n".join(lines)
+
+
+def environment_section(figures: dict) -> str:
+    rows = [(name.split("/", 1)[1], point, lo, hi) for name, point, lo, hi in figures["criterion"]
+            if name.startswith("environment")]
+    if not rows:
+        return ""
+    lines = ["## Environments (issue 14)", "",
+             "Criterion medians (`cargo bench --bench environment`): a 512² bake of the default material lit only by a",
+             "2048×1024 HDRI (a sky and a 2° sun), cold (the file decoded, its pyramid and both lobe maps made), after",
+             "a shininess change (one lobe map made), and with the maps cached (kd changed). The error against the",
+             "reference is in docs/conventions.md, Environment.", "",
+             "| bake | median ms | 95% CI |", "|---|---|---|"]
+    lines += [f"| {name} | {ms(point)} | {ms(lo)}–{ms(hi)} |" for name, point, lo, hi in rows]
     return "\n".join(lines)
 
 

@@ -45,7 +45,11 @@ RECIPES = [
      'flip: must be true or false (got the text "yes")'),
     ("unknown field", lambda d: bake({"colour": 1}), ValueError,
      "colour: unknown field; the recipe has version, size, samples, rotation, flip, texture, material, "
-     "ambient_light, lights"),
+     "ambient_light, lights, environment"),
+    ("environment without an image", lambda d: bake({"environment": {"strength": 2}}), ValueError,
+     'environment: needs exactly one of "image" (a file path) or "world" (a Blender world HDRI\'s name)'),
+    ("missing environment image", lambda d: bake({"environment": {"image": f"{d}/sky.exr"}}), FileNotFoundError,
+     "[Errno 2] cannot open the environment image: No such file or directory: '{d}/sky.exr'"),
     ("material as a list", lambda d: bake({"material": [1, 1, 0.5]}), ValueError,
      "material: must be an object (the material, a dict in Python), got a list of 3 items"),
     ("shininess negative", lambda d: bake({"material": {"shininess": -1}}), ValueError,

@@ -1,4 +1,4 @@
-"""Presets: six shipped ones that bake visibly distinct matcaps, user presets, batch."""
+"""Presets: seven shipped ones that bake visibly distinct matcaps, user presets, batch."""
 
 import itertools
 import json
@@ -10,7 +10,7 @@ import matcap_native
 import numpy as np
 import pytest
 
-SHIPPED = {"clay", "glossy_plastic", "brushed_metal", "rim_light", "toon", "skin"}
+SHIPPED = {"clay", "glossy_plastic", "brushed_metal", "rim_light", "toon", "skin", "sunset_chrome"}
 
 
 @pytest.fixture
@@ -30,7 +30,7 @@ def shipped(addon, stem):
 def baked_preset(addon, scene, path):
     assert bpy.ops.matcap.apply_preset(filepath=path) == {"FINISHED"}
     scene.matcap_creator.size = 96
-    return matcap_native.bake(addon.bake_service.recipe_of(scene)).combined
+    return matcap_native.bake(addon.bake_service.bake_recipe(scene)).combined
 
 
 def test_shipped_presets_apply_and_bake_visibly_distinct_matcaps(addon, scene):

@@ -93,7 +93,17 @@ class Draw:
             "ambient_light": self.triple(),
             "lights": [self.light() for _ in range(self.r.randint(0, 16))],
             "texture": self.texture(),
+            "environment": self.environment(),
         }
+
+    def environment(self):
+        pick = self.r.random()
+        if pick < 0.4:
+            return None
+        source = ({"world": self.r.choice(["forest.exr", "city.exr", "sunset.exr"])} if pick < 0.7
+                  else {"image": self.r.choice(["//hdri/studio.hdr", "/tmp/ünïcode folder/sky.exr"])})
+        return {**source, "strength": self.number(0.0, LEVEL),
+                "rotation": [self.number(-COORDINATE, COORDINATE) for _ in range(3)]}
 
 
 def differences(sent, back, at="recipe"):

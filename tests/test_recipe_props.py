@@ -133,7 +133,7 @@ def test_path_fields_declare_that_they_take_blend_relative_paths_where_blender_c
     paths = {f"{cls.__name__}.{prop.identifier}": prop for cls in classes for prop in cls.bl_rna.properties
              if prop.type == "STRING" and prop.subtype in {"FILE_PATH", "DIR_PATH"}}
     assert paths.keys() == {"MATCAP_PG_painting.image_path", "MATCAP_PG_settings.image_path",
-                            "MATCAP_AP_preferences.output_folder"}
+                            "MATCAP_PG_settings.environment_image", "MATCAP_AP_preferences.output_folder"}
     if bpy.app.version >= (5, 0, 0):
         assert [name for name, prop in paths.items() if not prop.is_path_supports_blend_relative] == []
     else:

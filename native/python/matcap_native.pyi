@@ -179,6 +179,11 @@ def read_recipe(path: str | PathLike[str]) -> str:
     """Read and validate a recipe file, resolving relative texture paths against its folder;
     returns JSON text."""
 
+def environment_warnings(path: str | PathLike[str]) -> tuple[str, ...]:
+    """Load an environment image (a recipe's ``environment.image``) as a bake would, leaving it
+    cached for the bake, and return what is accepted but worth telling the user (an image
+    that is not 2:1). Raises as a bake would for a missing or unreadable image."""
+
 Matrix4 = npt.ArrayLike
 """A row-major 4×4 (a numpy array, nested sequences, Blender's ``mathutils.Matrix``)."""
 

@@ -16,6 +16,7 @@ mod adaptive;
 mod lanes;
 #[cfg(any(test, feature = "reference"))]
 mod scalar;
+use crate::environment::EnvironmentLight;
 use crate::shading::Lighting;
 use crate::texture::Texture;
 use lanes::RowScratch;
@@ -91,7 +92,7 @@ fn par_rows<T: Send, S>(
 pub fn bake(recipe: &Recipe) -> Result<Matcap> {
     recipe.validate()?;
     let texture = load_texture(recipe, &Job::default())?;
-    Ok(bake_with_texture(recipe, texture.as_deref()))
+    bake_cancellable(recipe, texture.as_deref(), &Job::default())
 }
 
 /// The recipe's texture, decoded to linear light (a file: once, while it is unchanged); a
@@ -106,9 +107,11 @@ pub fn load_texture(recipe: &Recipe, job: &Job) -> Result<Option<Arc<Texture>>> 
     }
 }
 
-/// Bake a validated recipe with an already decoded texture (which replaces the recipe's own).
+/// Bake a validated recipe with an already decoded texture (which replaces the recipe's own),
+/// for callers that know its environment image, if it has one, loads (tests, benchmarks);
+/// `bake_cancellable` returns that error instead.
 pub fn bake_with_texture(recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    bake_cancellable(recipe, texture, &Job::default()).expect("only its holder can cancel a job")
+    bake_cancellable(recipe, texture, &Job::default()).expect("the recipe's environment loads")
 }
 
 /// `bake_with_texture` as `job`'s work: a unit of progress a row, `Error::Cancelled` once it
@@ -118,6 +121,15 @@ pub fn bake_cancellable(recipe: &Recipe, texture: Option<&Texture>, job: &Job) -
     let Band { diffuse, specular, .. } = bake_rows(recipe, texture, 0..recipe.size as usize, job)?;
     let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
     Ok(Matcap { size: recipe.size as usize, diffuse, specular, combined })
+}
+
+/// The recipe's environment light: its image loaded and its lobe maps made (each once, from
+/// the caches after that).
+pub(crate) fn environment_light(recipe: &Recipe) -> Result<Option<EnvironmentLight<f32>>> {
+    match &recipe.environment {
+        None => Ok(None),
+        Some(environment) => Ok(EnvironmentLight::new(recipe, &*crate::environment::load(environment)?)),
+    }
 }
 
 /// Some rows of a matcap's two passes: what a writer that streams bands of rows holds.
@@ -134,6 +146,7 @@ pub struct Band {
 /// `Error::Cancelled` once it is cancelled.
 pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>, job: &Job) -> Result<Band> {
     let mut setup = Setup::<f32>::new(recipe, texture);
+    setup.lighting.environment = environment_light(recipe)?;
     // A flipped bake is the unflipped one with each row reversed, exactly: baking with
     // m.x → −m.x instead would round a few values differently.
     let flip = std::mem::take(&mut setup.flip);

@@ -34,6 +34,8 @@ pub fn recipe_json(data: &[u8]) {
         Some(TextureSource::Paint(spec)) => shrink(spec),
         None => {}
     }
+    // An environment is an image file too (or a Blender world only the add-on can find).
+    recipe.environment = None;
     let m = bake(&recipe).expect("a valid recipe bakes");
     assert!(m.diffuse.iter().chain(&m.specular).chain(&m.combined).all(|v| v.is_finite()));
 }

@@ -5,6 +5,7 @@
 pub mod backend;
 pub mod bake;
 pub mod colour;
+pub mod environment;
 pub mod error;
 pub mod file_cache;
 pub mod files;

@@ -33,6 +33,62 @@ pub struct Recipe {
     pub ambient_light: [f64; 3],
     /// View-space lights, at most 16.
     pub lights: Vec<Light>,
+    /// An HDRI that lights the sphere besides the lights and the ambient (conventions,
+    /// Environment).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub environment: Option<Environment>,
+}
+
+/// Image-based light: an equirectangular image around the sphere, in Blender's world mapping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Environment {
+    /// The image file (EXR, HDR: linear; PNG, JPEG: sRGB). Relative paths are taken as a
+    /// texture's are.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image: Option<PathBuf>,
+    /// One of Blender's bundled studio-light world HDRIs by file name ("forest.exr"), which
+    /// the add-on and the batch command resolve to `image` before baking.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<String>,
+    /// Scales the environment's radiance.
+    #[serde(default = "one")]
+    pub strength: f64,
+    /// The world's rotation, Euler degrees in Blender's 'XYZ' order.
+    #[serde(default)]
+    pub rotation: [f64; 3],
+}
+
+impl Environment {
+    pub fn image(path: impl Into<PathBuf>) -> Self {
+        Environment { image: Some(path.into()), world: None, strength: 1.0, rotation: [0.0; 3] }
+    }
+
+    fn validate(&self, at: &At) -> Result<()> {
+        match (&self.image, &self.world) {
+            (Some(_), Some(_)) | (None, None) => {
+                return Err(at.invalid(
+                    "needs exactly one of \"image\" (a file path) or \"world\" (a Blender world HDRI's name)",
+                ))
+            }
+            (Some(image), None) if image.as_os_str().is_empty() => {
+                return Err(at.field("image").invalid("must be a file path, not empty"))
+            }
+            (None, Some(world)) if !is_world_name(world) => {
+                return Err(at.field("world").invalid(format!(
+                    "must be the file name of one of Blender's studio-light world HDRIs, such as \"forest.exr\" (got {world:?})"
+                )))
+            }
+            _ => {}
+        }
+        check_range(&at.field("strength"), self.strength, 0.0, MAX_LEVEL)?;
+        check_each(&at.field("rotation"), self.rotation, -MAX_COORDINATE, MAX_COORDINATE)
+    }
+}
+
+/// A bare file name (no folder, not hidden): what Blender lists in its studio-light folder.
+fn is_world_name(name: &str) -> bool {
+    !name.is_empty() && !name.starts_with('.') && !name.contains(['/', '\\', '\0'])
 }
 
 /// A pixel's sub-samples. JSON: the string `"adaptive"` or an integer k (k×k stratified).
@@ -163,6 +219,7 @@ impl Default for Recipe {
                 Light::directional([-0.55, 0.65, 0.55], [1.0, 0.98, 0.95], 1.0),
                 Light::directional([0.7, -0.3, 0.35], [0.6, 0.7, 1.0], 0.3),
             ],
+            environment: None,
         }
     }
 }
@@ -189,26 +246,34 @@ impl Recipe {
     pub fn from_file(path: &Path) -> Result<Recipe> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "cannot read the recipe", &e))?;
         let mut recipe = Recipe::from_json(&text)?;
-        if let Some((field, image)) = recipe.image_path().filter(|(_, image)| image.is_relative()) {
-            let resolved = path.parent().unwrap_or(Path::new("")).join(image);
+        let relative: Vec<_> = recipe
+            .image_paths()
+            .filter(|(_, image)| image.is_relative())
+            .map(|(field, image)| (field, path.parent().unwrap_or(Path::new("")).join(image)))
+            .collect();
+        for (field, resolved) in relative {
             recipe.set_path(field, resolved)?;
         }
         Ok(recipe)
     }
 
-    /// The image file the recipe reads, if any, and its field.
-    pub fn image_path(&self) -> Option<(&'static str, &Path)> {
-        match &self.texture {
-            Some(TextureSource::Image(image)) => Some(("texture.image", image)),
-            Some(TextureSource::Paint(PaintSpec { image: Some(image), .. })) => Some(("texture.paint.image", image)),
+    /// The image files the recipe reads (its texture's, its environment's), with their fields.
+    pub fn image_paths(&self) -> impl Iterator<Item = (&'static str, &Path)> {
+        let texture = match &self.texture {
+            Some(TextureSource::Image(image)) => Some(("texture.image", image.as_path())),
+            Some(TextureSource::Paint(PaintSpec { image: Some(image), .. })) => {
+                Some(("texture.paint.image", image.as_path()))
+            }
             _ => None,
-        }
+        };
+        let environment = self.environment.as_ref().and_then(|e| e.image.as_deref()).map(|p| ("environment.image", p));
+        texture.into_iter().chain(environment)
     }
 
     /// The recipe as JSON text. A texture path that is not UTF-8 (a file name some systems
     /// allow) cannot be JSON text: an error that names the field.
     pub fn to_json(&self) -> Result<String> {
-        if let Some((field, image)) = self.image_path().filter(|(_, image)| image.to_str().is_none()) {
+        if let Some((field, image)) = self.image_paths().find(|(_, image)| image.to_str().is_none()) {
             return Err(Error::invalid(
                 field,
                 format!("{} is not UTF-8, which JSON text must be: rename the file", image.display()),
@@ -217,14 +282,17 @@ impl Recipe {
         Ok(serde_json::to_string_pretty(self).expect("a recipe with UTF-8 paths always serialises"))
     }
 
-    /// Give the path field `field` (`texture.image` or `texture.paint.image`, as the recipe
-    /// names it) an operating-system path that JSON cannot hold. Other fields must be text.
+    /// Give the path field `field` (`texture.image`, `texture.paint.image` or
+    /// `environment.image`, as the recipe names it) an operating-system path that JSON cannot
+    /// hold. Other fields must be text.
     pub fn set_path(&mut self, field: &str, path: PathBuf) -> Result<()> {
-        match (field, &mut self.texture) {
-            ("texture.image", Some(TextureSource::Image(image))) => *image = path,
-            ("texture.paint.image", Some(TextureSource::Paint(PaintSpec { image: Some(image), .. }))) => *image = path,
+        let image = match (field, &mut self.texture, &mut self.environment) {
+            ("texture.image", Some(TextureSource::Image(image)), _) => image,
+            ("texture.paint.image", Some(TextureSource::Paint(PaintSpec { image: Some(image), .. })), _) => image,
+            ("environment.image", _, Some(Environment { image: Some(image), .. })) => image,
             _ => return Err(Error::invalid(field, ONLY_PATHS_MAY_BE_OS_NAMES)),
-        }
+        };
+        *image = path;
         Ok(())
     }
 
@@ -262,7 +330,10 @@ impl Recipe {
         for (i, light) in self.lights.iter().enumerate() {
             light.validate(&lights.index(i))?;
         }
-        Ok(())
+        match &self.environment {
+            Some(environment) => environment.validate(&root.field("environment")),
+            None => Ok(()),
+        }
     }
 }
 

@@ -17,13 +17,237 @@ pub struct Reference {
     pub combined: Vec<f64>,
 }
 
+/// The reference of a recipe whose files exist (it panics otherwise: a test's or a
+/// benchmark's helper); `texture` replaces the recipe's own texture.
 pub fn bake_reference(recipe: &Recipe, texture: Option<&Texture>) -> Reference {
     let setup = Setup::<f64>::new(recipe, texture);
     let len = setup.size * setup.size * 3;
     let (mut diffuse, mut specular) = (vec![0.0; len], vec![0.0; len]);
     setup.scalar_band(REFERENCE_SAMPLES, 0..setup.size, &mut diffuse, &mut specular);
+    if let Some(environment) = &recipe.environment {
+        let path = environment.image.as_ref().expect("the reference reads environment.image");
+        let image = Texture::load(path).expect("the reference's environment image loads");
+        environment::add(recipe, &setup, &image, &mut diffuse, &mut specular);
+    }
     let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
     Reference { size: setup.size, diffuse, specular, combined }
+}
+
+/// The environment's share of each pixel in f64 (conventions, Environment), independent of
+/// the bake's lobe maps: each lobe integrated over the image's texels by brute force (a
+/// texel's light taken at its centre), where the lobe is above 10⁻⁹ of its peak, on ever
+/// finer halvings of the image until two agree within 10⁻⁴, the image itself at the end;
+/// each pixel the mean of k×k stratified samples, k large enough for the lobe's width and at
+/// the rim.
+mod environment {
+    use std::f64::consts::{PI, TAU};
+
+    use rayon::prelude::*;
+
+    use crate::bake::Setup;
+    use crate::environment::{reflect_view, view_to_world};
+    use crate::geometry::{equirect_uv, matcap_normal, BLENDER_MATCAP_SCALE};
+    use crate::real::V3;
+    use crate::recipe::Recipe;
+    use crate::texture::Texture;
+
+    /// One halving of the image: each texel's light (radiance times solid angle, summed
+    /// over the image's texels it holds) and where that light comes from (their
+    /// light-weighted mean direction, in `equirect_uv`'s space), so that a coarse texel
+    /// stands for its texels to second order.
+    struct Level {
+        w: usize,
+        h: usize,
+        energy: Vec<[f64; 3]>,
+        direction: Vec<[f64; 3]>,
+    }
+
+    fn normalized(v: [f64; 3]) -> [f64; 3] {
+        let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        v.map(|c| c / len)
+    }
+
+    fn levels(image: &Texture) -> Vec<Level> {
+        let (w, h) = (image.width, image.height);
+        let solid =
+            |i: usize| ((PI * i as f64 / h as f64).cos() - (PI * (i + 1) as f64 / h as f64).cos()) * TAU / w as f64;
+        let direction = (0..w * h)
+            .map(|t| {
+                let theta = PI * ((t / w) as f64 + 0.5) / h as f64;
+                let phi = TAU * ((t % w) as f64 + 0.5) / w as f64 - PI;
+                [theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos()]
+            })
+            .collect();
+        let energy = image.texels.iter().enumerate().map(|(t, l)| l.map(|c| c as f64 * solid(t / w))).collect();
+        let mut levels = vec![Level { w, h, energy, direction }];
+        while let Some(l) = levels.last().filter(|l| l.w >= 2 && l.h >= 2) {
+            let (w, h) = (l.w.div_ceil(2), l.h.div_ceil(2));
+            let (mut energy, mut direction) = (vec![[0.0; 3]; w * h], vec![[0.0; 3]; w * h]);
+            for i in 0..h {
+                for j in 0..w {
+                    let (mut sum, mut towards, mut middle) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+                    for r in 2 * i..(2 * i + 2).min(l.h) {
+                        for c in 2 * j..(2 * j + 2).min(l.w) {
+                            let (e, d) = (l.energy[r * l.w + c], l.direction[r * l.w + c]);
+                            let luminance = e[0] + e[1] + e[2];
+                            for k in 0..3 {
+                                sum[k] += e[k];
+                                towards[k] += luminance * d[k];
+                                middle[k] += d[k];
+                            }
+                        }
+                    }
+                    energy[i * w + j] = sum;
+                    direction[i * w + j] = normalized(if sum.iter().sum::<f64>() > 0.0 { towards } else { middle });
+                }
+            }
+            levels.push(Level { w, h, energy, direction });
+        }
+        levels
+    }
+
+    /// ((n + 1)/2π) Σ max(d·ω, 0)ⁿ·light over `level`'s texels where the lobe is above 10⁻⁹.
+    fn integrate(level: &Level, d: [f64; 3], n: f64) -> [f64; 3] {
+        let cut = if n > 0.0 { 1e-9f64.powf(1.0 / n) } else { 0.0 };
+        let (theta_d, phi_d) = (d[1].clamp(-1.0, 1.0).acos(), d[0].atan2(d[2]));
+        // A texel's light may sit anywhere in it: the rows and columns searched reach one
+        // texel further than the lobe.
+        let texel = PI / level.h as f64;
+        let reach = cut.acos() + 2.0 * texel;
+        let row = |theta: f64| (theta / texel).floor().clamp(0.0, level.h as f64 - 1.0) as usize;
+        let mut sum = [0.0; 3];
+        let mut add = |t: usize| {
+            let x = d[0] * level.direction[t][0] + d[1] * level.direction[t][1] + d[2] * level.direction[t][2];
+            if x <= 0.0 || x < cut {
+                return;
+            }
+            let lobe = match n {
+                0.0 => 1.0,
+                1.0 => x,
+                _ => x.powf(n),
+            };
+            (0..3).for_each(|k| sum[k] += lobe * level.energy[t][k]);
+        };
+        for i in row(theta_d - reach)..=row(theta_d + reach) {
+            let theta = PI * (i as f64 + 0.5) / level.h as f64;
+            let (sin_lo, sin_hi) = ((theta - texel).max(0.0).sin(), (theta + texel).min(PI).sin());
+            let sin_r = sin_lo.max(sin_hi).max(theta.sin());
+            let b = theta_d.sin() * sin_r;
+            let half = if b <= 0.0 || reach >= PI {
+                level.w as f64
+            } else {
+                // Azimuth within which a row of polar angles θ ± one texel can reach the lobe.
+                let q = ((reach.min(PI)).cos() - (theta_d - theta).abs().max(0.0).cos() + b) / b;
+                if q <= -1.0 {
+                    level.w as f64
+                } else {
+                    q.min(1.0).acos() / TAU * level.w as f64 + 2.0
+                }
+            };
+            if 2.0 * half + 1.0 >= level.w as f64 {
+                (0..level.w).for_each(|j| add(i * level.w + j));
+            } else {
+                let centre = (phi_d + PI) / TAU * level.w as f64 - 0.5;
+                for c in (centre - half).floor() as i64..=(centre + half).ceil() as i64 {
+                    add(i * level.w + c.rem_euclid(level.w as i64) as usize);
+                }
+            }
+        }
+        sum.map(|s| s * (n + 1.0) / TAU)
+    }
+
+    /// The lobe's integral, on finer levels until two agree.
+    fn lobe(levels: &[Level], d: [f64; 3], n: f64) -> [f64; 3] {
+        let width = 2.0 / (n + 1.0).sqrt();
+        let start = (0..levels.len())
+            .rev()
+            .find(|&l| levels[l].h >= 32.min(levels[0].h) && PI / levels[l].h as f64 <= width / 8.0)
+            .unwrap_or(0);
+        let mut value = integrate(&levels[start], d, n);
+        for level in levels[..start].iter().rev() {
+            let finer = integrate(level, d, n);
+            let scale = finer.iter().chain(&value).fold(1e-6, |m: f64, v| m.max(v.abs()));
+            let agree = (0..3).all(|k| (finer[k] - value[k]).abs() <= 5e-4 * scale);
+            value = finer;
+            if agree {
+                break;
+            }
+        }
+        value
+    }
+
+    /// Add the environment's light to every pixel's diffuse and specular pass.
+    pub fn add(recipe: &Recipe, setup: &Setup<f64>, image: &Texture, diffuse: &mut [f64], specular: &mut [f64]) {
+        let environment = recipe.environment.as_ref().expect("the recipe has an environment");
+        let m = &recipe.material;
+        let levels = levels(image);
+        let to_world = view_to_world(environment.rotation);
+        // World (x, y, z) is (−y, z, x) in `equirect_uv`'s space: Blender's world mapping.
+        let to_map = |v: V3<f64>| {
+            let w = to_world.map(|row| row[0] * v.x + row[1] * v.y + row[2] * v.z);
+            [-w[1], w[2], w[0]]
+        };
+        let size = setup.size;
+        let span = 2.0 / (BLENDER_MATCAP_SCALE * size as f64);
+        let samples = |n: f64, rim: bool| {
+            let k = (8.0 * span / (2.0 / (n + 1.0).sqrt())).ceil().clamp(1.0, 8.0) as usize;
+            if rim {
+                k.max(4)
+            } else {
+                k
+            }
+        };
+        let strength = environment.strength;
+        let pixels: Vec<(V3<f64>, V3<f64>)> = (0..size * size)
+            .into_par_iter()
+            .map(|p| {
+                let (r, c) = (p / size, p % size);
+                let centre = matcap_normal(c as f64 + 0.5, r as f64 + 0.5, size as f64, setup.flip);
+                let rim = (centre.x * centre.x + centre.y * centre.y).sqrt() > 0.97;
+                let mean = |k: usize, f: &dyn Fn(V3<f64>) -> V3<f64>| {
+                    let mut sum = V3::splat(0.0);
+                    for a in 0..k {
+                        for b in 0..k {
+                            let (x, y) = ((a as f64 + 0.5) / k as f64, (b as f64 + 0.5) / k as f64);
+                            sum = sum + f(matcap_normal(c as f64 + x, r as f64 + y, size as f64, setup.flip));
+                        }
+                    }
+                    sum.scale(1.0 / (k * k) as f64)
+                };
+                let none = V3::splat(0.0);
+                let d = if m.kd * strength == 0.0 {
+                    none
+                } else {
+                    mean(samples(1.0, rim), &|n| {
+                        let e = V3::of(lobe(&levels, to_map(n), 1.0));
+                        let tint = match setup.texture {
+                            Some(t) => {
+                                let (u, v) = equirect_uv(setup.rotation.apply_transpose(n));
+                                t.sample(u, v)
+                            }
+                            None => V3::splat(1.0),
+                        };
+                        tint.hadamard(e).hadamard(V3::of(m.diffuse)).scale(m.kd * strength)
+                    })
+                };
+                let s = if m.ks * strength == 0.0 {
+                    none
+                } else {
+                    mean(samples(m.shininess, rim), &|n| {
+                        let l = V3::of(lobe(&levels, to_map(reflect_view(n)), m.shininess));
+                        l.hadamard(V3::of(m.specular)).scale(m.ks * strength)
+                    })
+                };
+                (d, s)
+            })
+            .collect();
+        for (p, (d, s)) in pixels.into_iter().enumerate() {
+            for (k, (d, s)) in [(d.x, s.x), (d.y, s.y), (d.z, s.z)].into_iter().enumerate() {
+                diffuse[p * 3 + k] += d;
+                specular[p * 3 + k] += s;
+            }
+        }
+    }
 }
 
 /// Error statistics over the channels of the pixels whose centre is inside the disk.
@@ -94,6 +318,36 @@ pub fn uv_sphere(rings: u32, r: f32, centre: [f32; 3]) -> crate::preview::Mesh {
 
 /// The fixed recipes every mode is reported on (conventions §6).
 pub mod recipes {
+    /// Write `texels` (`w`×`h` linear RGB) as an EXR file.
+    pub fn write_exr(path: &std::path::Path, w: usize, h: usize, texels: &[[f32; 3]]) {
+        let data: Vec<f32> = texels.iter().flatten().copied().collect();
+        image::Rgb32FImage::from_raw(w as u32, h as u32, data).unwrap().save(path).unwrap();
+    }
+
+    /// A sky whose radiance rises from 0.05 at the nadir to 0.6 at the zenith, with a sun of
+    /// angular radius `radius` (degrees) and radiance `sun` at world direction `towards`.
+    pub fn sun_and_sky(w: usize, h: usize, towards: [f64; 3], radius: f64, sun: f32) -> Vec<[f32; 3]> {
+        let len = towards.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let s = towards.map(|c| c / len);
+        let cos_radius = radius.to_radians().cos();
+        (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f64 + 0.5, (i / w) as f64 + 0.5);
+                // Blender's world mapping: u = 0.5 − atan2(y, x)/2π, v = 1 at the top.
+                let (u, v) = (x / w as f64, 1.0 - y / h as f64);
+                let (phi, z) = ((0.5 - u) * std::f64::consts::TAU, ((v - 0.5) * std::f64::consts::PI).sin());
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let d = [r * phi.cos(), r * phi.sin(), z];
+                let sky = (0.05 + 0.55 * (z + 1.0) / 2.0) as f32;
+                if d[0] * s[0] + d[1] * s[1] + d[2] * s[2] >= cos_radius {
+                    [sun, sun * 0.9, sun * 0.75]
+                } else {
+                    [sky * 0.7, sky * 0.85, sky]
+                }
+            })
+            .collect()
+    }
+
     use crate::recipe::{Light, Material, Recipe};
     use crate::texture::Texture;
 

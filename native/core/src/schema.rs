@@ -207,6 +207,17 @@ static RECIPE_FIELDS: Object = Object {
         field("material", Kind::Object(&MATERIAL)),
         field("ambient_light", COLOUR),
         field("lights", Kind::List { item: &Kind::Object(&LIGHT), plural: "lights" }),
+        field("environment", Kind::Optional(&Kind::Object(&ENVIRONMENT))),
+    ],
+};
+
+static ENVIRONMENT: Object = Object {
+    what: "an environment",
+    fields: &[
+        field("image", Kind::Optional(&Kind::Path)),
+        field("world", Kind::Optional(&Kind::Path)),
+        field("strength", Kind::Number),
+        field("rotation", Kind::Numbers { n: 3, names: "degrees about X, Y, Z" }),
     ],
 };
 

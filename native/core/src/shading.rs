@@ -1,6 +1,7 @@
 //! The lighting conventions (docs/conventions.md §4): Phong per normal, in linear light, with
 //! the viewer at infinity (V = +z) and the sphere of radius 1 at the origin (P = N).
 
+use crate::environment::EnvironmentLight;
 use crate::lanes::{pow_unit, Lanes, Lanes3, LANES};
 use crate::real::{Real, V3};
 use crate::recipe::{LightKind, Recipe, DEFAULT_DIRECTION, DEFAULT_POSITION};
@@ -58,6 +59,8 @@ pub struct Lighting<T> {
     pub(crate) ambient: V3<T>,
     pub(crate) shininess: T,
     pub(crate) lights: Vec<PreparedLight<T>>,
+    /// The recipe's environment, once its image is loaded (`bake_rows` sets it).
+    pub(crate) environment: Option<EnvironmentLight<T>>,
 }
 
 /// The two light terms at one normal: what the texture tints and what it does not.
@@ -117,6 +120,7 @@ impl<T: Real> Lighting<T> {
             ambient: V3::of(hadamard3(m.ambient, recipe.ambient_light, m.ka)),
             shininess: T::of(m.shininess),
             lights,
+            environment: None,
         }
     }
 
@@ -165,6 +169,10 @@ impl<T: Real> Lighting<T> {
             }
             specular = specular + light.specular.scale(n_dot_h.powf(self.shininess));
         }
+        if let Some(environment) = &self.environment {
+            let (d, s) = environment.shade(n);
+            (diffuse, specular) = (diffuse + d, specular + s);
+        }
         Shade { diffuse, specular }
     }
 }
@@ -184,6 +192,9 @@ impl Lighting<f32> {
                     light.add_lanes(n, |n| light.towards(n), self.shininess, &mut diffuse, &mut specular)
                 }
             }
+        }
+        if let Some(environment) = &self.environment {
+            environment.add_lanes(n, &mut diffuse, &mut specular);
         }
         (diffuse, specular)
     }

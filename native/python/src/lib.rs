@@ -535,6 +535,14 @@ fn read_recipe(path: PathBuf) -> PyResult<String> {
     Recipe::from_file(&path).and_then(|r| r.to_json()).map_err(to_py)
 }
 
+/// Load an environment image as a bake would (it stays cached for the bake) and return what
+/// about it is accepted but worth telling the user (an image that is not 2:1), as a tuple.
+#[pyfunction]
+fn environment_warnings<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyTuple>> {
+    let warnings = py.detach(|| matcap_core::environment::check_image(&path)).map_err(to_py)?;
+    PyTuple::new(py, warnings)
+}
+
 #[pymodule]
 fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -555,6 +563,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(read_recipe, m)?)?;
+    m.add_function(wrap_pyfunction!(environment_warnings, m)?)?;
     m.add_function(wrap_pyfunction!(preview::load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(preview::render_preview, m)?)?;
     m.add_function(wrap_pyfunction!(preview::frame, m)?)?;

@@ -116,6 +116,9 @@ pub(crate) fn over_limits(size: u64, texture: Option<&Texture>, limits: &wgpu::L
 /// Bake a validated recipe with `k`×`k` sub-samples a pixel on `gpu`, in as few bands of
 /// rows as its limits allow.
 pub(crate) fn bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>, k: u32) -> Result<Matcap, String> {
+    if recipe.environment.is_some() {
+        return Err("an environment is baked on the CPU: the GPU kernel has no lobe maps".into());
+    }
     if let Some(reason) = over_limits(recipe.size as u64, texture, &gpu.limits) {
         return Err(reason);
     }

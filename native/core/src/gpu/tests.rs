@@ -307,3 +307,25 @@ fn exports_bake_on_the_gpu_up_to_their_size_limit() {
         MadeBy::Cpu { reason: Some(format!("exports over {GPU_EXPORT_MAX_SIZE}² stream from the CPU")) }
     );
 }
+
+#[test]
+fn an_environment_is_baked_on_the_cpu() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let image = dir.path().join("sky.exr");
+    recipes::write_exr(&image, 8, 4, &[[1.0; 3]; 32]);
+    let recipe = Recipe { size: 16, environment: Some(crate::recipe::Environment::image(&image)), ..Recipe::default() };
+    let job = Job::default();
+    let e = bake_on(&recipe, None, crate::Backend::Gpu, &job).unwrap_err().to_string();
+    // "backend: <the adapter>: ...".
+    assert!(
+        e.starts_with("backend: ")
+            && e.ends_with(": an environment is baked on the CPU: the GPU kernel has no lobe maps"),
+        "{e}"
+    );
+    let (matcap, made_by) = bake_on(&recipe, None, crate::Backend::Auto, &job).unwrap();
+    assert!(matches!(made_by, MadeBy::Cpu { .. }), "{made_by}");
+    assert_eq!(matcap, crate::bake(&recipe).unwrap());
+}

@@ -1,0 +1,39 @@
+"""Blender's bundled studio-light world HDRIs, which a recipe's environment may name
+(``"world": "forest.exr"``) so that a recipe or preset works on any install, and the step
+that gives the native layer the file instead. No bpy at import: only `folder()` asks Blender."""
+
+import os
+
+EXTENSIONS = (".exr", ".hdr")
+
+
+def folder() -> str:
+    """Blender's folder of studio-light world HDRIs."""
+    import bpy
+
+    return bpy.utils.system_resource("DATAFILES", path=os.path.join("studiolights", "world")) or ""
+
+
+def names(world_folder: str) -> list[str]:
+    """The world HDRIs' file names in `world_folder`, sorted; none where it cannot be read."""
+    try:
+        entries = os.listdir(world_folder)
+    except OSError:
+        return []
+    return sorted(n for n in entries if n.lower().endswith(EXTENSIONS))
+
+
+def resolve(recipe: dict, world_folder: str) -> dict:
+    """`recipe` with an environment that names a bundled world given that world's file as its
+    image; other recipes as they are. Raises ValueError naming `environment.world` for a
+    world Blender does not have."""
+    environment = recipe.get("environment")
+    if not environment or environment.get("world") is None:
+        return recipe
+    name = environment["world"]
+    path = os.path.join(world_folder, name)
+    if name not in names(world_folder):
+        bundled = ", ".join(names(world_folder)) or "none"
+        raise ValueError(f"environment.world: Blender has no studio-light world HDRI {name!r} (it has {bundled})")
+    image = {key: value for key, value in environment.items() if key != "world"}
+    return {**recipe, "environment": {**image, "image": path}}
