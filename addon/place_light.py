@@ -8,11 +8,8 @@ import bpy
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, light_tool, operators, scene_tools
+from . import bake_service, changes, light_tool, operators, preview, scene_tools
 from .native_errors import NATIVE_ERRORS
-
-# The image the tool shows: a quick bake, redone as the light moves.
-SIZE, SAMPLES = 256, 2
 
 
 class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
@@ -73,10 +70,10 @@ class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
 
 
 def show(scene):
-    """The Image of the scene's matcap at SIZE² that the tool shows, baked now."""
-    recipe = {**bake_service.bake_recipe(scene), "size": SIZE, "samples": SAMPLES}
-    combined = matcap_native.bake(recipe, **bake_service.texture_of(scene)).combined
-    rgba = np.concatenate([combined, np.ones((SIZE, SIZE, 1), np.float32)], axis=2)
+    """The Image of the scene's matcap that the tool shows, baked now as the live preview
+    bakes it (`preview.preview_recipe`)."""
+    combined = matcap_native.bake(preview.preview_recipe(scene), **bake_service.texture_of(scene)).combined
+    rgba = np.concatenate([combined, np.ones(combined.shape[:2] + (1,), np.float32)], axis=2)
     return scene_tools.float_image(f"{scene.matcap_creator.name} matcap", rgba)
 
 

@@ -87,7 +87,7 @@ def test_the_tool_aims_a_directional_light_in_an_image_editor(addon, scene):
 def test_the_tool_shows_the_scenes_matcap(addon, scene):
     settings = addon.bake_service.settings_of(scene)
     image = addon.place_light.show(scene)
-    assert tuple(image.size) == (addon.place_light.SIZE,) * 2 and image.is_float
-    pixels = np.array(image.pixels[:]).reshape(addon.place_light.SIZE, addon.place_light.SIZE, 4)[::-1]
+    assert tuple(image.size) == (256, 256) and image.is_float
+    pixels = np.array(image.pixels[:]).reshape(256, 256, 4)[::-1]
     expected = matcap_native.bake({**addon.bake_service.bake_recipe(scene), "size": 256, "samples": 2}).combined
     assert np.abs(pixels[..., :3] - expected).max() < 1e-6 and image.name == f"{settings.name} matcap"

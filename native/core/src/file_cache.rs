@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::SystemTime;
 
+use crate::environment::EnvironmentImage;
 use crate::error::{Error, Result};
 use crate::preview::MatcapImage;
 use crate::texture::Texture;
@@ -87,6 +88,7 @@ impl<T> FileCache<T> {
 
 static TEXTURES: FileCache<Texture> = FileCache::new();
 static MATCAPS: FileCache<MatcapImage> = FileCache::new();
+static ENVIRONMENTS: FileCache<EnvironmentImage> = FileCache::new();
 
 /// The decoded texture of the file at `path` (as `Texture::load`), from the cache while the
 /// file is unchanged.
@@ -98,6 +100,12 @@ pub fn texture(path: &Path) -> Result<Arc<Texture>> {
 pub fn matcap(path: &Path) -> Result<Arc<MatcapImage>> {
     let texels = |m: &MatcapImage| m.diffuse.texels.len() + m.specular.as_ref().map_or(0, |s| s.texels.len());
     MATCAPS.load(path, "cannot open the matcap", MatcapImage::load, |m| texels(m) * size_of::<[f32; 3]>())
+}
+
+/// The environment image at `path` (as `EnvironmentImage::load`: decoded, its pyramid built,
+/// its lobe maps kept with it as they are made), from the cache while the file is unchanged.
+pub fn environment(path: &Path) -> Result<Arc<EnvironmentImage>> {
+    ENVIRONMENTS.load(path, "cannot open the environment image", EnvironmentImage::load, EnvironmentImage::bytes)
 }
 
 #[cfg(test)]
@@ -128,6 +136,18 @@ mod tests {
         assert_eq!(texture(&path).unwrap().texels[0][0], 0.0, "the replacement, not the cached texture");
         std::fs::remove_file(&path).unwrap();
         assert!(matches!(texture(&path), Err(Error::File { .. })), "a missing file is an error, cached or not");
+    }
+
+    #[test]
+    fn an_environment_is_prefiltered_once_until_its_file_changes() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sky.png");
+        write(&path, 128);
+        let first = environment(&path).unwrap();
+        assert!(Arc::ptr_eq(&first, &environment(&path).unwrap()), "the same pyramid and maps");
+        image::save_buffer(&path, &[255; 8 * 2 * 3], 8, 2, image::ExtendedColorType::Rgb8).unwrap();
+        let second = environment(&path).unwrap();
+        assert!(!Arc::ptr_eq(&first, &second) && second.image().width == 8);
     }
 
     #[test]

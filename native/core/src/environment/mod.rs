@@ -28,12 +28,23 @@ pub struct EnvironmentImage {
 /// Lobe maps kept per image: the diffuse one and a few shininesses, so a slider that comes
 /// back to a value finds its map.
 const MAPS_KEPT: usize = 6;
-/// Images kept (decoded files are kept by `file_cache`; these hold pyramids and maps).
-const IMAGES_KEPT: usize = 4;
 
 impl EnvironmentImage {
-    pub fn new(image: &Texture) -> Self {
+    pub fn new(image: Texture) -> Self {
         EnvironmentImage { levels: prefilter::pyramid(image), maps: Mutex::new(VecDeque::new()) }
+    }
+
+    /// Decode the image file at `path` (as a texture, its errors in an environment's words)
+    /// and build its pyramid. `file_cache::environment` keeps the result while the file is
+    /// unchanged.
+    pub fn load(path: &Path) -> Result<Self> {
+        let image = Texture::load(path).map_err(|e| match e {
+            Error::File { path, message, errno } => {
+                Error::File { path, message: message.replace("texture", "environment image"), errno }
+            }
+            other => other,
+        })?;
+        Ok(EnvironmentImage::new(image))
     }
 
     /// The map of lobe exponent `n` (1: the irradiance), made at its first use.
@@ -60,56 +71,34 @@ impl EnvironmentImage {
     pub fn image(&self) -> &Texture {
         &self.levels[0]
     }
-}
 
-/// Loaded environments, keyed by their decoded file (which `file_cache` replaces when the
-/// file changes), most recently used last.
-static LOADED: Mutex<VecDeque<(Arc<Texture>, Arc<EnvironmentImage>)>> = Mutex::new(VecDeque::new());
+    /// The bytes its pyramid and maps hold (what `file_cache` bounds).
+    pub fn bytes(&self) -> usize {
+        let maps = self.maps.lock().unwrap_or_else(|p| p.into_inner());
+        let texels = self.levels.iter().chain(maps.iter().map(|(_, m)| &**m)).map(|t| t.texels.len()).sum::<usize>();
+        texels * size_of::<[f32; 3]>()
+    }
+}
 
 /// The environment image of a validated recipe's `environment`, decoded, its pyramid built,
-/// from the caches while the file is unchanged.
+/// from the cache while the file is unchanged.
 pub fn load(environment: &Environment) -> Result<Arc<EnvironmentImage>> {
-    let path = match (&environment.image, &environment.world) {
-        (Some(image), _) => image,
-        (None, world) => {
-            return Err(Error::invalid(
-                "environment.world",
-                format!(
-                    "{:?} names one of Blender's bundled world HDRIs, which the add-on and the batch command find; elsewhere give environment.image, the file's path",
-                    world.as_deref().unwrap_or_default()
-                ),
-            ))
-        }
-    };
-    let image = load_image(path)?;
-    let mut loaded = LOADED.lock().unwrap_or_else(|p| p.into_inner());
-    if let Some((_, environment)) = loaded.iter().find(|(t, _)| Arc::ptr_eq(t, &image)) {
-        return Ok(environment.clone());
+    match (&environment.image, &environment.world) {
+        (Some(image), _) => crate::file_cache::environment(image),
+        (None, world) => Err(Error::invalid(
+            "environment.world",
+            format!(
+                "{:?} names one of Blender's bundled world HDRIs, which the add-on and the batch command find; elsewhere give environment.image, the file's path",
+                world.as_deref().unwrap_or_default()
+            ),
+        )),
     }
-    drop(loaded);
-    let environment = Arc::new(EnvironmentImage::new(&image));
-    loaded = LOADED.lock().unwrap_or_else(|p| p.into_inner());
-    loaded.push_back((image, environment.clone()));
-    if loaded.len() > IMAGES_KEPT {
-        loaded.pop_front();
-    }
-    Ok(environment)
 }
 
-/// The decoded file, with its errors in an environment's words.
-fn load_image(path: &Path) -> Result<Arc<Texture>> {
-    crate::file_cache::texture(path).map_err(|e| match e {
-        Error::File { path, message, errno } => {
-            Error::File { path, message: message.replace("texture", "environment image"), errno }
-        }
-        other => other,
-    })
-}
-
-/// Load the environment image at `path` as a bake would (into the caches) and say what about
+/// Load the environment image at `path` as a bake would (into the cache) and say what about
 /// it is accepted but worth reporting (`warnings`).
 pub fn check_image(path: &Path) -> Result<Vec<String>> {
-    Ok(warnings(&*load_image(path)?))
+    Ok(warnings(crate::file_cache::environment(path)?.image()))
 }
 
 /// What an environment image may hold that is accepted but worth saying: a shape other

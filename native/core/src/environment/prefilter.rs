@@ -31,8 +31,8 @@ pub(crate) fn texel_solid_angle(i: usize, w: usize, h: usize) -> f64 {
 /// The image, then halves of it (sides rounded up) down to a single row or column, each
 /// texel the solid-angle-weighted mean of those it covers, so every level holds the light
 /// the image holds.
-pub(crate) fn pyramid(image: &Texture) -> Vec<Texture> {
-    let mut levels = vec![image.clone()];
+pub(crate) fn pyramid(image: Texture) -> Vec<Texture> {
+    let mut levels = vec![image];
     loop {
         let top = levels.last().expect("the image is the first level");
         if top.width < 2 || top.height < 2 {
@@ -172,7 +172,7 @@ mod tests {
     fn levels_keep_the_light_and_end_at_one_row() {
         let mut image = constant(32, 16, 0.0);
         image.texels[5 * 32 + 7] = [100.0; 3];
-        let levels = pyramid(&image);
+        let levels = pyramid(image.clone());
         let energy = |t: &Texture| -> f64 {
             (0..t.height)
                 .map(|r| {
@@ -191,7 +191,7 @@ mod tests {
     fn an_odd_sized_or_single_texel_image_has_a_pyramid_and_maps() {
         for (w, h) in [(1, 1), (3, 1), (5, 3), (7, 7)] {
             let image = constant(w, h, 1.0);
-            let levels = pyramid(&image);
+            let levels = pyramid(image);
             let map = lobe_map(level_for(&levels, 1.0), 1.0);
             assert!(map.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-5), "{w}×{h}");
         }
@@ -199,7 +199,7 @@ mod tests {
 
     #[test]
     fn wider_lobes_read_coarser_levels() {
-        let levels = pyramid(&constant(2048, 1024, 1.0));
+        let levels = pyramid(constant(2048, 1024, 1.0));
         let rows = |n| level_for(&levels, n).height;
         assert_eq!(rows(0.0), 64);
         assert_eq!(rows(1.0), 64);
