@@ -27,7 +27,7 @@ import time
 
 import matcap_native
 
-from . import naming, worlds
+from . import mesh_arrays, naming, worlds
 from .files import EXTENSIONS
 from .native_errors import NATIVE_ERRORS
 
@@ -123,7 +123,7 @@ class _Preview:
         belongs to the matcap just written)."""
         image = matcap_native.render_preview(
             self.mesh, matcap_path, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2,
-            backend=self.backend,
+            backend=self.backend, workbench=mesh_arrays.WORKBENCH,
         )
         target = os.path.splitext(matcap_path)[0] + "_preview.png"
         matcap_native.save_image(image, target, "png", overwrite=True)
@@ -154,7 +154,9 @@ def contact_sheet(args) -> int:
         print(f"matcap_creator: --mesh: {error}", file=err)
         return 1
     try:
-        sheet = matcap_native.contact_sheet(mesh, paths, cell=(args.cell, args.cell), samples=2)
+        sheet = matcap_native.contact_sheet(
+            mesh, paths, cell=(args.cell, args.cell), samples=2, workbench=mesh_arrays.WORKBENCH
+        )
         matcap_native.save_image(sheet, args.out, formats[extension], overwrite=args.overwrite)
     except NATIVE_ERRORS as error:
         print(f"matcap_creator: {error}", file=err)

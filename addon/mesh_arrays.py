@@ -33,6 +33,12 @@ def mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return positions[corners], normals.reshape(-1, 3)[loops], indices
 
 
+# Whose Workbench this Blender draws with, as `matcap_native.render_preview` names it: 4.2 LTS
+# looks perspective matcaps up through its own incident vector (docs/preview.md). Only 4.2 and
+# 5.0 were measured; the versions between are taken to draw as 5.0.
+WORKBENCH = "4.2" if bpy.app.version < (4, 3, 0) else "5.0"
+
+
 def object_entry(obj, depsgraph, base_color=None) -> dict:
     """`render_preview`'s entry for an object as the depsgraph evaluates it (modifiers
     applied): its mesh, world matrix and, if given, base colour."""
@@ -69,5 +75,5 @@ def render_scene(scene, matcap, backend: str = "auto") -> np.ndarray:
     entries = [object_entry(o, depsgraph) for o in scene.objects if o.type == "MESH" and not o.hide_render]
     view, projection = camera_matrices(scene.camera, depsgraph, width, height)
     return matcap_native.render_preview(
-        entries, matcap, view, projection, size=(width, height), base_color=base, backend=backend
+        entries, matcap, view, projection, size=(width, height), base_color=base, backend=backend, workbench=WORKBENCH
     )

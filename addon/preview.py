@@ -66,7 +66,14 @@ def draw_icon(icon, result, mesh, size: int) -> None:
     else:
         view, projection = matcap_native.frame(mesh, (size, size))
         rgba = matcap_native.render_preview(
-            mesh, result, view, projection, size=(size, size), samples=SAMPLES, backend=preferences.backend()
+            mesh,
+            result,
+            view,
+            projection,
+            size=(size, size),
+            samples=SAMPLES,
+            backend=preferences.backend(),
+            workbench=mesh_arrays.WORKBENCH,
         )
     rgba[..., :3] = matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3]))
     icon.image_size = (rgba.shape[1], rgba.shape[0])

@@ -3,7 +3,7 @@
 // drawn on a tie), averaged down afterwards on the host. Its CPU twin is the preview renderer
 // (native/core/src/preview/render.rs), whose stages each part repeats: `transform` (the
 // vertex stage: model-view, the 10-bit normals Blender hands the GPU, the normal matrix, the
-// projection), `Scene::sample` and `matcap_uv` (the fragment stage), `Pass::sample` (our own
+// projection), `Scene::sample`, `through_normal_buffer` and `matcap_uv` (the fragment stage), `Pass::sample` (our own
 // bilinear lookup, clamped to the edge, one level).
 
 struct Globals {
@@ -15,8 +15,9 @@ struct Globals {
     diffuse_height: u32,
     specular_width: u32,
     specular_height: u32,
-    _pad0: u32,
-    _pad1: u32,
+    // What the incident vector's depth is scaled by in perspective (`incident_depth_scale`).
+    incident_depth_scale: f32,
+    _pad: u32,
 }
 
 struct Object {
@@ -101,13 +102,34 @@ fn matcap_uv(i: vec3<f32>, n: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(0.496 * mx + 0.5, 0.496 * my + 0.5);
 }
 
+// A value in [0, 1] as a half float truncated toward zero keeps it, as `half_toward_zero`.
+fn half_toward_zero(v: f32) -> f32 {
+    if v < 1.0 / 16384.0 {
+        return floor(v * 16777216.0) / 16777216.0;
+    }
+    return bitcast<f32>(bitcast<u32>(v) & ~0x1fffu);
+}
+
+// The normal as Workbench reads it back from its sphere-mapped RG16F normal buffer, a back
+// face's turned to the viewer and back, as `through_normal_buffer`.
+fn through_normal_buffer(normal: vec3<f32>, back_facing: bool) -> vec3<f32> {
+    let n = select(normal, -normal, back_facing);
+    let p = max(sqrt(n.z * 8.0 + 8.0), 1e-6);
+    let x = half_toward_zero(clamp(n.x / p + 0.5, 0.0, 1.0)) * 4.0 - 2.0;
+    let y = half_toward_zero(clamp(n.y / p + 0.5, 0.0, 1.0)) * 4.0 - 2.0;
+    let f = x * x + y * y;
+    let g = sqrt(max(1.0 - f / 4.0, 0.0));
+    let decoded = vec3<f32>(x * g, y * g, 1.0 - f / 2.0);
+    return select(decoded, -decoded, back_facing);
+}
+
 @fragment
-fn shade(in: VertexOut) -> @location(0) vec4<f32> {
-    // A back face keeps its normal, pointing away, as Workbench decodes it.
-    let n = normalize_or_zero(in.normal);
+fn shade(in: VertexOut, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    let n = through_normal_buffer(normalize_or_zero(in.normal), !front_facing);
     var i = vec3<f32>(0.0, 0.0, 1.0);
     if globals.perspective != 0u {
-        i = normalize_or_zero(-in.view);
+        let to_eye = -in.view;
+        i = normalize_or_zero(vec3<f32>(to_eye.xy, to_eye.z * globals.incident_depth_scale));
     }
     let uv = matcap_uv(i, n);
     let diffuse = sample(0u, globals.diffuse_width, globals.diffuse_height, uv);

@@ -168,7 +168,7 @@ def test_the_preview_issues_scenes_draw_on_the_gpu_as_on_the_cpu(scene, addon, a
         drawn = {
             backend: matcap_native.render_preview(
                 entries, matcap, view, projection_matrix, size=scenes.SIZE, base_color=scenes.BASE,
-                background=(0, 0, 0, 0), samples=2, backend=backend,
+                background=(0, 0, 0, 0), samples=2, backend=backend, workbench=mesh_arrays.WORKBENCH,
             )
             for backend in ("gpu", "cpu")
         }

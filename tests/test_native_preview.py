@@ -134,6 +134,7 @@ def test_bad_arguments_are_refused_by_name(matcap, camera, tmp_path):
     refused(r"meshes\[1\]\.base_color", meshes=[mesh, {"mesh": mesh, "base_color": (0, -2, 0)}])
     refused("meshes", meshes="a mesh")
     refused("matcap", matcap=42)
+    refused("workbench", workbench="4.3")
     not_an_image = tmp_path / "matcap.png"
     not_an_image.write_text("hello")
     with pytest.raises(OSError, match="matcap.png"):
@@ -170,5 +171,12 @@ def test_contact_sheet_lays_out_one_cell_per_matcap(matcap, tmp_path):
         matcap_native.contact_sheet(mesh, [matcap], view=np.eye(4))
     with pytest.raises(ValueError, match="^matcaps"):
         matcap_native.contact_sheet(mesh, [])
+    with pytest.raises(ValueError, match="^workbench"):
+        matcap_native.contact_sheet(mesh, [matcap], workbench="5")
+    # 4.2's cells are 4.2's pictures.
+    lts = matcap_native.contact_sheet(mesh, [matcap], cell=(40, 32), columns=1, workbench="4.2")
+    assert np.array_equal(lts[:32], matcap_native.render_preview(
+        mesh, matcap, *matcap_native.frame(mesh, (40, 32)), size=(40, 32), workbench="4.2"))
+    assert not np.array_equal(lts[:32], labelled[:32])
     with pytest.raises(FileNotFoundError):
         matcap_native.contact_sheet(mesh, [str(tmp_path / "none.exr")])

@@ -17,15 +17,13 @@ SIZE = (256, 192)
 BASE = (0.8, 0.8, 0.8)
 # Bundled two-pass matcaps: smooth, HDR (a specular pass peaking near 158) and detailed.
 BUNDLED = ("clay_brown.exr", "ceramic_lightbulb.exr", "metal_carpaint.exr")
-# The share within 2/255 that the detailed ones reach (issue 10 asks 99 %): on smooth
-# surfaces Workbench's lookups land about 0.1 texel below and left of ours, which their grain
-# and the lightbulb's sharp highlight turn into differences of a few values (measured 97.7–99.3 %;
-# docs/preview.md). Flat faces and smooth matcaps agree on 99.8–100 %.
-DETAILED = {"ceramic_lightbulb.exr": 0.985, "metal_carpaint.exr": 0.975}
-# On 4.2 flat faces in orthographic reach 96.9 % with the lightbulb.
+# Issue 10 asks ≥ 99 % of pixels within 2/255 and a mean ≤ 0.5/255. With Workbench's normal
+# buffer and 4.2's incident vector drawn as Workbench draws them, every case here reaches
+# 99.98–100 % and 0.03–0.06/255 (docs/preview.md); the tighter bound holds them there, where
+# either model alone falls to 66–99.8 % on the detailed matcaps.
+WITHIN_2 = 0.999
+MEAN = 0.2
 LTS = bpy.app.version < (5, 0, 0)
-if LTS:
-    DETAILED["ceramic_lightbulb.exr"] = 0.965
 
 
 def _bundled(name: str) -> str:
@@ -90,14 +88,15 @@ def mesh_arrays(addon):
     return importlib.import_module(f"{addon.__name__}.mesh_arrays")
 
 
-def _native(mesh_arrays, scene, camera, matcap, flip=False):
+def _native(mesh_arrays, scene, camera, matcap, flip=False, workbench=None):
     """The scene's meshes drawn natively through the scene's camera, as the add-on hands them
-    over."""
+    over, matching this Blender's Workbench unless told another."""
     depsgraph = bpy.context.evaluated_depsgraph_get()
     entries = [mesh_arrays.object_entry(o, depsgraph) for o in scene.objects if o.type == "MESH"]
     view, projection = mesh_arrays.camera_matrices(camera, depsgraph, *SIZE)
     return matcap_native.render_preview(
-        entries, matcap, view, projection, size=SIZE, base_color=BASE, background=(0, 0, 0, 0), flip=flip
+        entries, matcap, view, projection, size=SIZE, base_color=BASE, background=(0, 0, 0, 0), flip=flip,
+        workbench=workbench or mesh_arrays.WORKBENCH,
     )
 
 
@@ -116,17 +115,12 @@ def agreement(blender: np.ndarray, native: np.ndarray) -> dict:
     }
 
 
-def assert_agrees(blender, native, label: str, within_2: float = 0.99, perspective: bool = False) -> None:
+def assert_agrees(blender, native, label: str) -> None:
     a = agreement(blender, native)
     assert a["covered"] > 2000, (label, a)
+    # Issue 10 §4: silhouettes ≤ 0.5 % of the covered pixels.
     assert a["silhouette"] <= 0.005, (label, a)
-    if perspective and LTS:
-        # Blender 4.2's Workbench looks perspective matcaps up through a slightly different
-        # incident vector (docs/preview.md): measured 66–92 % within 2/255, mean 0.9–2.6/255.
-        assert a["mean"] <= 3.0, (label, a)
-        return
-    # Issue 10 §4: ≥ 99 % within 2/255, mean ≤ 0.5/255, silhouettes ≤ 0.5 % of the covered pixels.
-    assert a["within 2"] >= within_2 and a["mean"] <= 0.5, (label, a)
+    assert a["within 2"] >= WITHIN_2 and a["mean"] <= MEAN, (label, a)
 
 
 @pytest.fixture
@@ -146,8 +140,7 @@ def test_native_preview_matches_workbench_with_bundled_matcaps(scene, mesh_array
     for matcap in BUNDLED:
         blender = workbench.render_rgba(scene, matcap, SIZE, BASE)
         native = _native(mesh_arrays, scene, camera, _bundled(matcap))
-        label = f"{mesh}, {projection}, {matcap}"
-        assert_agrees(blender, native, label, DETAILED.get(matcap, 0.99), projection == "perspective")
+        assert_agrees(blender, native, f"{mesh}, {projection}, {matcap}")
 
 
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])
@@ -162,8 +155,7 @@ def test_native_preview_matches_workbench_with_our_bake_in_memory_and_flipped(
     baked.save(path, "exr2", overwrite=True)
     assert bpy.context.preferences.studio_lights.load(str(path), "MATCAP") is not None
     blender = workbench.render_rgba(scene, path.name, SIZE, BASE)
-    perspective = projection == "perspective"
-    assert_agrees(blender, _native(mesh_arrays, scene, camera, baked), f"our bake, {projection}", perspective=perspective)
+    assert_agrees(blender, _native(mesh_arrays, scene, camera, baked), f"our bake, {projection}")
     # Flip: Workbench with the mirrored file (its flip cannot be read back headless), ours with
     # flip=True on the unmirrored one.
     mirrored = user_matcaps / "mcc_preview_test_mirrored.exr"
@@ -174,7 +166,7 @@ def test_native_preview_matches_workbench_with_our_bake_in_memory_and_flipped(
         assert bpy.context.preferences.studio_lights.load(str(p), "MATCAP") is not None
     blender = workbench.render_rgba(scene, mirrored.name, SIZE, BASE)
     flipped = _native(mesh_arrays, scene, camera, str(plain), flip=True)
-    assert_agrees(blender, flipped, f"flipped, {projection}", perspective=perspective)
+    assert_agrees(blender, flipped, f"flipped, {projection}")
     unflipped = _native(mesh_arrays, scene, camera, str(plain))
     assert agreement(blender, unflipped)["within 2"] < 0.9, "flip changes the picture"
 
@@ -192,7 +184,25 @@ def test_a_back_face_looks_as_workbench_shows_it(scene, mesh_arrays, no_gpu_subd
     normal = (plane.matrix_world.to_3x3() @ plane.data.polygons[0].normal).normalized()
     towards_camera = (camera.matrix_world.translation - plane.matrix_world.translation).normalized()
     assert normal.dot(towards_camera) < 0, "the camera sees the plane's back"
-    assert_agrees(blender, native, "back face", perspective=True)
+    assert_agrees(blender, native, "back face")
+
+
+def test_each_blender_is_matched_through_its_own_incident_vector(scene, mesh_arrays, no_gpu_subdivision):
+    # 4.2 LTS and 5.0 look perspective matcaps up through different incident vectors; drawn
+    # as the other Blender would, the picture no longer agrees.
+    _sphere(scene)
+    other = "5.0" if mesh_arrays.WORKBENCH == "4.2" else "4.2"
+    matcap = _bundled("metal_carpaint.exr")
+    for projection in ("perspective", "orthographic"):
+        camera = _camera(scene, projection == "orthographic")
+        blender = workbench.render_rgba(scene, "metal_carpaint.exr", SIZE, BASE)
+        native = _native(mesh_arrays, scene, camera, matcap)
+        assert_agrees(blender, native, f"{mesh_arrays.WORKBENCH}, {projection}")
+        as_other = _native(mesh_arrays, scene, camera, matcap, workbench=other)
+        if projection == "perspective":
+            assert agreement(blender, as_other)["within 2"] < 0.9, f"drawn as {other}"
+        else:
+            np.testing.assert_array_equal(as_other, native)
 
 
 def test_empty_scene_renders_the_background(scene, mesh_arrays):
@@ -242,7 +252,8 @@ def test_a_file_exported_by_blender_renders_as_the_mesh_handed_over(scene, mesh_
     depsgraph = bpy.context.evaluated_depsgraph_get()
     view, projection = mesh_arrays.camera_matrices(camera, depsgraph, *SIZE)
     from_file = matcap_native.render_preview(
-        loaded, _bundled("clay_brown.exr"), view, projection, size=SIZE, base_color=BASE, background=(0, 0, 0, 0)
+        loaded, _bundled("clay_brown.exr"), view, projection, size=SIZE, base_color=BASE, background=(0, 0, 0, 0),
+        workbench=mesh_arrays.WORKBENCH,
     )
     a = agreement(handed_over, from_file)
     assert a["covered"] > 2000 and a["within 2"] >= 0.999 and a["silhouette"] <= 0.001, a

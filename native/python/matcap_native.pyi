@@ -87,6 +87,8 @@ class Texture:
     def height(self) -> int: ...
 
 Backend = Literal["auto", "gpu", "cpu"]
+# The Blender whose Workbench a preview matches (render_preview, contact_sheet).
+Workbench = Literal["5.0", "4.2"]
 
 def bake(
     recipe: Mapping[str, Any] | str,
@@ -231,6 +233,7 @@ def render_preview(
     report_backend: bool = False,
     job: Job | None = None,
     progress: Progress | None = None,
+    workbench: Workbench = "5.0",
 ) -> npt.NDArray[np.float32] | tuple[npt.NDArray[np.float32], str]:
     """Draw meshes with a matcap as Blender's Workbench does (docs/preview.md), with no GL
     context, on ``backend`` (as for ``bake``; "auto" takes a hardware GPU for pictures of at
@@ -239,7 +242,9 @@ def render_preview(
     bake or a PNG / EXR / Blender two-pass EXR file; ``view`` maps world → camera and
     ``projection`` camera → OpenGL clip (as ``Object.calc_matrix_camera`` returns it);
     ``samples`` sub-samples per axis (1 to 8) anti-alias. ``base_color`` is for entries without
-    their own. ``job`` and ``progress`` as for ``bake``. Save with ``save_image``."""
+    their own. ``job`` and ``progress`` as for ``bake``. ``workbench`` names the Blender whose
+    Workbench to match: "4.2" looks perspective matcaps up through 4.2 LTS's own incident
+    vector. Save with ``save_image``."""
 
 def frame(
     mesh: MeshLike, size: tuple[int, int] = (512, 512), direction: tuple[float, float, float] = (0.0, -1.0, 0.0)
@@ -260,8 +265,10 @@ def contact_sheet(
     background: tuple[float, float, float, float] = (0.05, 0.05, 0.05, 1.0),
     flip: bool = False,
     samples: int = 1,
+    workbench: Workbench = "5.0",
 ) -> npt.NDArray[np.float32]:
     """One mesh drawn with each matcap in a grid of ``cell``-sized pictures, each labelled (by
     default a file's name, or "bake N") in a strip under it: float32 (height, width, 4), linear,
     straight alpha, row 0 = top. ``columns`` defaults to as square a grid as the count allows;
-    without ``view`` and ``projection`` the mesh is framed from the front (``frame``)."""
+    without ``view`` and ``projection`` the mesh is framed from the front (``frame``).
+    ``workbench`` as for ``render_preview``."""

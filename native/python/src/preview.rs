@@ -4,7 +4,9 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use matcap_core::preview::{self, render::mat4_of_rows, Camera, Cell, Layout, MatcapImage, Mesh, Object, Settings};
+use matcap_core::preview::{
+    self, render::mat4_of_rows, Camera, Cell, Layout, MatcapImage, Mesh, Object, Settings, Workbench,
+};
 use matcap_core::Error;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -244,7 +246,7 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
 #[pyfunction]
 #[pyo3(signature = (meshes, matcap, view, projection, size = (512, 512), base_color = (0.8, 0.8, 0.8),
     background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1, backend = "auto", report_backend = false,
-    job = None, progress = None))]
+    job = None, progress = None, workbench = "5.0"))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_preview<'py>(
     py: Python<'py>,
@@ -261,10 +263,14 @@ pub fn render_preview<'py>(
     report_backend: bool,
     job: Option<&Bound<'py, PyJob>>,
     progress: Option<&Bound<'py, PyAny>>,
+    workbench: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let backend: matcap_core::Backend = backend.parse().map_err(to_py)?;
+    let workbench: Workbench = workbench.parse().map_err(to_py)?;
     let scene = scene_of(py, meshes)?;
-    let camera = Camera::new(matrix_of("view", view)?, matrix_of("projection", projection)?).map_err(to_py)?;
+    let camera = Camera::new(matrix_of("view", view)?, matrix_of("projection", projection)?)
+        .map_err(to_py)?
+        .for_workbench(workbench);
     let matcap = matcap_of(py, matcap)?;
     let default_colour = default_colour_of(base_color)?;
     let settings = settings_of(size, background, flip, samples);
@@ -326,7 +332,8 @@ pub fn frame<'py>(
 /// from the front (`frame`). The GIL is released while drawing.
 #[pyfunction]
 #[pyo3(signature = (mesh, matcaps, labels = None, view = None, projection = None, cell = (256, 256), columns = None,
-    base_color = (0.8, 0.8, 0.8), background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1))]
+    base_color = (0.8, 0.8, 0.8), background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1,
+    workbench = "5.0"))]
 #[allow(clippy::too_many_arguments)]
 pub fn contact_sheet<'py>(
     py: Python<'py>,
@@ -341,7 +348,9 @@ pub fn contact_sheet<'py>(
     background: (f32, f32, f32, f32),
     flip: bool,
     samples: usize,
+    workbench: &str,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let workbench: Workbench = workbench.parse().map_err(to_py)?;
     let scene = scene_of(py, mesh)?;
     let [object] = scene.as_slice() else {
         return Err(to_py(Error::invalid("mesh", "must be one mesh (a Mesh, a tuple of arrays or a dict)")));
@@ -361,7 +370,8 @@ pub fn contact_sheet<'py>(
         (Some(v), Some(p)) => Camera::new(matrix_of("view", v)?, matrix_of("projection", p)?).map_err(to_py)?,
         (None, None) => Camera::frame(&object.mesh, cell.0, cell.1, glam::Vec3::NEG_Y).map_err(to_py)?,
         _ => return Err(to_py(Error::invalid("view", "give both view and projection, or neither"))),
-    };
+    }
+    .for_workbench(workbench);
     let default_colour = default_colour_of(base_color)?;
     let render = settings_of(cell, background, flip, samples);
     let sheet = py

@@ -126,7 +126,7 @@ pub(crate) fn render(
             matcap.diffuse.height as u32,
             sw,
             sh,
-            0,
+            camera.incident_depth_scale().to_bits(),
             0,
         ];
         let mut globals = floats(camera.projection.to_cols_array());

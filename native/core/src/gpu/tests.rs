@@ -214,6 +214,7 @@ fn the_preview_kernel_matches_its_cpu_twin() {
         1.0,
     ];
     let orthographic = Camera::new(framed.view, Mat4::from_cols_array(&ortho)).unwrap();
+    let lts = framed.for_workbench(crate::preview::Workbench::Blender4_2);
     let squashed = Mat4::from_scale_rotation_translation(
         Vec3::new(1.6, 0.5, 0.9),
         Quat::from_rotation_z(0.6),
@@ -248,6 +249,13 @@ fn the_preview_kernel_matches_its_cpu_twin() {
             &two_pass,
             &orthographic,
             settings(2, false, [0.2, 0.3, 0.4, 1.0]),
+        ),
+        (
+            "sphere, perspective, as Blender 4.2",
+            vec![Object { mesh: &sphere, matrix: Mat4::IDENTITY, base_color: [1.0; 3] }],
+            &two_pass,
+            &lts,
+            settings(1, false, [0.05, 0.05, 0.05, 1.0]),
         ),
         (
             "open sphere, back faces, one pass",

@@ -1,6 +1,8 @@
 //! The preview's camera: a view matrix (world → camera, looking down −z) and an OpenGL clip
 //! projection, as Blender's `matrix_world.inverted()` and `calc_matrix_camera` give them.
 
+use std::str::FromStr;
+
 use glam::{Mat4, Vec3};
 
 use super::mesh::Mesh;
@@ -10,11 +12,40 @@ use crate::error::{Error, Result};
 pub struct Camera {
     pub view: Mat4,
     pub projection: Mat4,
+    /// Whose Workbench the preview matches through this camera.
+    pub workbench: Workbench,
+}
+
+/// The Blender whose Workbench a preview matches where two differ: the incident vector of a
+/// perspective view.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Workbench {
+    /// Blender 5.0 and conventions §7: I = normalize(−P), the direction to the sample.
+    #[default]
+    Blender5,
+    /// Blender 4.2 LTS: its composite's `get_view_vector_from_screen_uv` inverts the
+    /// projection by hand and takes the ray's depth as −(P₂₂ + P₂₃) (row, column) where 1 is
+    /// right, so I's slope from the view axis shrinks by (f − n)/(f + n + 2fn): to 0.83 for
+    /// Blender's default clipping, 0.1 to 1000 (measured against 4.2's Workbench).
+    Blender4_2,
 }
 
 /// The field of view of Blender's default camera along the image's longer side (50 mm lens, 36 mm
 /// sensor).
 const DEFAULT_LENS_FOV: f32 = 0.691_150_4; // 2·atan(18/50)
+
+impl FromStr for Workbench {
+    type Err = Error;
+
+    /// As the Python API names them: "5.0" or "4.2".
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "5.0" => Ok(Workbench::Blender5),
+            "4.2" => Ok(Workbench::Blender4_2),
+            _ => Err(Error::invalid("workbench", crate::validate::must_be("\"5.0\" or \"4.2\"", format!("{s:?}")))),
+        }
+    }
+}
 
 impl Camera {
     /// A camera from its matrices, checked: finite and invertible.
@@ -27,7 +58,21 @@ impl Camera {
                 return Err(Error::invalid(name, "is singular (it maps space flat)"));
             }
         }
-        Ok(Camera { view, projection })
+        Ok(Camera { view, projection, workbench: Workbench::default() })
+    }
+
+    /// This camera, matching `workbench`'s lookups.
+    pub fn for_workbench(self, workbench: Workbench) -> Camera {
+        Camera { workbench, ..self }
+    }
+
+    /// What the incident vector's depth is scaled by in perspective, the direction to a sample
+    /// (x, y, z) being taken as (x, y, z·scale): 1 but in Blender 4.2 ([`Workbench`]).
+    pub fn incident_depth_scale(&self) -> f32 {
+        match self.workbench {
+            Workbench::Blender5 => 1.0,
+            Workbench::Blender4_2 => -(self.projection.z_axis.z + self.projection.w_axis.z),
+        }
     }
 
     /// Whether the projection is a perspective one, as Workbench decides it (its last row's
@@ -80,6 +125,22 @@ mod tests {
         let mut nan = ok;
         nan.x_axis.y = f32::NAN;
         assert!(Camera::new(ok, nan).unwrap_err().to_string().starts_with("projection: must be a finite"));
+    }
+
+    #[test]
+    fn blender_4_2_scales_the_incident_depth_by_its_projection_s_clipping() {
+        let (n, f) = (0.1, 1000.0);
+        let projection = glam::camera::rh::proj::opengl::perspective(0.7, 1.5, n, f);
+        let camera = Camera::new(Mat4::IDENTITY, projection).unwrap();
+        assert_eq!(camera.incident_depth_scale(), 1.0);
+        let lts = camera.for_workbench(Workbench::Blender4_2);
+        // The slope shrinks by (f − n)/(f + n + 2fn), 0.8332 as measured on 4.2.
+        let shrink = 1.0 / lts.incident_depth_scale();
+        assert!((shrink - (f - n) / (f + n + 2.0 * f * n)).abs() < 1e-6 && (shrink - 0.8332).abs() < 1e-4, "{shrink}");
+        assert_eq!("4.2".parse::<Workbench>().unwrap(), Workbench::Blender4_2);
+        assert_eq!("5.0".parse::<Workbench>().unwrap(), Workbench::Blender5);
+        let e = "4.3".parse::<Workbench>().unwrap_err().to_string();
+        assert!(e.starts_with("workbench: must be \"5.0\" or \"4.2\""), "{e}");
     }
 
     #[test]

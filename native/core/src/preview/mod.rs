@@ -9,7 +9,7 @@ pub mod mesh;
 pub mod render;
 pub mod sheet;
 
-pub use camera::Camera;
+pub use camera::{Camera, Workbench};
 pub use load::load_mesh;
 pub use matcap::MatcapImage;
 pub use mesh::Mesh;

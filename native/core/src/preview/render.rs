@@ -107,7 +107,15 @@ pub fn render_cancellable(
             }
             let rows = band * BAND_ROWS * s..((band + 1) * BAND_ROWS * s).min(height);
             let hits = rasterise(&vertices, &triangles, list, width, rows);
-            let scene = Scene { vertices: &vertices, triangles: &triangles, objects, matcap, settings, perspective };
+            let scene = Scene {
+                vertices: &vertices,
+                triangles: &triangles,
+                objects,
+                matcap,
+                settings,
+                perspective,
+                incident_depth_scale: camera.incident_depth_scale(),
+            };
             if s == 1 {
                 // One sample a pixel: shaded straight into the image.
                 shade(&hits, &scene, out);
@@ -445,6 +453,8 @@ struct Scene<'a> {
     matcap: &'a MatcapImage,
     settings: &'a Settings,
     perspective: bool,
+    /// `Camera::incident_depth_scale`.
+    incident_depth_scale: f32,
 }
 
 /// Each sample of a band shaded into `out` (linear RGBA, straight alpha).
@@ -465,17 +475,55 @@ impl Scene<'_> {
         let triangle = &self.triangles[t as usize];
         let [a, b, c] = triangle.vertices.map(|i| self.vertices[i as usize]);
         let wa = 1.0 - wb - wc;
-        // A back face keeps its normal, pointing away: Workbench turns it to the viewer to
-        // encode it and back again when it decodes it (checked against Workbench in
-        // tests/test_preview_mesh.py).
         let normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
-        let incident =
-            if self.perspective { (-(a.view * wa + b.view * wb + c.view * wc)).normalize_or_zero() } else { Vec3::Z };
+        let normal = through_normal_buffer(normal, triangle.back_facing);
+        let incident = if self.perspective {
+            let to_eye = -(a.view * wa + b.view * wb + c.view * wc);
+            Vec3::new(to_eye.x, to_eye.y, to_eye.z * self.incident_depth_scale).normalize_or_zero()
+        } else {
+            Vec3::Z
+        };
         let (u, v) = matcap_uv(incident, normal, self.settings.flip);
         let base = self.objects[triangle.object as usize].base_color;
         let diffuse = self.matcap.diffuse.sample(u, v);
         let specular = self.matcap.specular.as_ref().map_or([0.0; 3], |s| s.sample(u, v));
         std::array::from_fn(|k| if k == 3 { 1.0 } else { diffuse[k] * base[k] + specular[k] })
+    }
+}
+
+/// The normal `n` as Workbench's composite reads it back from its normal buffer. A back face
+/// keeps its normal, pointing away: Workbench turns it to the viewer to encode it and back
+/// again when it decodes it. The encoding is a sphere map (`workbench_normal_encode`) in an
+/// RG16F target, which Mesa's llvmpipe (headless Blender's GL) fills by truncating each value
+/// to a half float: the lookups land up to half a texel of a 512² matcap towards −u and −v,
+/// none where n faces the viewer (measured against Workbench: docs/preview.md).
+#[inline(always)]
+pub(crate) fn through_normal_buffer(n: Vec3, back_facing: bool) -> Vec3 {
+    let n = if back_facing { -n } else { n };
+    // (p is 0 only for a normal facing straight away, which no front face has.)
+    let p = (n.z * 8.0 + 8.0).sqrt().max(1e-6);
+    let stored = |c: f32| half_toward_zero((c / p + 0.5).clamp(0.0, 1.0)) * 4.0 - 2.0;
+    let (x, y) = (stored(n.x), stored(n.y));
+    let f = x * x + y * y;
+    let g = (1.0 - f / 4.0).max(0.0).sqrt();
+    let decoded = Vec3::new(x * g, y * g, 1.0 - f / 2.0);
+    if back_facing {
+        -decoded
+    } else {
+        decoded
+    }
+}
+
+/// `v` in [0, 1] as a half float truncated toward zero keeps it: 10 mantissa bits, subnormal
+/// (steps of 2⁻²⁴) below 2⁻¹⁴.
+#[inline(always)]
+fn half_toward_zero(v: f32) -> f32 {
+    const SMALLEST_NORMAL: f32 = 1.0 / 16384.0;
+    const SUBNORMAL_STEPS: f32 = 16_777_216.0;
+    if v < SMALLEST_NORMAL {
+        (v * SUBNORMAL_STEPS).floor() / SUBNORMAL_STEPS
+    } else {
+        f32::from_bits(v.to_bits() & !0x1fff)
     }
 }
 
@@ -534,6 +582,7 @@ pub fn mat4_of_rows(rows: [[f64; 4]; 4]) -> Mat4 {
 mod tests {
     use super::*;
     use crate::preview::matcap::Pass;
+    use crate::preview::Workbench;
     use glam::Vec2;
 
     /// A matcap whose diffuse is its own texture coordinate (R = u, G = v at texel centres), so
@@ -606,20 +655,64 @@ mod tests {
         let mesh = square(1.0, 0.0);
         let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -2.0));
         let projection = glam::camera::rh::proj::opengl::perspective(1.2, 1.0, 0.1, 10.0);
-        let camera = Camera::new(view, projection).unwrap();
         let size = 32;
-        let image = render(&[object(&mesh)], &uv_matcap(1024), &camera, &settings(size)).unwrap();
         let inverse = (projection * view).inverse();
-        for (x, y) in [(16, 16), (6, 8), (25, 20), (10, 24)] {
-            // The pixel centre's ray to the plane z = 0, and I from there back to the eye.
-            let ndc = Vec2::new((x as f32 + 0.5) / 16.0 - 1.0, 1.0 - (y as f32 + 0.5) / 16.0);
-            let near = inverse.project_point3(ndc.extend(-1.0));
-            let far = inverse.project_point3(ndc.extend(1.0));
-            let hit = near + (far - near) * (-near.z / (far.z - near.z));
-            let i = (Vec3::new(0.0, 0.0, 2.0) - hit).normalize();
-            let expected = Vec2::new(-i.x, -i.y) * BLENDER_MATCAP_SCALE as f32 + Vec2::splat(0.5);
-            let p = pixel(&image, x, y);
-            assert!((Vec2::new(p[0], p[1]) - expected).length() < 1e-3, "({x}, {y}): {p:?} vs {expected}");
+        // Blender 4.2 takes the ray's depth as −(P₂₂ + P₂₃) = (f + n + 2fn)/(f − n) where 1 is right.
+        let (n, f) = (0.1, 10.0);
+        for (workbench, depth) in [(Workbench::Blender5, 1.0), (Workbench::Blender4_2, (f + n + 2.0 * f * n) / (f - n))]
+        {
+            let camera = Camera::new(view, projection).unwrap().for_workbench(workbench);
+            let image = render(&[object(&mesh)], &uv_matcap(1024), &camera, &settings(size)).unwrap();
+            for (x, y) in [(16, 16), (6, 8), (25, 20), (10, 24)] {
+                // The pixel centre's ray to the plane z = 0, and I from there back to the eye.
+                let ndc = Vec2::new((x as f32 + 0.5) / 16.0 - 1.0, 1.0 - (y as f32 + 0.5) / 16.0);
+                let near = inverse.project_point3(ndc.extend(-1.0));
+                let far = inverse.project_point3(ndc.extend(1.0));
+                let hit = near + (far - near) * (-near.z / (far.z - near.z));
+                let to_eye = Vec3::new(0.0, 0.0, 2.0) - hit;
+                let i = (to_eye * Vec3::new(1.0, 1.0, depth)).normalize();
+                let expected = Vec2::new(-i.x, -i.y) * BLENDER_MATCAP_SCALE as f32 + Vec2::splat(0.5);
+                let p = pixel(&image, x, y);
+                assert!(
+                    (Vec2::new(p[0], p[1]) - expected).length() < 1e-3,
+                    "{workbench:?} ({x}, {y}): {p:?} vs {expected}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_normal_buffer_moves_lookups_by_under_half_a_texel_and_keeps_a_facing_normal() {
+        assert_eq!(through_normal_buffer(Vec3::Z, false), Vec3::Z, "faces the viewer: stored exactly");
+        // Truncating the sphere map's half floats moves a normal by under a half-float step of
+        // the map (4·2⁻¹¹: half a texel of a 512² matcap at most), on the whole lowering both
+        // components of a front face's (its lookup moves towards −u and −v), a back face's the
+        // other way.
+        let step = 4.0 / 2048.0;
+        let (mut front, mut back, mut count) = (Vec3::ZERO, Vec3::ZERO, 0.0);
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let (x, y) = (i as f32 / 20.0 - 1.0, j as f32 / 20.0 - 1.0);
+                if x * x + y * y >= 0.999 {
+                    continue;
+                }
+                let n = Vec3::new(x, y, (1.0 - x * x - y * y).sqrt());
+                for (normal, back_facing, sum) in [(n, false, &mut front), (-n, true, &mut back)] {
+                    let stored = through_normal_buffer(normal, back_facing);
+                    let moved = stored - normal;
+                    assert!(moved.x.abs().max(moved.y.abs()) < step, "{normal} (back: {back_facing}) moved {moved}");
+                    assert!((stored.length() - 1.0).abs() < 1e-5, "the sphere map decodes unit normals: {stored}");
+                    *sum += moved;
+                }
+                count += 1.0;
+            }
+        }
+        let (front, back) = (front / count, back / count);
+        assert!(front.x < -step / 8.0 && front.y < -step / 8.0, "{front}");
+        assert!(back.x > step / 8.0 && back.y > step / 8.0, "{back}");
+        // A zero normal (a degenerate corner) and one facing straight away stay finite.
+        for (normal, back) in [(Vec3::ZERO, false), (Vec3::NEG_Z, false), (Vec3::Z, true)] {
+            assert!(through_normal_buffer(normal, back).is_finite(), "{normal}");
         }
     }
 
