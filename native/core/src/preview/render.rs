@@ -97,7 +97,7 @@ pub fn render_cancellable(
     let (width, height) = (settings.width * s, settings.height * s);
     let (vertices, triangles) = set_up(objects, camera, width, height)?;
     let bands = bin(&vertices, &triangles, height, BAND_ROWS * s);
-    let perspective = camera.is_perspective();
+    let (perspective, incident_depth_scale) = (camera.is_perspective(), camera.incident_depth_scale());
     let mut rgba = vec![0.0f32; settings.width * settings.height * 4];
     job.expect(bands.len() as u64);
     rgba.par_chunks_mut(settings.width * BAND_ROWS * 4).zip(bands.par_iter()).enumerate().for_each(
@@ -114,7 +114,7 @@ pub fn render_cancellable(
                 matcap,
                 settings,
                 perspective,
-                incident_depth_scale: camera.incident_depth_scale(),
+                incident_depth_scale,
             };
             if s == 1 {
                 // One sample a pixel: shaded straight into the image.
