@@ -33,10 +33,14 @@ def mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return positions[corners], normals.reshape(-1, 3)[loops], indices
 
 
-# Whose Workbench this Blender draws with, as `matcap_native.render_preview` names it: 4.2 LTS
-# looks perspective matcaps up through its own incident vector (docs/preview.md). Only 4.2 and
-# 5.0 were measured; the versions between are taken to draw as 5.0.
-WORKBENCH = "4.2" if bpy.app.version < (4, 3, 0) else "5.0"
+def workbench_of(version: tuple[int, int, int]) -> str:
+    """Whose Workbench Blender `version` draws with, as `matcap_native.render_preview` names it:
+    4.2 LTS and 4.3 look perspective matcaps up through their own incident vector, 4.4 on
+    through 5.0's (docs/preview.md; measured on 4.2.23, 4.3.0, 4.4.0, 4.5.18 and 5.0.1)."""
+    return "4.2" if tuple(version) < (4, 4, 0) else "5.0"
+
+
+WORKBENCH = workbench_of(bpy.app.version)
 
 
 def object_entry(obj, depsgraph, base_color=None) -> dict:

@@ -64,10 +64,10 @@ def colour(name, default, description):
                                min=0.0, max=LEVEL, soft_max=1.0, default=default)
 
 
-# Blender 5.0 marks a '//' (next to the .blend) path in a path field that does not declare it
-# takes them; 4.2 has neither the option nor the mark. The operators resolve such paths with
-# `bpy.path.abspath`.
-_RELATIVE_PATHS = {"options": {"PATH_SUPPORTS_BLEND_RELATIVE"}} if bpy.app.version >= (5, 0, 0) else {}
+# Blender 4.5 and later warn of a '//' (next to the .blend) path set in a path field that does
+# not declare it takes them; 4.2 to 4.4 have neither the option nor the warning. The operators
+# resolve such paths with `bpy.path.abspath`.
+_RELATIVE_PATHS = {"options": {"PATH_SUPPORTS_BLEND_RELATIVE"}} if bpy.app.version >= (4, 5, 0) else {}
 
 
 def file_path(name, description, subtype="FILE_PATH"):

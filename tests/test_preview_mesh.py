@@ -187,6 +187,13 @@ def test_a_back_face_looks_as_workbench_shows_it(scene, mesh_arrays, no_gpu_subd
     assert_agrees(blender, native, "back face")
 
 
+def test_4_3_is_the_last_blender_drawn_through_4_2_s_incident_vector(mesh_arrays):
+    # Measured (docs/preview.md): this file's tests pass on bpy 4.3.0 only as "4.2", and on
+    # 4.4.0 and 4.5.18 only as "5.0".
+    versions = [(4, 2, 0), (4, 2, 23), (4, 3, 0), (4, 3, 2), (4, 4, 0), (4, 5, 18), (5, 0, 1), (5, 1, 0)]
+    assert [mesh_arrays.workbench_of(v) for v in versions] == ["4.2"] * 4 + ["5.0"] * 4
+
+
 def test_each_blender_is_matched_through_its_own_incident_vector(scene, mesh_arrays, no_gpu_subdivision):
     # 4.2 LTS and 5.0 look perspective matcaps up through different incident vectors; drawn
     # as the other Blender would, the picture no longer agrees.

@@ -134,10 +134,13 @@ def test_path_fields_declare_that_they_take_blend_relative_paths_where_blender_c
              if prop.type == "STRING" and prop.subtype in {"FILE_PATH", "DIR_PATH"}}
     assert paths.keys() == {"MATCAP_PG_painting.image_path", "MATCAP_PG_settings.image_path",
                             "MATCAP_PG_settings.environment_image", "MATCAP_AP_preferences.output_folder"}
-    if bpy.app.version >= (5, 0, 0):
+    # The option, and the warning it silences, came with Blender 4.5 (measured on 4.4.0 and
+    # 4.5.18): where Blender has it, every path field declares it.
+    has_option = hasattr(bpy.types.StringProperty.bl_rna.properties.get("is_path_supports_blend_relative"), "type")
+    assert has_option == (bpy.app.version >= (4, 5, 0))
+    if has_option:
         assert [name for name, prop in paths.items() if not prop.is_path_supports_blend_relative] == []
     else:
-        # 4.2 has neither the option nor the warning it silences: nothing to declare.
         assert not any(hasattr(prop, "is_path_supports_blend_relative") for prop in paths.values())
 
 

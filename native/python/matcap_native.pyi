@@ -243,8 +243,8 @@ def render_preview(
     ``projection`` camera → OpenGL clip (as ``Object.calc_matrix_camera`` returns it);
     ``samples`` sub-samples per axis (1 to 8) anti-alias. ``base_color`` is for entries without
     their own. ``job`` and ``progress`` as for ``bake``. ``workbench`` names the Blender whose
-    Workbench to match: "4.2" looks perspective matcaps up through 4.2 LTS's own incident
-    vector. Save with ``save_image``."""
+    Workbench to match: "4.2" looks perspective matcaps up through the incident vector of
+    4.2 LTS and 4.3, "5.0" through that of 4.4 and later. Save with ``save_image``."""
 
 def frame(
     mesh: MeshLike, size: tuple[int, int] = (512, 512), direction: tuple[float, float, float] = (0.0, -1.0, 0.0)

@@ -23,10 +23,11 @@ pub enum Workbench {
     /// Blender 5.0 and conventions §7: I = normalize(−P), the direction to the sample.
     #[default]
     Blender5,
-    /// Blender 4.2 LTS: its composite's `get_view_vector_from_screen_uv` inverts the
+    /// Blender 4.2 LTS and 4.3: their composite's `get_view_vector_from_screen_uv` inverts the
     /// projection by hand and takes the ray's depth as −(P₂₂ + P₂₃) (row, column) where 1 is
     /// right, so I's slope from the view axis shrinks by (f − n)/(f + n + 2fn): to 0.83 for
-    /// Blender's default clipping, 0.1 to 1000 (measured against 4.2's Workbench).
+    /// Blender's default clipping, 0.1 to 1000 (measured against 4.2's and 4.3's Workbench;
+    /// 4.4 draws as 5.0).
     Blender4_2,
 }
 
