@@ -314,7 +314,9 @@ impl Texture {
 }
 
 /// A chunk of bilinear lookups between reading the texels and blending them: the four taps'
-/// texels (RGB per lane) and the weights along x and y.
+/// texels (RGB per lane) and the weights along x and y. Kept by the caller from chunk to chunk:
+/// made afresh for each, its 12 lane arrays were zeroed and copied out every time.
+#[derive(Default)]
 pub(crate) struct Taps {
     texels: [Lanes3; 4],
     tx: Lanes,
@@ -322,15 +324,15 @@ pub(crate) struct Taps {
 }
 
 impl Texture {
-    /// `sample`'s first half for a chunk of texture coordinates, its twin on the fast path: the
-    /// texel indices and weights computed branch-free over the lanes, then the texels read
-    /// one lane at a time. Its caller blends them later (`Taps::blend`): a vector read
-    /// straight after a lane's scalar writes stalls until they reach the cache.
+    /// `sample`'s first half for a chunk of texture coordinates, its twin on the fast path, into
+    /// `taps`: the texel indices and weights computed branch-free over the lanes, then the
+    /// texels read one lane at a time. Its caller blends them later (`Taps::blend`): a vector
+    /// read straight after a lane's scalar writes stalls until they reach the cache.
     #[inline(always)]
-    pub(crate) fn taps_lanes(&self, u: &Lanes, v: &Lanes) -> Taps {
+    pub(crate) fn taps_lanes(&self, u: &Lanes, v: &Lanes, taps: &mut Taps) {
         let (w, h) = (self.width as i32, self.height as i32);
         let (mut x0, mut x1, mut row0, mut row1) = ([0i32; LANES], [0i32; LANES], [0i32; LANES], [0i32; LANES]);
-        let (mut tx, mut ty) = ([0.0f32; LANES], [0.0f32; LANES]);
+        let Taps { texels, tx, ty } = taps;
         for i in 0..LANES {
             let fx = u[i] * w as f32 - 0.5;
             let fy = v[i] * h as f32 - 0.5;
@@ -351,7 +353,6 @@ impl Texture {
             row0[i] = yi.clamp(0, h - 1) * w;
             row1[i] = (yi + 1).clamp(0, h - 1) * w;
         }
-        let mut texels = [[[0.0f32; LANES]; 3]; 4];
         for i in 0..LANES {
             let at = [row0[i] + x0[i], row0[i] + x1[i], row1[i] + x0[i], row1[i] + x1[i]];
             for (tap, at) in texels.iter_mut().zip(at) {
@@ -359,7 +360,6 @@ impl Texture {
                 (tap[0][i], tap[1][i], tap[2][i]) = (texel[0], texel[1], texel[2]);
             }
         }
-        Taps { texels, tx, ty }
     }
 }
 

@@ -13,6 +13,7 @@ use super::Setup;
 use crate::geometry::{equirect_uv, matcap_normal};
 use crate::lanes::{Lanes, Lanes3, LANES};
 use crate::real::V3;
+use crate::texture::Taps;
 
 /// One row of sub-samples, all at one height, in structure-of-arrays form: positions in, and
 /// what each stage leaves for the caller (the adaptive criterion reads all of it). Padded to
@@ -150,6 +151,7 @@ fn pixel_means(sums: &mut [Vec<f32>; 6], k: usize, w: f32, diffuse: &mut [f32], 
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
     let size = setup.size as f32;
+    let mut taps = Taps::default();
     for chunk in 0..row.x.len() / LANES {
         let at = chunk * LANES..(chunk + 1) * LANES;
         let x: &Lanes = row.x[at.clone()].try_into().expect("a whole chunk");
@@ -159,7 +161,7 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
             (n[0][i], n[1][i], n[2][i]) = (normal.x, normal.y, normal.z);
         }
         // The texels are read before the light is worked out and blended after it (`Taps`).
-        let taps = setup.texture.map(|texture| {
+        let textured = setup.texture.map(|texture| {
             let (mut u, mut v): (Lanes, Lanes) = ([0.0; LANES], [0.0; LANES]);
             for i in 0..LANES {
                 let sphere = setup.rotation.apply_transpose(V3::new(n[0][i], n[1][i], n[2][i]));
@@ -167,12 +169,12 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
             }
             row.uv[0][at.clone()].copy_from_slice(&u);
             row.uv[1][at.clone()].copy_from_slice(&v);
-            texture.taps_lanes(&u, &v)
+            texture.taps_lanes(&u, &v, &mut taps)
         });
         let (light, specular) = setup.lighting.shade_lanes(&n);
-        let lit = match taps {
+        let lit = match textured {
             None => light,
-            Some(taps) => {
+            Some(()) => {
                 let t = taps.blend();
                 let mut lit = light;
                 for c in 0..3 {

@@ -15,7 +15,7 @@ use crate::geometry::{equirect_uv, Rotation};
 use crate::lanes::{Lanes3, LANES};
 use crate::real::{Real, V3};
 use crate::recipe::{Environment, Recipe};
-use crate::texture::Texture;
+use crate::texture::{Taps, Texture};
 
 /// A loaded environment image: its pyramid, and the lobe maps made from it so far.
 #[derive(Debug)]
@@ -196,8 +196,11 @@ impl EnvironmentLight<f32> {
             (u[i], v[i]) = equirect_uv(self.to_map.apply(normal));
             (ur[i], vr[i]) = equirect_uv(self.to_map.apply(reflect_view(normal)));
         }
-        let irradiance = self.diffuse_map.taps_lanes(&u, &v).blend();
-        let reflected = self.specular_map.taps_lanes(&ur, &vr).blend();
+        let mut taps = Taps::default();
+        self.diffuse_map.taps_lanes(&u, &v, &mut taps);
+        let irradiance = taps.blend();
+        self.specular_map.taps_lanes(&ur, &vr, &mut taps);
+        let reflected = taps.blend();
         for (c, (kd, ks)) in
             [(self.diffuse.x, self.specular.x), (self.diffuse.y, self.specular.y), (self.diffuse.z, self.specular.z)]
                 .into_iter()
