@@ -2,8 +2,9 @@
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 VPY := $(VENV)/bin/python
-# The pytest suite runs again on Blender 4.2 LTS, the oldest supported.
-LTS_VENV := .venv-lts
+# The pytest suite runs again on Blender's other LTS releases: 4.2 (the oldest supported;
+# requirements-lts.txt) and 4.5 (requirements-lts45.txt).
+LTS_VENVS := .venv-lts .venv-lts45
 WHEEL_DIR := addon/wheels
 # Blender's platforms, as the manifest lists them, each with its wheel (scripts/wheels.py);
 # `make extension PLATFORMS=linux-x64` builds one zip.
@@ -20,10 +21,10 @@ demo: $(VENV)/.wheel system-deps
 
 # Every platform's wheel is built first: tests/test_wheels.py checks each one's binary.
 # MATCAP_REQUIRE_GPU: the GPU tests fail, not skip, without an adapter (lavapipe here).
-test: $(VENV)/.wheel $(VENV)/.wheels $(LTS_VENV)/.wheel system-deps
+test: $(VENV)/.wheel $(VENV)/.wheels $(LTS_VENVS:%=%/.wheel) system-deps
 	MATCAP_REQUIRE_GPU=1 cargo test --workspace
 	MATCAP_REQUIRE_GPU=1 $(VPY) -m pytest tests
-	MATCAP_REQUIRE_GPU=1 $(LTS_VENV)/bin/python -m pytest tests -p no:cacheprovider
+	for venv in $(LTS_VENVS); do MATCAP_REQUIRE_GPU=1 $$venv/bin/python -m pytest tests -p no:cacheprovider || exit 1; done
 
 bench:
 	cargo bench -p matcap_core --features reference
@@ -57,14 +58,16 @@ $(VENV)/.installed: requirements-dev.txt
 	$(VPY) -m pip install --quiet -r requirements-dev.txt
 	touch $@
 
-$(LTS_VENV)/.installed: requirements-lts.txt
-	$(PYTHON) -m venv $(LTS_VENV)
-	$(LTS_VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(LTS_VENV)/bin/python -m pip install --quiet -r requirements-lts.txt
+# (Kept: make would otherwise delete a pattern rule's in-between target, the venv's .installed.)
+.PRECIOUS: .venv-%/.installed
+.venv-%/.installed: requirements-%.txt
+	$(PYTHON) -m venv $(@D)
+	$(@D)/bin/python -m pip install --quiet --upgrade pip
+	$(@D)/bin/python -m pip install --quiet -r $<
 	touch $@
 
-$(LTS_VENV)/.wheel: $(LTS_VENV)/.installed $(VENV)/.wheel
-	$(LTS_VENV)/bin/python -m pip install --quiet --force-reinstall --no-deps $(HOST_WHEEL)
+.venv-%/.wheel: .venv-%/.installed $(VENV)/.wheel
+	$(@D)/bin/python -m pip install --quiet --force-reinstall --no-deps $(HOST_WHEEL)
 	touch $@
 
 # This machine's wheel (linux-x64), built for the add-on under the name the manifest gives it and
