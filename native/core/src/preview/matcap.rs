@@ -7,6 +7,7 @@ use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
 
 use crate::bake::Matcap;
 use crate::error::{Error, Result};
+use crate::lanes::LANES;
 use crate::texture::{exr_header, unreadable_exr, Texture, MAX_TEXEL};
 
 /// One pass: linear RGB texels, rows from the file's top.
@@ -26,22 +27,38 @@ pub struct MatcapImage {
 }
 
 impl Pass {
-    /// Workbench's lookup at `uv` (v = 0 is the file's bottom row): bilinear between texel
-    /// centres at (i + ½)/W, clamped to the edge, one level.
+    /// Workbench's lookup for a chunk of texture coordinates (v = 0 is the file's bottom row):
+    /// bilinear between texel centres at (i + ½)/W, clamped to the edge, one level. RGB per
+    /// lane: the arithmetic runs as vector code, the texels are read a lane at a time.
     #[inline(always)]
-    pub fn sample(&self, u: f32, v: f32) -> [f32; 3] {
-        let fx = (u * self.width as f32 - 0.5).clamp(0.0, (self.width - 1) as f32);
-        // Rows are stored from the top: v = 1 is row 0's top edge.
-        let fy = ((1.0 - v) * self.height as f32 - 0.5).clamp(0.0, (self.height - 1) as f32);
-        let (x0, y0) = (fx as usize, fy as usize);
-        let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
-        let (x1, y1) = ((x0 + 1).min(self.width - 1), (y0 + 1).min(self.height - 1));
-        let t = |x: usize, y: usize| self.texels[y * self.width + x];
-        let (a, b, c, d) = (t(x0, y0), t(x1, y0), t(x0, y1), t(x1, y1));
+    pub(crate) fn sample_lanes(&self, u: &[f32; LANES], v: &[f32; LANES]) -> [[f32; LANES]; 3] {
+        let (w, h) = (self.width as f32, self.height as f32);
+        let (mut at, mut tx, mut ty) = ([[0i32; 4]; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+        for i in 0..LANES {
+            let fx = (u[i] * w - 0.5).clamp(0.0, (self.width - 1) as f32);
+            // Rows are stored from the top: v = 1 is row 0's top edge.
+            let fy = ((1.0 - v[i]) * h - 0.5).clamp(0.0, (self.height - 1) as f32);
+            // (Signed: a vector instruction where unsigned needs AVX-512; fx, fy ≥ 0.)
+            let (x0, y0) = (fx as i32, fy as i32);
+            (tx[i], ty[i]) = (fx - x0 as f32, fy - y0 as f32);
+            let (x1, y1) = ((x0 + 1).min(self.width as i32 - 1), (y0 + 1).min(self.height as i32 - 1));
+            let row = |y: i32| y * self.width as i32;
+            at[i] = [row(y0) + x0, row(y0) + x1, row(y1) + x0, row(y1) + x1];
+        }
+        let mut taps = [[[0.0f32; LANES]; 3]; 4];
+        for i in 0..LANES {
+            for (tap, at) in taps.iter_mut().zip(at[i]) {
+                let texel = self.texels[at as usize];
+                (tap[0][i], tap[1][i], tap[2][i]) = (texel[0], texel[1], texel[2]);
+            }
+        }
+        let [a, b, c, d] = &taps;
         std::array::from_fn(|k| {
-            let top = a[k] + (b[k] - a[k]) * tx;
-            let bottom = c[k] + (d[k] - c[k]) * tx;
-            top + (bottom - top) * ty
+            std::array::from_fn(|i| {
+                let top = a[k][i] + (b[k][i] - a[k][i]) * tx[i];
+                let bottom = c[k][i] + (d[k][i] - c[k][i]) * tx[i];
+                top + (bottom - top) * ty[i]
+            })
         })
     }
 
@@ -145,12 +162,23 @@ mod tests {
             height: 2,
             texels: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]],
         };
-        assert_eq!(pass.sample(0.25, 0.75), [1.0, 0.0, 0.0], "the top-left texel's centre");
-        assert_eq!(pass.sample(0.75, 0.25), [1.0, 1.0, 1.0], "the bottom-right one's");
-        assert_eq!(pass.sample(0.0, 1.0), [1.0, 0.0, 0.0], "clamped past the corner");
-        assert_eq!(pass.sample(-5.0, 9.0), [1.0, 0.0, 0.0]);
-        assert_eq!(pass.sample(0.5, 0.75), [0.5, 0.5, 0.0], "halfway along the top row");
-        assert_eq!(pass.sample(0.5, 0.5), [0.5, 0.5, 0.5]);
+        let cases = [
+            ((0.25, 0.75), [1.0, 0.0, 0.0], "the top-left texel's centre"),
+            ((0.75, 0.25), [1.0, 1.0, 1.0], "the bottom-right one's"),
+            ((0.0, 1.0), [1.0, 0.0, 0.0], "clamped past the corner"),
+            ((-5.0, 9.0), [1.0, 0.0, 0.0], "clamped far past it"),
+            ((0.5, 0.75), [0.5, 0.5, 0.0], "halfway along the top row"),
+            ((0.5, 0.5), [0.5, 0.5, 0.5], "the middle"),
+        ];
+        // Every case in every lane, so that each lane is checked.
+        for shift in 0..cases.len() {
+            let case = |i: usize| cases[(i + shift) % cases.len()];
+            let (u, v) = (std::array::from_fn(|i| case(i).0 .0), std::array::from_fn(|i| case(i).0 .1));
+            let [r, g, b] = pass.sample_lanes(&u, &v);
+            for (i, ((r, g), b)) in r.into_iter().zip(g).zip(b).enumerate() {
+                assert_eq!([r, g, b], case(i).1, "{}, lane {i}", case(i).2);
+            }
+        }
     }
 
     #[test]

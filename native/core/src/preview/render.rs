@@ -7,6 +7,7 @@
 //! order, so the image does not depend on the thread count.
 
 use glam::{DMat4, Mat3, Mat4, Vec3};
+use multiversion::multiversion;
 use rayon::prelude::*;
 
 use super::camera::Camera;
@@ -15,6 +16,7 @@ use super::mesh::Mesh;
 use crate::error::{Error, Result};
 use crate::geometry::BLENDER_MATCAP_SCALE;
 use crate::job::Job;
+use crate::lanes::LANES;
 use crate::real::Real;
 
 /// Largest image side, before supersampling.
@@ -359,7 +361,7 @@ fn rasterise(
     let mut hits = Hits { triangle: vec![NO_TRIANGLE; n], weights: vec![[0.0; 2]; n] };
     for &t in list {
         let triangle = &triangles[t as usize];
-        let [a, b, c] = triangle.vertices.map(|i| vertices[i as usize]);
+        let [a, b, c] = triangle.vertices.map(|i| &vertices[i as usize]);
         // Wound so that the edge functions are positive inside.
         let (b, c) = if triangle.back_facing { (b, c) } else { (c, b) };
         let [(ax, ay), (bx, by), (cx, cy)] = [a, b, c].map(|v| (v.x as f64, v.y as f64));
@@ -385,7 +387,9 @@ fn rasterise(
                 let here = e;
                 e = std::array::from_fn(|k| e[k] + step_x[k]);
                 let e = here;
-                if !(edges[0].covers(e[0]) && edges[1].covers(e[1]) && edges[2].covers(e[2])) {
+                // (All three tested, without short cuts: on a triangle a few samples wide each
+                // would be a branch taken one way as often as the other.)
+                if !(edges[0].covers(e[0]) & edges[1].covers(e[1]) & edges[2].covers(e[2])) {
                     continue;
                 }
                 let l = e.map(|e| (e * inv_area) as f32);
@@ -424,7 +428,7 @@ struct Edge {
 }
 
 impl Edge {
-    fn new(p: ScreenVertex, q: ScreenVertex) -> Edge {
+    fn new(p: &ScreenVertex, q: &ScreenVertex) -> Edge {
         let d = (q.x as f64 - p.x as f64, q.y as f64 - p.y as f64);
         // With y down and the inside on the positive side: a top edge runs along +x, a left
         // edge upwards (−y).
@@ -439,7 +443,7 @@ impl Edge {
 
     #[inline(always)]
     fn covers(&self, e: f64) -> bool {
-        e > 0.0 || (e == 0.0 && self.inclusive)
+        (e > 0.0) | ((e == 0.0) & self.inclusive)
     }
 }
 
@@ -457,37 +461,76 @@ struct Scene<'a> {
     incident_depth_scale: f32,
 }
 
-/// Each sample of a band shaded into `out` (linear RGBA, straight alpha).
+/// Each sample of a band shaded into `out` (linear RGBA, straight alpha), a chunk of `LANES`
+/// samples at a time (the last one padded with background) so that the per-sample arithmetic
+/// runs as vector code.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 fn shade(hits: &Hits, scene: &Scene, out: &mut [f32]) {
-    for ((&t, &[wb, wc]), out) in hits.triangle.iter().zip(&hits.weights).zip(out.chunks_exact_mut(4)) {
-        out.copy_from_slice(&scene.sample(t, wb, wc));
+    let background = scene.settings.background;
+    for (chunk, out) in out.chunks_mut(4 * LANES).enumerate() {
+        let at = chunk * LANES;
+        let count = out.len() / 4;
+        let mut triangle = [NO_TRIANGLE; LANES];
+        let mut weights = [[0.0f32; 2]; LANES];
+        triangle[..count].copy_from_slice(&hits.triangle[at..at + count]);
+        weights[..count].copy_from_slice(&hits.weights[at..at + count]);
+        if triangle.iter().all(|&t| t == NO_TRIANGLE) {
+            // (Most of a preview is background.)
+            for pixel in out.chunks_exact_mut(4) {
+                pixel.copy_from_slice(&background);
+            }
+            continue;
+        }
+        let shaded = scene.chunk(&triangle, &weights);
+        out.copy_from_slice(shaded[..count].as_flattened());
     }
 }
 
 impl Scene<'_> {
-    /// One sample: the matcap at triangle `t`'s interpolated normal (`wb`, `wc`: the weights
-    /// of its second and third vertices), or the background.
+    /// A chunk of samples: each the matcap at triangle `t`'s interpolated normal (weights: of
+    /// its second and third vertices), or the background where no triangle is.
     #[inline(always)]
-    fn sample(&self, t: u32, wb: f32, wc: f32) -> [f32; 4] {
-        if t == NO_TRIANGLE {
-            return self.settings.background;
+    fn chunk(&self, triangle: &[u32; LANES], weights: &[[f32; 2]; LANES]) -> [[f32; 4]; LANES] {
+        // Interpolated per sample (reading each triangle's vertices): the normal, the direction
+        // to the eye, and the triangle's facing. Where no triangle is they stay zero (which the
+        // arithmetic below keeps finite) and the background is written.
+        let (mut normal, mut to_eye) = ([[0.0f32; LANES]; 3], [[0.0f32; LANES]; 3]);
+        let mut back_facing = [false; LANES];
+        for i in 0..LANES {
+            if triangle[i] == NO_TRIANGLE {
+                continue;
+            }
+            let t = &self.triangles[triangle[i] as usize];
+            let [a, b, c] = t.vertices.map(|k| &self.vertices[k as usize]);
+            let [wb, wc] = weights[i];
+            let wa = 1.0 - wb - wc;
+            let n = a.normal * wa + b.normal * wb + c.normal * wc;
+            let e = -(a.view * wa + b.view * wb + c.view * wc);
+            (normal[0][i], normal[1][i], normal[2][i]) = (n.x, n.y, n.z);
+            (to_eye[0][i], to_eye[1][i], to_eye[2][i]) = (e.x, e.y, e.z);
+            back_facing[i] = t.back_facing;
         }
-        let triangle = &self.triangles[t as usize];
-        let [a, b, c] = triangle.vertices.map(|i| self.vertices[i as usize]);
-        let wa = 1.0 - wb - wc;
-        let normal = (a.normal * wa + b.normal * wb + c.normal * wc).normalize_or_zero();
-        let normal = through_normal_buffer(normal, triangle.back_facing);
-        let incident = if self.perspective {
-            let to_eye = -(a.view * wa + b.view * wb + c.view * wc);
-            Vec3::new(to_eye.x, to_eye.y, to_eye.z * self.incident_depth_scale).normalize_or_zero()
-        } else {
-            Vec3::Z
-        };
-        let (u, v) = matcap_uv(incident, normal, self.settings.flip);
-        let base = self.objects[triangle.object as usize].base_color;
-        let diffuse = self.matcap.diffuse.sample(u, v);
-        let specular = self.matcap.specular.as_ref().map_or([0.0; 3], |s| s.sample(u, v));
-        std::array::from_fn(|k| if k == 3 { 1.0 } else { diffuse[k] * base[k] + specular[k] })
+        // The lookups' coordinates, as vector code.
+        let (mut u, mut v) = ([0.0f32; LANES], [0.0f32; LANES]);
+        for i in 0..LANES {
+            let n = Vec3::new(normal[0][i], normal[1][i], normal[2][i]).normalize_or_zero();
+            let n = through_normal_buffer(n, back_facing[i]);
+            let incident = if self.perspective {
+                Vec3::new(to_eye[0][i], to_eye[1][i], to_eye[2][i] * self.incident_depth_scale).normalize_or_zero()
+            } else {
+                Vec3::Z
+            };
+            (u[i], v[i]) = matcap_uv(incident, n, self.settings.flip);
+        }
+        let diffuse = self.matcap.diffuse.sample_lanes(&u, &v);
+        let specular = self.matcap.specular.as_ref().map_or([[0.0; LANES]; 3], |s| s.sample_lanes(&u, &v));
+        std::array::from_fn(|i| {
+            if triangle[i] == NO_TRIANGLE {
+                return self.settings.background;
+            }
+            let base = self.objects[self.triangles[triangle[i] as usize].object as usize].base_color;
+            std::array::from_fn(|k| if k == 3 { 1.0 } else { diffuse[k][i] * base[k] + specular[k][i] })
+        })
     }
 }
 
