@@ -3,7 +3,7 @@
 // drawn on a tie), averaged down afterwards on the host. Its CPU twin is the preview renderer
 // (native/core/src/preview/render.rs), whose stages each part repeats: `transform` (the
 // vertex stage: model-view, the 10-bit normals Blender hands the GPU, the normal matrix, the
-// projection), `Scene::sample`, `through_normal_buffer` and `matcap_uv` (the fragment stage), `Pass::sample` (our own
+// projection), `Scene::chunk`, `through_normal_buffer` and `matcap_uv` (the fragment stage), `Pass::sample_lanes` (our own
 // bilinear lookup, clamped to the edge, one level).
 
 struct Globals {
@@ -68,7 +68,7 @@ fn texel(pass_: u32, index: u32) -> vec3<f32> {
 }
 
 // Workbench's lookup at uv (v = 0 is the file's bottom row): bilinear between texel centres,
-// clamped to the edge, as `Pass::sample`.
+// clamped to the edge, as `Pass::sample_lanes`.
 fn sample(pass_: u32, width: u32, height: u32, uv: vec2<f32>) -> vec3<f32> {
     let fx = clamp(uv.x * f32(width) - 0.5, 0.0, f32(width - 1u));
     let fy = clamp((1.0 - uv.y) * f32(height) - 0.5, 0.0, f32(height - 1u));
