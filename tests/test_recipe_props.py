@@ -136,7 +136,7 @@ def test_path_fields_declare_that_they_take_blend_relative_paths_where_blender_c
                             "MATCAP_PG_settings.environment_image", "MATCAP_AP_preferences.output_folder"}
     # The option, and the warning it silences, came with Blender 4.5 (measured on 4.4.0 and
     # 4.5.18): where Blender has it, every path field declares it.
-    has_option = hasattr(bpy.types.StringProperty.bl_rna.properties.get("is_path_supports_blend_relative"), "type")
+    has_option = "is_path_supports_blend_relative" in bpy.types.StringProperty.bl_rna.properties
     assert has_option == (bpy.app.version >= (4, 5, 0))
     if has_option:
         assert [name for name, prop in paths.items() if not prop.is_path_supports_blend_relative] == []

@@ -492,10 +492,10 @@ impl Scene<'_> {
     #[inline(always)]
     fn chunk(&self, triangle: &[u32; LANES], weights: &[[f32; 2]; LANES]) -> [[f32; 4]; LANES] {
         // Interpolated per sample (reading each triangle's vertices): the normal, the direction
-        // to the eye, and the triangle's facing. Where no triangle is they stay zero (which the
-        // arithmetic below keeps finite) and the background is written.
+        // to the eye, and the triangle's facing and base colour. Where no triangle is they stay
+        // zero (which the arithmetic below keeps finite) and the background is written.
         let (mut normal, mut to_eye) = ([[0.0f32; LANES]; 3], [[0.0f32; LANES]; 3]);
-        let mut back_facing = [false; LANES];
+        let (mut back_facing, mut base) = ([false; LANES], [[0.0f32; 3]; LANES]);
         for i in 0..LANES {
             if triangle[i] == NO_TRIANGLE {
                 continue;
@@ -509,6 +509,7 @@ impl Scene<'_> {
             (normal[0][i], normal[1][i], normal[2][i]) = (n.x, n.y, n.z);
             (to_eye[0][i], to_eye[1][i], to_eye[2][i]) = (e.x, e.y, e.z);
             back_facing[i] = t.back_facing;
+            base[i] = self.objects[t.object as usize].base_color;
         }
         // The lookups' coordinates, as vector code.
         let (mut u, mut v) = ([0.0f32; LANES], [0.0f32; LANES]);
@@ -528,8 +529,7 @@ impl Scene<'_> {
             if triangle[i] == NO_TRIANGLE {
                 return self.settings.background;
             }
-            let base = self.objects[self.triangles[triangle[i] as usize].object as usize].base_color;
-            std::array::from_fn(|k| if k == 3 { 1.0 } else { diffuse[k][i] * base[k] + specular[k][i] })
+            std::array::from_fn(|k| if k == 3 { 1.0 } else { diffuse[k][i] * base[i][k] + specular[k][i] })
         })
     }
 }
