@@ -232,17 +232,36 @@ impl<T: Real> V3<T> {
     pub fn scale(self, s: T) -> Self {
         V3::new(self.x * s, self.y * s, self.z * s)
     }
-    /// Component-wise minimum and maximum of finite values, by plain comparison (`f32::min`'s
-    /// care for NaN, which no value here is, took a third of the texture criterion's time).
+    /// Component-wise minimum and maximum of finite values (`lesser`, `greater`).
     #[inline(always)]
     pub fn min(self, o: Self) -> Self {
-        let pick = |a: T, b: T| if b < a { b } else { a };
-        V3::new(pick(self.x, o.x), pick(self.y, o.y), pick(self.z, o.z))
+        V3::new(lesser(self.x, o.x), lesser(self.y, o.y), lesser(self.z, o.z))
     }
     #[inline(always)]
     pub fn max(self, o: Self) -> Self {
-        let pick = |a: T, b: T| if b > a { b } else { a };
-        V3::new(pick(self.x, o.x), pick(self.y, o.y), pick(self.z, o.z))
+        V3::new(greater(self.x, o.x), greater(self.y, o.y), greater(self.z, o.z))
+    }
+}
+
+/// The lesser of two finite values, by plain comparison: `f32::min`'s care for NaN, which no
+/// value here is, took a third of the texture criterion's time, and `f64::min`'s is on every
+/// triangle of a preview.
+#[inline(always)]
+pub fn lesser<T: PartialOrd>(a: T, b: T) -> T {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// The greater of two finite values, by plain comparison (`lesser`).
+#[inline(always)]
+pub fn greater<T: PartialOrd>(a: T, b: T) -> T {
+    if b > a {
+        b
+    } else {
+        a
     }
 }
 

@@ -7,7 +7,7 @@ use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
 
 use crate::bake::Matcap;
 use crate::error::{Error, Result};
-use crate::lanes::LANES;
+use crate::lanes::{floor_i32, LANES};
 use crate::texture::{exr_header, unreadable_exr, Texture, MAX_TEXEL};
 
 /// One pass: linear RGB texels, rows from the file's top.
@@ -35,11 +35,15 @@ impl Pass {
         let (w, h) = (self.width as f32, self.height as f32);
         let (mut at, mut tx, mut ty) = ([[0i32; 4]; LANES], [0.0f32; LANES], [0.0f32; LANES]);
         for i in 0..LANES {
-            let fx = (u[i] * w - 0.5).clamp(0.0, (self.width - 1) as f32);
+            // (Clamped by `max` and `min`, which take a NaN to 0 where `clamp` keeps it, so that
+            // the index stays inside.)
+            let fx = (u[i] * w - 0.5).max(0.0).min((self.width - 1) as f32);
             // Rows are stored from the top: v = 1 is row 0's top edge.
-            let fy = ((1.0 - v[i]) * h - 0.5).clamp(0.0, (self.height - 1) as f32);
-            // (Signed: a vector instruction where unsigned needs AVX-512; fx, fy ≥ 0.)
-            let (x0, y0) = (fx as i32, fy as i32);
+            let fy = ((1.0 - v[i]) * h - 0.5).max(0.0).min((self.height - 1) as f32);
+            // (⌊⌋ by the vector code's rounding, where `as i32` would be converted one lane at
+            // a time; it holds below 2²², and a pass read from a file or baked is at most
+            // `MAX_TEXTURE_SIDE`, 16384, a side.)
+            let (x0, y0) = (floor_i32(fx), floor_i32(fy));
             (tx[i], ty[i]) = (fx - x0 as f32, fy - y0 as f32);
             let (x1, y1) = ((x0 + 1).min(self.width as i32 - 1), (y0 + 1).min(self.height as i32 - 1));
             let row = |y: i32| y * self.width as i32;
@@ -169,6 +173,8 @@ mod tests {
             ((-5.0, 9.0), [1.0, 0.0, 0.0], "clamped far past it"),
             ((0.5, 0.75), [0.5, 0.5, 0.0], "halfway along the top row"),
             ((0.5, 0.5), [0.5, 0.5, 0.5], "the middle"),
+            ((f32::NAN, f32::NAN), [1.0, 0.0, 0.0], "NaN: the first texel, not outside the pass"),
+            ((f32::INFINITY, f32::NEG_INFINITY), [1.0, 1.0, 1.0], "infinities: clamped"),
         ];
         // Every case in every lane, so that each lane is checked.
         for shift in 0..cases.len() {

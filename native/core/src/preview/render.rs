@@ -6,6 +6,8 @@
 //! supersampled grid (`resolve`). Bands are worked in parallel, each triangle list in its
 //! order, so the image does not depend on the thread count.
 
+use std::mem::MaybeUninit;
+
 use glam::{DMat4, Mat3, Mat4, Vec3};
 use multiversion::multiversion;
 use rayon::prelude::*;
@@ -17,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::geometry::BLENDER_MATCAP_SCALE;
 use crate::job::Job;
 use crate::lanes::LANES;
-use crate::real::Real;
+use crate::real::{greater, lesser};
 
 /// Largest image side, before supersampling.
 pub const MAX_SIDE: usize = 16384;
@@ -100,15 +102,22 @@ pub fn render_cancellable(
     let (vertices, triangles) = set_up(objects, camera, width, height)?;
     let bands = bin(&vertices, &triangles, height, BAND_ROWS * s);
     let (perspective, incident_depth_scale) = (camera.is_perspective(), camera.incident_depth_scale());
-    let mut rgba = vec![0.0f32; settings.width * settings.height * 4];
+    let len = settings.width * settings.height * 4;
+    // Allocated, not zeroed: every band writes each of its values once (a memset would
+    // otherwise come first, on one thread).
+    let mut rgba = Vec::with_capacity(len);
     job.expect(bands.len() as u64);
-    rgba.par_chunks_mut(settings.width * BAND_ROWS * 4).zip(bands.par_iter()).enumerate().for_each(
-        |(band, (out, list))| {
+    let out = &mut rgba.spare_capacity_mut()[..len];
+    // Each of rayon's jobs keeps its band buffers from one band to the next. (`zip_eq`: a band
+    // list for every band of the image, which `set_len` below relies on.)
+    out.par_chunks_mut(settings.width * BAND_ROWS * 4).zip_eq(bands.par_iter()).enumerate().for_each_init(
+        || (Hits::default(), Vec::new()),
+        |(hits, samples), (band, (out, list))| {
             if job.is_cancelled() {
                 return;
             }
             let rows = band * BAND_ROWS * s..((band + 1) * BAND_ROWS * s).min(height);
-            let hits = rasterise(&vertices, &triangles, list, width, rows);
+            rasterise(&vertices, &triangles, list, width, rows, hits);
             let scene = Scene {
                 vertices: &vertices,
                 triangles: &triangles,
@@ -120,16 +129,21 @@ pub fn render_cancellable(
             };
             if s == 1 {
                 // One sample a pixel: shaded straight into the image.
-                shade(&hits, &scene, out);
+                shade(hits, &scene, out);
             } else {
-                let mut samples = vec![0.0f32; hits.triangle.len() * 4];
-                shade(&hits, &scene, &mut samples);
+                // (Every value shaded: what the last band left needs no clearing.)
+                samples.resize(hits.triangle.len() * 4, 0.0);
+                shade(hits, &scene, samples);
                 resolve(samples.as_chunks::<4>().0, width, s, out);
             }
             job.advance(1);
         },
     );
+    // A cancelled render skipped bands: the image is dropped unset.
     job.check()?;
+    // SAFETY: the bands tile the first `len` values, each had its list (`zip_eq`), and `shade`
+    // or `resolve` wrote every value of its band (none was skipped: the job was not cancelled).
+    unsafe { rgba.set_len(len) };
     Ok(Image { width: settings.width, height: settings.height, rgba })
 }
 
@@ -187,21 +201,23 @@ fn set_up(
         transform(object, camera, o, &screen, &mut vertices)?;
         let corners = |t: &[u32; 3]| t.map(|i| first + i);
         // Whole triangles in parallel; those reaching behind the near plane (rare) after.
-        let inside = |t: &[u32; 3], vertices: &[ScreenVertex]| t.iter().all(|&i| vertices[i as usize].inside >= 0.0);
+        let inside = |t: &[u32; 3]| t.iter().all(|&i| vertices[i as usize].inside >= 0.0);
         triangles.par_extend(
             object
                 .mesh
                 .indices
                 .par_iter()
                 .map(corners)
-                .filter(|t| inside(t, &vertices))
+                .filter(inside)
                 .filter_map(|t| Triangle::new(t, o as u32, &vertices)),
         );
-        let outside: Vec<[u32; 3]> =
-            object.mesh.indices.iter().map(corners).filter(|t| !inside(t, &vertices)).collect();
-        for t in outside {
-            for clipped in clip_near(&mut vertices, t, &screen) {
-                triangles.extend(Triangle::new(clipped, o as u32, &vertices));
+        // (Looked for only where some vertex is behind the near plane.)
+        if vertices[first as usize..].par_iter().any(|v| v.inside < 0.0) {
+            let outside: Vec<[u32; 3]> = object.mesh.indices.iter().map(corners).filter(|t| !inside(t)).collect();
+            for t in outside {
+                for clipped in clip_near(&mut vertices, t, &screen) {
+                    triangles.extend(Triangle::new(clipped, o as u32, &vertices));
+                }
             }
         }
     }
@@ -314,51 +330,68 @@ fn clip_near(vertices: &mut Vec<ScreenVertex>, corners: [u32; 3], screen: &Scree
 
 /// Per band of `band_rows` screen rows, the triangles whose box meets it, in order.
 fn bin(vertices: &[ScreenVertex], triangles: &[Triangle], height: usize, band_rows: usize) -> Vec<Vec<u32>> {
-    // Each triangle's bands found in parallel, listed in order after.
-    let reach: Vec<Option<(usize, usize)>> = triangles
-        .par_iter()
-        .map(|triangle| {
-            let ys = triangle.vertices.map(|i| vertices[i as usize].y as f64);
-            let (lo, hi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
-            // Rows whose centre (r + ½) the triangle can reach.
-            let first = ceil(lo - 0.5).max(0.0);
-            let last = Real::floor(hi - 0.5).min(height as f64 - 1.0);
-            (first <= last).then(|| (first as usize / band_rows, last as usize / band_rows))
+    let count = height.div_ceil(band_rows);
+    // Runs of triangles binned in parallel, each band's lists from the runs joined in order
+    // after: the same lists however many runs there are.
+    let run = triangles.len().div_ceil(4 * rayon::current_num_threads()).max(1);
+    let runs: Vec<Vec<Vec<u32>>> = triangles
+        .par_chunks(run)
+        .enumerate()
+        .map(|(r, triangles)| {
+            let mut bands = vec![Vec::new(); count];
+            for (i, triangle) in triangles.iter().enumerate() {
+                let ys = triangle.vertices.map(|i| vertices[i as usize].y as f64);
+                let (lo, hi) = (lesser(lesser(ys[0], ys[1]), ys[2]), greater(greater(ys[0], ys[1]), ys[2]));
+                if let Some((first, last)) = samples_within(lo, hi, height) {
+                    for band in &mut bands[first / band_rows..=last / band_rows] {
+                        band.push((r * run + i) as u32);
+                    }
+                }
+            }
+            bands
         })
         .collect();
-    let mut bands = vec![Vec::new(); height.div_ceil(band_rows)];
-    for (t, reach) in reach.into_iter().enumerate() {
-        if let Some((first, last)) = reach {
-            for band in &mut bands[first..=last] {
-                band.push(t as u32);
-            }
-        }
-    }
-    bands
+    (0..count).into_par_iter().map(|b| runs.iter().flat_map(|run| run[b].iter().copied()).collect()).collect()
 }
 
 /// What the nearest triangle at each sample of a band is: its index and the perspective-
-/// correct barycentric weights of its second and third vertices.
+/// correct barycentric weights of its second and third vertices (set only where a triangle
+/// is); and the depth the rasteriser tests against.
+#[derive(Default)]
 struct Hits {
     triangle: Vec<u32>,
     weights: Vec<[f32; 2]>,
+    depth: Vec<f32>,
+}
+
+impl Hits {
+    /// `n` samples, none of them drawn yet. The weights are left as the last band left them:
+    /// they are read only where a triangle is.
+    fn clear(&mut self, n: usize) {
+        self.triangle.clear();
+        self.triangle.resize(n, NO_TRIANGLE);
+        self.depth.clear();
+        self.depth.resize(n, f32::INFINITY);
+        self.weights.resize(n, [0.0; 2]);
+    }
 }
 
 const NO_TRIANGLE: u32 = u32::MAX;
 
-/// Rasterise the band's triangles (`list`) into rows `rows` of a `width`-sample screen:
-/// samples at pixel centres, GL's depth range (−1 ≤ z ≤ 1) and test (nearer wins, the first
-/// drawn on a tie), and a top-left rule so that a shared edge's samples are drawn once.
+/// Rasterise the band's triangles (`list`) into `hits` for rows `rows` of a `width`-sample
+/// screen: samples at pixel centres, GL's depth range (−1 ≤ z ≤ 1) and test (nearer wins, the
+/// first drawn on a tie), and a top-left rule so that a shared edge's samples are drawn once.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 fn rasterise(
     vertices: &[ScreenVertex],
     triangles: &[Triangle],
     list: &[u32],
     width: usize,
     rows: std::ops::Range<usize>,
-) -> Hits {
-    let n = width * rows.len();
-    let mut depth = vec![f32::INFINITY; n];
-    let mut hits = Hits { triangle: vec![NO_TRIANGLE; n], weights: vec![[0.0; 2]; n] };
+    hits: &mut Hits,
+) {
+    hits.clear(width * rows.len());
+    let depth = &mut hits.depth;
     for &t in list {
         let triangle = &triangles[t as usize];
         let [a, b, c] = triangle.vertices.map(|i| &vertices[i as usize]);
@@ -367,14 +400,17 @@ fn rasterise(
         let [(ax, ay), (bx, by), (cx, cy)] = [a, b, c].map(|v| (v.x as f64, v.y as f64));
         let area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
         let edges = [(b, c), (c, a), (a, b)].map(|(p, q)| Edge::new(p, q));
-        let x_lo = ceil(ax.min(bx).min(cx) - 0.5).max(0.0) as usize;
-        let x_hi = Real::floor(ax.max(bx).max(cx) - 0.5).min(width as f64 - 1.0);
-        let y_lo = ceil(ay.min(by).min(cy) - 0.5).max(rows.start as f64) as usize;
-        let y_hi = Real::floor(ay.max(by).max(cy) - 0.5).min(rows.end as f64 - 1.0);
-        if x_hi < x_lo as f64 || y_hi < y_lo as f64 {
+        let Some((x_lo, x_hi)) = samples_within(lesser(lesser(ax, bx), cx), greater(greater(ax, bx), cx), width) else {
+            continue;
+        };
+        let Some((y_lo, y_hi)) = samples_within(lesser(lesser(ay, by), cy), greater(greater(ay, by), cy), rows.end)
+        else {
+            continue;
+        };
+        let y_lo = y_lo.max(rows.start);
+        if y_lo > y_hi {
             continue;
         }
-        let (x_hi, y_hi) = (x_hi as usize, y_hi as usize);
         let inv_area = 1.0 / area;
         // The edge functions at the box's first sample, stepped along rows and columns (each
         // is linear in the sample's position).
@@ -387,9 +423,12 @@ fn rasterise(
                 let here = e;
                 e = std::array::from_fn(|k| e[k] + step_x[k]);
                 let e = here;
-                // (All three tested, without short cuts: on a triangle a few samples wide each
-                // would be a branch taken one way as often as the other.)
-                if !(edges[0].covers(e[0]) & edges[1].covers(e[1]) & edges[2].covers(e[2])) {
+                // Inside all three edges or on one; only a sample on an edge (rare) is given to
+                // the tie rule.
+                let nearest = lesser(lesser(e[0], e[1]), e[2]);
+                if nearest < 0.0
+                    || (nearest == 0.0 && !(edges[0].covers(e[0]) & edges[1].covers(e[1]) & edges[2].covers(e[2])))
+                {
                     continue;
                 }
                 let l = e.map(|e| (e * inv_area) as f32);
@@ -409,13 +448,28 @@ fn rasterise(
             }
         }
     }
-    hits
 }
 
-/// ⌈x⌉ without libm's call (the baseline x86-64 target has no rounding instruction).
+/// The samples `k` of `0..count` (centres at k + ½) that the finite span [`lo`, `hi`]
+/// reaches, first and last; None if it reaches none.
 #[inline(always)]
-fn ceil(x: f64) -> f64 {
-    -Real::floor(-x)
+fn samples_within(lo: f64, hi: f64, count: usize) -> Option<(usize, usize)> {
+    let n = count as f64;
+    // The first is ⌈lo − ½⌉, the last ⌊hi − ½⌋, each clamped first (into [0, count] and
+    // [−1, count − 1]), where `floor_to_i32` holds.
+    let first = -floor_to_i32(-lesser(greater(lo - 0.5, 0.0), n));
+    let last = floor_to_i32(greater(lesser(hi - 0.5, n - 1.0), -1.0));
+    (first <= last).then_some((first as usize, last as usize))
+}
+
+/// ⌊x⌋ for |x| < 2³⁰ (a side is at most MAX_SIDE · MAX_SAMPLES samples): 1.5·2⁵² added leaves
+/// the nearest integer in the mantissa's low bits, adjusted. (`as i32` adds saturation
+/// checks and `f64::floor` is a call on the baseline target, on every triangle.)
+#[inline(always)]
+fn floor_to_i32(x: f64) -> i32 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    let t = x + MAGIC;
+    t.to_bits() as i32 - ((t - MAGIC) > x) as i32
 }
 
 /// An edge function: positive on the triangle's side, with GL's top-left tie rule.
@@ -447,8 +501,6 @@ impl Edge {
     }
 }
 
-/// Each sample of a band shaded (linear RGBA): the matcap at the interpolated normal, or the
-/// background.
 /// What the shading reads besides a band's hits.
 struct Scene<'a> {
     vertices: &'a [ScreenVertex],
@@ -465,7 +517,7 @@ struct Scene<'a> {
 /// samples at a time (the last one padded with background) so that the per-sample arithmetic
 /// runs as vector code.
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-fn shade(hits: &Hits, scene: &Scene, out: &mut [f32]) {
+fn shade<O: Slot>(hits: &Hits, scene: &Scene, out: &mut [O]) {
     let background = scene.settings.background;
     for (chunk, out) in out.chunks_mut(4 * LANES).enumerate() {
         let at = chunk * LANES;
@@ -477,12 +529,42 @@ fn shade(hits: &Hits, scene: &Scene, out: &mut [f32]) {
         if triangle.iter().all(|&t| t == NO_TRIANGLE) {
             // (Most of a preview is background.)
             for pixel in out.chunks_exact_mut(4) {
-                pixel.copy_from_slice(&background);
+                put(pixel, &background);
             }
             continue;
         }
         let shaded = scene.chunk(&triangle, &weights);
-        out.copy_from_slice(shaded[..count].as_flattened());
+        put(out, shaded[..count].as_flattened());
+    }
+}
+
+/// A value of what shading and `resolve` write into: `f32`, or `MaybeUninit<f32>` in an
+/// image allocated but not yet written.
+pub(crate) trait Slot: Copy {
+    fn of(value: f32) -> Self;
+}
+
+impl Slot for f32 {
+    #[inline(always)]
+    fn of(value: f32) -> f32 {
+        value
+    }
+}
+
+impl Slot for MaybeUninit<f32> {
+    #[inline(always)]
+    fn of(value: f32) -> MaybeUninit<f32> {
+        MaybeUninit::new(value)
+    }
+}
+
+/// `values` written into `out`, of the same length (checked: the image's `set_len` relies on
+/// every value being written).
+#[inline(always)]
+fn put<O: Slot>(out: &mut [O], values: &[f32]) {
+    assert_eq!(out.len(), values.len());
+    for (slot, value) in out.iter_mut().zip(values) {
+        *slot = O::of(*value);
     }
 }
 
@@ -524,7 +606,11 @@ impl Scene<'_> {
             (u[i], v[i]) = matcap_uv(incident, n, self.settings.flip);
         }
         let diffuse = self.matcap.diffuse.sample_lanes(&u, &v);
-        let specular = self.matcap.specular.as_ref().map_or([[0.0; LANES]; 3], |s| s.sample_lanes(&u, &v));
+        // (Not `map_or`: its closure would be compiled outside this function's target features.)
+        let specular = match &self.matcap.specular {
+            Some(pass) => pass.sample_lanes(&u, &v),
+            None => [[0.0; LANES]; 3],
+        };
         std::array::from_fn(|i| {
             if triangle[i] == NO_TRIANGLE {
                 return self.settings.background;
@@ -589,7 +675,7 @@ pub(crate) fn matcap_uv(i: Vec3, n: Vec3, flip: bool) -> (f32, f32) {
 
 /// Average each `s`×`s` block of a band's samples (premultiplied, so that a pixel half over a
 /// transparent background is half as opaque) into its output rows `out`.
-pub(crate) fn resolve(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [f32]) {
+pub(crate) fn resolve<O: Slot>(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [O]) {
     let out_width = width / s;
     let weight = 1.0 / (s * s) as f32;
     for (p, pixel) in out.chunks_exact_mut(4).enumerate() {
@@ -603,16 +689,11 @@ pub(crate) fn resolve(samples: &[[f32; 4]], width: usize, s: usize, out: &mut [f
         }
         if sum[3] == 0.0 {
             // Only a fully transparent background: its colour, for straight alpha.
-            pixel.copy_from_slice(&samples[y * s * width + x * s]);
+            put(pixel, &samples[y * s * width + x * s]);
             continue;
         }
         let unpremultiply = 1.0 / sum[3];
-        pixel.copy_from_slice(&[
-            sum[0] * unpremultiply,
-            sum[1] * unpremultiply,
-            sum[2] * unpremultiply,
-            sum[3] * weight,
-        ]);
+        put(pixel, &[sum[0] * unpremultiply, sum[1] * unpremultiply, sum[2] * unpremultiply, sum[3] * weight]);
     }
 }
 
