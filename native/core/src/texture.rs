@@ -330,9 +330,28 @@ impl Texture {
     /// read straight after a lane's scalar writes stalls until they reach the cache.
     #[inline(always)]
     pub(crate) fn taps_lanes(&self, u: &Lanes, v: &Lanes, taps: &mut Taps) {
+        let at = self.tap_indices(u, v, taps);
+        for i in 0..LANES {
+            for (tap, at) in taps.texels.iter_mut().zip(&at) {
+                // SAFETY: `tap_indices` keeps each index under the texels' length.
+                let texel = unsafe { *self.texels.get_unchecked(at[i] as usize) };
+                (tap[0][i], tap[1][i], tap[2][i]) = (texel[0], texel[1], texel[2]);
+            }
+        }
+    }
+
+    /// The four taps' texel indices (top left, top right, bottom left, bottom right) per lane,
+    /// each under the texels' length, with the weights into `taps`.
+    #[inline(always)]
+    fn tap_indices(&self, u: &Lanes, v: &Lanes, taps: &mut Taps) -> [[i32; LANES]; 4] {
+        // The clamps below keep every index under w·h: checked once here to be within the
+        // texels, so that the reads need no check of their own (the checks were a twelfth of
+        // a sub-sample's instructions).
+        let fits = |n: usize| n <= self.texels.len() && n <= i32::MAX as usize;
+        assert!(self.width.checked_mul(self.height).is_some_and(fits), "a texture holds width·height texels");
         let (w, h) = (self.width as i32, self.height as i32);
-        let (mut x0, mut x1, mut row0, mut row1) = ([0i32; LANES], [0i32; LANES], [0i32; LANES], [0i32; LANES]);
-        let Taps { texels, tx, ty } = taps;
+        let mut at = [[0i32; LANES]; 4];
+        let Taps { tx, ty, .. } = taps;
         for i in 0..LANES {
             let fx = u[i] * w as f32 - 0.5;
             let fy = v[i] * h as f32 - 0.5;
@@ -347,19 +366,14 @@ impl Texture {
             } else {
                 xi
             };
-            let xi = xi.clamp(0, w - 1);
-            x0[i] = xi;
-            x1[i] = if xi + 1 == w { 0 } else { xi + 1 };
-            row0[i] = yi.clamp(0, h - 1) * w;
-            row1[i] = (yi + 1).clamp(0, h - 1) * w;
+            // x0 and x1 in [0, w − 1], the rows in [0, (h − 1)·w] (a zero side panics in
+            // `clamp`): every index under w·h.
+            let x0 = xi.clamp(0, w - 1);
+            let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
+            let (row0, row1) = (yi.clamp(0, h - 1) * w, (yi + 1).clamp(0, h - 1) * w);
+            [at[0][i], at[1][i], at[2][i], at[3][i]] = [row0 + x0, row0 + x1, row1 + x0, row1 + x1];
         }
-        for i in 0..LANES {
-            let at = [row0[i] + x0[i], row0[i] + x1[i], row1[i] + x0[i], row1[i] + x1[i]];
-            for (tap, at) in texels.iter_mut().zip(at) {
-                let texel = self.texels[at as usize];
-                (tap[0][i], tap[1][i], tap[2][i]) = (texel[0], texel[1], texel[2]);
-            }
-        }
+        at
     }
 }
 
@@ -382,13 +396,17 @@ impl Taps {
 }
 
 impl Texture {
-    /// The texel in column `x` (wrapping, as u does) and row `y` (clamped, as v is).
-    pub(crate) fn texel_at(&self, x: i32, y: i32) -> V3<f32> {
-        let w = self.width as i32;
-        let x = wrap_column(x as i64, w as i64) as usize;
+    /// Row `y`'s texels, the row clamped as v is.
+    #[inline(always)]
+    pub(crate) fn row(&self, y: i32) -> &[[f32; 3]] {
         let y = y.clamp(0, self.height as i32 - 1) as usize;
-        let t = self.texels[y * self.width + x];
-        V3::new(t[0], t[1], t[2])
+        &self.texels[y * self.width..(y + 1) * self.width]
+    }
+
+    /// Column `x` wrapped as u wraps.
+    #[inline(always)]
+    pub(crate) fn column(&self, x: i32) -> usize {
+        wrap_column(x as i64, self.width as i64) as usize
     }
 }
 
@@ -457,20 +475,24 @@ impl Texture {
             // which refined smooth gradients for nothing).
             let level =
                 ((64 - (extent as u64 - 1).leading_zeros()) as usize).saturating_sub(2).min(pyramid.levels.len());
-            for y in (rows.0 >> level)..=(rows.1 >> level) {
-                for x in (a >> level)..=(b >> level) {
-                    let (y, x) = (y as usize, x as usize);
-                    let (lo, hi) = match level {
-                        0 => {
-                            let t = self.texels[y * self.width + x];
-                            (V3::new(t[0], t[1], t[2]), V3::new(t[0], t[1], t[2]))
-                        }
-                        _ => {
-                            let (width, _, lo, hi) = &pyramid.levels[level - 1];
-                            (lo[y * width + x], hi[y * width + x])
-                        }
-                    };
-                    out = (out.0.min(lo), out.1.max(hi));
+            // (Each row's cells as a slice: a box is a few cells, and per-cell indexing and
+            // inclusive ranges were most of a lookup's cost.)
+            let (a, b) = (a as usize >> level, b as usize >> level);
+            let rows = (rows.0 as usize >> level)..(rows.1 as usize >> level) + 1;
+            if level == 0 {
+                for y in rows {
+                    for t in &self.texels[y * self.width..][a..b + 1] {
+                        let t = V3::new(t[0], t[1], t[2]);
+                        out = (out.0.min(t), out.1.max(t));
+                    }
+                }
+            } else {
+                let (width, _, lo, hi) = &pyramid.levels[level - 1];
+                for y in rows {
+                    let (lo, hi) = (&lo[y * width..][a..b + 1], &hi[y * width..][a..b + 1]);
+                    for (lo, hi) in lo.iter().zip(hi) {
+                        out = (out.0.min(*lo), out.1.max(*hi));
+                    }
                 }
             }
         }

@@ -463,6 +463,11 @@ impl<'a> Criterion<'a> {
             return None;
         }
         let (t_lo, t_hi) = texture.range((cols.0, cols.1 + 1), (rows.0, rows.1 + 1));
+        if t_lo == t_hi {
+            // One colour under the whole footprint (most of a painted or checker texture): no
+            // spread, as below, without its look-ups.
+            return None;
+        }
         let (shade, specular) = (centre.light(at), centre.specular(at));
         let lo = t_lo.hadamard(shade) + specular;
         let hi = t_hi.hadamard(shade) + specular;
@@ -528,17 +533,24 @@ fn texel_bends(texture: &Texture, cols: (i32, i32), rows: (i32, i32)) -> (V3<f32
         let d = a - b.scale(2.0) + c;
         V3::new(d.x.abs(), d.y.abs(), d.z.abs())
     };
+    let texel = |t: [f32; 3]| V3::new(t[0], t[1], t[2]);
     let (mut along_x, mut along_y) = (V3::splat(0.0f32), V3::splat(0.0f32));
-    for k in cols.0 + 1..=cols.1 {
-        for r in rows.0..=rows.1 + 1 {
-            let t = |c| texture.texel_at(c, r);
-            along_x = along_x.max(bend(t(k - 1), t(k), t(k + 1)));
+    // Each line's columns wrapped and rows clamped once, not per texel. (The clamped rows of
+    // a run are the run between its ends' clamps, each once: the largest is the same.)
+    let height = texture.height as i32;
+    let (first, last) = (rows.0.clamp(0, height - 1), (rows.1 + 1).clamp(0, height - 1));
+    for k in cols.0 + 1..cols.1 + 1 {
+        let [a, b, c] = [k - 1, k, k + 1].map(|x| texture.column(x));
+        for y in first..last + 1 {
+            let row = texture.row(y);
+            along_x = along_x.max(bend(texel(row[a]), texel(row[b]), texel(row[c])));
         }
     }
-    for k in rows.0 + 1..=rows.1 {
-        for c in cols.0..=cols.1 + 1 {
-            let t = |r| texture.texel_at(c, r);
-            along_y = along_y.max(bend(t(k - 1), t(k), t(k + 1)));
+    for k in rows.0 + 1..rows.1 + 1 {
+        let [a, b, c] = [k - 1, k, k + 1].map(|y| texture.row(y));
+        for x in cols.0..cols.1 + 2 {
+            let x = texture.column(x);
+            along_y = along_y.max(bend(texel(a[x]), texel(b[x]), texel(c[x])));
         }
     }
     (along_x, along_y)
