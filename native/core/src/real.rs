@@ -203,6 +203,14 @@ pub struct V3<T> {
     pub z: T,
 }
 
+/// A texel or colour's three channels.
+impl<T: Real> From<[T; 3]> for V3<T> {
+    #[inline(always)]
+    fn from([x, y, z]: [T; 3]) -> Self {
+        V3::new(x, y, z)
+    }
+}
+
 impl<T: Real> V3<T> {
     #[inline(always)]
     pub fn new(x: T, y: T, z: T) -> Self {

@@ -425,7 +425,6 @@ type Level = (usize, usize, Vec<V3<f32>>, Vec<V3<f32>>);
 
 impl MinMaxPyramid {
     fn new(texture: &Texture) -> Self {
-        let texel = |t: &[f32; 3]| V3::new(t[0], t[1], t[2]);
         let mut levels: Vec<Level> = Vec::new();
         let (mut width, mut height) = (texture.width, texture.height);
         while width > 1 || height > 1 {
@@ -436,7 +435,7 @@ impl MinMaxPyramid {
                 for x in 0..width {
                     let to = (y / 2) * w + x / 2;
                     let (below_lo, below_hi) = match levels.last() {
-                        None => (texel(&texture.texels[y * width + x]), texel(&texture.texels[y * width + x])),
+                        None => (V3::from(texture.texels[y * width + x]), V3::from(texture.texels[y * width + x])),
                         Some((_, _, l, h)) => (l[y * width + x], h[y * width + x]),
                     };
                     lo[to] = lo[to].min(below_lo);
@@ -481,9 +480,8 @@ impl Texture {
             let rows = (rows.0 as usize >> level)..(rows.1 as usize >> level) + 1;
             if level == 0 {
                 for y in rows {
-                    for t in &self.texels[y * self.width..][a..b + 1] {
-                        let t = V3::new(t[0], t[1], t[2]);
-                        out = (out.0.min(t), out.1.max(t));
+                    for &t in &self.texels[y * self.width..][a..b + 1] {
+                        out = (out.0.min(V3::from(t)), out.1.max(V3::from(t)));
                     }
                 }
             } else {

@@ -533,7 +533,6 @@ fn texel_bends(texture: &Texture, cols: (i32, i32), rows: (i32, i32)) -> (V3<f32
         let d = a - b.scale(2.0) + c;
         V3::new(d.x.abs(), d.y.abs(), d.z.abs())
     };
-    let texel = |t: [f32; 3]| V3::new(t[0], t[1], t[2]);
     let (mut along_x, mut along_y) = (V3::splat(0.0f32), V3::splat(0.0f32));
     // Each line's columns wrapped and rows clamped once, not per texel. (The clamped rows of
     // a run are the run between its ends' clamps, each once: the largest is the same.)
@@ -543,14 +542,14 @@ fn texel_bends(texture: &Texture, cols: (i32, i32), rows: (i32, i32)) -> (V3<f32
         let [a, b, c] = [k - 1, k, k + 1].map(|x| texture.column(x));
         for y in first..last + 1 {
             let row = texture.row(y);
-            along_x = along_x.max(bend(texel(row[a]), texel(row[b]), texel(row[c])));
+            along_x = along_x.max(bend(V3::from(row[a]), V3::from(row[b]), V3::from(row[c])));
         }
     }
     for k in rows.0 + 1..rows.1 + 1 {
         let [a, b, c] = [k - 1, k, k + 1].map(|y| texture.row(y));
         for x in cols.0..cols.1 + 2 {
             let x = texture.column(x);
-            along_y = along_y.max(bend(texel(a[x]), texel(b[x]), texel(c[x])));
+            along_y = along_y.max(bend(V3::from(a[x]), V3::from(b[x]), V3::from(c[x])));
         }
     }
     (along_x, along_y)
