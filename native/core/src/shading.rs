@@ -206,7 +206,7 @@ impl Lighting<f32> {
     /// `normals`: N·L's range over them, widened by `pad` times itself (to the pixel's whole
     /// extent), holds 0.
     #[inline(always)]
-    pub(crate) fn terminators_near(&self, normals: &[Lanes3], pad: f32) -> [bool; LANES] {
+    pub(crate) fn terminators_near(&self, normals: &[[&Lanes; 3]], pad: f32) -> [bool; LANES] {
         let mut near = [false; LANES];
         for light in &self.lights {
             let (lo, hi) = match light.source {
@@ -224,7 +224,7 @@ impl Lighting<f32> {
 
 /// Per lane, the least and greatest N·L over `normals`, L being `towards(N)`.
 #[inline(always)]
-fn n_dot_l_range(normals: &[Lanes3], towards: impl Fn(V3<f32>) -> V3<f32>) -> (Lanes, Lanes) {
+fn n_dot_l_range(normals: &[[&Lanes; 3]], towards: impl Fn(V3<f32>) -> V3<f32>) -> (Lanes, Lanes) {
     let (mut lo, mut hi) = ([f32::MAX; LANES], [f32::MIN; LANES]);
     for n in normals {
         for i in 0..LANES {
@@ -248,6 +248,7 @@ impl PreparedLight<f32> {
         specular: &mut Lanes3,
     ) {
         let eps = DEGENERATE as f32;
+        let (mut n_dot_h, mut highlight) = ([0.0; LANES], [false; LANES]);
         for i in 0..LANES {
             let normal = V3::new(n[0][i], n[1][i], n[2][i]);
             let l = towards(normal);
@@ -255,19 +256,22 @@ impl PreparedLight<f32> {
             let lit = n_dot_l > 0.0;
             let h = V3::new(l.x, l.y, l.z + 1.0);
             let h_len = h.length();
-            let n_dot_h = (normal.dot(h) / h_len.max(eps)).max(0.0);
-            let highlight = lit & (h_len >= eps) & (n_dot_h >= self.n_dot_h_cutoff);
+            n_dot_h[i] = (normal.dot(h) / h_len.max(eps)).max(0.0);
+            highlight[i] = lit & (h_len >= eps) & (n_dot_h[i] >= self.n_dot_h_cutoff);
             let d = if lit { n_dot_l } else { 0.0 };
-            let p = if highlight { pow_unit(n_dot_h, shininess) } else { 0.0 };
-            for (c, (light_d, light_s)) in [
-                (self.diffuse.x, self.specular.x),
-                (self.diffuse.y, self.specular.y),
-                (self.diffuse.z, self.specular.z),
-            ]
-            .into_iter()
-            .enumerate()
-            {
+            for (c, light_d) in [self.diffuse.x, self.diffuse.y, self.diffuse.z].into_iter().enumerate() {
                 diffuse[c][i] += light_d * d;
+            }
+        }
+        // A highlight covers a small part of the disk (N·H above the cutoff): most chunks
+        // have no lane in it, and their `pow_unit`, most of a light's cost, would add only
+        // zeros (a specular sum is never −0, so adding +0 changes no bit).
+        if !highlight.iter().fold(false, |any, &h| any | h) {
+            return;
+        }
+        for i in 0..LANES {
+            let p = if highlight[i] { pow_unit(n_dot_h[i], shininess) } else { 0.0 };
+            for (c, light_s) in [self.specular.x, self.specular.y, self.specular.z].into_iter().enumerate() {
                 specular[c][i] += light_s * p;
             }
         }

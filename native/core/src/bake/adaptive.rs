@@ -22,7 +22,7 @@ use std::ops::Range;
 
 use multiversion::multiversion;
 
-use super::lanes::{RowScratch, SubSampleRow};
+use super::lanes::{Keep, RowScratch, SubSampleRow};
 use super::{par_rows, Setup};
 use crate::colour::SrgbEncoder;
 use crate::geometry::{equirect_uv, Rotation, BLENDER_MATCAP_SCALE};
@@ -112,7 +112,7 @@ impl Setup<'_, f32> {
         // A pixel's corners are at its column and the next: one more than the columns.
         let (start, end) = if start > end { (0, 0) } else { (start, end + 1) };
         line.samples.place(start as u32..end as u32, &[0.0]);
-        self.evaluate(y as f32, &mut line.samples);
+        self.evaluate(y as f32, &mut line.samples, Keep::Inputs);
         // Room for a whole chunk read one corner to the right.
         line.samples.pad(LANES);
         (line.y, line.start) = (Some(y), start);
@@ -129,7 +129,7 @@ impl Setup<'_, f32> {
             let beyond = (0..read.start).chain(read.end..self.size).map(|c| c as u32);
             let unread = &mut work.unread;
             unread.place(beyond.clone(), &[0.5]);
-            self.evaluate(r as f32 + 0.5, unread);
+            self.evaluate(r as f32 + 0.5, unread, Keep::Passes);
             for (at, c) in beyond.enumerate() {
                 let c = c as usize;
                 for axis in 0..3 {
@@ -150,7 +150,7 @@ impl Setup<'_, f32> {
             self.corner_line(&criterion, r + 1, below);
             let centres = &mut work.centres;
             centres.place(read.start as u32..read.end as u32, &[0.5]);
-            self.evaluate(r as f32 + 0.5, centres);
+            self.evaluate(r as f32 + 0.5, centres, Keep::Inputs);
             let lines = FirstLines {
                 top: (&above.samples, read.start - above.start),
                 bottom: (&below.samples, read.start - below.start),
@@ -211,11 +211,13 @@ fn first_pass(
     let samples = lines.of(0);
     for chunk in 0..size.div_ceil(LANES) {
         let at = chunk * LANES;
-        let lanes = |k: usize, values: fn(&SubSampleRow, usize) -> &[f32], axis: usize| -> Lanes {
+        // The chunk's lanes of one sample's values, read in place (copies of them were a
+        // twelfth of a textured bake's instructions).
+        let lanes = |k: usize, values: fn(&SubSampleRow, usize) -> &[f32], axis: usize| -> &Lanes {
             let (line, offset) = samples[k];
             values(line, axis)[offset + at..offset + at + LANES].try_into().expect("a whole chunk")
         };
-        let normals: [Lanes3; 5] =
+        let normals: [[&Lanes; 3]; 5] =
             std::array::from_fn(|k| std::array::from_fn(|axis| lanes(k, |l, a| &l.normal[a], axis)));
         let (mut lit, mut specular): (Lanes3, Lanes3) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3]);
         let mut curvature = [0.0f32; LANES];
@@ -257,7 +259,7 @@ fn first_pass(
             }
         }
         if let Some(texture) = criterion.texture {
-            let uv: [[Lanes; 5]; 2] =
+            let uv: [[&Lanes; 5]; 2] =
                 std::array::from_fn(|axis| std::array::from_fn(|k| lanes(k, |l, a| &l.uv[a], axis)));
             footprints.extend(criterion.footprints(texture, (first.0 + at, first.1), &uv).into_iter().take(size - at));
         }
@@ -371,9 +373,9 @@ impl<'a> Criterion<'a> {
     // (Lane loops index several arrays at once.)
     #[allow(clippy::needless_range_loop)]
     #[inline(always)]
-    fn footprints(&self, texture: &Texture, first: (usize, usize), uv: &[[Lanes; 5]; 2]) -> [(Footprint, f32); LANES] {
+    fn footprints(&self, texture: &Texture, first: (usize, usize), uv: &[[&Lanes; 5]; 2]) -> [(Footprint, f32); LANES] {
         let [u, v] = uv;
-        let (mut last_u, mut last_v) = (u[4], v[4]);
+        let (mut last_u, mut last_v) = (*u[4], *v[4]);
         let mut to_rim_px = [0.0f32; LANES];
         for i in 0..LANES {
             let (mx, my) = self.m(first.0 + i, first.1);

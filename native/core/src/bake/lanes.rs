@@ -36,7 +36,11 @@ impl SubSampleRow {
     /// first offset's for every column, then the next's.
     pub fn place(&mut self, columns: impl Iterator<Item = u32> + Clone, offsets: &[f32]) {
         self.x.clear();
-        self.x.extend(offsets.iter().flat_map(|o| columns.clone().map(move |c| c as f32 + o)));
+        // One `extend` per offset, not one over a `flat_map`: of a column iterator of known
+        // length (a range or a slice's), each is a vector loop.
+        for o in offsets {
+            self.x.extend(columns.clone().map(|c| c as f32 + o));
+        }
         let padded = self.x.len().div_ceil(LANES) * LANES;
         self.x.resize(padded, 0.0);
         let outputs = self.normal.iter_mut().chain(&mut self.uv).chain(&mut self.light);
@@ -75,10 +79,19 @@ pub(crate) struct RowScratch {
     sums: [Vec<f32>; 6],
 }
 
+/// What `Setup::evaluate` leaves in a row besides the two passes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Keep {
+    /// The passes only: all a pixel's mean reads.
+    Passes,
+    /// The normal, texture coordinate and light too, which the adaptive criterion reads.
+    Inputs,
+}
+
 impl Setup<'_, f32> {
     /// Every sub-sample of `row`, at height `y` (pixels from the top).
-    pub(crate) fn evaluate(&self, y: f32, row: &mut SubSampleRow) {
-        evaluate_row(self, y, row)
+    pub(crate) fn evaluate(&self, y: f32, row: &mut SubSampleRow, keep: Keep) {
+        evaluate_row(self, y, row, keep)
     }
 
     /// `scalar_pixels` on the fast path: pixels `cols` of row `r`, each the mean of `k`×`k`
@@ -105,7 +118,7 @@ impl Setup<'_, f32> {
         // Each sub-sample position summed over the sub-sample rows (vector adds), then each
         // pixel's k positions once at the end.
         for dy in &offsets {
-            self.evaluate(r as f32 + dy, row);
+            self.evaluate(r as f32 + dy, row, Keep::Passes);
             add_passes(sums, row, n);
         }
         pixel_means(sums, k, inv_k * inv_k, diffuse, specular);
@@ -149,7 +162,7 @@ fn pixel_means(sums: &mut [Vec<f32>; 6], k: usize, w: f32, diffuse: &mut [f32], 
 }
 
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
-fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
+fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow, keep: Keep) {
     let size = setup.size as f32;
     let mut taps = Taps::default();
     for chunk in 0..row.x.len() / LANES {
@@ -167,8 +180,10 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
                 let sphere = setup.rotation.apply_transpose(V3::new(n[0][i], n[1][i], n[2][i]));
                 (u[i], v[i]) = equirect_uv(sphere);
             }
-            row.uv[0][at.clone()].copy_from_slice(&u);
-            row.uv[1][at.clone()].copy_from_slice(&v);
+            if keep == Keep::Inputs {
+                row.uv[0][at.clone()].copy_from_slice(&u);
+                row.uv[1][at.clone()].copy_from_slice(&v);
+            }
             texture.taps_lanes(&u, &v, &mut taps)
         });
         let (light, specular) = setup.lighting.shade_lanes(&n);
@@ -186,8 +201,10 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow) {
             }
         };
         for c in 0..3 {
-            row.normal[c][at.clone()].copy_from_slice(&n[c]);
-            row.light[c][at.clone()].copy_from_slice(&light[c]);
+            if keep == Keep::Inputs {
+                row.normal[c][at.clone()].copy_from_slice(&n[c]);
+                row.light[c][at.clone()].copy_from_slice(&light[c]);
+            }
             row.lit[c][at.clone()].copy_from_slice(&lit[c]);
             row.specular[c][at.clone()].copy_from_slice(&specular[c]);
         }
