@@ -79,6 +79,10 @@ impl<'py> ToJson<'py> {
     /// Mapping or Sequence) after: a recipe of 100,000 shapes converts at memory speed.
     fn value(&mut self, obj: &Bound<'py, PyAny>, at: &At<'_>) -> PyResult<Value> {
         let py = obj.py();
+        // A painting's values are mostly floats in lists: those by exact type first.
+        if let Ok(float) = obj.cast_exact::<PyFloat>() {
+            return self.number(float.value(), at);
+        }
         if obj.is_none() {
             return Ok(Value::Null);
         }
@@ -186,6 +190,13 @@ impl<'py> ToJson<'py> {
 
     fn array(&mut self, sequence: &Bound<'py, PyAny>, at: &At<'_>) -> PyResult<Value> {
         let mut items = Vec::with_capacity(sequence.len().unwrap_or_default());
+        // A list read by index, not through Python's iterator protocol.
+        if let Ok(list) = sequence.cast_exact::<PyList>() {
+            for (i, item) in list.iter().enumerate() {
+                items.push(self.value(&item, &at.index(i))?);
+            }
+            return Ok(Value::Array(items));
+        }
         for (i, item) in sequence.try_iter()?.enumerate() {
             items.push(self.value(&item?, &at.index(i))?);
         }

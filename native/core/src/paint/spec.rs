@@ -49,82 +49,133 @@ pub enum Interpolation {
 /// One shape. Positions are canvas pixels from the top-left corner (pixel centres at +0.5);
 /// colours are linear RGB; `opacity` scales the shape's alpha.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "type", rename_all = "snake_case", try_from = "ShapeFields")]
 pub enum Shape {
     /// A dot `size` pixels across: a disc (`round`) or an axis-aligned square.
-    Point {
-        position: [f64; 2],
-        #[serde(default = "default_point_size")]
-        size: f64,
-        #[serde(default = "white")]
-        color: [f64; 3],
-        #[serde(default = "yes")]
-        round: bool,
-        #[serde(default = "one")]
-        opacity: f64,
-    },
+    Point { position: [f64; 2], size: f64, color: [f64; 3], round: bool, opacity: f64 },
     /// A triangle whose vertex colours are interpolated across it (Gouraud).
-    Triangle {
-        points: [[f64; 2]; 3],
-        #[serde(default = "white3")]
-        colors: [[f64; 3]; 3],
-        #[serde(default = "one")]
-        opacity: f64,
-    },
+    Triangle { points: [[f64; 2]; 3], colors: [[f64; 3]; 3], opacity: f64 },
     /// A disc whose colour goes from `color` at the centre to `edge_color` at the radius.
     Circle {
         center: [f64; 2],
-        #[serde(default = "default_radius")]
         radius: f64,
-        #[serde(default = "white")]
         color: [f64; 3],
         /// Defaults to `color`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(skip_serializing_if = "Option::is_none")]
         edge_color: Option<[f64; 3]>,
-        #[serde(default)]
         softness: f64,
-        #[serde(default = "one")]
         opacity: f64,
     },
     /// A true spherical cap: round on the sphere, wherever it is, poles included.
     SphereCircle {
-        #[serde(default)]
         longitude: f64,
-        #[serde(default)]
         latitude: f64,
-        #[serde(default = "default_angular_radius")]
         angular_radius: f64,
-        #[serde(default = "white")]
         color: [f64; 3],
-        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[serde(skip_serializing_if = "Option::is_none")]
         edge_color: Option<[f64; 3]>,
-        #[serde(default)]
         softness: f64,
-        #[serde(default = "one")]
         opacity: f64,
     },
 }
 
-fn default_point_size() -> f64 {
-    8.0
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ShapeType {
+    Point,
+    Triangle,
+    Circle,
+    SphereCircle,
 }
-fn default_radius() -> f64 {
-    40.0
+
+/// A shape as read: every kind's fields, each optional. serde reads a shape into this field
+/// by field as they come; its derive for a `type`-tagged enum would first copy the whole
+/// object into a buffer of its own, which was a seventh of parsing a painting.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShapeFields {
+    #[serde(rename = "type")]
+    kind: ShapeType,
+    position: Option<[f64; 2]>,
+    size: Option<f64>,
+    color: Option<[f64; 3]>,
+    round: Option<bool>,
+    opacity: Option<f64>,
+    points: Option<[[f64; 2]; 3]>,
+    colors: Option<[[f64; 3]; 3]>,
+    center: Option<[f64; 2]>,
+    radius: Option<f64>,
+    edge_color: Option<[f64; 3]>,
+    softness: Option<f64>,
+    longitude: Option<f64>,
+    latitude: Option<f64>,
+    angular_radius: Option<f64>,
 }
-fn default_angular_radius() -> f64 {
-    10.0
-}
-fn white() -> [f64; 3] {
-    [1.0; 3]
-}
-fn white3() -> [[f64; 3]; 3] {
-    [[1.0; 3]; 3]
-}
-fn one() -> f64 {
-    1.0
-}
-fn yes() -> bool {
-    true
+
+impl TryFrom<ShapeFields> for Shape {
+    type Error = String;
+
+    /// The shape `f.kind` names, its fields' defaults filled in; a field of another kind or a
+    /// missing required one is an error (the schema refuses both first, in the user's words).
+    fn try_from(f: ShapeFields) -> std::result::Result<Shape, String> {
+        let given = [
+            ("position", f.position.is_some()),
+            ("size", f.size.is_some()),
+            ("round", f.round.is_some()),
+            ("points", f.points.is_some()),
+            ("colors", f.colors.is_some()),
+            ("center", f.center.is_some()),
+            ("radius", f.radius.is_some()),
+            ("edge_color", f.edge_color.is_some()),
+            ("softness", f.softness.is_some()),
+            ("longitude", f.longitude.is_some()),
+            ("latitude", f.latitude.is_some()),
+            ("angular_radius", f.angular_radius.is_some()),
+            ("color", f.color.is_some()),
+        ];
+        let own: &[&str] = match f.kind {
+            ShapeType::Point => &["position", "size", "color", "round"],
+            ShapeType::Triangle => &["points", "colors"],
+            ShapeType::Circle => &["center", "radius", "color", "edge_color", "softness"],
+            ShapeType::SphereCircle => &["longitude", "latitude", "angular_radius", "color", "edge_color", "softness"],
+        };
+        if let Some((name, _)) = given.iter().find(|(name, set)| *set && !own.contains(name)) {
+            return Err(format!("unknown field `{name}` for a {:?}", f.kind));
+        }
+        let missing = |name: &str| format!("missing field `{name}` for a {:?}", f.kind);
+        let (color, opacity, softness) = (f.color.unwrap_or([1.0; 3]), f.opacity.unwrap_or(1.0), f.softness);
+        Ok(match f.kind {
+            ShapeType::Point => Shape::Point {
+                position: f.position.ok_or_else(|| missing("position"))?,
+                size: f.size.unwrap_or(8.0),
+                color,
+                round: f.round.unwrap_or(true),
+                opacity,
+            },
+            ShapeType::Triangle => Shape::Triangle {
+                points: f.points.ok_or_else(|| missing("points"))?,
+                colors: f.colors.unwrap_or([[1.0; 3]; 3]),
+                opacity,
+            },
+            ShapeType::Circle => Shape::Circle {
+                center: f.center.ok_or_else(|| missing("center"))?,
+                radius: f.radius.unwrap_or(40.0),
+                color,
+                edge_color: f.edge_color,
+                softness: softness.unwrap_or(0.0),
+                opacity,
+            },
+            ShapeType::SphereCircle => Shape::SphereCircle {
+                longitude: f.longitude.unwrap_or(0.0),
+                latitude: f.latitude.unwrap_or(0.0),
+                angular_radius: f.angular_radius.unwrap_or(10.0),
+                color,
+                edge_color: f.edge_color,
+                softness: softness.unwrap_or(0.0),
+                opacity,
+            },
+        })
+    }
 }
 
 impl PaintSpec {
@@ -212,5 +263,52 @@ impl Shape {
                 unit("opacity", *opacity)
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn a_shape_gets_its_kinds_defaults_and_only_its_kinds_fields() {
+        let read = |v: serde_json::Value| serde_json::from_value::<Shape>(v);
+        let point = Shape::Point { position: [1.0, 2.0], size: 8.0, color: [1.0; 3], round: true, opacity: 1.0 };
+        assert_eq!(read(json!({"position": [1, 2], "type": "point"})).unwrap(), point);
+        let cap = read(json!({"type": "sphere_circle"})).unwrap();
+        assert_eq!(
+            cap,
+            Shape::SphereCircle {
+                longitude: 0.0,
+                latitude: 0.0,
+                angular_radius: 10.0,
+                color: [1.0; 3],
+                edge_color: None,
+                softness: 0.0,
+                opacity: 1.0
+            }
+        );
+        let circle =
+            read(json!({"type": "circle", "center": [3, 4], "edge_color": [0, 0, 1], "opacity": 0.5})).unwrap();
+        assert_eq!(
+            circle,
+            Shape::Circle {
+                center: [3.0, 4.0],
+                radius: 40.0,
+                color: [1.0; 3],
+                edge_color: Some([0.0, 0.0, 1.0]),
+                softness: 0.0,
+                opacity: 0.5
+            }
+        );
+        for shape in [point, cap, circle] {
+            assert_eq!(read(serde_json::to_value(&shape).unwrap()).unwrap(), shape, "{shape:?} read back");
+        }
+        let e = read(json!({"type": "point", "position": [0, 0], "radius": 3})).unwrap_err().to_string();
+        assert!(e.contains("unknown field `radius`"), "{e}");
+        assert!(read(json!({"type": "triangle"})).unwrap_err().to_string().contains("missing field `points`"));
+        assert!(read(json!({"type": "square"})).is_err());
+        assert!(read(json!({"type": "circle", "center": [0, 0], "zz": 1})).is_err());
     }
 }
