@@ -143,7 +143,9 @@ impl TryFrom<ShapeFields> for Shape {
             return Err(format!("unknown field `{name}` for a {:?}", f.kind));
         }
         let missing = |name: &str| format!("missing field `{name}` for a {:?}", f.kind);
-        let (color, opacity, softness) = (f.color.unwrap_or([1.0; 3]), f.opacity.unwrap_or(1.0), f.softness);
+        // The defaults the kinds share.
+        let (color, opacity, softness) =
+            (f.color.unwrap_or([1.0; 3]), f.opacity.unwrap_or(1.0), f.softness.unwrap_or(0.0));
         Ok(match f.kind {
             ShapeType::Point => Shape::Point {
                 position: f.position.ok_or_else(|| missing("position"))?,
@@ -162,7 +164,7 @@ impl TryFrom<ShapeFields> for Shape {
                 radius: f.radius.unwrap_or(40.0),
                 color,
                 edge_color: f.edge_color,
-                softness: softness.unwrap_or(0.0),
+                softness,
                 opacity,
             },
             ShapeType::SphereCircle => Shape::SphereCircle {
@@ -171,7 +173,7 @@ impl TryFrom<ShapeFields> for Shape {
                 angular_radius: f.angular_radius.unwrap_or(10.0),
                 color,
                 edge_color: f.edge_color,
-                softness: softness.unwrap_or(0.0),
+                softness,
                 opacity,
             },
         })
