@@ -59,7 +59,12 @@ pub(crate) fn adapters() -> Vec<Adapter> {
 
 /// The device for `backend` (`Auto` or `Gpu`), opened at the first call.
 pub(crate) fn device(backend: Backend) -> Opened {
-    let slot = &DEVICES[usize::from(backend == Backend::Gpu)];
+    device_in(&DEVICES[usize::from(backend == Backend::Gpu)], backend)
+}
+
+/// The device `slot` holds for `backend`: opened where it holds none, and again where the one
+/// it held was lost.
+pub(super) fn device_in(slot: &Mutex<Option<Opened>>, backend: Backend) -> Opened {
     let mut held = slot.lock().unwrap_or_else(PoisonError::into_inner);
     if let Some(Ok(Some(gpu))) = &*held {
         if gpu.lost.load(Ordering::Acquire) {

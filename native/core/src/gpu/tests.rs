@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use super::bake::{bake_in_bands, band_rows, over_limits};
-use super::device::{device, Gpu};
+use super::device::{device, device_in, Gpu};
 use super::*;
 use crate::backend::{bake_on, MadeBy};
 use crate::bake::bake_with_texture;
@@ -132,6 +132,27 @@ fn the_choice_of_backend_is_honoured_and_reported() {
         Some(_) => assert!(matches!(made_by, MadeBy::Gpu(ref a) if a.is_hardware()), "{made_by}"),
     }
     assert!(adapters().contains(&gpu.adapter), "the adapter in use is listed");
+}
+
+/// A lost device (a driver reset or a removed GPU; here one destroyed) fails the job it was
+/// given with a message, neither a panic nor a hang, and the next call gets a new device whose
+/// bake is the same as the shared device's.
+#[test]
+fn a_lost_device_is_replaced_at_the_next_call() {
+    let Some(shared) = gpu() else { return };
+    // A slot of its own: the shared device goes on serving the other tests.
+    let slot = std::sync::Mutex::new(None);
+    let first = device_in(&slot, Backend::Gpu).unwrap().expect("an adapter");
+    assert!(Arc::ptr_eq(&first, &device_in(&slot, Backend::Gpu).unwrap().unwrap()), "kept while it works");
+    let recipe = Recipe { size: 32, samples: Samples::Fixed(2), ..recipes::three_lights() };
+    first.device.destroy();
+    let failed = bake::bake(&first, &recipe, None, 2).expect_err("a bake on a lost device fails");
+    eprintln!("on the lost device: {failed}");
+    // (A destroyed device is lost once its queue is empty, the WebGPU rule, seen at a poll.)
+    let _ = first.device.poll(wgpu::PollType::Poll);
+    let second = device_in(&slot, Backend::Gpu).unwrap().expect("an adapter");
+    assert!(!Arc::ptr_eq(&first, &second), "the lost device was replaced");
+    assert_eq!(the_gpu_bake(&second, &recipe, None), the_gpu_bake(&shared, &recipe, None));
 }
 
 /// Jobs over the adapter's buffers are refused with the reason (which `Auto` bakes on the CPU
