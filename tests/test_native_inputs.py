@@ -3,8 +3,11 @@ crash, no silent misreading, an error that names the field."""
 
 import collections
 import errno
+import json
 import os
 import pathlib
+import random
+import re
 import threading
 import types
 
@@ -107,6 +110,89 @@ def test_a_painting_given_as_an_array_is_refused():
         matcap_native.paint({"shapes": [["point", [5, 5]]]})
     with pytest.raises(ValueError, match="^painting: must be an object"):
         matcap_native.paint("[8, 4]")
+
+
+def plain_painting(rng: random.Random) -> dict:
+    """A legal painting of plain values in every form they may take: ints and floats for
+    numbers, lists and tuples, fields left out for their defaults, a null edge colour."""
+    number = lambda lo, hi: rng.choice([float, int])(rng.uniform(lo, hi))  # noqa: E731
+    seq = lambda *values: rng.choice([list, tuple])(values)  # noqa: E731
+    colour = lambda: seq(*(number(0, 1) for _ in range(3)))  # noqa: E731
+    point = lambda: seq(number(-20, 84), number(-20, 52))  # noqa: E731
+    optional = lambda shape, **fields: shape.update({k: v for k, v in fields.items() if rng.random() < 0.7})  # noqa: E731
+    shapes = []
+    for _ in range(rng.randrange(12)):
+        kind = rng.choice(["point", "triangle", "circle", "sphere_circle"])
+        shape = {"type": kind}
+        if kind == "point":
+            shape["position"] = point()
+            optional(shape, size=number(0, 20), color=colour(), round=rng.random() < 0.5, opacity=number(0, 1))
+        elif kind == "triangle":
+            shape["points"] = seq(point(), point(), point())
+            optional(shape, colors=seq(colour(), colour(), colour()), opacity=number(0, 1))
+        elif kind == "circle":
+            shape["center"] = point()
+            optional(shape, radius=number(0, 40), color=colour(), edge_color=rng.choice([colour(), None]),
+                     softness=number(0, 1), opacity=number(0, 1))
+        else:
+            optional(shape, longitude=number(-400, 400), latitude=number(-90, 90), angular_radius=number(0, 90),
+                     color=colour(), edge_color=colour(), softness=number(0, 1), opacity=number(0, 1))
+        shapes.append(shape)
+    painting = {"width": rng.choice([64, 64.0]), "height": 32, "shapes": rng.choice([shapes, tuple(shapes)])}
+    optional(painting, background=colour(), interpolation=rng.choice(["srgb", "linear"]))
+    return painting
+
+
+def test_a_painting_of_plain_values_is_read_as_its_json_text_is():
+    # (A dict of plain values is read straight into the painting's types, JSON text through
+    # the checked JSON value: the two must agree to the bit.)
+    rng = random.Random(9)
+    for _ in range(80):
+        painting = plain_painting(rng)
+        as_dict, as_text = matcap_native.paint(painting), matcap_native.paint(json.dumps(painting))
+        assert np.array_equal(as_dict.view(np.uint32), as_text.view(np.uint32)), painting
+
+
+@pytest.mark.parametrize(
+    "painting",
+    [
+        {"width": 0},
+        {"width": 64.5},
+        {"width": True},
+        {"width": 2**40},
+        {"colour": [1, 1, 1]},
+        {"background": [-1, 0, 0]},
+        {"interpolation": "cmyk"},
+        {"shapes": {"type": "point"}},
+        {"shapes": [["point", [1, 2]]]},
+        {"shapes": [{"type": "square"}]},
+        {"shapes": [{"position": [1, 2]}]},
+        {"shapes": [{"type": "point"}]},
+        {"shapes": [{"type": "point", "position": [1, 2, 3]}]},
+        {"shapes": [{"type": "point", "position": [1]}]},
+        {"shapes": [{"type": "point", "position": [1, 2], "round": 1}]},
+        {"shapes": [{"type": "point", "position": [1, 2], "size": "8"}]},
+        {"shapes": [{"type": "point", "position": [1, 2], "radius": 3}]},
+        {"shapes": [{"type": "point", "position": [1e30, 2]}]},
+        {"shapes": [{"type": "circle", "center": [1, 2], "opacity": None}]},
+        {"shapes": [{"type": "triangle", "points": [[0, 0], [1, 1]]}]},
+        {"shapes": [{"type": "triangle", "points": [[0, 0], [1, 1], [2, 0]], "colors": [[1, 1, 1]] * 4}]},
+        {"shapes": [{"type": "sphere_circle", "latitude": 91}]},
+    ],
+)
+def test_a_wrong_painting_is_refused_in_the_same_words_as_a_dict_and_as_json_text(painting):
+    with pytest.raises(ValueError) as as_dict:
+        matcap_native.paint(painting)
+    with pytest.raises(ValueError) as as_text:
+        matcap_native.paint(json.dumps(painting))
+    # (Text's errors may also say where in the text.)
+    assert re.sub(r"; at line \d+, column \d+$", "", str(as_text.value)) == str(as_dict.value)
+
+
+def test_non_finite_numbers_in_a_painting_are_refused_by_name():
+    for bad in [float("nan"), float("inf")]:
+        with pytest.raises(ValueError, match=r"^shapes\[0\]\.radius: must be a finite number"):
+            matcap_native.paint({"shapes": [{"type": "circle", "center": [1, 2], "radius": bad}]})
 
 
 @pytest.mark.parametrize(

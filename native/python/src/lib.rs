@@ -16,9 +16,11 @@ use pyo3::types::{
     PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PyMemoryView, PySequence,
     PySet, PyString, PyTuple,
 };
+use serde::Deserialize;
 use serde_json::Value;
 
 mod job;
+mod plain;
 mod preview;
 
 use job::PyJob;
@@ -232,6 +234,13 @@ fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
 fn painting_of(spec: &Bound<'_, PyAny>) -> PyResult<PaintSpec> {
     if let Ok(text) = spec.cast::<PyString>() {
         return PaintSpec::from_json(text.to_str()?).map_err(to_py);
+    }
+    // Plain values straight into the types (`plain`); anything else, or anything wrong, through
+    // the JSON value, whose checks name what is wrong.
+    if let Ok(typed) = PaintSpec::deserialize(plain::Plain::new(spec)) {
+        if let Ok(spec) = typed.checked() {
+            return Ok(spec);
+        }
     }
     let (value, os_paths) = document_of(spec, "painting")?;
     let mut spec = PaintSpec::from_value(value).map_err(to_py)?;

@@ -183,9 +183,14 @@ impl TryFrom<ShapeFields> for Shape {
 impl PaintSpec {
     /// Parse and validate a painting given as a JSON value (field paths start at the painting).
     pub fn from_value(value: serde_json::Value) -> Result<PaintSpec> {
-        let spec: PaintSpec = schema::parse(value, &PAINTING, "painting")?;
-        spec.validate(&At::root(""))?;
-        Ok(spec)
+        schema::parse::<PaintSpec>(value, &PAINTING, "painting")?.checked()
+    }
+
+    /// The painting, its every value checked as `from_value` checks a parsed one (for one
+    /// deserialised from other typed input).
+    pub fn checked(self) -> Result<PaintSpec> {
+        self.validate(&At::root(""))?;
+        Ok(self)
     }
 
     /// Parse and validate a painting written as JSON text; errors say where in the text.
