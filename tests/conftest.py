@@ -18,6 +18,16 @@ import blender_dev  # noqa: E402
 _ADDON = blender_dev.enable_from_source()
 
 
+def pytest_report_header(config):
+    """What the GPU tests run on, in the run's output (CI's log included): every processor the
+    native module can bake on, as `backends()` lists them."""
+    import matcap_native
+
+    found = [f"{b['name']} ({', '.join(filter(None, [b['type'], b['api'], b['driver']]))})"
+             for b in matcap_native.backends()]
+    return f"matcap_native backends: {'; '.join(found)}"
+
+
 @pytest.fixture(scope="session")
 def addon():
     return _ADDON

@@ -6,7 +6,7 @@
 
 use std::time::{Duration, Instant};
 
-use matcap_core::backend::{bake_on, render_on, Backend, MadeBy};
+use matcap_core::backend::{bake_on, render_on, Backend, MadeBy, AUTO_MIN_SUB_SAMPLES};
 use matcap_core::preview::{Camera, MatcapImage, Object, Settings};
 use matcap_core::recipe::{Recipe, Samples};
 use matcap_core::reference::recipes;
@@ -57,14 +57,28 @@ fn main() {
     println!("First GPU bake after start-up (device and kernel): {first:.0} ms, then {steady:.2} ms a bake.\n");
     println!("| size | samples | CPU ms | GPU ms | GPU / CPU |");
     println!("|---|---|---|---|---|");
+    // Each row's sub-samples and whether the GPU was the faster there, for Automatic's threshold.
+    let mut gained = Vec::new();
     for size in [256, 512, 1024, 2048, 4096].into_iter().filter(|s| *s <= largest) {
         for k in [1, 4] {
             let recipe = recipe(size, k);
             let (cpu, _) = bake_ms(&recipe, &texture, Backend::Cpu);
             let (gpu, _) = bake_ms(&recipe, &texture, Backend::Gpu);
             println!("| {size}² | {k}×{k} | {cpu:.1} | {gpu:.1} | {:.2} |", gpu / cpu);
+            gained.push(((size as u64 * k as u64).pow(2), gpu < cpu));
         }
     }
+    gained.sort_unstable();
+    // The smallest job from which on every larger one measured was faster on the GPU.
+    let from = gained
+        .iter()
+        .rposition(|&(_, faster)| !faster)
+        .map_or(gained.first().map(|g| g.0), |i| gained.get(i + 1).map(|g| g.0));
+    let measured = match from {
+        Some(n) => format!("the GPU was the faster from {n} sub-samples on"),
+        None => "the GPU was the faster at no size from which it stays so".to_owned(),
+    };
+    println!("\nAutomatic takes a hardware GPU from {AUTO_MIN_SUB_SAMPLES} sub-samples (backend::AUTO_MIN_SUB_SAMPLES); here {measured}.");
     // The preview issue's mesh size: a 250k-triangle sphere, 1024², with a 512² bake.
     let mesh = matcap_core::reference::uv_sphere(250, 1.0, [0.0; 3]);
     let matcap = MatcapImage::of_bake(&bake_with_texture(&recipe(512, 2), Some(&texture)));

@@ -44,6 +44,11 @@ impl FromStr for Backend {
     }
 }
 
+/// Below this many sub-samples (of a bake, or samples of a preview) `Auto` takes the CPU,
+/// which answers small jobs (the live preview's 256² at 2×2) before a GPU's upload and
+/// read-back would (docs/gpu.md; scripts/gpu_check.sh measures where a GPU starts to gain).
+pub const AUTO_MIN_SUB_SAMPLES: u64 = 1 << 20;
+
 /// A GPU adapter as the user sees it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Adapter {

@@ -9,7 +9,7 @@ mod preview;
 
 pub(crate) use device::{adapters, warm_up};
 
-use crate::backend::{Adapter, Backend};
+use crate::backend::{Adapter, Backend, AUTO_MIN_SUB_SAMPLES};
 use crate::bake::Matcap;
 use crate::preview::{Camera, Image, MatcapImage, Object, Settings};
 use crate::recipe::{Recipe, Samples};
@@ -19,11 +19,6 @@ use crate::texture::Texture;
 /// fixed sampling meets adaptive's accuracy bound at every size (a GPU has the throughput
 /// for it, and no per-pixel decisions to diverge on).
 const ADAPTIVE_ON_GPU: u32 = 16;
-
-/// Below this many sub-samples (of a bake, or samples of a preview) `Auto` takes the CPU,
-/// which answers small jobs (the live preview's 256² at 2×2) before a GPU's upload and
-/// read-back would (docs/gpu.md).
-const AUTO_MIN_SUB_SAMPLES: u64 = 1 << 20;
 
 /// Bake a validated recipe on the GPU that `backend` (`Auto` or `Gpu`) picks: the result and
 /// the adapter; None where `Auto` leaves the job to the CPU (no hardware GPU, or a job too
