@@ -14,7 +14,8 @@ import matcap_native
 import numpy as np
 import pytest
 
-# Minutes of work if nothing stopped it: each test stops it within a second.
+# 2³⁰ sub-samples: a second or more of work (1.2 s on a 2-core AVX-512 machine) if nothing
+# stopped it; the tests that stop it do so in milliseconds.
 LONG = {"size": 2048, "samples": 16}
 
 
@@ -194,7 +195,9 @@ def test_sigint_during_the_batch_stops_it_with_no_partial_file(addon, tmp_path, 
 def test_the_batch_prints_a_large_bake_s_progress(addon, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(addon.batch, "PROGRESS_EVERY_S", 0.0)
     recipe = tmp_path / "big.json"
-    recipe.write_text(json.dumps({"size": 1024, "samples": 4}))
+    # (Progress is looked at every 50 ms: LONG takes a second or more, where 1024² at 4×4 took 45 ms
+    # on an AVX-512 machine and printed none.)
+    recipe.write_text(json.dumps(LONG))
     assert addon.batch.execute(["bake", str(recipe), "--out", str(tmp_path / "out"), "--format", "png"]) == 0
     lines = capsys.readouterr().out.splitlines()
     progress = [line for line in lines if line.startswith(f"[1/1] {recipe}: ")]
