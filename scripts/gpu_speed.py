@@ -1,8 +1,8 @@
 """The GPU path against the CPU's (issue 12 §6), in one run on this machine: whole bakes at
-256² to 4096², 1×1 and 4×4, and the mesh preview of a 250k-triangle sphere at 1024², uploads
-and read-back included (native/core/examples/gpu_speed.rs). On a machine without a GPU the
-adapter is a software one (lavapipe): the table then says how the path behaves, not how fast a
-GPU is; scripts/gpu_check.sh runs the same on a real one.
+256² to 4096², 1×1 and 4×4 (adaptive up to 1024²), and the mesh preview of a 250k-triangle
+sphere at 1024², uploads and read-back included (native/core/examples/gpu_speed.rs). On a
+machine without a GPU the adapter is a software one (lavapipe): the table then says how the
+path behaves, not how fast a GPU is; scripts/gpu_check.sh runs the same on a real one.
 
     .venv/bin/python scripts/gpu_speed.py
 

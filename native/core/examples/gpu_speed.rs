@@ -1,12 +1,13 @@
 //! The GPU path against the CPU's, whole jobs as a caller meets them (the GPU's uploads and
-//! read-back included): bakes at 256² to 4096², 1×1 and 4×4, and the mesh preview of a
-//! 250k-triangle mesh at 1024². The tables in docs/speed.md, printed as Markdown. Run by
+//! read-back included): bakes at 256² to 4096², 1×1 and 4×4 (and adaptive up to 1024²), and the
+//! mesh preview of a 250k-triangle mesh at 1024². The tables in docs/speed.md, printed as
+//! Markdown, then where the GPU started to gain, for Automatic's threshold. Run by
 //! scripts/gpu_check.sh and `make report`; `cargo run --release -p matcap_core --features
 //! gpu,reference --example gpu_speed [largest size]`.
 
 use std::time::{Duration, Instant};
 
-use matcap_core::backend::{bake_on, render_on, Backend, MadeBy, AUTO_MIN_SUB_SAMPLES};
+use matcap_core::backend::{bake_on, gpu_samples_per_axis, render_on, Backend, MadeBy, AUTO_MIN_SUB_SAMPLES};
 use matcap_core::preview::{Camera, MatcapImage, Object, Settings};
 use matcap_core::recipe::{Recipe, Samples};
 use matcap_core::reference::recipes;
@@ -20,6 +21,10 @@ const CELL_BUDGET: Duration = Duration::from_secs(2);
 fn recipe(size: u32, k: u32) -> Recipe {
     Recipe { size, samples: Samples::Fixed(k), ..recipes::three_lights() }
 }
+
+/// The largest size baked adaptive (16×16 on the GPU: a 2048² one holds 2³⁰ sub-samples, minutes
+/// on a software adapter).
+const ADAPTIVE_UP_TO: u32 = 1024;
 
 /// The median wall time of `job` in ms (at least three runs, else as many as
 /// `CELL_BUDGET` holds), and who made its last result.
@@ -45,6 +50,17 @@ fn bake_ms(recipe: &Recipe, texture: &Texture, backend: Backend) -> (f64, MadeBy
     })
 }
 
+/// "from N sub-samples on": the smallest job of `rows` (sub-samples, whether the GPU was the
+/// faster) from which on every larger one measured was faster on the GPU.
+fn faster_from(mut rows: Vec<(u64, bool)>) -> String {
+    rows.sort_unstable();
+    let from = match rows.iter().rposition(|&(_, faster)| !faster) {
+        None => rows.first(),
+        Some(slower) => rows.get(slower + 1),
+    };
+    from.map_or_else(|| "at no size measured".to_owned(), |(n, _)| format!("from {n} sub-samples on"))
+}
+
 fn main() {
     let largest: u32 = std::env::args().nth(1).map_or(4096, |s| s.parse().expect("a size"));
     let texture = recipes::checker_texture();
@@ -57,28 +73,30 @@ fn main() {
     println!("First GPU bake after start-up (device and kernel): {first:.0} ms, then {steady:.2} ms a bake.\n");
     println!("| size | samples | CPU ms | GPU ms | GPU / CPU |");
     println!("|---|---|---|---|---|");
-    // Each row's sub-samples and whether the GPU was the faster there, for Automatic's threshold.
-    let mut gained = Vec::new();
+    // Each row's sub-samples (as Automatic counts them: the GPU's) and whether the GPU was the
+    // faster there, fixed and adaptive apart: the CPU bakes adaptive its own way.
+    let (mut fixed, mut adaptive) = (Vec::new(), Vec::new());
     for size in [256, 512, 1024, 2048, 4096].into_iter().filter(|s| *s <= largest) {
-        for k in [1, 4] {
-            let recipe = recipe(size, k);
+        let adaptive_row = (size <= ADAPTIVE_UP_TO).then_some(Samples::Adaptive);
+        for samples in [Samples::Fixed(1), Samples::Fixed(4)].into_iter().chain(adaptive_row) {
+            let recipe = Recipe { samples, ..recipe(size, 1) };
             let (cpu, _) = bake_ms(&recipe, &texture, Backend::Cpu);
             let (gpu, _) = bake_ms(&recipe, &texture, Backend::Gpu);
-            println!("| {size}² | {k}×{k} | {cpu:.1} | {gpu:.1} | {:.2} |", gpu / cpu);
-            gained.push(((size as u64 * k as u64).pow(2), gpu < cpu));
+            let (named, gained) = match samples {
+                Samples::Fixed(k) => (format!("{k}×{k}"), &mut fixed),
+                Samples::Adaptive => ("adaptive (GPU: 16×16)".to_owned(), &mut adaptive),
+            };
+            println!("| {size}² | {named} | {cpu:.1} | {gpu:.1} | {:.2} |", gpu / cpu);
+            let k = u64::from(gpu_samples_per_axis(samples));
+            gained.push(((size as u64 * k).pow(2), gpu < cpu));
         }
     }
-    gained.sort_unstable();
-    // The smallest job from which on every larger one measured was faster on the GPU.
-    let from = gained
-        .iter()
-        .rposition(|&(_, faster)| !faster)
-        .map_or(gained.first().map(|g| g.0), |i| gained.get(i + 1).map(|g| g.0));
-    let measured = match from {
-        Some(n) => format!("the GPU was the faster from {n} sub-samples on"),
-        None => "the GPU was the faster at no size from which it stays so".to_owned(),
-    };
-    println!("\nAutomatic takes a hardware GPU from {AUTO_MIN_SUB_SAMPLES} sub-samples (backend::AUTO_MIN_SUB_SAMPLES); here {measured}.");
+    println!(
+        "\nAutomatic takes a hardware GPU from {AUTO_MIN_SUB_SAMPLES} sub-samples (backend::AUTO_MIN_SUB_SAMPLES); \
+         here the GPU was the faster {} for fixed sampling and {} for adaptive.",
+        faster_from(fixed),
+        faster_from(adaptive)
+    );
     // The preview issue's mesh size: a 250k-triangle sphere, 1024², with a 512² bake.
     let mesh = matcap_core::reference::uv_sphere(250, 1.0, [0.0; 3]);
     let matcap = MatcapImage::of_bake(&bake_with_texture(&recipe(512, 2), Some(&texture)));

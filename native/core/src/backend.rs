@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::files::{self, Format};
 use crate::job::Job;
 use crate::preview::{self, Camera, Image, MatcapImage, Object, Settings};
-use crate::recipe::Recipe;
+use crate::recipe::{Recipe, Samples};
 use crate::texture::Texture;
 
 #[cfg(feature = "gpu")]
@@ -48,6 +48,19 @@ impl FromStr for Backend {
 /// which answers small jobs (the live preview's 256² at 2×2) before a GPU's upload and
 /// read-back would (docs/gpu.md; scripts/gpu_check.sh measures where a GPU starts to gain).
 pub const AUTO_MIN_SUB_SAMPLES: u64 = 1 << 20;
+
+/// Sub-samples per axis the GPU gives an adaptive recipe: the adaptive bake's own cap, where
+/// fixed sampling meets adaptive's accuracy bound at every size (a GPU has the throughput
+/// for it, and no per-pixel decisions to diverge on).
+const ADAPTIVE_ON_GPU: u32 = 16;
+
+/// Sub-samples per axis the GPU bakes a pixel with (`AUTO_MIN_SUB_SAMPLES` counts these).
+pub fn gpu_samples_per_axis(samples: Samples) -> u32 {
+    match samples {
+        Samples::Fixed(k) => k,
+        Samples::Adaptive => ADAPTIVE_ON_GPU,
+    }
+}
 
 /// A GPU adapter as the user sees it.
 #[derive(Clone, Debug, PartialEq, Eq)]

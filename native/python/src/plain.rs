@@ -44,7 +44,6 @@ impl<'a, 'py> Plain<'a, 'py> {
         Plain { value, depth: 0 }
     }
 
-    /// A list's or tuple's items (with the GIL held and no Python code run, neither changes).
     fn items(&self) -> Result<Items<'py>, Unread> {
         if self.depth >= MAX_DEPTH {
             return Err(Unread);

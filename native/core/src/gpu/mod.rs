@@ -9,16 +9,11 @@ mod preview;
 
 pub(crate) use device::{adapters, warm_up};
 
-use crate::backend::{Adapter, Backend, AUTO_MIN_SUB_SAMPLES};
+use crate::backend::{gpu_samples_per_axis, Adapter, Backend, AUTO_MIN_SUB_SAMPLES};
 use crate::bake::Matcap;
 use crate::preview::{Camera, Image, MatcapImage, Object, Settings};
-use crate::recipe::{Recipe, Samples};
+use crate::recipe::Recipe;
 use crate::texture::Texture;
-
-/// Sub-samples per axis the GPU gives an adaptive recipe: the adaptive bake's own cap, where
-/// fixed sampling meets adaptive's accuracy bound at every size (a GPU has the throughput
-/// for it, and no per-pixel decisions to diverge on).
-const ADAPTIVE_ON_GPU: u32 = 16;
 
 /// Bake a validated recipe on the GPU that `backend` (`Auto` or `Gpu`) picks: the result and
 /// the adapter; None where `Auto` leaves the job to the CPU (no hardware GPU, or a job too
@@ -28,17 +23,9 @@ pub(crate) fn bake(
     texture: Option<&Texture>,
     backend: Backend,
 ) -> Result<Option<(Matcap, Adapter)>, String> {
-    let k = samples_per_axis(recipe.samples);
+    let k = gpu_samples_per_axis(recipe.samples);
     let sub_samples = (recipe.size as u64).pow(2) * (k as u64).pow(2);
     on_device(backend, sub_samples, |gpu| bake::bake(gpu, recipe, texture, k))
-}
-
-/// Sub-samples per axis the GPU bakes a pixel with.
-pub(crate) fn samples_per_axis(samples: Samples) -> u32 {
-    match samples {
-        Samples::Fixed(k) => k,
-        Samples::Adaptive => ADAPTIVE_ON_GPU,
-    }
 }
 
 /// Render a checked preview (`preview::render::check`) on the GPU that `backend` picks, as

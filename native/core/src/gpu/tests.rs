@@ -9,6 +9,7 @@ use super::device::{device, device_in, Gpu};
 use super::*;
 use crate::backend::{bake_on, MadeBy};
 use crate::bake::bake_with_texture;
+use crate::recipe::Samples;
 use crate::reference::{bake_reference, recipes, srgb8_error};
 use crate::{Job, Recipe};
 
@@ -41,7 +42,8 @@ fn cases(size: u32, samples: Samples) -> impl Iterator<Item = (&'static str, Rec
 }
 
 fn the_gpu_bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let matcap = bake::bake(gpu, recipe, texture, samples_per_axis(recipe.samples)).unwrap_or_else(|e| panic!("{e}"));
+    let matcap = bake::bake(gpu, recipe, texture, crate::backend::gpu_samples_per_axis(recipe.samples))
+        .unwrap_or_else(|e| panic!("{e}"));
     let finite = matcap.diffuse.iter().chain(&matcap.specular).chain(&matcap.combined).all(|v| v.is_finite());
     assert!(finite, "no NaN or Inf");
     matcap
