@@ -102,11 +102,13 @@ def test_read_recipe_resolves_textures_next_to_the_file(tmp_path):
     assert recipe["texture"]["image"] == str(tmp_path / "tex.png")
 
 
+# (2²⁸ sub-samples: hundreds of 1 ms ticks on any machine this runs on; 1024² at 4×4 took 45 ms
+# on an AVX-512 machine, too close to the 20 ticks asked for.)
 @pytest.mark.parametrize(
     "bake_1024",
     [
-        lambda folder: matcap_native.bake({"size": 1024, "samples": 4}),
-        lambda folder: matcap_native.bake_to_file({"size": 1024, "samples": 4}, folder / "m.exr", "exr2"),
+        lambda folder: matcap_native.bake({"size": 1024, "samples": 16}),
+        lambda folder: matcap_native.bake_to_file({"size": 1024, "samples": 16}, folder / "m.exr", "exr2"),
     ],
     ids=["bake", "bake_to_file"],
 )
