@@ -118,11 +118,9 @@ fn reduced_size(width: u32, height: u32) -> Option<(u32, u32)> {
     (factor > 1).then(|| (width.div_ceil(factor), height.div_ceil(factor)))
 }
 
+/// (No noun: the environment's loader puts its own in place of "texture".)
 fn too_large() -> String {
-    format!(
-        "too large: a texture may have at most {MAX_TEXTURE_SIDE} pixels a side and decode to {} MiB",
-        MAX_TEXTURE_ALLOC >> 20
-    )
+    format!("too large: at most {MAX_TEXTURE_SIDE} pixels a side and {} MiB decoded are read", MAX_TEXTURE_ALLOC >> 20)
 }
 
 /// Why a texture file could not be decoded, in our words; the decoder's detail after them.
@@ -742,7 +740,12 @@ mod tests {
         }
         for path in [&wide_png, &tall_exr] {
             let e = Texture::load(path).unwrap_err().to_string();
-            assert!(e.ends_with("not a readable texture: too large: a texture may have at most 16384 pixels a side and decode to 1024 MiB"), "{e}");
+            assert!(
+                e.ends_with(
+                    "not a readable texture: too large: at most 16384 pixels a side and 1024 MiB decoded are read"
+                ),
+                "{e}"
+            );
         }
         let e = Texture::load(&corrupt).unwrap_err().to_string();
         assert!(

@@ -182,6 +182,11 @@ fn bad_environments_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let missing = bake(&lit_only_by(&dir.path().join("nowhere.exr"), 10.0, 8)).unwrap_err().to_string();
     assert!(missing.contains("nowhere.exr") && missing.contains("environment image"), "{missing}");
+    let tall = dir.path().join("tall.exr");
+    exr::prelude::write_rgb_file(&tall, 1, crate::texture::MAX_TEXTURE_SIDE as usize + 1, |_, _| (0.0f32, 0.0, 0.0))
+        .unwrap();
+    let e = bake(&lit_only_by(&tall, 10.0, 8)).unwrap_err().to_string();
+    assert!(e.ends_with("tall.exr: not a readable environment image: too large: at most 16384 pixels a side and 1024 MiB decoded are read"), "{e}");
     let nan = dir.path().join("nan.exr");
     let mut texels = vec![[1.0f32; 3]; 8 * 4];
     texels[5][1] = f32::NAN;
