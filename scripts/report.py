@@ -96,11 +96,17 @@ def run(command: list[str], **kwargs) -> str:
     return subprocess.run(command, cwd=ROOT, check=True, text=True, stdout=subprocess.PIPE, **kwargs).stdout.strip()
 
 
+def cpuinfo_field(cpuinfo: str, name: str) -> str | None:
+    """The first value of /proc/cpuinfo's field `name` (a regular expression), if it has one."""
+    found = re.search(rf"^(?:{name})\s*:\s*(.+)$", cpuinfo, re.M)
+    return found.group(1) if found else None
+
+
 def vector_code(cpuinfo: str) -> str:
     """The widest of the bake's vector targets (its `multiversion` lists, e.g.
     native/core/src/bake/lanes.rs) that this processor runs: two machines sold under one model
     name may run different code, at different speeds."""
-    flags = set((re.search(r"^(?:flags|Features)\s*:\s*(.+)$", cpuinfo, re.M) or [None, ""])[1].split())
+    flags = set((cpuinfo_field(cpuinfo, "flags|Features") or "").split())
     if {"avx512f", "avx512vl", "avx2", "fma"} <= flags:
         return "AVX-512"
     if {"avx2", "fma"} <= flags:
@@ -112,7 +118,7 @@ def vector_code(cpuinfo: str) -> str:
 
 def machine() -> dict:
     cpuinfo = pathlib.Path("/proc/cpuinfo").read_text() if pathlib.Path("/proc/cpuinfo").exists() else ""
-    field = lambda name: (re.search(rf"^{name}\s*:\s*(.+)$", cpuinfo, re.M) or [None, None])[1]  # noqa: E731
+    field = lambda name: cpuinfo_field(cpuinfo, name)  # noqa: E731
     family = f"family {field('cpu family')}, model {field('model')}" if field("cpu family") else None
     changed = run(["git", "status", "--porcelain", "--", *MEASURED_PATHS])
     return {

@@ -42,8 +42,8 @@ fn cases(size: u32, samples: Samples) -> impl Iterator<Item = (&'static str, Rec
 }
 
 fn the_gpu_bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let matcap = bake::bake(gpu, recipe, texture, crate::backend::gpu_samples_per_axis(recipe.samples))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let matcap =
+        bake::bake(gpu, recipe, texture, gpu_samples_per_axis(recipe.samples)).unwrap_or_else(|e| panic!("{e}"));
     let finite = matcap.diffuse.iter().chain(&matcap.specular).chain(&matcap.combined).all(|v| v.is_finite());
     assert!(finite, "no NaN or Inf");
     matcap
