@@ -3,6 +3,7 @@
 //! `errno` selects: FileNotFoundError, PermissionError, ...), `Unavailable` → RuntimeError,
 //! `Cancelled` → `matcap_native.Cancelled` (or the KeyboardInterrupt that cancelled it).
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -93,4 +94,40 @@ pub(crate) fn errno_of(kind: std::io::ErrorKind) -> Option<i32> {
         StorageFull => libc::ENOSPC,
         _ => return None,
     })
+}
+
+/// At most `chars` characters of `text` that a message echoes (a field's name, a URI, a label),
+/// "…" standing for the rest: a 10 MB name is no message.
+pub fn shortened(text: &str, chars: usize) -> Cow<'_, str> {
+    match text.char_indices().nth(chars) {
+        Some((end, _)) => Cow::Owned(format!("{}…", &text[..end])),
+        None => Cow::Borrowed(text),
+    }
+}
+
+/// A number as a message shows it: as written up to 16 digits, else in scientific notation
+/// (1e300, not its 301 digits).
+pub fn shown_number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-6..1e16).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn echoes_are_short_and_numbers_readable() {
+        assert_eq!(shortened("lights", 5), "light…");
+        assert_eq!(shortened("light", 5), "light");
+        assert_eq!(shortened(&"é".repeat(10_000_000), 3), "ééé…");
+        assert_eq!(shown_number(1e300), "1e300");
+        assert_eq!(shown_number(-2.5e-9), "-2.5e-9");
+        assert_eq!(shown_number(12.5), "12.5");
+        assert_eq!(shown_number(8193.0), "8193");
+        assert_eq!(shown_number(f64::INFINITY), "inf");
+    }
 }

@@ -5,7 +5,10 @@
 //! write is atomic and never replaces a file unless asked.
 
 mod exr_writer;
+mod input;
 mod png_writer;
+
+pub use input::{open_input, read_input};
 
 use std::borrow::Cow;
 use std::fs::File;
@@ -221,7 +224,10 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
     if channels != 3 && channels != 4 {
         return Err(Error::invalid("image", format!("must have 3 (RGB) or 4 (RGBA) channels (got {channels})")));
     }
-    if width == 0 || height == 0 || data.len() != width * height * channels {
+    if width == 0 || height == 0 {
+        return Err(Error::invalid("image", format!("is empty ({width}×{height}): an image needs a pixel at least")));
+    }
+    if data.len() != width * height * channels {
         return Err(Error::invalid(
             "image",
             format!(
@@ -233,6 +239,14 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
     }
     if format == Format::BlenderExr {
         return Err(Error::invalid("format", "exr2 (two-pass) needs a matcap's diffuse and specular passes"));
+    }
+    // (PNG would clamp them to a colour, EXR keep them: either hides a fault upstream.)
+    if let Some(at) = data.iter().position(|v| !v.is_finite()) {
+        let pixel = at / channels;
+        return Err(Error::invalid(
+            "image",
+            format!("holds NaN or infinite values (the first at row {}, column {})", pixel / width, pixel % width),
+        ));
     }
     let shape = image.shape();
     write_image(shape, path, format, overwrite, shape.band_rows(), |rows| {
@@ -300,6 +314,11 @@ pub fn check_target(path: &Path, overwrite: bool) -> Result<()> {
     Ok(())
 }
 
+/// The longest file name most file systems take, in bytes.
+const MAX_NAME_BYTES: usize = 255;
+/// What a temporary file's name adds to the file's: ".", ".", six random characters, ".part".
+const TEMPORARY_EXTRA: usize = 13;
+
 /// Write through a temporary file in the target's folder, then rename it into place, so a
 /// reader never sees half a file and a failure leaves the old file (or none) behind. Errors
 /// name `path`, never the temporary file.
@@ -314,7 +333,11 @@ pub fn write_atomic(
         _ => Path::new("."),
     };
     let name = path.file_name().ok_or_else(|| Error::file(path, "not a file path"))?;
-    let prefix = format!(".{}.", name.to_string_lossy());
+    // The temporary name is the file's with 13 bytes more: a name near the system's 255-byte
+    // limit is cut (at a character) so that its temporary file can still be made.
+    let name = name.to_string_lossy();
+    let kept = (0..=name.len().min(MAX_NAME_BYTES - TEMPORARY_EXTRA)).rev().find(|&i| name.is_char_boundary(i));
+    let prefix = format!(".{}.", &name[..kept.unwrap_or_default()]);
     let mut builder = tempfile::Builder::new();
     builder.prefix(&prefix).suffix(".part");
     // An ordinary file's permissions (0666 less the umask), not a temporary file's 0600.
@@ -741,5 +764,36 @@ mod tests {
             .starts_with("format: must be one of \"png\", \"png16\", \"exr\" or \"exr2\" (got \"tiff\")"));
         let err = save(m.passes(), Path::new(""), Format::Png8, false).unwrap_err();
         assert!(matches!(err, Error::Invalid { .. }) && err.to_string().starts_with("path: "), "{err}");
+    }
+
+    #[test]
+    fn images_that_are_empty_or_not_finite_are_refused_by_what_is_wrong() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.exr");
+        let empty = ImageRef { width: 0, height: 0, channels: 4, data: &[] };
+        let e = save_image(empty, &path, Format::Exr, false).unwrap_err().to_string();
+        assert_eq!(e, "image: is empty (0×0): an image needs a pixel at least");
+        let mut data = vec![0.5f32; 3 * 2 * 3];
+        data[3 * 4 + 1] = f32::NAN;
+        for format in [Format::Exr, Format::Png8] {
+            let image = ImageRef { width: 3, height: 2, channels: 3, data: &data };
+            let e = save_image(image, &path, format, false).unwrap_err().to_string();
+            assert_eq!(e, "image: holds NaN or infinite values (the first at row 1, column 1)");
+        }
+        assert!(!path.exists(), "nothing is written");
+    }
+
+    #[test]
+    fn a_name_near_the_systems_limit_is_written() {
+        let dir = tempfile::tempdir().unwrap();
+        for length in [243, 250, 255] {
+            // 'é' is two bytes: the cut falls between characters.
+            let name = format!("{}{}.png", "é".repeat((length - 5) / 2), "m".repeat((length - 5) % 2 + 1));
+            assert_eq!(name.len(), length);
+            let path = dir.path().join(&name);
+            save(small().passes(), &path, Format::Png8, false).unwrap();
+            assert!(path.is_file(), "{length} bytes");
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3, "no temporary file is left");
     }
 }

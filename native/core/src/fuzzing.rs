@@ -6,6 +6,7 @@
 
 use std::io::Write;
 
+use crate::environment::EnvironmentImage;
 use crate::paint::{paint, PaintSpec};
 use crate::preview::load_mesh;
 use crate::preview::matcap::MatcapImage;
@@ -62,6 +63,18 @@ pub fn texture_file(data: &[u8]) {
     let extension = ["png", "jpg", "exr", "hdr"][usize::from(*pick) % 4];
     if let Ok(t) = Texture::load(scratch(extension, content).path()) {
         assert!(t.texels.iter().flatten().all(|v| v.is_finite()));
+    }
+}
+
+/// An environment image (the first byte picks .exr or .hdr): loaded, its pyramid built and
+/// lobe maps made for a diffuse, a glossy and a mirror-like exponent, every texel finite.
+pub fn environment_file(data: &[u8]) {
+    let Some((pick, content)) = data.split_first() else { return };
+    let extension = ["exr", "hdr"][usize::from(*pick) % 2];
+    if let Ok(image) = EnvironmentImage::load(scratch(extension, content).path()) {
+        for n in [1.0, 50.0, 1e5] {
+            assert!(image.lobe(n).texels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+        }
     }
 }
 

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::limits::{MAX_COORDINATE, MAX_LEVEL, MAX_LIGHTS, MAX_SAMPLES, MAX_SHININESS, MAX_SIZE};
+use crate::limits::{
+    MAX_COORDINATE, MAX_LEVEL, MAX_LIGHTS, MAX_RECIPE_FILE_BYTES, MAX_SAMPLES, MAX_SHININESS, MAX_SIZE,
+};
 use crate::paint::PaintSpec;
 use crate::schema::{self, RECIPE};
 use crate::validate::{check_colour, check_each, check_finite, check_int, check_range, At, ONLY_PATHS_MAY_BE_OS_NAMES};
@@ -244,7 +246,10 @@ impl Recipe {
 
     /// Read a recipe file; a relative texture path is taken from the file's folder.
     pub fn from_file(path: &Path) -> Result<Recipe> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "cannot read the recipe", &e))?;
+        let bytes = crate::files::read_input(path, "recipe", MAX_RECIPE_FILE_BYTES, "64 MiB")?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            Error::file(path, format!("not a recipe: the file is not UTF-8 text (at byte {})", e.utf8_error().valid_up_to()))
+        })?;
         let mut recipe = Recipe::from_json(&text)?;
         let relative: Vec<_> = recipe
             .image_paths()

@@ -395,6 +395,10 @@ fn looks_like(name: &str, typed: &str) -> bool {
     if name.eq_ignore_ascii_case(typed) {
         return true;
     }
+    // (No field is named this long: an edit distance to a 10 MB key would take seconds.)
+    if typed.len() > 2 * name.len() + 2 {
+        return false;
+    }
     let (a, b): (Vec<char>, Vec<char>) = (name.chars().collect(), typed.to_lowercase().chars().collect());
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.iter().enumerate() {

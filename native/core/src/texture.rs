@@ -1,6 +1,7 @@
 //! The sphere's texture: linear-light RGB texels and the bilinear lookup of conventions §3
 //! (texel centres at i + 0.5, u wraps, v clamps).
 
+use std::io::{Read, Seek};
 use std::mem::MaybeUninit;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -22,71 +23,99 @@ pub const MAX_TEXTURE_TEXELS: u64 = 1 << 25;
 /// Largest decoder allocation for a texture file.
 pub const MAX_TEXTURE_ALLOC: u64 = 1 << 30;
 
-/// The OpenEXR header of the file at `path`, or None when the file is not an OpenEXR one
-/// (or too short to be: the image decoder then says what it is). Each part's size is checked
-/// against the texture limits before any pixel is read.
-pub(crate) fn exr_header(path: &Path) -> Result<Option<exr::meta::MetaData>> {
+/// The OpenEXR header of the file at `path` (a `what`: "texture", "matcap", ...), or None when
+/// the file is not an OpenEXR one (or too short to be: the image decoder then says what it
+/// is). The samples of all its parts and channels together are checked against the texture
+/// limits before any pixel is read: a small file of many parts, each under the bound, would
+/// otherwise decode to many times it.
+pub(crate) fn exr_header(path: &Path, what: &str) -> Result<Option<exr::meta::MetaData>> {
+    let mut file = std::io::BufReader::new(crate::files::open_input(path, what)?);
     let mut magic = [0u8; 4];
-    let is_exr = std::fs::File::open(path)
-        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
-        .is_ok_and(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
+    let is_exr = file.read_exact(&mut magic).is_ok_and(|_| magic == [0x76, 0x2f, 0x31, 0x01]);
     if !is_exr {
         return Ok(None);
     }
-    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| unreadable_exr(path, &e))?;
+    file.rewind().map_err(|e| Error::io(path, &format!("cannot read the {what}"), &e))?;
+    let meta = exr::meta::MetaData::read_from_buffered(file, false).map_err(|e| unreadable_exr(path, &e))?;
+    let mut samples = 0u64;
     for h in &meta.headers {
-        let (w, hgt) = (h.layer_size.width(), h.layer_size.height());
-        let too_big = w > MAX_TEXTURE_SIDE as usize || hgt > MAX_TEXTURE_SIDE as usize;
-        if too_big || (w * hgt * h.channels.list.len() * 4) as u64 > MAX_TEXTURE_ALLOC {
-            return Err(Error::file(path, format!("not a readable texture: {}", too_large())));
+        let (w, hgt) = (h.layer_size.width() as u64, h.layer_size.height() as u64);
+        if w > MAX_TEXTURE_SIDE.into() || hgt > MAX_TEXTURE_SIDE.into() {
+            return Err(Error::file(path, format!("not a readable {what}: {}", too_large())));
         }
+        samples = samples.saturating_add(w * hgt * h.channels.list.len() as u64);
+    }
+    if samples.saturating_mul(4) > MAX_TEXTURE_ALLOC {
+        return Err(Error::file(path, format!("not a readable {what}: {}", too_large())));
     }
     Ok(Some(meta))
 }
 
+/// The OpenEXR file at `path`, whose header `exr_header` has checked, read by `reader`.
+pub(crate) fn read_checked_exr<T>(
+    path: &Path,
+    what: &str,
+    reader: impl FnOnce(std::io::BufReader<std::fs::File>) -> exr::error::Result<T>,
+) -> Result<T> {
+    let file = std::io::BufReader::new(crate::files::open_input(path, what)?);
+    reader(file).map_err(|e| unreadable_exr(path, &e))
+}
+
 pub(crate) fn unreadable_exr(path: &Path, e: &exr::error::Error) -> Error {
-    Error::file(path, format!("not a readable OpenEXR file: {e}"))
+    match e {
+        exr::error::Error::Io(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            Error::file(path, "not a readable OpenEXR file: it ends early (truncated)")
+        }
+        exr::error::Error::Io(io) => Error::io(path, "cannot read the OpenEXR file", io),
+        other => Error::file(path, format!("not a readable OpenEXR file: {other}")),
+    }
+}
+
+/// Sample `i` of an OpenEXR channel, as f32, read where it lies: copying a 16384² grey file's
+/// one channel out three times, as R, G and B, took three times its size again.
+pub(crate) fn exr_sample(samples: &exr::prelude::FlatSamples, i: usize) -> f32 {
+    samples.value_by_flat_index(i).to_f32()
 }
 
 /// An OpenEXR file's first layer as a texture: its R, G and B channels, or a grey one's Y (with
 /// or without A); None for any other file. Read by the exr crate over the header's data window,
 /// as Blender reads it (the image decoder would allocate the whole display window, which a
 /// 1 KB file may declare 1793×8186 while holding 8×8 pixels).
-fn read_exr(path: &Path) -> Result<Option<Texture>> {
+fn read_exr(path: &Path, what: &str) -> Result<Option<Texture>> {
     use exr::prelude::{ReadChannels, ReadLayers};
-    if exr_header(path)?.is_none() {
+    if exr_header(path, what)?.is_none() {
         return Ok(None);
     }
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .map_err(|e| unreadable_exr(path, &e))?;
+    let image = read_checked_exr(path, what, |file| {
+        exr::prelude::read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .first_valid_layer()
+            .all_attributes()
+            .from_buffered(file)
+    })?;
     let layer = &image.layer_data;
     let (width, height) = (layer.size.width(), layer.size.height());
     let channel =
         |name: &str| layer.channel_data.list.iter().find(|c| c.name.to_string() == name).map(|c| &c.sample_data);
-    let names = match (channel("R"), channel("G"), channel("B"), channel("Y")) {
+    let [r, g, b] = match (channel("R"), channel("G"), channel("B"), channel("Y")) {
         (Some(r), Some(g), Some(b), _) => [r, g, b],
         (None, None, None, Some(y)) => [y, y, y],
         _ => {
             return Err(Error::file(
                 path,
-                "not a readable texture: an OpenEXR texture needs R, G and B channels, or a Y (grey) one",
+                format!("not a readable {what}: an OpenEXR {what} needs R, G and B channels, or a Y (grey) one"),
             ))
         }
     };
-    let [r, g, b] = names.map(|samples| samples.values_as_f32().collect::<Vec<f32>>());
-    if [&r, &g, &b].iter().any(|c| c.len() != width * height) {
-        return Err(Error::file(path, "not a readable texture: a channel is truncated"));
+    if [r, g, b].iter().any(|c| c.len() != width * height) {
+        return Err(Error::file(path, format!("not a readable {what}: a channel is truncated")));
     }
-    if ![&r, &g, &b].iter().all(|c| c.iter().all(|v| v.is_finite())) {
-        return Err(Error::file(path, "the texture holds NaN or infinite values"));
+    let texel = |i: usize| [exr_sample(r, i), exr_sample(g, i), exr_sample(b, i)];
+    if !(0..width * height).all(|i| texel(i).iter().all(|v| v.is_finite())) {
+        return Err(Error::file(path, format!("the {what} holds NaN or infinite values")));
     }
-    let texel = |i: usize| [r[i], g[i], b[i]];
     let Some((w, h)) = reduced_size(width as u32, height as u32) else {
         let texels = (0..width * height).map(|i| texel(i).map(|v| v.clamp(0.0, MAX_TEXEL))).collect();
         return Texture::new(width, height, texels).map(Some);
@@ -99,9 +128,10 @@ fn read_exr(path: &Path) -> Result<Option<Texture>> {
         .map(|i| {
             let (x0, y0) = (i % w * fx, i / w * fy);
             let (x1, y1) = ((x0 + fx).min(width), (y0 + fy).min(height));
-            let sum = (y0..y1)
-                .flat_map(|y| y * width + x0..y * width + x1)
-                .fold([0.0f32; 3], |sum, i| [sum[0] + r[i], sum[1] + g[i], sum[2] + b[i]]);
+            let sum = (y0..y1).flat_map(|y| y * width + x0..y * width + x1).fold([0.0f32; 3], |sum, i| {
+                let t = texel(i);
+                [sum[0] + t[0], sum[1] + t[1], sum[2] + t[2]]
+            });
             sum.map(|v| (v / ((x1 - x0) * (y1 - y0)) as f32).clamp(0.0, MAX_TEXEL))
         })
         .collect();
@@ -118,28 +148,55 @@ fn reduced_size(width: u32, height: u32) -> Option<(u32, u32)> {
     (factor > 1).then(|| (width.div_ceil(factor), height.div_ceil(factor)))
 }
 
-/// (No noun: the environment's loader puts its own in place of "texture".)
+/// (No noun: each loader says what its file is.)
 fn too_large() -> String {
     format!("too large: at most {MAX_TEXTURE_SIDE} pixels a side and {} MiB decoded are read", MAX_TEXTURE_ALLOC >> 20)
 }
 
-/// Why a texture file could not be decoded, in our words; the decoder's detail after them.
-fn unreadable(e: &image::ImageError) -> String {
+/// A format as the user knows it, with its article.
+fn format_words(format: image::ImageFormat) -> &'static str {
+    use image::ImageFormat::*;
+    match format {
+        Png => "a PNG",
+        Jpeg => "a JPEG",
+        OpenExr => "an OpenEXR",
+        Hdr => "a Radiance HDR",
+        _ => "a known",
+    }
+}
+
+/// What a decoder's own error says, in our words where it is one of the system's.
+fn decoder_detail(e: &(dyn std::error::Error + 'static)) -> String {
+    match e.downcast_ref::<std::io::Error>() {
+        Some(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => "the file ends early (truncated)".into(),
+        Some(io) => io.kind().to_string(),
+        None => e.to_string(),
+    }
+}
+
+/// Why a `what` file could not be decoded, as an error in our words, the decoder's detail after
+/// them.
+fn unreadable(path: &Path, what: &str, e: &image::ImageError) -> Error {
     use image::error::{ImageError, ImageFormatHint};
     let said = match e {
         ImageError::Decoding(d) => {
             let format = match d.format_hint() {
-                ImageFormatHint::Exact(f) => f.extensions_str().first().map(|x| x.to_uppercase()),
-                _ => None,
+                ImageFormatHint::Exact(f) => format_words(f),
+                _ => "a known",
             };
-            let detail = std::error::Error::source(d).map_or_else(String::new, |s| format!(" (the decoder says: {s})"));
-            format!("the file is damaged or not a {} image{detail}", format.as_deref().unwrap_or("known"))
+            let detail =
+                std::error::Error::source(d).map_or_else(String::new, |s| format!(" (the decoder says: {})", decoder_detail(s)));
+            format!("the file is damaged or not {format} image{detail}")
         }
         ImageError::Unsupported(_) => "not an image this build reads (PNG, JPEG, OpenEXR or Radiance HDR)".into(),
         ImageError::Limits(_) => too_large(),
+        ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            "the file ends early (truncated)".into()
+        }
+        ImageError::IoError(io) => return Error::io(path, &format!("cannot read the {what}"), io),
         other => other.to_string(),
     };
-    format!("not a readable texture: {said}")
+    Error::file(path, format!("not a readable {what}: {said}"))
 }
 
 /// How a texture's values are encoded.
@@ -198,19 +255,27 @@ impl Texture {
     /// Decode an image file: 8/16-bit files are taken as sRGB and linearised, float files
     /// (EXR, HDR) as linear; alpha is ignored, as Blender ignores it.
     pub fn load(path: &Path) -> Result<Texture> {
-        if let Some(exr) = read_exr(path)? {
+        Texture::load_as(path, "texture")
+    }
+
+    /// `load`, the file called a `what` in errors ("environment image", "matcap").
+    pub fn load_as(path: &Path, what: &str) -> Result<Texture> {
+        if let Some(exr) = read_exr(path, what)? {
             return Ok(exr);
         }
-        let mut reader = image::ImageReader::open(path)
-            .map_err(|e| Error::io(path, "cannot open the texture", &e))?
-            .with_guessed_format()
-            .map_err(|e| Error::io(path, "cannot read the texture", &e))?;
+        let file = std::io::BufReader::new(crate::files::open_input(path, what)?);
+        let mut reader = image::ImageReader::new(file);
+        if let Ok(format) = image::ImageFormat::from_path(path) {
+            reader.set_format(format);
+        }
+        let mut reader =
+            reader.with_guessed_format().map_err(|e| Error::io(path, &format!("cannot read the {what}"), &e))?;
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_TEXTURE_SIDE);
         limits.max_image_height = Some(MAX_TEXTURE_SIDE);
         limits.max_alloc = Some(MAX_TEXTURE_ALLOC);
         reader.limits(limits);
-        let decoded = reader.decode().map_err(|e| Error::file(path, unreadable(&e)))?;
+        let decoded = reader.decode().map_err(|e| unreadable(path, what, &e))?;
         let decoded = match reduced_size(decoded.width(), decoded.height()) {
             Some((width, height)) => {
                 let smaller = decoded.thumbnail_exact(width, height);
@@ -224,7 +289,7 @@ impl Texture {
         let rgb = decoded.into_rgb32f();
         let encoding = if is_float { Encoding::Linear } else { Encoding::Srgb };
         Texture::from_pixels(width, height, 3, rgb.as_raw(), encoding)
-            .map_err(|_| Error::file(path, "the texture holds NaN or infinite values"))
+            .map_err(|_| Error::file(path, format!("the {what} holds NaN or infinite values")))
     }
 
     /// A texture from `width`×`height` pixels of `channels` interleaved values (3: RGB, 4:
@@ -752,6 +817,83 @@ mod tests {
             e.contains("not a readable texture: the file is damaged or not a PNG image (the decoder says: "),
             "{e}"
         );
+    }
+
+    /// A file of `parts` small RGB parts, each header's data window then patched to declare
+    /// `side`² pixels, as a hostile file of many ZIP parts of zeros declares them.
+    pub(crate) fn many_parts_declaring(path: &Path, parts: usize, side: i32) {
+        use exr::prelude::{AnyChannels, Encoding, Layer, LayerAttributes, WritableImage};
+        let layer = |i: usize| {
+            let channels = AnyChannels::sort(
+                ["B", "G", "R"]
+                    .map(|c| exr::prelude::AnyChannel::new(c, exr::prelude::FlatSamples::F32(vec![0.0; 4])))
+                    .into_iter()
+                    .collect(),
+            );
+            Layer::new((2, 2), LayerAttributes::named(format!("part{i}").as_str()), Encoding::SMALL_LOSSLESS, channels)
+        };
+        let layers: exr::prelude::Layers<_> = (0..parts).map(layer).collect();
+        exr::prelude::Image::from_layers(exr::prelude::ImageAttributes::new(exr::prelude::IntegerBounds::from_dimensions((2, 2))), layers)
+            .write()
+            .to_file(path)
+            .unwrap();
+        let mut bytes = std::fs::read(path).unwrap();
+        let key = b"dataWindow\0box2i\0\x10\0\0\0";
+        let mut at = 0;
+        while let Some(found) = bytes[at..].windows(key.len()).position(|w| w == key) {
+            let start = at + found + key.len();
+            bytes[start + 8..start + 16].copy_from_slice(&[(side - 1).to_le_bytes(), (side - 1).to_le_bytes()].concat());
+            at = start;
+        }
+        std::fs::write(path, bytes).unwrap();
+    }
+
+    #[test]
+    fn the_parts_of_an_exr_are_bounded_together() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("parts.exr");
+        // Each part 8192² RGB floats, 768 MiB, under the bound; six of them 4.5 GiB.
+        many_parts_declaring(&path, 6, 8192);
+        let header = exr::meta::MetaData::read_from_file(&path, false).unwrap();
+        assert_eq!(header.headers.len(), 6);
+        assert_eq!(header.headers[5].layer_size.width(), 8192, "the patch declares the size");
+        let e = Texture::load(&path).unwrap_err().to_string();
+        assert!(e.ends_with("parts.exr: not a readable texture: too large: at most 16384 pixels a side and 1024 MiB decoded are read"), "{e}");
+    }
+
+    #[test]
+    fn each_loader_names_its_file_and_the_system_s_words_are_ours() {
+        let dir = tempfile::tempdir().unwrap();
+        let truncated = dir.path().join("cut.exr");
+        exr::prelude::write_rgb_file(&truncated, 64, 64, |x, y| (x as f32, y as f32, 0.5f32)).unwrap();
+        let bytes = std::fs::read(&truncated).unwrap();
+        std::fs::write(&truncated, &bytes[..bytes.len() - 100]).unwrap();
+        let e = Texture::load_as(&truncated, "matcap").unwrap_err().to_string();
+        assert!(!e.contains("failed to fill whole buffer") && !e.contains("os error"), "{e}");
+        let hdr = dir.path().join("bad.hdr");
+        std::fs::write(&hdr, b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 2 +X 2\n\x02").unwrap();
+        let e = Texture::load_as(&hdr, "environment image").unwrap_err().to_string();
+        assert!(e.contains("bad.hdr: not a readable environment image: "), "{e}");
+        assert!(!e.contains("a HDR") && !e.contains("failed to fill whole buffer"), "{e}");
+        let jpg = dir.path().join("bad.jpg");
+        std::fs::write(&jpg, [0xFF, 0xD8, 0xFF, 0xE0, 0, 16, b'J', b'F']).unwrap();
+        let e = Texture::load_as(&jpg, "matcap").unwrap_err().to_string();
+        assert!(e.contains("bad.jpg: not a readable matcap: ") && !e.contains("a JPG"), "{e}");
+        let folder = Texture::load_as(dir.path(), "environment image").unwrap_err().to_string();
+        assert!(folder.ends_with("cannot open the environment image: it is a folder"), "{folder}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_texture_that_is_a_fifo_is_refused_without_blocking() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("sky.exr");
+        let name = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+        assert_eq!(unsafe { libc::mkfifo(name.as_ptr(), 0o600) }, 0);
+        for what in ["texture", "environment image", "matcap"] {
+            let e = Texture::load_as(&fifo, what).unwrap_err().to_string();
+            assert!(e.ends_with(&format!("cannot open the {what}: it is a pipe (FIFO)")), "{e}");
+        }
     }
 
     #[test]

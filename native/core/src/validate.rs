@@ -3,8 +3,12 @@
 
 use std::fmt;
 
-use crate::error::{Error, Result};
+use crate::error::{shortened, shown_number, Error, Result};
 use crate::limits::MAX_LEVEL;
+
+/// The most characters of a field's name a path shows: no field is named longer, and an
+/// unknown one may be any length.
+const MAX_NAME_SHOWN: usize = 40;
 
 /// The error for a name JSON cannot hold in a field that is not a file path.
 pub(crate) const ONLY_PATHS_MAY_BE_OS_NAMES: &str = "must be UTF-8 text (only file paths may be other names)";
@@ -52,8 +56,8 @@ impl fmt::Display for At<'_> {
             p.fmt(f)?;
         }
         match self.segment {
-            Segment::Name(name) if parent.is_some() => write!(f, ".{name}"),
-            Segment::Name(name) => f.write_str(name),
+            Segment::Name(name) if parent.is_some() => write!(f, ".{}", shortened(name, MAX_NAME_SHOWN)),
+            Segment::Name(name) => f.write_str(&shortened(name, MAX_NAME_SHOWN)),
             Segment::Index(i) => write!(f, "[{i}]"),
         }
     }
@@ -82,7 +86,7 @@ pub(crate) fn check_int(at: &At, v: u32, lo: u32, hi: u32) -> Result<()> {
 
 pub(crate) fn check_finite(at: &At, v: f64) -> Result<()> {
     if !v.is_finite() {
-        return Err(at.invalid(must_be("a finite number", v)));
+        return Err(at.invalid(must_be("a finite number", shown_number(v))));
     }
     Ok(())
 }
@@ -90,7 +94,7 @@ pub(crate) fn check_finite(at: &At, v: f64) -> Result<()> {
 pub(crate) fn check_range(at: &At, v: f64, lo: f64, hi: f64) -> Result<()> {
     check_finite(at, v)?;
     if v < lo || v > hi {
-        return Err(at.invalid(must_be(&format!("a number between {lo} and {hi}"), v)));
+        return Err(at.invalid(must_be(&format!("a number between {lo} and {hi}"), shown_number(v))));
     }
     Ok(())
 }
@@ -122,5 +126,9 @@ mod tests {
         let texture = At::root("texture");
         let paint = texture.field("paint");
         assert_eq!(paint.field("width").to_string(), "texture.paint.width");
+        let long = "x".repeat(10_000_000);
+        assert_eq!(root.field(&long).to_string(), format!("{}…", "x".repeat(MAX_NAME_SHOWN)));
+        let e = check_range(&root.field("shininess"), 1e300, 0.0, 1e6).unwrap_err().to_string();
+        assert_eq!(e, "shininess: must be a number between 0 and 1000000 (got 1e300)");
     }
 }

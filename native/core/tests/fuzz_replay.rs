@@ -9,10 +9,11 @@ use matcap_core::fuzzing;
 /// A fuzz target's body: any bytes in, a panic the only failure.
 type Body = fn(&[u8]);
 
-const TARGETS: [(&str, Body); 5] = [
+const TARGETS: [(&str, Body); 6] = [
     ("recipe_json", fuzzing::recipe_json),
     ("painting_json", fuzzing::painting_json),
     ("texture_file", fuzzing::texture_file),
+    ("environment_file", fuzzing::environment_file),
     ("matcap_file", fuzzing::matcap_file),
     ("mesh_file", fuzzing::mesh_file),
 ];

@@ -34,17 +34,11 @@ impl EnvironmentImage {
         EnvironmentImage { levels: prefilter::pyramid(image), maps: Mutex::new(VecDeque::new()) }
     }
 
-    /// Decode the image file at `path` (as a texture, its errors in an environment's words)
+    /// Decode the image file at `path` (as a texture is, its errors naming an environment image)
     /// and build its pyramid. `file_cache::environment` keeps the result while the file is
     /// unchanged.
     pub fn load(path: &Path) -> Result<Self> {
-        let image = Texture::load(path).map_err(|e| match e {
-            Error::File { path, message, errno } => {
-                Error::File { path, message: message.replace("texture", "environment image"), errno }
-            }
-            other => other,
-        })?;
-        Ok(EnvironmentImage::new(image))
+        Ok(EnvironmentImage::new(Texture::load_as(path, "environment image")?))
     }
 
     /// The map of lobe exponent `n` (1: the irradiance), made at its first use.

@@ -11,7 +11,7 @@ use std::f64::consts::{PI, SQRT_2, TAU};
 use multiversion::multiversion;
 use rayon::prelude::*;
 
-use crate::texture::Texture;
+use crate::texture::{Texture, MAX_TEXEL};
 
 /// Lobe values under this fraction of the peak are left out of the integral.
 const NEGLIGIBLE_LOBE: f64 = 1e-6;
@@ -35,7 +35,9 @@ pub(crate) fn pyramid(image: Texture) -> Vec<Texture> {
     let mut levels = vec![image];
     loop {
         let top = levels.last().expect("the image is the first level");
-        if top.width < 2 || top.height < 2 {
+        // Each axis is halved while it has two texels: a 1×16384 strip comes down to rows a
+        // lobe map can afford, as a 2:1 image does.
+        if top.width < 2 && top.height < 2 {
             return levels;
         }
         levels.push(halve(top));
@@ -43,17 +45,18 @@ pub(crate) fn pyramid(image: Texture) -> Vec<Texture> {
 }
 
 fn halve(t: &Texture) -> Texture {
-    let (w, h) = (t.width.div_ceil(2), t.height.div_ceil(2));
+    let (fx, fy) = (if t.width < 2 { 1 } else { 2 }, if t.height < 2 { 1 } else { 2 });
+    let (w, h) = (t.width.div_ceil(fx), t.height.div_ceil(fy));
     let weights: Vec<f64> = (0..t.height).map(|r| texel_solid_angle(r, t.width, t.height)).collect();
     let texels: Vec<[f32; 3]> = (0..h)
         .into_par_iter()
         .flat_map_iter(|i| {
-            let rows = 2 * i..(2 * i + 2).min(t.height);
+            let rows = fy * i..(fy * i + fy).min(t.height);
             let weights = &weights;
             (0..w).map(move |j| {
                 let (mut sum, mut total) = ([0.0f64; 3], 0.0);
                 for r in rows.clone() {
-                    for c in 2 * j..(2 * j + 2).min(t.width) {
+                    for c in fx * j..(fx * j + fx).min(t.width) {
                         let texel = t.texels[r * t.width + c];
                         for (s, v) in sum.iter_mut().zip(texel) {
                             *s += weights[r] * v as f64;
@@ -61,11 +64,18 @@ fn halve(t: &Texture) -> Texture {
                         total += weights[r];
                     }
                 }
-                sum.map(|s| (s / total) as f32)
+                sum.map(|s| mean_texel(s / total))
             })
         })
         .collect();
     Texture::new(w, h, texels).expect("means of valid texels are valid")
+}
+
+/// A weighted mean of texels as a texel. The mean of values in [0, MAX_TEXEL] lies in that
+/// range, but rounded sums need not: a sky at the half-float clamp over an area averages a
+/// few units in the last place above it.
+fn mean_texel(mean: f64) -> f32 {
+    (mean as f32).clamp(0.0, MAX_TEXEL)
 }
 
 /// The level of `levels` whose texels suit lobe `n`: about `TEXELS_PER_LOBE` across its width,
@@ -129,7 +139,7 @@ pub(crate) fn lobe_map(level: &Texture, n: f64) -> Texture {
             }
             // The texel's own direction is always in its support (d·d = 1), so total > 0.
             let inverse = (1.0 / total) as f32;
-            (0..w).map(move |j| [sums[0][j] * inverse, sums[1][j] * inverse, sums[2][j] * inverse])
+            (0..w).map(move |j| [0, 1, 2].map(|c| mean_texel(f64::from(sums[c][j] * inverse))))
         })
         .collect();
     Texture::new(w, h, texels).expect("weighted means of valid texels are valid")
@@ -181,7 +191,7 @@ mod tests {
                 })
                 .sum()
         };
-        assert_eq!((levels.last().unwrap().width, levels.last().unwrap().height), (2, 1));
+        assert_eq!((levels.last().unwrap().width, levels.last().unwrap().height), (1, 1));
         for level in &levels {
             assert!((energy(level) - energy(&image)).abs() < 1e-4 * energy(&image), "{}×{}", level.width, level.height);
         }
@@ -194,6 +204,36 @@ mod tests {
             let levels = pyramid(image);
             let map = lobe_map(level_for(&levels, 1.0), 1.0);
             assert!(map.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-5), "{w}×{h}");
+        }
+    }
+
+    #[test]
+    fn texels_at_the_half_float_clamp_give_maps_at_the_clamp() {
+        // Rounded f32 sums of such texels came out a few units above MAX_TEXEL, which a
+        // texture refuses.
+        let mut sky = constant(512, 256, 0.5);
+        for t in &mut sky.texels[..512 * 40] {
+            *t = [MAX_TEXEL; 3];
+        }
+        for image in [Texture::new(8, 4, vec![[MAX_TEXEL; 3]; 32]).unwrap(), sky] {
+            let levels = pyramid(image);
+            for n in [0.0, 1.0, 7.0, 100.0, 1e4] {
+                let map = lobe_map(level_for(&levels, n), n);
+                assert!(map.texels.iter().flatten().all(|v| (0.0..=MAX_TEXEL).contains(v)), "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_strip_one_texel_wide_is_halved_down_its_rows() {
+        // Its lobe maps read a level of at most 1024 rows, not all 16384 (minutes of work).
+        let levels = pyramid(constant(1, 16384, 1.0));
+        assert_eq!((levels.last().unwrap().width, levels.last().unwrap().height), (1, 1));
+        for n in [1.0, 1e6] {
+            let level = level_for(&levels, n);
+            assert!(level.height <= 1024, "n = {n}: {} rows", level.height);
+            let map = lobe_map(level, n);
+            assert!(map.texels.iter().all(|t| (t[0] - 1.0).abs() < 1e-4), "n = {n}");
         }
     }
 

@@ -142,13 +142,17 @@ impl Plan {
         let prepared: Vec<Prepared> =
             spec.shapes.iter().filter_map(|s| Prepared::new(s, width, height, &encode)).collect();
         let placed = instances(&prepared, width, height);
-        let covered: u64 = placed.iter().map(|p| ((p.cols.1 - p.cols.0) * (p.rows.1 - p.rows.0)) as u64).sum();
+        let covered: u64 = placed
+            .iter()
+            .map(|p| ((p.cols.1 - p.cols.0) * (p.rows.1 - p.rows.0)) as u64 * prepared[p.shape].cost_per_pixel())
+            .sum();
         if covered > MAX_PAINTED_PIXELS {
             return Err(Error::invalid(
                 "shapes",
                 format!(
-                    "cover {:.1} billion canvas pixels in all (each shape's box on the canvas, summed); at most \
-                     {:.1} billion can be painted: use fewer or smaller shapes, or a smaller canvas",
+                    "cover {:.1} billion canvas pixels in all (each shape's box on the canvas, summed; a soft \
+                     circle's counted twice, a soft sphere circle's four times); at most {:.1} billion can be \
+                     painted: use fewer or smaller shapes, or a smaller canvas",
                     covered as f64 / 1e9,
                     MAX_PAINTED_PIXELS as f64 / 1e9
                 ),
@@ -364,6 +368,21 @@ mod tests {
         // Each box is 6,002 pixels square (a pixel of antialiasing each side).
         assert!(e.starts_with("shapes: cover 3602.4 billion canvas pixels in all"), "{e}");
         assert!(e.contains("at most 8.6 billion can be painted"), "{e}");
+        // Soft sphere circles cost four times a hard shape's pixel: 128 hemispheres (4.3 billion
+        // box pixels) took 20–40 s counted as hard shapes.
+        let caps = (0..128)
+            .map(|_| Shape::SphereCircle {
+                longitude: 0.0,
+                latitude: 90.0,
+                angular_radius: 90.0,
+                color: [1.0; 3],
+                edge_color: None,
+                softness: 0.5,
+                opacity: 0.5,
+            })
+            .collect();
+        let e = paint(&canvas(8192, 8192, Interpolation::Srgb, caps)).unwrap_err().to_string();
+        assert!(e.starts_with("shapes: cover 17.2 billion canvas pixels in all"), "{e}");
         // Just under the bound: planned, then cancelled before a band is painted.
         let job = Job::default();
         job.cancel();

@@ -236,6 +236,18 @@ impl Prepared {
         Some(Prepared { kind, opacity: opacity as f32, x0, x1, y0, y1 })
     }
 
+    /// What painting a pixel of its box costs, against a hard-edged shape's: what the painting
+    /// bound counts (docs/reliability.md, "Painting bound", has the measured ratios). A soft
+    /// edge blends along a distance, and a soft sphere circle's takes an angle on the sphere at
+    /// every pixel.
+    pub fn cost_per_pixel(&self) -> u64 {
+        match &self.kind {
+            Kind::Cap { soft, .. } if *soft > 0.0 => 4,
+            Kind::Disc { soft, .. } if *soft > 0.0 => 2,
+            _ => 1,
+        }
+    }
+
     /// The interval [x0, x1) of shape x (pixel centres) where row `row` (centre `y`) may have
     /// coverage; None where it has none.
     #[inline]

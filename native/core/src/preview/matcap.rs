@@ -8,7 +8,7 @@ use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
 use crate::bake::Matcap;
 use crate::error::{Error, Result};
 use crate::lanes::{floor_i32, LANES};
-use crate::texture::{exr_header, unreadable_exr, Texture, MAX_TEXEL};
+use crate::texture::{exr_header, exr_sample, read_checked_exr, Texture, MAX_TEXEL};
 
 /// One pass: linear RGB texels, rows from the file's top.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,7 +89,7 @@ impl MatcapImage {
         if let Some(two_pass) = read_two_pass_exr(path)? {
             return Ok(two_pass);
         }
-        let t = Texture::load(path)?;
+        let t = Texture::load_as(path, "matcap")?;
         Ok(MatcapImage { diffuse: Pass { width: t.width, height: t.height, texels: t.texels }, specular: None })
     }
 }
@@ -98,8 +98,7 @@ impl MatcapImage {
 /// has no diffuse pass (then it is read as a plain image). Sizes are checked from the header
 /// before any pixel is read.
 fn read_two_pass_exr(path: &Path) -> Result<Option<MatcapImage>> {
-    let Some(meta) = exr_header(path)? else { return Ok(None) };
-    let bad = |e: exr::error::Error| unreadable_exr(path, &e);
+    let Some(meta) = exr_header(path, "matcap")? else { return Ok(None) };
     let pass_of = |name: &exr::prelude::Text| {
         let name = name.to_string();
         let mut parts = name.rsplit('.');
@@ -111,14 +110,15 @@ fn read_two_pass_exr(path: &Path) -> Result<Option<MatcapImage>> {
     if !has_diffuse {
         return Ok(None);
     }
-    let image = exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_file(path)
-        .map_err(bad)?;
+    let image = read_checked_exr(path, "matcap", |file| {
+        exr::prelude::read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .all_layers()
+            .all_attributes()
+            .from_buffered(file)
+    })?;
     let mut passes: [Option<Pass>; 2] = [None, None];
     for layer in &image.layer_data {
         let (width, height) = (layer.size.width(), layer.size.height());
@@ -127,17 +127,13 @@ fn read_two_pass_exr(path: &Path) -> Result<Option<MatcapImage>> {
                 layer.channel_data.list.iter().find(|ch| pass_of(&ch.name) == (Some(wanted.to_owned()), c.to_owned()))
             };
             let (Some(r), Some(g), Some(b)) = (channel("R"), channel("G"), channel("B")) else { continue };
-            let values = |samples: &FlatSamples| -> Result<Vec<f32>> {
-                let v: Vec<f32> = samples.values_as_f32().collect();
-                if v.len() != width * height {
-                    return Err(Error::file(path, format!("the {wanted} pass is truncated")));
-                }
-                Ok(v)
-            };
-            let (r, g, b) = (values(&r.sample_data)?, values(&g.sample_data)?, values(&b.sample_data)?);
+            let [r, g, b]: [&FlatSamples; 3] = [&r.sample_data, &g.sample_data, &b.sample_data];
+            if [r, g, b].iter().any(|c| c.len() != width * height) {
+                return Err(Error::file(path, format!("the {wanted} pass is truncated")));
+            }
             let mut texels = Vec::with_capacity(width * height);
             for i in 0..width * height {
-                let texel = [r[i], g[i], b[i]];
+                let texel = [exr_sample(r, i), exr_sample(g, i), exr_sample(b, i)];
                 if !texel.iter().all(|v| v.is_finite()) {
                     return Err(Error::file(path, format!("the {wanted} pass holds NaN or infinite values")));
                 }
