@@ -105,9 +105,8 @@ impl fmt::Display for MadeBy {
 type GpuOutcome<T> = std::result::Result<Option<(T, Adapter)>, String>;
 
 /// A job on `backend`: `on_gpu`'s outcome for `Auto` and `Gpu`, `on_cpu` for the CPU. `Auto` falls back to
-/// the CPU and says why where the GPU failed; `Gpu` reports that as an error instead. The CPU
-/// checks `job` as it goes; a GPU job is checked before it starts and after it ends (its
-/// dispatches are not interrupted).
+/// the CPU and says why where the GPU failed; `Gpu` reports that as an error instead. Both
+/// check `job` as they go (the GPU between its submissions) and stop once it is cancelled.
 fn on_backend<T>(
     backend: Backend,
     job: &Job,
@@ -122,6 +121,8 @@ fn on_backend<T>(
     match on_gpu() {
         Ok(Some((done, adapter))) => job.check().map(|()| (done, MadeBy::Gpu(adapter))),
         Ok(None) => cpu(None),
+        // (A GPU job stops with a message once cancelled: no failure to fall back from.)
+        Err(_) if job.is_cancelled() => Err(Error::Cancelled),
         Err(reason) if backend == Backend::Auto => cpu(Some(reason)),
         Err(reason) => Err(Error::unavailable("backend", reason)),
     }
@@ -144,7 +145,7 @@ pub fn warm_up(backend: Backend) {
 /// job, and says why; `Gpu` reports that as an error instead. As `job`'s work
 /// (`bake_cancellable`).
 pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend, job: &Job) -> Result<(Matcap, MadeBy)> {
-    on_backend(backend, job, || gpu::bake(recipe, texture, backend), || bake_cancellable(recipe, texture, job))
+    on_backend(backend, job, || gpu::bake(recipe, texture, backend, job), || bake_cancellable(recipe, texture, job))
 }
 
 /// The largest export baked whole on the GPU: a larger one streams bands of rows from the CPU,
@@ -181,7 +182,7 @@ pub fn bake_to_file_on(
     let own = if texture.is_none() { crate::bake::load_texture(recipe, job)? } else { None };
     let texture = texture.or(own.as_deref());
     let whole_on_gpu =
-        || gpu::bake(recipe, texture, backend).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
+        || gpu::bake(recipe, texture, backend, job).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
     let (baked, made_by) = on_backend(backend, job, whole_on_gpu, || stream(texture).map(|()| None))?;
     if let Some(matcap) = baked {
         files::save(matcap.passes(), path, format, overwrite)?;
@@ -203,7 +204,7 @@ pub fn render_on(
     on_backend(
         backend,
         job,
-        || gpu::render(objects, matcap, camera, settings, backend),
+        || gpu::render(objects, matcap, camera, settings, backend, job),
         || preview::render_cancellable(objects, matcap, camera, settings, job),
     )
 }
@@ -220,7 +221,7 @@ mod gpu {
 
     pub(super) fn warm_up(_: Backend) {}
 
-    pub(super) fn bake(_: &Recipe, _: Option<&Texture>, backend: Backend) -> GpuOutcome<Matcap> {
+    pub(super) fn bake(_: &Recipe, _: Option<&Texture>, backend: Backend, _: &Job) -> GpuOutcome<Matcap> {
         none(backend)
     }
 
@@ -230,6 +231,7 @@ mod gpu {
         _: &Camera,
         _: &Settings,
         backend: Backend,
+        _: &Job,
     ) -> GpuOutcome<Image> {
         none(backend)
     }

@@ -1,10 +1,14 @@
 //! The host side of shaders/bake.wgsl: the recipe's constants packed as the shader reads them,
-//! the texture and the passes in storage buffers, the image baked a band of rows at a time.
-//! Its CPU twin is the fixed k×k bake (`Setup::pixels`), which tests hold it to.
+//! the texture and the passes in storage buffers, the image baked a band of rows at a time,
+//! each band its own submission: the job's cancel is looked at and its progress counted
+//! between them. Its CPU twin is the fixed k×k bake (`Setup::pixels`), which tests hold it to.
 
-use super::buffers::{buffer_limit, floats_of, read_back, scoped, texels, upload, words, TIMEOUT};
+use std::time::Instant;
+
+use super::buffers::{buffer_limit, floats_of, read_back, scoped, texels, upload, words, Pacer, CANCELLED, TIMEOUT};
 use super::device::Gpu;
 use crate::bake::{Matcap, Setup};
+use crate::job::Job;
 use crate::recipe::Recipe;
 use crate::shading::Source;
 use crate::texture::Texture;
@@ -13,8 +17,11 @@ use crate::texture::Texture;
 pub(crate) const SHADER: &str = include_str!("../../../../shaders/bake.wgsl");
 
 /// Sub-samples one dispatch may hold: far under a second on any GPU, so that no band trips
-/// a driver's watchdog (Windows resets a GPU busy for two seconds).
+/// a driver's watchdog (Windows resets a GPU busy for two seconds). Bands are smaller where
+/// the device is slow (`Pacer`).
 const SUB_SAMPLES_PER_DISPATCH: u64 = 1 << 27;
+/// Sub-samples of the first band: milliseconds even on a software adapter.
+const FIRST_BAND_SUB_SAMPLES: u64 = 1 << 20;
 
 /// Bytes per pixel of the passes' buffer: diffuse RGB, specular RGB, f32.
 const PIXEL_BYTES: u64 = 24;
@@ -87,7 +94,8 @@ fn params_bytes(setup: &Setup<'_, f32>, k: u32, first_row: u32, rows: u32) -> Ve
     words(head.into_iter().chain(vec4([a.x, a.y, a.z], 0.0)).chain(rotation))
 }
 
-/// Rows per band: as many as the adapter's buffers and `SUB_SAMPLES_PER_DISPATCH` allow.
+/// Rows a band may hold: as many as the adapter's buffers and `SUB_SAMPLES_PER_DISPATCH`
+/// allow.
 pub(crate) fn band_rows(size: u64, k: u64, limits: &wgpu::Limits) -> u64 {
     let by_buffer = buffer_limit(limits) / (size * PIXEL_BYTES);
     let by_work = SUB_SAMPLES_PER_DISPATCH / (size * k * k);
@@ -113,25 +121,27 @@ pub(crate) fn over_limits(size: u64, texture: Option<&Texture>, limits: &wgpu::L
         .then(|| format!("a row of {size} pixels is over the GPU's buffer limit of {} MB", buffer_limit >> 20))
 }
 
-/// Bake a validated recipe with `k`×`k` sub-samples a pixel on `gpu`, in as few bands of
-/// rows as its limits allow.
-pub(crate) fn bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>, k: u32) -> Result<Matcap, String> {
+/// Bake a validated recipe with `k`×`k` sub-samples a pixel on `gpu`, as `job`'s work: a unit
+/// of progress a row; `CANCELLED` once `job` is cancelled (within a band's time).
+pub(crate) fn bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>, k: u32, job: &Job) -> Result<Matcap, String> {
     if recipe.environment.is_some() {
         return Err("an environment is baked on the CPU: the GPU kernel has no lobe maps".into());
     }
     if let Some(reason) = over_limits(recipe.size as u64, texture, &gpu.limits) {
         return Err(reason);
     }
-    bake_in_bands(gpu, recipe, texture, k, band_rows(recipe.size as u64, k as u64, &gpu.limits))
+    bake_in_bands(gpu, recipe, texture, k, band_rows(recipe.size as u64, k as u64, &gpu.limits), job)
 }
 
-/// `bake`, `rows_per_band` rows a dispatch.
+/// `bake`, in bands of at most `most_rows` rows, each a dispatch sized to last about a
+/// submission's time (`Pacer`).
 pub(crate) fn bake_in_bands(
     gpu: &Gpu,
     recipe: &Recipe,
     texture: Option<&Texture>,
     k: u32,
-    rows_per_band: u64,
+    most_rows: u64,
+    job: &Job,
 ) -> Result<Matcap, String> {
     let (device, queue) = (&gpu.device, &gpu.queue);
     let setup = Setup::<f32>::new(recipe, texture);
@@ -147,7 +157,7 @@ pub(crate) fn bake_in_bands(
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let band_bytes = rows_per_band * size * PIXEL_BYTES;
+        let band_bytes = most_rows * size * PIXEL_BYTES;
         let passes = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("passes"),
             size: band_bytes,
@@ -172,9 +182,12 @@ pub(crate) fn bake_in_bands(
         });
         let pixels = (size * size) as usize;
         let (mut diffuse, mut specular) = (Vec::with_capacity(pixels * 3), Vec::with_capacity(pixels * 3));
+        job.expect(size);
+        let mut pacer = Pacer::new(FIRST_BAND_SUB_SAMPLES / (size * k as u64 * k as u64), most_rows);
         let mut first_row = 0;
         while first_row < size {
-            let rows = rows_per_band.min(size - first_row);
+            let rows = pacer.next().min(size - first_row);
+            let started = Instant::now();
             queue.write_buffer(&params, 0, &params_bytes(&setup, k, first_row as u32, rows as u32));
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bake") });
             {
@@ -194,7 +207,12 @@ pub(crate) fn bake_in_bands(
                     specular.extend_from_slice(&pixel[3..]);
                 }
             })?;
+            pacer.took(rows, started.elapsed());
+            job.advance(rows);
             first_row += rows;
+            if job.is_cancelled() {
+                return Err(CANCELLED.to_owned());
+            }
         }
         let combined = diffuse.iter().zip(&specular).map(|(d, s)| d + s).collect();
         Ok(Matcap { size: setup.size, diffuse, specular, combined })

@@ -3,8 +3,8 @@
 
 use std::time::Duration;
 
-/// How long one submission (a band of the bake, a preview) may take before the job gives up
-/// (a software adapter's largest band takes seconds).
+/// How long one submission (a band of the bake, a part of a preview) may take before the job
+/// gives up (a software adapter's largest takes seconds).
 pub(crate) const TIMEOUT: Duration = Duration::from_secs(120);
 
 /// Little-endian bytes of 32-bit words.
@@ -51,7 +51,8 @@ pub(crate) fn buffer_limit(limits: &wgpu::Limits) -> u64 {
 }
 
 /// `job` on `device` with the validation and out-of-memory errors wgpu reports to scopes (not
-/// as results) caught: the job's own error first, else the scopes', naming `what`.
+/// as results) caught: the scopes' first, naming `what`, else the job's own. (A refused
+/// buffer or command fails its submission, and so the job's wait: the scope says why.)
 pub(crate) fn scoped<T>(
     device: &wgpu::Device,
     what: &str,
@@ -61,14 +62,60 @@ pub(crate) fn scoped<T>(
     let memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let done = job();
     let (memory, validation) = (pollster::block_on(memory.pop()), pollster::block_on(validation.pop()));
-    let done = done?;
     if let Some(e) = memory {
         return Err(format!("the GPU ran out of memory: {e}"));
     }
     if let Some(e) = validation {
         return Err(format!("the GPU refused {what}: {e}"));
     }
-    Ok(done)
+    done
+}
+
+/// What a job on the GPU returns once its `Job` is cancelled between two submissions: no
+/// failure (`on_backend` reports the cancel).
+pub(crate) const CANCELLED: &str = "cancelled";
+
+/// How much of a job each submission takes on: as much as makes it last about
+/// `SUBMISSION_TIME` on this device (learnt from the submissions before it), so that a cancel
+/// is seen and progress is reported that often on a software adapter as on a fast GPU,
+/// within `most` (the adapter's limits, a driver's watchdog) and at least 1.
+pub(crate) struct Pacer {
+    most: u64,
+    next: u64,
+}
+
+/// About how long each submission lasts.
+const SUBMISSION_TIME: Duration = Duration::from_millis(50);
+
+impl Pacer {
+    /// Submissions of `first` units to begin with (something quick anywhere), at most `most`.
+    pub(crate) fn new(first: u64, most: u64) -> Pacer {
+        let most = most.max(1);
+        Pacer { most, next: first.clamp(1, most) }
+    }
+
+    /// The units the next submission takes on.
+    pub(crate) fn next(&self) -> u64 {
+        self.next
+    }
+
+    /// The last submission, of `units`, took `elapsed`: the next is scaled towards
+    /// `SUBMISSION_TIME`, growing at most fourfold (one quick submission says little), and
+    /// only shrinking after one smaller than asked for (the rest of a band, say).
+    pub(crate) fn took(&mut self, units: u64, elapsed: Duration) {
+        let scale = SUBMISSION_TIME.as_secs_f64() / elapsed.as_secs_f64().max(1e-6);
+        let scaled = (units as f64 * scale.min(4.0)) as u64;
+        let scaled = if units < self.next { scaled.min(self.next) } else { scaled };
+        self.next = scaled.clamp(1, self.most);
+    }
+}
+
+/// Wait (at most `timeout`) for `submission` to finish.
+pub(crate) fn wait(device: &wgpu::Device, submission: wgpu::SubmissionIndex, timeout: Duration) -> Result<(), String> {
+    device
+        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: Some(timeout) })
+        .map(|_| ())
+        .map_err(|e| format!("the GPU did not finish: {e}"))
 }
 
 /// Wait (at most `timeout`) for `submission`, which copies into `buffer`, then hand its first
@@ -86,9 +133,7 @@ pub(crate) fn read_back(
     slice.map_async(wgpu::MapMode::Read, move |result| {
         let _ = sender.send(result);
     });
-    device
-        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: Some(timeout) })
-        .map_err(|e| format!("the GPU did not finish: {e}"))?;
+    wait(device, submission, timeout)?;
     match receiver.try_recv() {
         Ok(Ok(())) => {}
         Ok(Err(e)) => return Err(format!("the result could not be read back: {e}")),

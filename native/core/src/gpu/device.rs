@@ -77,6 +77,12 @@ pub(super) fn device_in(slot: &Mutex<Option<Opened>>, backend: Backend) -> Opene
 /// Open the best adapter `backend` allows: discrete, then integrated, then virtual GPUs, and
 /// for `Gpu` then any other (a software rasteriser such as lavapipe).
 fn open(backend: Backend) -> Opened {
+    open_within(backend, |limits| limits)
+}
+
+/// `open`, with the adapter's limits as `narrowed` leaves them (tests open devices smaller
+/// than any adapter is).
+pub(super) fn open_within(backend: Backend, narrowed: impl FnOnce(wgpu::Limits) -> wgpu::Limits) -> Opened {
     let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
         wgpu::DeviceType::DiscreteGpu => 0,
         wgpu::DeviceType::IntegratedGpu => 1,
@@ -94,7 +100,7 @@ fn open(backend: Backend) -> Opened {
         };
     };
     let adapter = adapter_of(&chosen.get_info());
-    let limits = chosen.limits();
+    let limits = narrowed(chosen.limits());
     let descriptor =
         wgpu::DeviceDescriptor { label: Some("matcap"), required_limits: limits.clone(), ..Default::default() };
     let (device, queue) = pollster::block_on(chosen.request_device(&descriptor))

@@ -1,9 +1,17 @@
-//! The host side of shaders/preview.wgsl: each object's mesh and matrices in buffers, one draw
-//! each into a supersampled RGBA32F target with a depth buffer, read back and averaged down by
-//! the CPU renderer's own `resolve`. Its CPU twin is `preview::render`.
+//! The host side of shaders/preview.wgsl: each object's mesh and matrices in buffers, drawn in
+//! order into a supersampled RGBA32F target with a depth buffer a band of rows at a time, read
+//! back and averaged down by the CPU renderer's own `resolve`. Its CPU twin is
+//! `preview::render`.
 
-use super::buffers::{buffer_limit, floats, floats_of, read_back, scoped, texels, upload, words, TIMEOUT};
+use std::time::Instant;
+
+use glam::{DMat4, DVec4, Mat4};
+
+use super::buffers::{
+    buffer_limit, floats, floats_of, read_back, scoped, texels, upload, wait, words, Pacer, CANCELLED, TIMEOUT,
+};
 use super::device::Gpu;
+use crate::job::Job;
 use crate::preview::render::{resolve, transforms};
 use crate::preview::{Camera, Image, MatcapImage, Object, Settings};
 
@@ -77,6 +85,33 @@ fn build(device: &wgpu::Device) -> wgpu::RenderPipeline {
     })
 }
 
+/// Bytes of a band's read-back at most (and about as much of the colour target): a band of
+/// sample rows is drawn, read back and averaged down at a time, so that no buffer or texture
+/// nears the adapter's limits (a 16384² picture of samples is 4 GiB) and the host holds the
+/// picture's pixels, never all its samples.
+const BAND_BYTES: u64 = 1 << 27;
+/// Triangles of the first submission: milliseconds even on a software adapter, each
+/// triangle covering the whole band. (The pieces after it grow as fast as the device draws:
+/// fourfold a submission at most, and a triangle's cost is only known once drawn.)
+const FIRST_PIECE_TRIANGLES: u64 = 16;
+/// Bytes of a sample of the colour target (RGBA32F).
+const SAMPLE_BYTES: u64 = 16;
+
+/// Bytes of a row of `width` samples as a copy into a buffer lays it out.
+fn padded_row_bytes(width: u64) -> u64 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
+    (width * SAMPLE_BYTES).div_ceil(align) * align
+}
+
+/// Sample rows a band holds: whole output rows (`samples` sample rows each), as many as
+/// `BAND_BYTES`, the adapter's buffers and textures allow, at least one output row.
+fn band_rows(settings: &Settings, limits: &wgpu::Limits) -> u64 {
+    let s = settings.samples as u64;
+    let row = padded_row_bytes(settings.width as u64 * s);
+    let most = (BAND_BYTES.min(limits.max_buffer_size) / row).min(limits.max_texture_dimension_2d as u64);
+    ((most / s).max(1) * s).min(settings.height as u64 * s)
+}
+
 /// Why this render cannot run on an adapter with `limits`, if it cannot.
 pub(crate) fn over_limits(
     objects: &[Object],
@@ -84,11 +119,22 @@ pub(crate) fn over_limits(
     settings: &Settings,
     limits: &wgpu::Limits,
 ) -> Option<String> {
-    let side = settings.width.max(settings.height) * settings.samples;
+    // (The height is drawn in bands of rows.)
+    let side = settings.width * settings.samples;
     if side > limits.max_texture_dimension_2d as usize {
         return Some(format!(
-            "a {side}-pixel side (the size times the samples) is over the GPU's limit of {}",
+            "a {side}-pixel side (the width times the samples) is over the GPU's limit of {}",
             limits.max_texture_dimension_2d
+        ));
+    }
+    let output_row = padded_row_bytes(side as u64) * settings.samples as u64;
+    if output_row > limits.max_buffer_size {
+        return Some(format!(
+            "a row of {} pixels at {}×{} samples is over the GPU's buffer limit of {} MB",
+            settings.width,
+            settings.samples,
+            settings.samples,
+            limits.max_buffer_size >> 20
         ));
     }
     let buffer = buffer_limit(limits) as usize;
@@ -101,21 +147,48 @@ pub(crate) fn over_limits(
         .then(|| format!("a mesh is over the GPU's buffer limit of {} MB", limits.max_buffer_size >> 20))
 }
 
-/// Render `objects` with `matcap` from `camera` on `gpu` (checked as `preview::render` checks).
+/// `projection`, then the map of sample rows `first..first + rows` of a `height`-row screen
+/// onto a target of `rows` rows: a band drawn as that part of the whole screen (the same
+/// map, `rows` = `height`, where there is one band).
+fn band_projection(projection: Mat4, height: u64, first: u64, rows: u64) -> Mat4 {
+    // NDC y' = a·y + b: the band's top row to +1, its bottom to −1.
+    let a = height as f64 / rows as f64;
+    let b = 1.0 - a + 2.0 * first as f64 / rows as f64;
+    let band = DMat4::from_cols(DVec4::X, DVec4::new(0.0, a, 0.0, 0.0), DVec4::Z, DVec4::new(0.0, b, 0.0, 1.0));
+    (band * projection.as_dmat4()).as_mat4()
+}
+
+/// One object's draw: its bind group, buffers and triangle count.
+struct Draw {
+    bind_group: wgpu::BindGroup,
+    positions: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    triangles: u64,
+}
+
+/// Render `objects` with `matcap` from `camera` on `gpu` (checked as `preview::render`
+/// checks), as `job`'s work: in bands of rows, each drawn in submissions of as many triangles
+/// as last about a submission's time (`Pacer`), then read back and averaged down; a unit of
+/// progress a triangle drawn in a band and one a band read back, and `CANCELLED` once `job`
+/// is cancelled (within a submission's time).
 pub(crate) fn render(
     gpu: &Gpu,
     objects: &[Object],
     matcap: &MatcapImage,
     camera: &Camera,
     settings: &Settings,
+    job: &Job,
 ) -> Result<Image, String> {
     if let Some(reason) = over_limits(objects, matcap, settings, &gpu.limits) {
         return Err(reason);
     }
     let (device, queue, pipeline) = (&gpu.device, &gpu.queue, &gpu.preview);
     let s = settings.samples;
-    let (width, height) = ((settings.width * s) as u32, (settings.height * s) as u32);
-    let samples = scoped(device, "the preview", || {
+    let (width, height) = ((settings.width * s) as u64, (settings.height * s) as u64);
+    let band = band_rows(settings, &gpu.limits);
+    let mut rgba = vec![0.0; settings.width * settings.height * 4];
+    scoped(device, "the preview", || {
         let buffer = |label: &str, contents: &[u8], usage| upload(device, queue, label, contents, usage);
         let specular = matcap.specular.as_ref();
         let (sw, sh) = specular.map_or((0, 0), |p| (p.width as u32, p.height as u32));
@@ -129,9 +202,12 @@ pub(crate) fn render(
             camera.incident_depth_scale().to_bits(),
             0,
         ];
-        let mut globals = floats(camera.projection.to_cols_array());
-        globals.extend(words(flags));
-        let globals = buffer("globals", &globals, wgpu::BufferUsages::UNIFORM);
+        let globals_of = |projection: Mat4| {
+            let mut globals = floats(projection.to_cols_array());
+            globals.extend(words(flags));
+            globals
+        };
+        let globals = buffer("globals", &globals_of(camera.projection), wgpu::BufferUsages::UNIFORM);
         let diffuse = buffer("diffuse", &texels(&matcap.diffuse.texels), wgpu::BufferUsages::STORAGE);
         let specular = buffer("specular", &specular.map_or(vec![], |p| texels(&p.texels)), wgpu::BufferUsages::STORAGE);
         let shared = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -143,7 +219,6 @@ pub(crate) fn render(
                 wgpu::BindGroupEntry { binding: 2, resource: specular.as_entire_binding() },
             ],
         });
-        // Each object's buffers and bind group.
         let mut draws = Vec::with_capacity(objects.len());
         for (i, object) in objects.iter().enumerate() {
             let (model_view, normal_matrix) = transforms(object, camera, i).map_err(|e| e.to_string())?;
@@ -159,15 +234,18 @@ pub(crate) fn render(
                 entries: &[wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }],
             });
             let mesh = object.mesh;
-            let positions = buffer("positions", &texels(&mesh.positions), wgpu::BufferUsages::VERTEX);
-            let normals = buffer("normals", &texels(&mesh.normals), wgpu::BufferUsages::VERTEX);
-            let indices = buffer("indices", &words(mesh.indices.iter().flatten().copied()), wgpu::BufferUsages::INDEX);
-            draws.push((bind_group, positions, normals, indices, mesh.indices.len() as u32 * 3));
+            draws.push(Draw {
+                bind_group,
+                positions: buffer("positions", &texels(&mesh.positions), wgpu::BufferUsages::VERTEX),
+                normals: buffer("normals", &texels(&mesh.normals), wgpu::BufferUsages::VERTEX),
+                indices: buffer("indices", &words(mesh.indices.iter().flatten().copied()), wgpu::BufferUsages::INDEX),
+                triangles: mesh.indices.len() as u64,
+            });
         }
         let target = |label, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
-                size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+                size: wgpu::Extent3d { width: width as u32, height: band as u32, depth_or_array_layers: 1 },
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
@@ -180,77 +258,127 @@ pub(crate) fn render(
         let depth = target("depth", DEPTH, wgpu::TextureUsages::RENDER_ATTACHMENT);
         let (colour_view, depth_view) =
             (colour.create_view(&Default::default()), depth.create_view(&Default::default()));
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("preview") });
-        {
-            let [r, g, b, a] = settings.background.map(f64::from);
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("preview"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &colour_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
-                    depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(1.0), store: wgpu::StoreOp::Discard }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline.pipeline);
-            pass.set_bind_group(0, &shared, &[]);
-            for (bind_group, positions, normals, indices, count) in &draws {
-                pass.set_bind_group(1, bind_group, &[]);
-                pass.set_vertex_buffer(0, positions.slice(..));
-                pass.set_vertex_buffer(1, normals.slice(..));
-                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..*count, 0, 0..1);
-            }
-        }
-        // Rows padded to the copy's alignment.
-        let row_bytes = width as u64 * 16;
-        let padded =
-            row_bytes.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
+        let (row_bytes, padded) = (width * SAMPLE_BYTES, padded_row_bytes(width));
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: padded * height as u64,
+            size: padded * band,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        encoder.copy_texture_to_buffer(
-            colour.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded as u32),
-                    rows_per_image: None,
-                },
-            },
-            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-        );
-        let submission = queue.submit([encoder.finish()]);
-        let mut samples: Vec<[f32; 4]> = Vec::with_capacity(width as usize * height as usize);
-        read_back(device, &readback, padded * height as u64, submission, TIMEOUT, |bytes| {
-            for row in bytes.chunks_exact(padded as usize) {
-                let values: Vec<f32> = floats_of(&row[..row_bytes as usize]).collect();
-                samples.extend(values.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]));
+        let triangles: u64 = draws.iter().map(|d| d.triangles).sum();
+        let bands = height.div_ceil(band);
+        job.expect(bands * (triangles + 1));
+        let mut pacer = Pacer::new(FIRST_PIECE_TRIANGLES, triangles);
+        let mut samples: Vec<[f32; 4]> = Vec::with_capacity((width * band) as usize);
+        for first_row in (0..height).step_by(band as usize) {
+            let rows = band.min(height - first_row);
+            queue.write_buffer(&globals, 0, &globals_of(band_projection(camera.projection, height, first_row, band)));
+            // The band's triangles in order, a submission at a time: the first clears the
+            // target, each after it draws over what the ones before left.
+            let mut drawn = 0;
+            loop {
+                let piece = drawn..(drawn + pacer.next()).min(triangles);
+                let started = Instant::now();
+                let mut encoder =
+                    device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("preview") });
+                draw(&mut encoder, pipeline, &shared, &draws, piece.clone(), (&colour_view, &depth_view), settings);
+                wait(device, queue.submit([encoder.finish()]), TIMEOUT)?;
+                pacer.took(piece.end - piece.start, started.elapsed());
+                job.advance(piece.end - piece.start);
+                if job.is_cancelled() {
+                    return Err(CANCELLED.to_owned());
+                }
+                drawn = piece.end;
+                if drawn == triangles {
+                    break;
+                }
             }
-        })?;
-        Ok(samples)
+            let mut encoder =
+                device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+            encoder.copy_texture_to_buffer(
+                colour.as_image_copy(),
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded as u32),
+                        rows_per_image: None,
+                    },
+                },
+                wgpu::Extent3d { width: width as u32, height: rows as u32, depth_or_array_layers: 1 },
+            );
+            let submission = queue.submit([encoder.finish()]);
+            samples.clear();
+            read_back(device, &readback, padded * rows, submission, TIMEOUT, |bytes| {
+                for row in bytes.chunks_exact(padded as usize) {
+                    let values: Vec<f32> = floats_of(&row[..row_bytes as usize]).collect();
+                    samples.extend(values.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]));
+                }
+            })?;
+            let out_rows = (first_row / s as u64) as usize..((first_row + rows) / s as u64) as usize;
+            let out = &mut rgba[out_rows.start * settings.width * 4..out_rows.end * settings.width * 4];
+            if s == 1 {
+                out.copy_from_slice(samples.as_flattened());
+            } else {
+                resolve(&samples, width as usize, s, out);
+            }
+            job.advance(1);
+            if job.is_cancelled() {
+                return Err(CANCELLED.to_owned());
+            }
+        }
+        Ok(())
     })?;
-    let rgba = if s == 1 {
-        samples.into_iter().flatten().collect()
-    } else {
-        let mut out = vec![0.0; settings.width * settings.height * 4];
-        resolve(&samples, width as usize, s, &mut out);
-        out
-    };
     Ok(Image { width: settings.width, height: settings.height, rgba })
+}
+
+/// A render pass drawing triangles `piece` of the scene (the objects' triangles one object
+/// after another) into `target`: cleared to the background first where the piece starts the
+/// band, else drawn over it.
+fn draw(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &PreviewPipeline,
+    shared: &wgpu::BindGroup,
+    draws: &[Draw],
+    piece: std::ops::Range<u64>,
+    (colour, depth): (&wgpu::TextureView, &wgpu::TextureView),
+    settings: &Settings,
+) {
+    let [r, g, b, a] = settings.background.map(f64::from);
+    let starts = piece.start == 0;
+    let load = |clear| if starts { wgpu::LoadOp::Clear(clear) } else { wgpu::LoadOp::Load };
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("preview"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: colour,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations { load: load(wgpu::Color { r, g, b, a }), store: wgpu::StoreOp::Store },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations {
+                load: if starts { wgpu::LoadOp::Clear(1.0) } else { wgpu::LoadOp::Load },
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(&pipeline.pipeline);
+    pass.set_bind_group(0, shared, &[]);
+    let mut first = 0;
+    for d in draws {
+        let (lo, hi) = (piece.start.max(first), piece.end.min(first + d.triangles));
+        if lo < hi {
+            pass.set_bind_group(1, &d.bind_group, &[]);
+            pass.set_vertex_buffer(0, d.positions.slice(..));
+            pass.set_vertex_buffer(1, d.normals.slice(..));
+            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(((lo - first) * 3) as u32..((hi - first) * 3) as u32, 0, 0..1);
+        }
+        first += d.triangles;
+    }
 }

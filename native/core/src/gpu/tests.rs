@@ -42,8 +42,8 @@ fn cases(size: u32, samples: Samples) -> impl Iterator<Item = (&'static str, Rec
 }
 
 fn the_gpu_bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let matcap =
-        bake::bake(gpu, recipe, texture, gpu_samples_per_axis(recipe.samples)).unwrap_or_else(|e| panic!("{e}"));
+    let matcap = bake::bake(gpu, recipe, texture, gpu_samples_per_axis(recipe.samples), &Job::default())
+        .unwrap_or_else(|e| panic!("{e}"));
     let finite = matcap.diffuse.iter().chain(&matcap.specular).chain(&matcap.combined).all(|v| v.is_finite());
     assert!(finite, "no NaN or Inf");
     matcap
@@ -97,9 +97,10 @@ fn bands_join_without_a_seam() {
     let checker = recipes::checker_texture();
     let recipe =
         Recipe { size: 61, samples: Samples::Fixed(3), rotation: [10.0, 40.0, 0.0], ..recipes::three_lights() };
-    let whole = bake_in_bands(&gpu, &recipe, Some(&checker), 3, 61).unwrap();
+    let whole = bake_in_bands(&gpu, &recipe, Some(&checker), 3, 61, &Job::default()).unwrap();
     for rows in [1, 7, 60] {
-        assert_eq!(bake_in_bands(&gpu, &recipe, Some(&checker), 3, rows).unwrap(), whole, "{rows} rows a band");
+        let banded = bake_in_bands(&gpu, &recipe, Some(&checker), 3, rows, &Job::default()).unwrap();
+        assert_eq!(banded, whole, "at most {rows} rows a band");
     }
 }
 
@@ -148,7 +149,7 @@ fn a_lost_device_is_replaced_at_the_next_call() {
     assert!(Arc::ptr_eq(&first, &device_in(&slot, Backend::Gpu).unwrap().unwrap()), "kept while it works");
     let recipe = Recipe { size: 32, samples: Samples::Fixed(2), ..recipes::three_lights() };
     first.device.destroy();
-    let failed = bake::bake(&first, &recipe, None, 2).expect_err("a bake on a lost device fails");
+    let failed = bake::bake(&first, &recipe, None, 2, &Job::default()).expect_err("a bake on a lost device fails");
     eprintln!("on the lost device: {failed}");
     // (A destroyed device is lost once its queue is empty, the WebGPU rule, seen at a poll.)
     let _ = first.device.poll(wgpu::PollType::Poll);
@@ -183,6 +184,9 @@ fn limits_are_respected() {
     let supersampled = Settings { samples: 2, ..settings };
     let reason = super::preview::over_limits(&objects, &matcap, &supersampled, &small).expect("1200 > 1024");
     assert!(reason.contains("1200-pixel side") && reason.contains("limit of 1024"), "{reason}");
+    // Its height is drawn in bands of rows.
+    let tall = Settings { width: 100, height: 600, ..supersampled };
+    assert_eq!(super::preview::over_limits(&objects, &matcap, &tall, &small), None);
 }
 
 /// The share of pixels whose every channel is within 1/255 of the CPU's, display-encoded
@@ -289,8 +293,8 @@ fn the_preview_kernel_matches_its_cpu_twin() {
         ),
     ];
     for (name, objects, matcap, camera, settings) in scenes {
-        let on_gpu =
-            super::preview::render(&gpu, &objects, matcap, camera, &settings).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let on_gpu = super::preview::render(&gpu, &objects, matcap, camera, &settings, &Job::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         let on_cpu = render(&objects, matcap, camera, &settings).unwrap();
         assert!(on_gpu.rgba.iter().all(|v| v.is_finite()), "{name}: no NaN or Inf");
         let drawn = on_cpu.rgba.chunks_exact(4).filter(|p| **p != settings.background).count();
@@ -359,4 +363,135 @@ fn an_environment_is_baked_on_the_cpu() {
     let (matcap, made_by) = bake_on(&recipe, None, crate::Backend::Auto, &job).unwrap();
     assert!(matches!(made_by, MadeBy::Cpu { .. }), "{made_by}");
     assert_eq!(matcap, crate::bake(&recipe).unwrap());
+}
+
+/// `work` on a thread of its own as `job`'s work: waits until some progress is reported (and
+/// says so), cancels, and returns what the work returned and how long after the cancel; None
+/// where a hardware GPU finished the work before it could be cancelled.
+fn cancelled_midway<T: Send>(
+    gpu: &Gpu,
+    job: &Job,
+    work: impl FnOnce() -> crate::Result<T> + Send,
+) -> Option<(crate::Result<T>, std::time::Duration)> {
+    use std::time::{Duration, Instant};
+    std::thread::scope(|scope| {
+        let running = scope.spawn(work);
+        let started = Instant::now();
+        while job.progress() == 0.0 && !running.is_finished() && started.elapsed() < Duration::from_secs(60) {
+            std::thread::yield_now();
+        }
+        let progress = job.progress();
+        if running.is_finished() && gpu.adapter.is_hardware() {
+            eprintln!("{} finished in {:?}, before it could be cancelled", gpu.adapter.name, started.elapsed());
+            return None;
+        }
+        assert!(progress > 0.0 && progress < 0.5, "progress is reported as the work goes: {progress}");
+        eprintln!("progress {:.3} after {:?}", progress, started.elapsed());
+        job.cancel();
+        let cancelled_at = Instant::now();
+        let done = running.join().unwrap();
+        Some((done, cancelled_at.elapsed()))
+    })
+}
+
+/// A GPU bake reports its progress a band at a time and stops within a band once cancelled:
+/// 2048² at 16×16 takes 17–22 s on a software adapter, its first band milliseconds.
+#[test]
+fn a_gpu_bake_reports_progress_and_stops_when_cancelled() {
+    let Some(gpu) = gpu() else { return };
+    let recipe = Recipe { size: 2048, samples: Samples::Fixed(16), ..recipes::three_lights() };
+    let job = Job::default();
+    let Some((done, waited)) = cancelled_midway(&gpu, &job, || bake_on(&recipe, None, Backend::Gpu, &job)) else {
+        return;
+    };
+    eprintln!("the cancel took {waited:?}");
+    assert!(matches!(done, Err(crate::Error::Cancelled)), "{:?}", done.map(|(_, made_by)| made_by));
+    // A generous safety net (other tests share the device and the cores): the whole bake
+    // takes many seconds more.
+    assert!(waited < std::time::Duration::from_secs(5), "the cancel took {waited:?}");
+}
+
+/// `count` copies of one triangle covering the whole screen of `full_screen_camera`.
+fn coincident_full_screen_triangles(count: usize) -> crate::preview::Mesh {
+    let p = vec![[-3.0, -3.0, 0.0], [6.0, -3.0, 0.0], [-3.0, 6.0, 0.0]];
+    crate::preview::Mesh::new("overdraw", p, None, vec![[0, 1, 2]; count]).unwrap()
+}
+
+/// An orthographic camera looking down −z at ±1 of the plane z = 0.
+fn full_screen_camera() -> crate::preview::Camera {
+    let view = glam::Mat4::from_translation(glam::Vec3::new(0.0, 0.0, -10.0));
+    let projection = glam::camera::rh::proj::opengl::orthographic(-1.0, 1.0, -1.0, 1.0, 0.1, 100.0);
+    crate::preview::Camera::new(view, projection).unwrap()
+}
+
+/// A GPU preview reports its progress as it draws and stops within a submission once
+/// cancelled, however many triangles overlap: 6,000 full-screen faces at 1024² (6.3 billion
+/// samples, within the drawing bound) are seconds on a software adapter.
+#[test]
+fn a_gpu_preview_reports_progress_and_stops_when_cancelled() {
+    use crate::preview::{MatcapImage, Object, Settings};
+    let Some(gpu) = gpu() else { return };
+    let mesh = coincident_full_screen_triangles(6_000);
+    let objects = [Object { mesh: &mesh, matrix: glam::Mat4::IDENTITY, base_color: [1.0; 3] }];
+    let matcap = MatcapImage::of_passes(4, &[0.5; 48], &[0.0; 48]);
+    let settings = Settings { width: 1024, height: 1024, background: [0.0; 4], flip: false, samples: 1 };
+    let job = Job::default();
+    let render = || crate::render_on(&objects, &matcap, &full_screen_camera(), &settings, Backend::Gpu, &job);
+    let Some((done, waited)) = cancelled_midway(&gpu, &job, render) else { return };
+    eprintln!("the cancel took {waited:?}");
+    assert!(matches!(done, Err(crate::Error::Cancelled)), "{:?}", done.map(|(_, made_by)| made_by));
+    assert!(waited < std::time::Duration::from_secs(5), "the cancel took {waited:?}");
+}
+
+/// The drawing bound holds on every backend, in the same words: 9,000 full-screen faces at
+/// 1024² (9.4 billion samples) are refused before the GPU draws any.
+#[test]
+fn a_gpu_preview_past_the_drawing_bound_is_refused_as_the_cpu_refuses_it() {
+    use crate::preview::{MatcapImage, Object, Settings};
+    let Some(_) = gpu() else { return };
+    let mesh = coincident_full_screen_triangles(9_000);
+    let objects = [Object { mesh: &mesh, matrix: glam::Mat4::IDENTITY, base_color: [1.0; 3] }];
+    let matcap = MatcapImage::of_passes(4, &[0.5; 48], &[0.0; 48]);
+    let settings = Settings { width: 1024, height: 1024, background: [0.0; 4], flip: false, samples: 1 };
+    let camera = full_screen_camera();
+    let cpu = crate::preview::render(&objects, &matcap, &camera, &settings).unwrap_err().to_string();
+    assert!(cpu.starts_with("meshes: cover 9.4 billion samples in all"), "{cpu}");
+    for backend in [Backend::Gpu, Backend::Auto] {
+        let job = Job::default();
+        let e = crate::render_on(&objects, &matcap, &camera, &settings, backend, &job).unwrap_err();
+        assert!(matches!(e, crate::Error::Invalid { .. }), "{backend:?}: {e}");
+        assert_eq!(e.to_string(), cpu, "{backend:?}");
+        assert_eq!(job.progress(), 0.0, "{backend:?}: nothing drawn");
+    }
+}
+
+/// A preview whose picture of samples is over the device's largest buffer is drawn and read
+/// back in bands of rows, and matches its CPU twin. On lavapipe the picture's buffer is over
+/// its limit from 16384² samples (a 16384² preview, or 8192² at 2×2: 4 GiB), which failed
+/// ("Tried to wait using a submission index … that has not been returned"): here a device
+/// whose buffers hold 1 MiB, and a 300×200 preview at 3×3 samples (8.6 MB of samples).
+#[test]
+fn a_preview_over_the_buffer_limit_is_drawn_in_bands_of_rows() {
+    use crate::preview::{render, Camera, MatcapImage, Object, Settings};
+    let Some(gpu) = gpu() else { return };
+    eprintln!(
+        "{}: buffers of at most {} bytes, textures of {} a side",
+        gpu.adapter.name, gpu.limits.max_buffer_size, gpu.limits.max_texture_dimension_2d
+    );
+    let narrowed = |limits| wgpu::Limits { max_buffer_size: 1 << 20, ..limits };
+    let small = device::open_within(Backend::Gpu, narrowed).unwrap().expect("an adapter");
+    let baked = bake_with_texture(&Recipe { size: 64, ..recipes::three_lights() }, None);
+    let matcap = MatcapImage::of_bake(&baked);
+    let sphere = crate::reference::uv_sphere(24, 1.0, [0.0; 3]);
+    let objects = [Object { mesh: &sphere, matrix: glam::Mat4::IDENTITY, base_color: [1.0; 3] }];
+    let camera = Camera::frame(&sphere, 300, 200, glam::Vec3::new(0.3, -1.0, 0.4)).unwrap();
+    for samples in [1, 3] {
+        let settings = Settings { width: 300, height: 200, background: [0.05, 0.05, 0.05, 1.0], flip: false, samples };
+        let on_gpu = super::preview::render(&small, &objects, &matcap, &camera, &settings, &Job::default())
+            .unwrap_or_else(|e| panic!("{samples}×{samples}: {e}"));
+        let on_cpu = render(&objects, &matcap, &camera, &settings).unwrap();
+        let share = share_within_one_code(&on_gpu, &on_cpu);
+        eprintln!("{samples}×{samples} in bands: {:.3} % of pixels within 1/255 of the CPU", share * 100.0);
+        assert!(share >= 0.995, "{samples}×{samples}: {:.3} % within 1/255", share * 100.0);
+    }
 }

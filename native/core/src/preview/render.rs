@@ -19,6 +19,7 @@ use crate::error::{Error, Result};
 use crate::geometry::BLENDER_MATCAP_SCALE;
 use crate::job::Job;
 use crate::lanes::LANES;
+use crate::limits::{MAX_BINNED_TRIANGLES, MAX_DRAWN_SAMPLES};
 use crate::real::{greater, lesser};
 
 /// Largest image side, before supersampling.
@@ -88,7 +89,9 @@ pub fn render(objects: &[Object], matcap: &MatcapImage, camera: &Camera, setting
 }
 
 /// `render` as `job`'s work: a unit of progress a band of rows, `Error::Cancelled` once it is
-/// cancelled (within a band's time on each thread).
+/// cancelled (within a few milliseconds of rasterising, or a band's shading, on each thread).
+/// A scene whose triangles would cost more than the drawing bounds allow (`Cost::check`) is
+/// refused before anything is drawn.
 pub fn render_cancellable(
     objects: &[Object],
     matcap: &MatcapImage,
@@ -100,24 +103,28 @@ pub fn render_cancellable(
     let s = settings.samples;
     let (width, height) = (settings.width * s, settings.height * s);
     let (vertices, triangles) = set_up(objects, camera, width, height)?;
-    let bands = bin(&vertices, &triangles, height, BAND_ROWS * s);
+    let band_rows = BAND_ROWS * s;
+    let bins = Bins::new(&vertices, &triangles, width, height, band_rows)?;
     let (perspective, incident_depth_scale) = (camera.is_perspective(), camera.incident_depth_scale());
     let len = settings.width * settings.height * 4;
     // Allocated, not zeroed: every band writes each of its values once (a memset would
     // otherwise come first, on one thread).
     let mut rgba = Vec::with_capacity(len);
-    job.expect(bands.len() as u64);
+    job.expect(bins.count() as u64);
     let out = &mut rgba.spare_capacity_mut()[..len];
+    let lists = (0..bins.count()).into_par_iter().map(|band| bins.list(band));
     // Each of rayon's jobs keeps its band buffers from one band to the next. (`zip_eq`: a band
     // list for every band of the image, which `set_len` below relies on.)
-    out.par_chunks_mut(settings.width * BAND_ROWS * 4).zip_eq(bands.par_iter()).enumerate().for_each_init(
+    out.par_chunks_mut(settings.width * BAND_ROWS * 4).zip_eq(lists).enumerate().for_each_init(
         || (Hits::default(), Vec::new()),
         |(hits, samples), (band, (out, list))| {
             if job.is_cancelled() {
                 return;
             }
-            let rows = band * BAND_ROWS * s..((band + 1) * BAND_ROWS * s).min(height);
-            rasterise(&vertices, &triangles, list, width, rows, hits);
+            let rows = band * band_rows..((band + 1) * band_rows).min(height);
+            if !rasterise(&vertices, &triangles, list, width, rows, hits, job) {
+                return;
+            }
             let scene = Scene {
                 vertices: &vertices,
                 triangles: &triangles,
@@ -145,6 +152,16 @@ pub fn render_cancellable(
     // or `resolve` wrote every value of its band (none was skipped: the job was not cancelled).
     unsafe { rgba.set_len(len) };
     Ok(Image { width: settings.width, height: settings.height, rgba })
+}
+
+/// The drawing bound alone (`Cost::check`'s samples), for the GPU's twin: its rasteriser does
+/// the work the bound counts, though it keeps no band lists.
+#[cfg(any(test, feature = "gpu"))]
+pub(crate) fn check_drawing(objects: &[Object], camera: &Camera, settings: &Settings) -> Result<()> {
+    let s = settings.samples;
+    let (width, height) = (settings.width * s, settings.height * s);
+    let (vertices, triangles) = set_up(objects, camera, width, height)?;
+    Cost::of(&vertices, &triangles, width, height, BAND_ROWS * s).check_samples(width, height)
 }
 
 /// Everything `render` checks before drawing (the GPU's twin checks the same).
@@ -328,30 +345,166 @@ fn clip_near(vertices: &mut Vec<ScreenVertex>, corners: [u32; 3], screen: &Scree
     (1..polygon.len() - 1).map(|k| [polygon[0], polygon[k], polygon[k + 1]]).collect()
 }
 
-/// Per band of `band_rows` screen rows, the triangles whose box meets it, in order.
-fn bin(vertices: &[ScreenVertex], triangles: &[Triangle], height: usize, band_rows: usize) -> Vec<Vec<u32>> {
-    let count = height.div_ceil(band_rows);
-    // Runs of triangles binned in parallel, each band's lists from the runs joined in order
-    // after: the same lists however many runs there are.
-    let run = triangles.len().div_ceil(4 * rayon::current_num_threads()).max(1);
-    let runs: Vec<Vec<Vec<u32>>> = triangles
-        .par_chunks(run)
-        .enumerate()
-        .map(|(r, triangles)| {
-            let mut bands = vec![Vec::new(); count];
-            for (i, triangle) in triangles.iter().enumerate() {
-                let ys = triangle.vertices.map(|i| vertices[i as usize].y as f64);
-                let (lo, hi) = (lesser(lesser(ys[0], ys[1]), ys[2]), greater(greater(ys[0], ys[1]), ys[2]));
-                if let Some((first, last)) = samples_within(lo, hi, height) {
-                    for band in &mut bands[first / band_rows..=last / band_rows] {
-                        band.push((r * run + i) as u32);
+/// The samples of a `width`×`height` screen that triangle `t`'s box reaches: its first and
+/// last column, then row; None where it reaches none (it draws nothing).
+#[inline(always)]
+fn screen_box(vertices: &[ScreenVertex], t: &Triangle, width: usize, height: usize) -> Option<[usize; 4]> {
+    let [a, b, c] = t.vertices.map(|i| &vertices[i as usize]);
+    let span = |p: f32, q: f32, r: f32, count| {
+        let (p, q, r) = (p as f64, q as f64, r as f64);
+        samples_within(lesser(lesser(p, q), r), greater(greater(p, q), r), count)
+    };
+    let (x_lo, x_hi) = span(a.x, b.x, c.x, width)?;
+    let (y_lo, y_hi) = span(a.y, b.y, c.y, height)?;
+    Some([x_lo, x_hi, y_lo, y_hi])
+}
+
+/// Runs of triangles worked in parallel by `Cost::of` and `Bins::new`, each in its order: the
+/// same lists however many runs there are.
+fn run_length(triangles: usize) -> usize {
+    triangles.div_ceil(4 * rayon::current_num_threads()).max(1)
+}
+
+/// What drawing a scene's triangles costs, counted before anything is drawn.
+struct Cost {
+    /// The samples their boxes cover on the screen (each box clipped to it), summed: what
+    /// the rasteriser steps through.
+    samples: u64,
+    /// The entries of the bands' lists: each triangle once for each band its box meets.
+    entries: u64,
+    /// Per run of triangles (`run_length`), how many of them each band lists.
+    per_run: Vec<Vec<usize>>,
+}
+
+impl Cost {
+    /// The cost of `triangles` on a `width`×`height`-sample screen, in bands of `band_rows`
+    /// rows.
+    fn of(vertices: &[ScreenVertex], triangles: &[Triangle], width: usize, height: usize, band_rows: usize) -> Cost {
+        let count = height.div_ceil(band_rows);
+        let counted: Vec<(Vec<usize>, u64)> = triangles
+            .par_chunks(run_length(triangles.len()))
+            .map(|run| {
+                // Each box adds one at its first band and takes it off after its last: a
+                // triangle's cost does not grow with the bands it meets.
+                let mut changes = vec![0isize; count + 1];
+                let mut samples = 0u64;
+                for [x_lo, x_hi, y_lo, y_hi] in run.iter().filter_map(|t| screen_box(vertices, t, width, height)) {
+                    samples = samples.saturating_add((x_hi - x_lo + 1) as u64 * (y_hi - y_lo + 1) as u64);
+                    changes[y_lo / band_rows] += 1;
+                    changes[y_hi / band_rows + 1] -= 1;
+                }
+                let mut listed = 0;
+                let per_band = changes[..count]
+                    .iter()
+                    .map(|change| {
+                        listed += change;
+                        listed as usize
+                    })
+                    .collect();
+                (per_band, samples)
+            })
+            .collect();
+        let samples = counted.iter().fold(0u64, |sum, (_, samples)| sum.saturating_add(*samples));
+        let entries = counted.iter().flat_map(|(per_band, _)| per_band).map(|&n| n as u64).sum();
+        Cost { samples, entries, per_run: counted.into_iter().map(|(per_band, _)| per_band).collect() }
+    }
+
+    /// The rasteriser's bound: `MAX_DRAWN_SAMPLES` (a `width`×`height`-sample screen).
+    fn check_samples(&self, width: usize, height: usize) -> Result<()> {
+        if self.samples <= MAX_DRAWN_SAMPLES {
+            return Ok(());
+        }
+        Err(Error::invalid(
+            "meshes",
+            format!(
+                "cover {:.1} billion samples in all (each triangle's box on the {width}×{height}-sample screen, \
+                 summed); at most {:.1} billion can be drawn: use fewer or smaller triangles, a smaller size or \
+                 fewer samples",
+                self.samples as f64 / 1e9,
+                MAX_DRAWN_SAMPLES as f64 / 1e9
+            ),
+        ))
+    }
+
+    /// Both bounds: the samples, and the band lists' memory (`MAX_BINNED_TRIANGLES`, bands of
+    /// `band_rows` sample rows).
+    fn check(&self, width: usize, height: usize, band_rows: usize) -> Result<()> {
+        self.check_samples(width, height)?;
+        if self.entries <= MAX_BINNED_TRIANGLES {
+            return Ok(());
+        }
+        Err(Error::invalid(
+            "meshes",
+            format!(
+                "reach {:.1} million bands of rows in all (each triangle's box counted once for each band of \
+                 {band_rows} sample rows it meets); at most {:.1} million can be drawn: use fewer or shorter \
+                 triangles, a smaller size or fewer samples",
+                self.entries as f64 / 1e6,
+                MAX_BINNED_TRIANGLES as f64 / 1e6
+            ),
+        ))
+    }
+}
+
+/// Per band of rows, the triangles whose box meets it, in order: one list after another.
+struct Bins {
+    triangles: Vec<u32>,
+    /// Where each band's list starts in `triangles`, and where the last ends.
+    starts: Vec<usize>,
+}
+
+impl Bins {
+    /// The lists for bands of `band_rows` rows of a `width`×`height`-sample screen, once the
+    /// scene's `Cost` is within both bounds (else its error, with nothing allocated).
+    fn new(
+        vertices: &[ScreenVertex],
+        triangles: &[Triangle],
+        width: usize,
+        height: usize,
+        band_rows: usize,
+    ) -> Result<Bins> {
+        let cost = Cost::of(vertices, triangles, width, height, band_rows);
+        cost.check(width, height, band_rows)?;
+        let count = height.div_ceil(band_rows);
+        let mut listed = vec![0u32; cost.entries as usize];
+        let mut starts = Vec::with_capacity(count + 1);
+        // Each run's share of each band's list: a band's list holds the runs' triangles one
+        // run after another, each run's in its order.
+        let mut shares: Vec<Vec<std::slice::IterMut<u32>>> =
+            cost.per_run.iter().map(|_| Vec::with_capacity(count)).collect();
+        let mut rest = listed.as_mut_slice();
+        for band in 0..count {
+            starts.push(cost.entries as usize - rest.len());
+            for (share, per_band) in shares.iter_mut().zip(&cost.per_run) {
+                let (head, tail) = std::mem::take(&mut rest).split_at_mut(per_band[band]);
+                share.push(head.iter_mut());
+                rest = tail;
+            }
+        }
+        starts.push(cost.entries as usize);
+        let run = run_length(triangles.len());
+        triangles.par_chunks(run).zip_eq(shares.into_par_iter()).enumerate().for_each(|(r, (triangles, mut share))| {
+            for (i, t) in triangles.iter().enumerate() {
+                if let Some([_, _, y_lo, y_hi]) = screen_box(vertices, t, width, height) {
+                    for band in &mut share[y_lo / band_rows..=y_hi / band_rows] {
+                        // (Counted by `Cost::of` from the same boxes.)
+                        if let Some(slot) = band.next() {
+                            *slot = (r * run + i) as u32;
+                        }
                     }
                 }
             }
-            bands
-        })
-        .collect();
-    (0..count).into_par_iter().map(|b| runs.iter().flat_map(|run| run[b].iter().copied()).collect()).collect()
+        });
+        Ok(Bins { triangles: listed, starts })
+    }
+
+    fn count(&self) -> usize {
+        self.starts.len() - 1
+    }
+
+    fn list(&self, band: usize) -> &[u32] {
+        &self.triangles[self.starts[band]..self.starts[band + 1]]
+    }
 }
 
 /// What the nearest triangle at each sample of a band is: its index and the perspective-
@@ -378,9 +531,16 @@ impl Hits {
 
 const NO_TRIANGLE: u32 = u32::MAX;
 
+/// Samples a band's rasteriser steps through (each triangle's set-up counted as
+/// `SET_UP_SAMPLES`) between looks at the job's cancel switch: a few milliseconds, however
+/// many triangles overlap there.
+const SAMPLES_PER_CHECK: usize = 1 << 22;
+const SET_UP_SAMPLES: usize = 64;
+
 /// Rasterise the band's triangles (`list`) into `hits` for rows `rows` of a `width`-sample
 /// screen: samples at pixel centres, GL's depth range (−1 ≤ z ≤ 1) and test (nearer wins, the
 /// first drawn on a tie), and a top-left rule so that a shared edge's samples are drawn once.
+/// False where `job` was cancelled on the way (`hits` left part drawn).
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma", "aarch64+neon"))]
 fn rasterise(
     vertices: &[ScreenVertex],
@@ -389,10 +549,19 @@ fn rasterise(
     width: usize,
     rows: std::ops::Range<usize>,
     hits: &mut Hits,
-) {
+    job: &Job,
+) -> bool {
     hits.clear(width * rows.len());
     let depth = &mut hits.depth;
+    let mut since_check = 0;
     for &t in list {
+        since_check += SET_UP_SAMPLES;
+        if since_check >= SAMPLES_PER_CHECK {
+            since_check = 0;
+            if job.is_cancelled() {
+                return false;
+            }
+        }
         let triangle = &triangles[t as usize];
         let [a, b, c] = triangle.vertices.map(|i| &vertices[i as usize]);
         // Wound so that the edge functions are positive inside.
@@ -411,6 +580,7 @@ fn rasterise(
         if y_lo > y_hi {
             continue;
         }
+        since_check += (x_hi - x_lo + 1) * (y_hi - y_lo + 1);
         let inv_area = 1.0 / area;
         // The edge functions at the box's first sample, stepped along rows and columns (each
         // is linear in the sample's position).
@@ -448,6 +618,7 @@ fn rasterise(
             }
         }
     }
+    true
 }
 
 /// The samples `k` of `0..count` (centres at k + ½) that the finite span [`lo`, `hi`]
@@ -945,6 +1116,131 @@ mod tests {
         // The floor strip covers the image's bottom middle.
         assert_eq!(pixel(&image, 16, 30)[3], 1.0);
         assert_eq!(pixel(&image, 16, 2), [0.1, 0.2, 0.3, 1.0]);
+    }
+
+    /// `count` copies of one triangle reaching past every side of the `orthographic(1.0)`
+    /// screen: each covers the whole screen, at the same depth.
+    fn coincident_full_screen_triangles(count: usize) -> Mesh {
+        let p = vec![[-3.0, -3.0, 0.0], [6.0, -3.0, 0.0], [-3.0, 6.0, 0.0]];
+        Mesh::new("overdraw", p, None, vec![[0, 1, 2]; count]).unwrap()
+    }
+
+    #[test]
+    fn triangles_covering_more_than_the_drawing_bound_are_refused_before_any_drawing() {
+        // 40,000 full-screen faces at 512²: 10.5 billion samples, 10 to 20 s of rasterising
+        // here, where counting them takes a millisecond.
+        let mesh = coincident_full_screen_triangles(40_000);
+        let job = Job::default();
+        let e = render_cancellable(&[object(&mesh)], &uv_matcap(4), &orthographic(1.0), &settings(512), &job)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "meshes: cover 10.5 billion samples in all (each triangle's box on the 512×512-sample screen, \
+             summed); at most 8.6 billion can be drawn: use fewer or smaller triangles, a smaller size or fewer \
+             samples"
+        );
+        assert_eq!(job.progress(), 0.0, "refused before any band was set out");
+        // The supersampled screen counts its samples: 4,000 faces are within the bound at 1
+        // sample and over it at 8×8 (4,000 · 4096² samples).
+        let fewer = coincident_full_screen_triangles(4_000);
+        let supersampled = Settings { samples: 8, ..settings(512) };
+        let e = render(&[object(&fewer)], &uv_matcap(4), &orthographic(1.0), &supersampled).unwrap_err();
+        assert!(e.to_string().starts_with("meshes: cover 67.1 billion samples in all"), "{e}");
+        assert!(check_drawing(&[object(&fewer)], &orthographic(1.0), &supersampled).is_err(), "the GPU's check too");
+        assert!(check_drawing(&[object(&fewer)], &orthographic(1.0), &settings(512)).is_ok());
+    }
+
+    #[test]
+    fn tall_triangles_reaching_more_band_lists_than_the_bound_are_refused_before_any_drawing() {
+        // 140,000 slivers, each under a sample wide and the image's full height, on a 1×16384
+        // image: each is on all 2,048 bands' lists (1.1 GB of lists) while covering only
+        // 16,384 samples (2.3 billion in all, within the drawing bound).
+        let p = vec![[-0.1, -3.0, 0.0], [0.1, -3.0, 0.0], [0.0, 3.0, 0.0]];
+        let mesh = Mesh::new("slivers", p, None, vec![[0, 1, 2]; 140_000]).unwrap();
+        let tall = Settings { width: 1, height: 16384, ..settings(1) };
+        let job = Job::default();
+        let e = render_cancellable(&[object(&mesh)], &uv_matcap(4), &orthographic(1.0), &tall, &job)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "meshes: reach 286.7 million bands of rows in all (each triangle's box counted once for each band \
+             of 8 sample rows it meets); at most 268.4 million can be drawn: use fewer or shorter triangles, a \
+             smaller size or fewer samples"
+        );
+        assert_eq!(job.progress(), 0.0);
+        // The lists are for the CPU's bands alone: the GPU's check counts the samples.
+        assert!(check_drawing(&[object(&mesh)], &orthographic(1.0), &tall).is_ok());
+    }
+
+    #[test]
+    fn a_cancel_is_honoured_within_a_band_of_many_overlapping_triangles() {
+        // One band of 4096×8 samples under 262,000 full-screen faces: 8.6 billion samples,
+        // just within the drawing bound, on one thread (a band is one thread's): seconds of
+        // rasterising, which a cancel cuts short within milliseconds.
+        let mesh = coincident_full_screen_triangles(262_000);
+        let one_band = Settings { width: 4096, height: 8, ..settings(1) };
+        let job = Job::default();
+        let cancelled_at = std::thread::scope(|scope| {
+            let rendering = scope
+                .spawn(|| render_cancellable(&[object(&mesh)], &uv_matcap(4), &orthographic(1.0), &one_band, &job));
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            job.cancel();
+            let cancelled_at = std::time::Instant::now();
+            assert!(matches!(rendering.join().unwrap(), Err(Error::Cancelled)));
+            cancelled_at
+        });
+        // A generous safety net: the whole band takes seconds longer (14 s here).
+        let waited = cancelled_at.elapsed();
+        assert!(waited < std::time::Duration::from_secs(2), "the cancel took {waited:?}");
+    }
+
+    #[test]
+    fn band_lists_hold_each_triangle_in_order_wherever_its_box_meets_a_band() {
+        // Triangles of many heights, some off screen, binned in several runs: each band's list
+        // is the triangles whose box meets its rows, in the scene's order.
+        let mesh = Mesh::uv_sphere(30, 60);
+        let camera = orthographic(0.8);
+        let (width, height, band_rows) = (90, 77, 8);
+        let (vertices, triangles) = set_up(&[object(&mesh)], &camera, width, height).unwrap();
+        let bins = Bins::new(&vertices, &triangles, width, height, band_rows).unwrap();
+        assert_eq!(bins.count(), 10);
+        for band in 0..bins.count() {
+            let rows = band * band_rows..((band + 1) * band_rows).min(height);
+            let expected: Vec<u32> = (0..triangles.len() as u32)
+                .filter(|&t| {
+                    screen_box(&vertices, &triangles[t as usize], width, height)
+                        .is_some_and(|[_, _, y_lo, y_hi]| y_lo < rows.end && y_hi >= rows.start)
+                })
+                .collect();
+            assert!(!expected.is_empty());
+            assert_eq!(bins.list(band), expected, "band {band}");
+        }
+    }
+
+    /// The largest previews docs/reliability.md's "Scale" measures (a UV sphere framed as
+    /// `Camera::frame` frames it) are well within both bounds.
+    #[test]
+    fn the_largest_documented_previews_are_within_the_bounds() {
+        let cost = |mesh: &Mesh, side: usize, samples: usize| {
+            let camera = Camera::frame(mesh, side, side, Vec3::NEG_Y).unwrap();
+            let grid = side * samples;
+            let (vertices, triangles) = set_up(&[object(mesh)], &camera, grid, grid).unwrap();
+            let cost = Cost::of(&vertices, &triangles, grid, grid, BAND_ROWS * samples);
+            cost.check(grid, grid, BAND_ROWS * samples).unwrap();
+            (cost.samples, cost.entries)
+        };
+        let (fine, sphere) = (Mesh::uv_sphere(1024, 2048), Mesh::uv_sphere(181, 362));
+        for (name, mesh, side, samples) in [
+            ("4,194,304 triangles at 1024²", &fine, 1024, 1),
+            ("131,072 triangles at 16384²", &sphere, 16384, 1),
+            ("131,072 triangles at 4096², 8×8 samples", &sphere, 4096, 8),
+        ] {
+            let (samples, entries) = cost(mesh, side, samples);
+            eprintln!("{name}: {samples} samples, {entries} band entries");
+            assert!(samples * 4 < MAX_DRAWN_SAMPLES && entries * 4 < MAX_BINNED_TRIANGLES, "{name}");
+        }
     }
 
     #[test]

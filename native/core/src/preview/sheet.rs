@@ -76,17 +76,9 @@ pub fn contact_sheet(object: Object, cells: &[Cell], camera: &Camera, layout: &L
 fn draw_label(sheet: &mut Image, font: &FontRef, text: &str, origin: (usize, usize), size: (usize, usize)) {
     let scale = PxScale::from(size.1 as f32 * 0.75);
     let scaled = font.as_scaled(scale);
-    let advance = |s: &str| s.chars().map(|c| scaled.h_advance(font.glyph_id(c))).sum::<f32>();
-    let room = size.0 as f32 - 4.0;
-    let mut shown: String = text.to_owned();
-    if advance(&shown) > room {
-        let mut chars: Vec<char> = text.chars().collect();
-        while !chars.is_empty() && advance(&format!("{}…", chars.iter().collect::<String>())) > room {
-            chars.pop();
-        }
-        shown = format!("{}…", chars.into_iter().collect::<String>());
-    }
-    let mut x = origin.0 as f32 + ((size.0 as f32 - advance(&shown)) / 2.0).max(2.0);
+    let shown = fitted(text, size.0 as f32 - 4.0, size.0, |c| scaled.h_advance(font.glyph_id(c)));
+    let width = shown.chars().map(|c| scaled.h_advance(font.glyph_id(c))).sum::<f32>();
+    let mut x = origin.0 as f32 + ((size.0 as f32 - width) / 2.0).max(2.0);
     let baseline = origin.1 as f32 + (size.1 as f32 + scaled.ascent() + scaled.descent()) / 2.0;
     for c in shown.chars() {
         let glyph = font.glyph_id(c).with_scale_and_position(scale, point(x, baseline));
@@ -108,6 +100,26 @@ fn draw_label(sheet: &mut Image, font: &FontRef, text: &str, origin: (usize, usi
             pixel[3] = pixel[3].max(coverage.min(1.0));
         });
     }
+}
+
+/// `text` whole where its characters' `advance`s fit in `room`, else its longest start that
+/// fits with "…" after it (the start may be empty). Only the characters up to where the room
+/// runs out are looked at, and at most `most_chars` (a strip's pixel columns: more could not
+/// be told apart), so a label of any length costs what its shown part does.
+fn fitted(text: &str, room: f32, most_chars: usize, advance: impl Fn(char) -> f32) -> String {
+    let ellipsis = advance('…');
+    let (mut width, mut with_ellipsis) = (0.0, 0);
+    for (count, (at, c)) in text.char_indices().enumerate() {
+        if width + ellipsis <= room {
+            with_ellipsis = at;
+        }
+        let wider = width + advance(c);
+        if wider > room || count == most_chars {
+            return format!("{}…", &text[..with_ellipsis]);
+        }
+        width = wider;
+    }
+    text.to_owned()
 }
 
 #[cfg(test)]
@@ -161,6 +173,44 @@ mod tests {
         }
         let one_row = contact_sheet(object, &cells, &camera(), &layout(Some(5))).unwrap();
         assert_eq!((one_row.width, one_row.height), (120, 44), "columns capped by the count");
+    }
+
+    #[test]
+    fn a_label_of_any_length_is_cut_to_its_cell_at_the_cost_of_what_is_shown() {
+        // Laid out in a time that grew with the square of its length (a 100,000-character
+        // label: 70 s), a label now costs what fits its strip: these are drawn as the
+        // 40-character one is, each cut to the same start and "…".
+        let mesh = square();
+        let object = Object { mesh: &mesh, matrix: Mat4::IDENTITY, base_color: [1.0; 3] };
+        let matcap = flat_matcap([0.2, 0.4, 0.6]);
+        let sheet_with =
+            |label: &str| contact_sheet(object, &[Cell { matcap: &matcap, label }], &camera(), &layout(None)).unwrap();
+        let short = sheet_with(&"m".repeat(40));
+        assert_ne!(short, sheet_with("m"), "the label is drawn");
+        assert_eq!(sheet_with(&"m".repeat(100_000)), short);
+        assert_eq!(sheet_with(&"m".repeat(10_000_000)), short);
+        // Glyphs of no width (combining marks) cannot run on past the strip's columns.
+        let marks = format!("m{}", "\u{0301}".repeat(5_000_000));
+        let _ = sheet_with(&marks);
+    }
+
+    #[test]
+    fn labels_fit_their_room_whole_or_cut_with_an_ellipsis() {
+        let advance = |c: char| {
+            if c == '…' {
+                2.0
+            } else if c == '\u{0301}' {
+                0.0
+            } else {
+                1.0
+            }
+        };
+        assert_eq!(fitted("abcd", 4.0, 100, advance), "abcd");
+        assert_eq!(fitted("abcde", 4.0, 100, advance), "ab…");
+        assert_eq!(fitted("abcde", 1.5, 100, advance), "…");
+        assert_eq!(fitted("", 0.0, 100, advance), "");
+        assert_eq!(fitted("né\u{0301}e", 3.0, 100, advance), "né\u{0301}e", "a mark takes no room");
+        assert_eq!(fitted(&"\u{0301}".repeat(50), 3.0, 10, advance), format!("{}…", "\u{0301}".repeat(10)));
     }
 
     #[test]
