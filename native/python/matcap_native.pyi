@@ -5,9 +5,11 @@ scalars, lists may be tuples or numpy arrays, file paths may be ``os.PathLike``;
 given as an array, a set, bytes, a container inside itself or nesting deeper than 32 levels
 is refused. Validation errors raise ValueError whose message starts with the field path
 (``lights[2].direction: must be non-zero``); file errors raise the OSError subclass of the
-system's error (FileNotFoundError, PermissionError, ...; ``errno`` and ``filename`` set), and
+system's error (FileNotFoundError, PermissionError, ...; ``errno`` and ``filename`` set), or
+``FileContentError`` (an OSError) when the file was read but its content is at fault, and
 FileExistsError when a file would be replaced without ``overwrite=True``; a backend that
-cannot be had here (``backend="gpu"`` without an adapter) raises RuntimeError.
+cannot be had here (``backend="gpu"`` without an adapter) raises RuntimeError. A fault inside
+the module (a bug) raises ``InternalError``, an ordinary Exception, never a BaseException.
 
 Long work (``bake``, ``bake_to_file``, ``paint``, ``render_preview``) runs on a thread of its
 own with the GIL released while the calling thread waits: Ctrl+C stops it within a band of rows
@@ -32,6 +34,15 @@ Format = Literal["png", "png16", "exr", "exr2"]
 class Cancelled(Exception):
     """The work's Job was cancelled (``Job.cancel()``) before it finished: nothing was
     returned or written."""
+
+class FileContentError(OSError):
+    """A file was read but its content is not what was asked for (damaged, too large, not an
+    image or mesh, a pipe or a device): ``filename`` names it and ``strerror`` says what is
+    wrong; ``errno`` is None. ``str()`` is ``"filename: strerror"``."""
+
+class InternalError(RuntimeError):
+    """A fault inside matcap_native (a bug, never the input's): the call stopped, nothing was
+    returned or written, and the module goes on working."""
 
 class Job:
     """A handle on one long call: pass it as ``job=``, then from any thread read

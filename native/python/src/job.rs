@@ -9,7 +9,7 @@ use std::time::Duration;
 use matcap_core::Job;
 use pyo3::prelude::*;
 
-use crate::to_py;
+use crate::{internal_error, to_py};
 
 pyo3::create_exception!(
     matcap_native,
@@ -77,11 +77,13 @@ pub fn run<T: Send>(
         std::thread::scope(|scope| {
             let (done, finished) = channel();
             let on_worker = &*job;
-            scope.spawn(move || done.send(work(on_worker)));
+            // A panic in the work comes back as its outcome (`internal_error`), never through
+            // the scope, which would raise it as a BaseException.
+            scope.spawn(move || done.send(std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(on_worker)))));
             loop {
                 match finished.recv_timeout(POLL) {
                     Ok(outcome) => return Some(outcome),
-                    // The work panicked: the scope passes the panic on.
+                    // (The sender is dropped only after it has sent.)
                     Err(RecvTimeoutError::Disconnected) => return None,
                     Err(RecvTimeoutError::Timeout) if raised.is_some() => {}
                     Err(RecvTimeoutError::Timeout) => {
@@ -104,5 +106,9 @@ pub fn run<T: Send>(
     if let Some(e) = raised {
         return Err(e);
     }
-    outcome.expect("a worker that sent nothing panicked, and the scope re-raised it").map_err(to_py)
+    match outcome {
+        Some(Ok(outcome)) => outcome.map_err(to_py),
+        Some(Err(panic)) => Err(internal_error(panic)),
+        None => Err(crate::InternalError::new_err("internal error: the work's thread ended without an outcome")),
+    }
 }

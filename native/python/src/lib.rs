@@ -25,9 +25,17 @@ mod preview;
 
 use job::PyJob;
 
+pyo3::create_exception!(
+    matcap_native,
+    InternalError,
+    PyRuntimeError,
+    "A fault inside matcap_native (a bug, never the input's): the call stopped, nothing was returned or written, and the module goes on working."
+);
+
 /// The one conversion of core errors into Python exceptions. A file error with the system's
 /// error number becomes OSError(errno, message, path), which Python turns into the matching
-/// subclass (FileNotFoundError, PermissionError, IsADirectoryError, ...).
+/// subclass (FileNotFoundError, PermissionError, IsADirectoryError, ...); one whose content is
+/// at fault, a `FileContentError` (an OSError) with the same `strerror` and `filename`.
 fn to_py(e: Error) -> PyErr {
     match e {
         Error::Invalid { .. } => PyValueError::new_err(e.to_string()),
@@ -35,11 +43,64 @@ fn to_py(e: Error) -> PyErr {
         Error::File { path, message, errno: Some(errno) } => {
             PyOSError::new_err((errno, message, path.into_os_string()))
         }
-        Error::File { errno: None, .. } => PyOSError::new_err(e.to_string()),
+        Error::File { path, message, errno: None } => Python::attach(|py| {
+            match FILE_CONTENT_ERROR.import(py, "matcap_native", "FileContentError") {
+                Ok(class) => PyErr::from_type(class.clone(), (py.None(), message, path.into_os_string())),
+                Err(e) => e,
+            }
+        }),
         Error::Unavailable { .. } => PyRuntimeError::new_err(e.to_string()),
         Error::Cancelled => job::Cancelled::new_err(e.to_string()),
     }
 }
+
+static FILE_CONTENT_ERROR: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
+
+/// An OSError whose `errno` is None (the system did not refuse), printed as the core words it,
+/// `path: message`: OSError's own str() would read "[Errno None] ...". Defined in Python, the
+/// one way to give an OSError subclass its own `__str__` and OSError's attributes together.
+const FILE_CONTENT_ERROR_SOURCE: &std::ffi::CStr = c"
+class FileContentError(OSError):
+    '''A file was read but its content is not what was asked for (damaged, too large, not an
+    image or mesh): ``filename`` names it and ``strerror`` says what is wrong; ``errno`` is None.'''
+
+    __module__ = 'matcap_native'
+
+    def __str__(self):
+        return f'{self.filename}: {self.strerror}' if self.filename is not None else super().__str__()
+";
+
+/// A panic's message, as the core's `expect`s and `assert`s word it.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
+    payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("(no message)")
+}
+
+/// A panic caught at the boundary, as an ordinary exception: PyO3's own PanicException is a
+/// BaseException, which `except Exception` lets through, so one fault would stop a batch or
+/// a background worker for good.
+fn internal_error(payload: Box<dyn std::any::Any + Send>) -> PyErr {
+    InternalError::new_err(format!(
+        "internal error, please report it with the input that caused it: {}",
+        panic_message(&*payload)
+    ))
+}
+
+/// Run core work `f` with the GIL released, a panic in it an `InternalError`.
+fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> matcap_core::Result<T> + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(internal_error)?
+        .map_err(to_py)
+}
+
+/// The most values (numbers, text, lists, objects) a recipe or painting given as Python
+/// values may hold in all: a painting of `MAX_SHAPES` triangles holds about 3 million. Counted
+/// as they are converted, and a sequence's length checked before it is read, so that a
+/// `range(10**10)` is refused at once rather than filling memory.
+const MAX_DOCUMENT_VALUES: usize = 1 << 23;
 
 /// The deepest nesting a recipe may have. Its own deepest field is 7 levels down
 /// (`texture.paint.shapes[i].points[j][k]`); the bound keeps the conversion's recursion far
@@ -58,6 +119,8 @@ struct ToJson<'py> {
     /// The containers being converted, by address: meeting one again is a cycle.
     open: Vec<usize>,
     os_paths: Vec<(String, PathBuf)>,
+    /// Values converted so far, within `MAX_DOCUMENT_VALUES`.
+    values: usize,
 }
 
 /// A container met by `ToJson`: a mapping's items, or a sequence (iterated in place).
@@ -69,7 +132,7 @@ enum Container<'py> {
 impl<'py> ToJson<'py> {
     fn new(py: Python<'py>, root: &'static str) -> PyResult<Self> {
         let numpy_scalar = py.import("numpy")?.getattr("generic")?;
-        Ok(ToJson { root, numpy_scalar, open: Vec::new(), os_paths: Vec::new() })
+        Ok(ToJson { root, numpy_scalar, open: Vec::new(), os_paths: Vec::new(), values: 0 })
     }
 
     fn invalid(&self, at: &At<'_>, message: impl Into<String>) -> PyErr {
@@ -81,6 +144,7 @@ impl<'py> ToJson<'py> {
     /// Mapping or Sequence) after: a recipe of 100,000 shapes converts at memory speed.
     fn value(&mut self, obj: &Bound<'py, PyAny>, at: &At<'_>) -> PyResult<Value> {
         let py = obj.py();
+        self.count(1, at)?;
         // A painting's values are mostly floats in lists: those by exact type first.
         if let Ok(float) = obj.cast_exact::<PyFloat>() {
             return self.number(float.value(), at);
@@ -160,6 +224,19 @@ impl<'py> ToJson<'py> {
         converted
     }
 
+    /// Takes `n` more values from the document's budget, or refuses them.
+    fn count(&mut self, n: usize, at: &At<'_>) -> PyResult<()> {
+        self.values = self.values.saturating_add(n);
+        if self.values > MAX_DOCUMENT_VALUES {
+            let what = if n > 1 { format!("has {n} items: ") } else { String::new() };
+            return Err(self.invalid(
+                at,
+                format!("{what}the {} holds more than {MAX_DOCUMENT_VALUES} values in all, more than any needs", self.root),
+            ));
+        }
+        Ok(())
+    }
+
     fn number(&self, v: f64, at: &At<'_>) -> PyResult<Value> {
         serde_json::Number::from_f64(v)
             .map(Value::Number)
@@ -191,7 +268,12 @@ impl<'py> ToJson<'py> {
     }
 
     fn array(&mut self, sequence: &Bound<'py, PyAny>, at: &At<'_>) -> PyResult<Value> {
-        let mut items = Vec::with_capacity(sequence.len().unwrap_or_default());
+        // Its length checked against what is left before any room is made for its items (each
+        // item counts again as it is read).
+        let len = sequence.len().unwrap_or_default();
+        self.count(len, at)?;
+        self.values -= len;
+        let mut items = Vec::with_capacity(len);
         // A list read by index, not through Python's iterator protocol.
         if let Ok(list) = sequence.cast_exact::<PyList>() {
             for (i, item) in list.iter().enumerate() {
@@ -217,10 +299,15 @@ fn document_of(obj: &Bound<'_, PyAny>, root: &'static str) -> PyResult<(Value, V
     Ok((value, convert.os_paths))
 }
 
+/// JSON text given for the document `root`, which must be UTF-8 (no lone surrogates).
+fn json_text<'a>(text: &'a Bound<'_, PyString>, root: &str) -> PyResult<&'a str> {
+    text.to_str().map_err(|_| to_py(Error::invalid(root, "is not valid text: the JSON holds a lone surrogate")))
+}
+
 /// A recipe from a dict (or any Mapping) or a JSON string, validated.
 fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
     if let Ok(text) = recipe.cast::<PyString>() {
-        return Recipe::from_json(text.to_str()?).map_err(to_py);
+        return Recipe::from_json(json_text(text, "recipe")?).map_err(to_py);
     }
     let (value, os_paths) = document_of(recipe, "recipe")?;
     let mut recipe = Recipe::from_value(value).map_err(to_py)?;
@@ -233,7 +320,7 @@ fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
 /// A painting (the object under a recipe's `texture.paint`) from a dict or JSON string.
 fn painting_of(spec: &Bound<'_, PyAny>) -> PyResult<PaintSpec> {
     if let Ok(text) = spec.cast::<PyString>() {
-        return PaintSpec::from_json(text.to_str()?).map_err(to_py);
+        return PaintSpec::from_json(json_text(text, "painting")?).map_err(to_py);
     }
     // Plain values straight into the types (`plain`); anything else, or anything wrong, through
     // the JSON value, whose checks name what is wrong.
@@ -290,7 +377,7 @@ impl BakeResult {
             specular: s.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?,
             combined: c.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?,
         };
-        py.detach(|| files::save(passes, &path, format, overwrite)).map_err(to_py)
+        detached(py, || files::save(passes, &path, format, overwrite))
     }
 
     fn __repr__(&self) -> String {
@@ -342,7 +429,7 @@ impl PyTexture {
     /// unchanged: decoded files are kept in a bounded cache.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let texture = py.detach(|| matcap_core::file_cache::texture(&path)).map_err(to_py)?;
+        let texture = detached(py, || matcap_core::file_cache::texture(&path))?;
         Ok(PyTexture { texture })
     }
 
@@ -522,7 +609,7 @@ fn save_image(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf, format: &
     }
     let data = array.as_slice().map_err(|_| bad())?;
     let image = ImageRef { width: shape[1], height: shape[0], channels: shape[2], data };
-    py.detach(|| files::save_image(image, &path, format, overwrite)).map_err(to_py)
+    detached(py, || files::save_image(image, &path, format, overwrite))
 }
 
 /// Linear light → sRGB-encoded values in [0, 1] (clamped first), for display: a float32
@@ -551,16 +638,29 @@ fn normalize_recipe(recipe: &Bound<'_, PyAny>) -> PyResult<String> {
 /// Read and validate a recipe file; relative texture paths are resolved against its folder.
 /// Returns the recipe as JSON text.
 #[pyfunction]
-fn read_recipe(path: PathBuf) -> PyResult<String> {
-    Recipe::from_file(&path).and_then(|r| r.to_json()).map_err(to_py)
+fn read_recipe(py: Python<'_>, path: PathBuf) -> PyResult<String> {
+    detached(py, || Recipe::from_file(&path).and_then(|r| r.to_json()))
 }
 
 /// Load an environment image as a bake would (it stays cached for the bake) and return what
 /// about it is accepted but worth telling the user (an image that is not 2:1), as a tuple.
 #[pyfunction]
 fn environment_warnings<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyTuple>> {
-    let warnings = py.detach(|| matcap_core::environment::check_image(&path)).map_err(to_py)?;
+    let warnings = detached(py, || matcap_core::environment::check_image(&path))?;
     PyTuple::new(py, warnings)
+}
+
+/// Panics inside the module, with the GIL released (`in_job`: on a long call's worker thread),
+/// so that the tests can hold the boundary to turning every panic into an `InternalError`.
+#[pyfunction]
+#[pyo3(name = "_panic_for_tests")]
+fn panic_for_tests(py: Python<'_>, in_job: bool) -> PyResult<()> {
+    let fault = || -> matcap_core::Result<()> { panic!("a fault the tests asked for") };
+    if in_job {
+        job::run(py, None, None, |_| fault())
+    } else {
+        detached(py, fault)
+    }
 }
 
 #[pymodule]
@@ -573,6 +673,9 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<preview::PyMesh>()?;
     m.add_class::<PyJob>()?;
     m.add("Cancelled", m.py().get_type::<job::Cancelled>())?;
+    m.add("InternalError", m.py().get_type::<InternalError>())?;
+    let errors = PyModule::from_code(m.py(), FILE_CONTENT_ERROR_SOURCE, c"matcap_native_errors.py", c"matcap_native_errors")?;
+    m.add("FileContentError", errors.getattr("FileContentError")?)?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;
     m.add_function(wrap_pyfunction!(backends, m)?)?;
@@ -584,6 +687,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(read_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(environment_warnings, m)?)?;
+    m.add_function(wrap_pyfunction!(panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(preview::load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(preview::render_preview, m)?)?;
     m.add_function(wrap_pyfunction!(preview::frame, m)?)?;

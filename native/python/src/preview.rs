@@ -5,15 +5,18 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use matcap_core::preview::{
-    self, render::mat4_of_rows, Camera, Cell, Layout, MatcapImage, Mesh, Object, Settings, Workbench,
+    self, mesh::MAX_ELEMENTS, render::mat4_of_rows, Camera, Cell, Layout, MatcapImage, Mesh, Object, Settings,
+    Workbench,
 };
+use matcap_core::error::shortened;
+use matcap_core::limits::MAX_SHEET_CELLS;
 use matcap_core::Error;
 use numpy::ndarray::{Array2, Array3};
-use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyList, PySequence, PyTuple};
 
-use crate::{to_py, BakeResult, PyJob};
+use crate::{detached, to_py, BakeResult, PyJob};
 
 /// A triangle mesh in world space (Blender's +Z up): `positions` and `normals` float32 (N, 3),
 /// `indices` uint32 (M, 3). From `load_mesh`, or built from arrays.
@@ -64,23 +67,50 @@ fn rows_array<'py, T: numpy::Element + Copy>(py: Python<'py>, rows: &[[T; 3]]) -
 }
 
 /// An (N, 3) array-like of numbers as rows of `T`, through numpy's own conversion to `dtype`.
-fn rows_of<T: numpy::Element + Copy>(field: &str, value: &Bound<'_, PyAny>, dtype: &str) -> PyResult<Vec<[T; 3]>> {
+/// An array's shape is checked before anything is copied (a broadcast (10⁹, 3) view holds a
+/// few bytes; its copy, 22.9 GB); with `whole`, its values must be whole numbers (indices).
+fn rows_of<T: numpy::Element + Copy>(
+    field: &str,
+    value: &Bound<'_, PyAny>,
+    dtype: &str,
+    whole: bool,
+) -> PyResult<Vec<[T; 3]>> {
     let numpy = value.py().import("numpy")?;
     let bad = |why: String| to_py(Error::invalid(field, why));
-    let array = numpy
-        .call_method1("ascontiguousarray", (value, dtype))
-        .map_err(|e| bad(format!("must be an (N, 3) array of numbers ({e})")))?;
-    let array: PyReadonlyArray2<'_, T> =
-        array.extract().map_err(|_| bad(format!("must be an (N, 3) array (got {} dimensions)", ndim(&array))))?;
-    if array.shape()[1] != 3 {
-        return Err(bad(format!("must have 3 columns (got shape {:?})", array.shape())));
+    let given = if value.is_instance_of::<PyUntypedArray>() {
+        value.clone()
+    } else {
+        numpy.call_method1("asarray", (value,)).map_err(|e| bad(format!("must be an (N, 3) array of numbers ({e})")))?
+    };
+    let shape: Vec<usize> = given.getattr("shape")?.extract()?;
+    if shape.len() != 2 {
+        return Err(bad(format!("must be an (N, 3) array (got {} dimensions)", shape.len())));
     }
+    if shape[1] != 3 {
+        return Err(bad(format!("must have 3 columns (got shape {shape:?})")));
+    }
+    if shape[0] > MAX_ELEMENTS {
+        return Err(bad(format!("has {} rows, over the {MAX_ELEMENTS} a mesh may have", shape[0])));
+    }
+    let kind: String = given.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !"biuf".contains(kind.as_str()) {
+        let dtype = given.getattr("dtype")?.str()?.to_string();
+        return Err(bad(format!("must hold numbers (got dtype {dtype})")));
+    }
+    if whole && kind == "f" && shape[0] > 0 {
+        let fraction = numpy.call_method1("not_equal", (&given, numpy.call_method1("floor", (&given,))?))?;
+        if fraction.call_method0("any")?.extract::<bool>()? {
+            let at: usize = numpy.call_method1("argmax", (fraction,))?.extract()?;
+            let first = given.call_method0("ravel")?.get_item(at)?.str()?.to_string();
+            return Err(bad(format!("must be whole numbers, vertex indices (got {first} in row {})", at / 3)));
+        }
+    }
+    let array = numpy
+        .call_method1("ascontiguousarray", (&given, dtype))
+        .map_err(|e| bad(format!("must be an (N, 3) array of numbers ({e})")))?;
+    let array: PyReadonlyArray2<'_, T> = array.extract().map_err(|_| bad("must be an (N, 3) array".into()))?;
     let values = array.as_slice().map_err(|e| bad(e.to_string()))?;
     Ok(values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
-}
-
-fn ndim(array: &Bound<'_, PyAny>) -> usize {
-    array.getattr("ndim").and_then(|n| n.extract()).unwrap_or_default()
 }
 
 /// A mesh from Python arrays; indices are checked as integers first, so that a negative one
@@ -92,12 +122,12 @@ fn mesh_of_arrays(
     normals: Option<&Bound<'_, PyAny>>,
     indices: &Bound<'_, PyAny>,
 ) -> PyResult<Mesh> {
-    let positions = rows_of::<f32>(&format!("{field}.positions"), positions, "float32")?;
+    let positions = rows_of::<f32>(&format!("{field}.positions"), positions, "float32", false)?;
     let normals = normals
         .filter(|n| !n.is_none())
-        .map(|n| rows_of::<f32>(&format!("{field}.normals"), n, "float32"))
+        .map(|n| rows_of::<f32>(&format!("{field}.normals"), n, "float32", false))
         .transpose()?;
-    let wide = rows_of::<i64>(&format!("{field}.indices"), indices, "int64")?;
+    let wide = rows_of::<i64>(&format!("{field}.indices"), indices, "int64", true)?;
     let mut narrow = Vec::with_capacity(wide.len());
     for (t, triangle) in wide.iter().enumerate() {
         if triangle.iter().any(|&i| !(0..=u32::MAX as i64).contains(&i)) {
@@ -108,14 +138,14 @@ fn mesh_of_arrays(
         }
         narrow.push(triangle.map(|i| i as u32));
     }
-    py.detach(|| Mesh::new(field, positions, normals, narrow)).map_err(to_py)
+    detached(py, || Mesh::new(field, positions, normals, narrow))
 }
 
 /// Read a mesh file (glTF 2.0 .gltf/.glb, Wavefront .obj) into world space, converted to
 /// Blender's +Z up as its importers do. The GIL is released while reading.
 #[pyfunction]
 pub fn load_mesh(py: Python<'_>, path: PathBuf) -> PyResult<PyMesh> {
-    let mesh = py.detach(|| preview::load::load_mesh(&path)).map_err(to_py)?;
+    let mesh = detached(py, || preview::load::load_mesh(&path))?;
     Ok(PyMesh { mesh: Arc::new(mesh) })
 }
 
@@ -234,7 +264,7 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
     }
     let path: PathBuf =
         matcap.extract().map_err(|_| to_py(Error::invalid("matcap", "must be a BakeResult or a path to an image")))?;
-    py.detach(|| matcap_core::file_cache::matcap(&path)).map_err(to_py)
+    detached(py, || matcap_core::file_cache::matcap(&path))
 }
 
 /// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on `backend`
@@ -244,8 +274,8 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
 /// it) are row-major 4×4s. The GIL is released while drawing; `job` and `progress` as for
 /// `bake`.
 #[pyfunction]
-#[pyo3(signature = (meshes, matcap, view, projection, size = (512, 512), base_color = (0.8, 0.8, 0.8),
-    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1, backend = "auto", report_backend = false,
+#[pyo3(signature = (meshes, matcap, view, projection, size = None, base_color = (0.8, 0.8, 0.8),
+    background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = None, backend = "auto", report_backend = false,
     job = None, progress = None, workbench = "5.0"))]
 #[allow(clippy::too_many_arguments)]
 pub fn render_preview<'py>(
@@ -254,11 +284,11 @@ pub fn render_preview<'py>(
     matcap: &Bound<'py, PyAny>,
     view: &Bound<'py, PyAny>,
     projection: &Bound<'py, PyAny>,
-    size: (usize, usize),
+    size: Option<&Bound<'py, PyAny>>,
     base_color: (f32, f32, f32),
     background: (f32, f32, f32, f32),
     flip: bool,
-    samples: usize,
+    samples: Option<&Bound<'py, PyAny>>,
     backend: &str,
     report_backend: bool,
     job: Option<&Bound<'py, PyJob>>,
@@ -267,6 +297,8 @@ pub fn render_preview<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let backend: matcap_core::Backend = backend.parse().map_err(to_py)?;
     let workbench: Workbench = workbench.parse().map_err(to_py)?;
+    let size = pair_or("size", size, (512, 512))?;
+    let samples = whole_or("samples", samples, 1)?;
     let scene = scene_of(py, meshes)?;
     let camera = Camera::new(matrix_of("view", view)?, matrix_of("projection", projection)?)
         .map_err(to_py)?
@@ -310,13 +342,14 @@ type ViewAndProjection<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f6
 /// frame `mesh` in an image of `size`, looking from `direction` (from the mesh's centre
 /// towards the camera; the default is Blender's front view), world Z up.
 #[pyfunction]
-#[pyo3(signature = (mesh, size = (512, 512), direction = (0.0, -1.0, 0.0)))]
+#[pyo3(signature = (mesh, size = None, direction = (0.0, -1.0, 0.0)))]
 pub fn frame<'py>(
     py: Python<'py>,
     mesh: &Bound<'py, PyAny>,
-    size: (usize, usize),
+    size: Option<&Bound<'py, PyAny>>,
     direction: (f32, f32, f32),
 ) -> PyResult<ViewAndProjection<'py>> {
+    let size = pair_or("size", size, (512, 512))?;
     let mesh = mesh_argument(py, "mesh", mesh)?;
     let camera = Camera::frame(&mesh, size.0, size.1, glam::Vec3::from(direction)).map_err(to_py)?;
     let rows = |m: glam::Mat4| {
@@ -331,26 +364,42 @@ pub fn frame<'py>(
 /// linear, straight alpha, row 0 = the top. Without `view` and `projection` the mesh is framed
 /// from the front (`frame`). The GIL is released while drawing.
 #[pyfunction]
-#[pyo3(signature = (mesh, matcaps, labels = None, view = None, projection = None, cell = (256, 256), columns = None,
-    base_color = (0.8, 0.8, 0.8), background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = 1,
+#[pyo3(signature = (mesh, matcaps, labels = None, view = None, projection = None, cell = None, columns = None,
+    base_color = (0.8, 0.8, 0.8), background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = None,
     workbench = "5.0"))]
 #[allow(clippy::too_many_arguments)]
 pub fn contact_sheet<'py>(
     py: Python<'py>,
     mesh: &Bound<'py, PyAny>,
-    matcaps: Vec<Bound<'py, PyAny>>,
-    labels: Option<Vec<String>>,
+    matcaps: &Bound<'py, PyAny>,
+    labels: Option<&Bound<'py, PyAny>>,
     view: Option<&Bound<'py, PyAny>>,
     projection: Option<&Bound<'py, PyAny>>,
-    cell: (usize, usize),
-    columns: Option<usize>,
+    cell: Option<&Bound<'py, PyAny>>,
+    columns: Option<&Bound<'py, PyAny>>,
     base_color: (f32, f32, f32),
     background: (f32, f32, f32, f32),
     flip: bool,
-    samples: usize,
+    samples: Option<&Bound<'py, PyAny>>,
     workbench: &str,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let workbench: Workbench = workbench.parse().map_err(to_py)?;
+    let cell = pair_or("cell", cell, (256, 256))?;
+    let columns = columns.filter(|c| !c.is_none()).map(|c| whole_of("columns", c)).transpose()?;
+    let samples = whole_or("samples", samples, 1)?;
+    let matcaps = items_of("matcaps", matcaps)?;
+    let labels = labels
+        .filter(|l| !l.is_none())
+        .map(|l| {
+            items_of("labels", l)?
+                .iter()
+                .enumerate()
+                .map(|(i, label)| {
+                    label.extract::<String>().map_err(|_| to_py(Error::invalid(format!("labels[{i}]"), "must be text")))
+                })
+                .collect::<PyResult<Vec<String>>>()
+        })
+        .transpose()?;
     let scene = scene_of(py, mesh)?;
     let [object] = scene.as_slice() else {
         return Err(to_py(Error::invalid("mesh", "must be one mesh (a Mesh, a tuple of arrays or a dict)")));
@@ -374,19 +423,57 @@ pub fn contact_sheet<'py>(
     .for_workbench(workbench);
     let default_colour = default_colour_of(base_color)?;
     let render = settings_of(cell, background, flip, samples);
-    let sheet = py
-        .detach(|| {
-            let cells: Vec<Cell> = decoded.iter().zip(&labels).map(|(matcap, label)| Cell { matcap, label }).collect();
-            let object = Object {
-                mesh: &object.mesh,
-                matrix: object.matrix,
-                base_color: object.base_color.unwrap_or(default_colour),
-            };
-            preview::contact_sheet(object, &cells, &camera, &Layout { columns, render })
-        })
-        .map_err(to_py)?;
+    let sheet = detached(py, || {
+        let cells: Vec<Cell> = decoded.iter().zip(&labels).map(|(matcap, label)| Cell { matcap, label }).collect();
+        let object =
+            Object { mesh: &object.mesh, matrix: object.matrix, base_color: object.base_color.unwrap_or(default_colour) };
+        preview::contact_sheet(object, &cells, &camera, &Layout { columns, render })
+    })?;
     let array = Array3::from_shape_vec((sheet.height, sheet.width, 4), sheet.rgba).expect("height·width·4 floats");
     Ok(PyArray3::from_owned_array(py, array))
+}
+
+/// A whole number of at least 1 given for `field`, checked here: PyO3's own conversion to
+/// usize would speak as Python's OverflowError ("can't convert negative int to unsigned").
+fn whole_of(field: &str, value: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let n = if value.is_instance_of::<PyBool>() { None } else { value.extract::<u64>().ok() };
+    match n.and_then(|n| usize::try_from(n).ok()).filter(|&n| n >= 1) {
+        Some(n) => Ok(n),
+        None => {
+            let got = value.repr().map(|r| shortened(&r.to_string(), 40).into_owned()).unwrap_or_default();
+            Err(to_py(Error::invalid(field, format!("must be a whole number of at least 1 (got {got})"))))
+        }
+    }
+}
+
+fn whole_or(field: &str, value: Option<&Bound<'_, PyAny>>, default: usize) -> PyResult<usize> {
+    value.filter(|v| !v.is_none()).map_or(Ok(default), |v| whole_of(field, v))
+}
+
+/// A (width, height) pair of whole numbers given for `field`, or `default` when None.
+fn pair_or(field: &str, value: Option<&Bound<'_, PyAny>>, default: (usize, usize)) -> PyResult<(usize, usize)> {
+    let Some(value) = value.filter(|v| !v.is_none()) else { return Ok(default) };
+    let pair = value
+        .cast::<PySequence>()
+        .ok()
+        .filter(|p| p.len().ok() == Some(2) && !value.is_instance_of::<pyo3::types::PyString>())
+        .ok_or_else(|| to_py(Error::invalid(field, "must be two whole numbers (width, height)")))?;
+    Ok((whole_of(&format!("{field}[0]"), &pair.get_item(0)?)?, whole_of(&format!("{field}[1]"), &pair.get_item(1)?)?))
+}
+
+/// The items of a list or tuple given for `field`, its length checked before they are read:
+/// extracting a `range(10**10)` would first ask for room for all of it.
+fn items_of<'py>(field: &str, value: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let bad = || to_py(Error::invalid(field, "must be a list"));
+    if value.is_instance_of::<pyo3::types::PyString>() {
+        return Err(bad());
+    }
+    let sequence = value.cast::<PySequence>().map_err(|_| bad())?;
+    let len = sequence.len()?;
+    if len > MAX_SHEET_CELLS {
+        return Err(to_py(Error::invalid(field, format!("has {len} items; a sheet has at most {MAX_SHEET_CELLS} cells"))));
+    }
+    (0..len).map(|i| sequence.get_item(i)).collect()
 }
 
 /// A matcap's label when none is given: a file's name, or "bake N" for the Nth given.
