@@ -20,7 +20,7 @@ import tempfile
 
 import bpy
 
-from . import bake_service, changes, naming, operators, preferences, preview, studio
+from . import bake_service, changes, long_work, naming, operators, preferences, preview, studio
 
 DEBOUNCE_S = 0.05
 POLL_S = 0.02
@@ -120,8 +120,8 @@ def tick():
         session.error = str(problem)
         preview.show_bake(problem)
     outcome = session.bakes.take()
-    if isinstance(outcome, Exception):
-        session.error = str(outcome)
+    if isinstance(outcome, BaseException):
+        session.error = long_work.error_text(outcome)
         preview.show_bake(outcome)
     elif outcome is not None:
         result, path = outcome

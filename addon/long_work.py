@@ -6,6 +6,18 @@ import threading
 
 import matcap_native
 
+from .native_errors import NATIVE_ERRORS
+
+
+def error_text(error: BaseException) -> str:
+    """What to tell the user of an exception work raised: a native error's own message (it
+    names the field or file at fault); any other's class too, for it is a bug's (a native
+    panic arrives as pyo3's PanicException), whose message alone may say nothing."""
+    if isinstance(error, NATIVE_ERRORS):
+        return str(error)
+    message = str(error)
+    return f"{type(error).__name__}: {message}" if message else type(error).__name__
+
 
 class Work:
     """`run(job)` on a worker thread, where `job` is this work's `matcap_native.Job`: it must
@@ -20,11 +32,13 @@ class Work:
         self._thread.start()
 
     def _run(self, run) -> None:
-        # Any exception, not only the native ones: `outcome` raises it on the main thread,
-        # where the operator reports what it can and Blender shows the rest.
+        # Any exception, BaseExceptions too (a native panic is one): `outcome` raises it on
+        # the main thread, where the operator reports it. Left unset, `outcome` would fail
+        # on the missing outcome instead. A SystemExit or KeyboardInterrupt on this thread
+        # could stop nothing but the thread, so it is passed on as the others are.
         try:
             self._outcome = (True, run(self.job))
-        except Exception as error:
+        except BaseException as error:
             self._outcome = (False, error)
 
     @property

@@ -5,6 +5,7 @@ run to their end before the operator returns."""
 
 import json
 import os
+import traceback
 
 import bpy
 import matcap_native
@@ -70,6 +71,13 @@ class _ModalWork:
             return {"CANCELLED"}
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, str(error))
+            return {"CANCELLED"}
+        except BaseException as error:
+            # A bug's or a native panic's (a BaseException): the work has ended all the same,
+            # so it is reported here, in its own words, with its traceback on the console,
+            # rather than raised into Blender's event loop.
+            traceback.print_exception(error)
+            self.report({"ERROR"}, f"{self.bl_label} failed: {long_work.error_text(error)}")
             return {"CANCELLED"}
         return self.finish(context, value)
 

@@ -12,7 +12,7 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, mesh_arrays, preferences, studio
+from . import bake_service, changes, long_work, mesh_arrays, preferences, studio
 from .native_errors import NATIVE_ERRORS
 
 SIZE = 256
@@ -120,8 +120,9 @@ def preview_mesh(shape: str):
 def show_bake(outcome) -> None:
     """Show a finished bake, or the error that came instead."""
     global error
-    if isinstance(outcome, Exception):
-        error = str(outcome)
+    # BaseException: a native panic is one, and the worker hands on whatever the bake raised.
+    if isinstance(outcome, BaseException):
+        error = long_work.error_text(outcome)
     else:
         error = ""
         try:
