@@ -375,3 +375,18 @@ def test_work_that_fails_unexpectedly_raises_on_the_main_thread(addon):
     assert work.done()
     with pytest.raises(KeyError, match="a bug"):
         work.outcome()
+
+
+class _Panic(BaseException):
+    """Stands in for pyo3's PanicException: a BaseException, not an Exception."""
+
+
+def test_bake_and_apply_reports_work_that_panics_in_the_work_s_own_words(addon, scene):
+    def panics(job):
+        raise _Panic("index out of bounds")
+
+    run, context, events, reports = _modal(addon, addon.operators.MATCAP_OT_bake_and_apply)
+    run.start(context, panics)
+    assert _drive(run, context) == {"CANCELLED"}
+    assert reports == [("ERROR", "Bake & Apply failed: _Panic: index out of bounds")]
+    assert events.timers == 0 and events.progress[-1] == "end"

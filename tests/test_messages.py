@@ -171,6 +171,53 @@ def _result():
     return bake({"size": 8, "samples": 1, "lights": []})
 
 
+def _mesh():
+    return matcap_native.Mesh(np.eye(3, dtype=np.float32), None, np.array([[0, 1, 2]]))
+
+
+def _preview(matcap, **keywords):
+    view, projection = matcap_native.frame(_mesh(), (16, 16))
+    return matcap_native.render_preview(_mesh(), matcap, view, projection, **keywords)
+
+
+# What an attacker's inputs made the module say in the parser's or the system's words before.
+HOSTILE = [
+    ("preview size negative", lambda d: _preview(_result(), size=(-1, 16)), ValueError,
+     "size[0]: must be a whole number of at least 1 (got -1)"),
+    ("preview samples past 64 bits", lambda d: _preview(_result(), samples=10**30), ValueError,
+     "samples: must be a whole number of at least 1 (got 1000000000000000000000000000000)"),
+    ("sheet cell negative", lambda d: matcap_native.contact_sheet(_mesh(), [_result()], cell=(8, -3)), ValueError,
+     "cell[1]: must be a whole number of at least 1 (got -3)"),
+    ("sheet columns negative", lambda d: matcap_native.contact_sheet(_mesh(), [_result()], columns=-2), ValueError,
+     "columns: must be a whole number of at least 1 (got -2)"),
+    ("frame size of text", lambda d: matcap_native.frame(_mesh(), "big"), ValueError,
+     "size: must be two whole numbers (width, height)"),
+    ("JSON text with a lone surrogate", lambda d: bake('{"size": "\ud800"}'), ValueError,
+     "recipe: is not valid text: the JSON holds a lone surrogate"),
+    ("painting text with a lone surrogate", lambda d: paint('{"shapes": "\udfff"}'), ValueError,
+     "painting: is not valid text: the JSON holds a lone surrogate"),
+    ("a number of 301 digits", lambda d: bake({"material": {"shininess": 1e300}}), ValueError,
+     "material.shininess: must be a number between 0 and 1000000 (got 1e300)"),
+    ("an unknown field of 10 MB", lambda d: bake({"x" * 10_000_000: 1}), ValueError,
+     "x" * 40 + "…: unknown field; the recipe has version, size, samples, rotation, flip, texture, material, "
+     "ambient_light, lights, environment"),
+    ("a matcap's file", lambda d: _preview(_write(d, "m.png", "hello")), matcap_native.FileContentError,
+     "{d}/m.png: not a readable matcap: the file is damaged or not a PNG image (the decoder says: Invalid PNG "
+     "signature.)"),
+    ("an environment image cut short", lambda d: bake({"environment": {"image": _write(d, "e.hdr", "#?RADIANCE\n")}}),
+     matcap_native.FileContentError,
+     "{d}/e.hdr: not a readable environment image: the file is damaged or not a Radiance HDR image (the decoder "
+     "says: EOF in header)"),
+    ("a matcap that is a folder", lambda d: _preview(d), IsADirectoryError,
+     "[Errno 21] cannot open the matcap: it is a folder: '{d}'"),
+    ("an empty image", lambda d: matcap_native.save_image(np.zeros((0, 0, 4), np.float32), os.path.join(d, "i.exr"),
+                                                          "exr"), ValueError,
+     "image: is empty (0×0): an image needs a pixel at least"),
+    ("an image of NaN", lambda d: matcap_native.save_image(np.full((2, 2, 3), np.nan, np.float32),
+                                                           os.path.join(d, "i.exr"), "exr"), ValueError,
+     "image: holds NaN or infinite values (the first at row 0, column 0)"),
+]
+
 FILES = [
     ("save to nothing", lambda d: _result().save("", "png"), ValueError,
      "path: is empty: name the file to write"),
@@ -187,13 +234,13 @@ FILES = [
     ("texture missing", lambda d: bake({"size": 8, "texture": {"image": os.path.join(d, "nope.png")}}),
      FileNotFoundError, "[Errno 2] cannot open the texture: No such file or directory: '{d}/nope.png'"),
     ("texture not an image", lambda d: bake({"size": 8, "texture": {"image": _write(d, "x.png", "hello")}}),
-     OSError, "{d}/x.png: not a readable texture: the file is damaged or not a PNG image (the decoder says: "
+     matcap_native.FileContentError, "{d}/x.png: not a readable texture: the file is damaged or not a PNG image (the decoder says: "
      "Invalid PNG signature.)"),
     ("texture of no format", lambda d: bake({"size": 8, "texture": {"image": _write(d, "x.txt", "hello")}}),
-     OSError, "{d}/x.txt: not a readable texture: not an image this build reads (PNG, JPEG, OpenEXR or "
+     matcap_native.FileContentError, "{d}/x.txt: not a readable texture: not an image this build reads (PNG, JPEG, OpenEXR or "
      "Radiance HDR)"),
     ("recipe file missing", lambda d: matcap_native.read_recipe(os.path.join(d, "none.json")), FileNotFoundError,
-     "[Errno 2] cannot read the recipe: No such file or directory: '{d}/none.json'"),
+     "[Errno 2] cannot open the recipe: No such file or directory: '{d}/none.json'"),
     ("recipe file with a slip", lambda d: matcap_native.read_recipe(
         _write(d, "r.json", '{\n  "size": 64,\n  "lights": [{"colour": [1, 1, 1]}]\n}')), ValueError,
      'lights[0].colour: unknown field (did you mean "color"?); a light has type, direction, position, color, '
@@ -203,17 +250,17 @@ FILES = [
      "version: the recipe is version 3, from a newer MatCap Creator; this one reads version 1: update the "
      "add-on to use it; at line 1, column 25"),
     ("mesh missing", lambda d: matcap_native.load_mesh(os.path.join(d, "none.glb")), FileNotFoundError,
-     "[Errno 2] cannot read the mesh: No such file or directory: '{d}/none.glb'"),
-    ("mesh not a mesh", lambda d: matcap_native.load_mesh(_write(d, "x.png", "hello")), OSError,
+     "[Errno 2] cannot open the mesh: No such file or directory: '{d}/none.glb'"),
+    ("mesh not a mesh", lambda d: matcap_native.load_mesh(_write(d, "x.png", "hello")), matcap_native.FileContentError,
      "{d}/x.png: not a glTF or OBJ file"),
-    ("mesh index past the end", lambda d: matcap_native.load_mesh(_write(d, "m.obj", "v 0 0 0\nf 1 2 3\n")), OSError,
+    ("mesh index past the end", lambda d: matcap_native.load_mesh(_write(d, "m.obj", "v 0 0 0\nf 1 2 3\n")), matcap_native.FileContentError,
      "{d}/m.obj: line 2: face index 3 refers past the last of 1 vertices"),
     ("image of two channels", lambda d: matcap_native.save_image(np.zeros((4, 4, 2), np.float32),
                                                                  os.path.join(d, "i.png"), "png"), ValueError,
      "image: must have 3 (RGB) or 4 (RGBA) channels (got 2)"),
 ]
 
-TABLE = RECIPES + PAINTINGS + FILES
+TABLE = RECIPES + PAINTINGS + FILES + HOSTILE
 # Whatever the parser would have said: none of it may reach the user.
 JARGON = ("u32", "u64", "f64", "invalid type", "invalid value", "invalid length", "expected", "struct ",
           "variant", "map with", "sequence", "`")
@@ -248,7 +295,7 @@ BATCH = [
     ("recipe size negative", ["bake", "{d}/r.json", "--out", "{d}/out"],
      "[1/1] {d}/r.json: FAILED: size: must be a whole number between 1 and 8192 (got -5); at line 1, column 10"),
     ("recipe missing", ["bake", "{d}/none.json", "--out", "{d}/out"],
-     "[1/1] {d}/none.json: FAILED: [Errno 2] cannot read the recipe: No such file or directory: '{d}/none.json'"),
+     "[1/1] {d}/none.json: FAILED: [Errno 2] cannot open the recipe: No such file or directory: '{d}/none.json'"),
 ]
 
 
@@ -259,6 +306,16 @@ def test_each_bad_batch_argument_exits_1_in_our_words(addon, tmp_path, capsys, c
     capsys.readouterr()
     assert addon.batch.execute([a.replace("{d}", d) for a in argv]) == 1
     assert capsys.readouterr().err.strip() == message.replace("{d}", d)
+
+
+def test_a_content_error_names_its_file_as_an_oserror_does(tmp_path):
+    path = _write(str(tmp_path), "x.png", "hello")
+    with pytest.raises(OSError) as raised:
+        matcap_native.Texture.load(path)
+    assert type(raised.value) is matcap_native.FileContentError
+    assert (raised.value.errno, raised.value.filename) == (None, path)
+    assert raised.value.strerror.startswith("not a readable texture: ")
+    assert str(raised.value) == f"{path}: {raised.value.strerror}"
 
 
 def test_the_table_is_the_size_the_issue_asks():
