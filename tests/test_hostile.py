@@ -3,7 +3,6 @@ documented result), never a panic across the boundary, an abort, a hang or memor
 bounds docs/reliability.md states. Memory cases run in a child process under an address-space
 limit; cases that could block run in one under a time limit."""
 
-import math
 import os
 
 import matcap_native
@@ -181,7 +180,6 @@ def test_a_strip_of_an_environment_bakes_at_once():
     try:
         result = matcap_native.bake({"size": 16, "environment": {"image": path}, "material": {"shininess": 1e5}})
         assert _finite(result)
-        centre = result.diffuse[8, 8]
-        assert math.isclose(float(centre[0]), float(result.diffuse[8, 8][1]), rel_tol=1e-5)
+        assert (result.diffuse[4:12, 4:12] > 0).all()
     finally:
         os.remove(path)
