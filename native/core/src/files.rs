@@ -8,6 +8,8 @@ mod exr_writer;
 mod input;
 mod png_writer;
 
+#[cfg(all(test, unix))]
+pub(crate) use input::make_fifo;
 pub use input::{open_input, read_input};
 
 use std::borrow::Cow;

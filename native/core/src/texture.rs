@@ -888,8 +888,7 @@ mod tests {
     fn a_texture_that_is_a_fifo_is_refused_without_blocking() {
         let dir = tempfile::tempdir().unwrap();
         let fifo = dir.path().join("sky.exr");
-        let name = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
-        assert_eq!(unsafe { libc::mkfifo(name.as_ptr(), 0o600) }, 0);
+        crate::files::make_fifo(&fifo);
         for what in ["texture", "environment image", "matcap"] {
             let e = Texture::load_as(&fifo, what).unwrap_err().to_string();
             assert!(e.ends_with(&format!("cannot open the {what}: it is a pipe (FIFO)")), "{e}");

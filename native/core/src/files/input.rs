@@ -84,6 +84,14 @@ pub fn read_input(path: &Path, what: &str, limit: u64, limit_words: &str) -> Res
     Ok(bytes)
 }
 
+/// A FIFO made at `path` for a test: nobody writes to it, so an open() or read() that waited
+/// on it would never return.
+#[cfg(all(test, unix))]
+pub(crate) fn make_fifo(path: &Path) {
+    let name = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("a path without NUL");
+    assert_eq!(unsafe { libc::mkfifo(name.as_ptr(), 0o600) }, 0, "mkfifo {}", path.display());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,9 +101,7 @@ mod tests {
     fn a_fifo_is_refused_without_blocking() {
         let dir = tempfile::tempdir().unwrap();
         let fifo = dir.path().join("pipe.png");
-        let name = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
-        assert_eq!(unsafe { libc::mkfifo(name.as_ptr(), 0o600) }, 0);
-        // Nobody writes to it: an open() that waited would never return.
+        make_fifo(&fifo);
         let e = open_input(&fifo, "texture").unwrap_err().to_string();
         assert!(e.ends_with("pipe.png: cannot open the texture: it is a pipe (FIFO)"), "{e}");
         let e = read_input(&fifo, "recipe", 1 << 20, "1 MiB").unwrap_err().to_string();

@@ -555,8 +555,7 @@ fn a_pipe_as_the_mesh_or_a_buffer_is_refused_without_blocking() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = |name: &str| {
         let path = dir.path().join(name);
-        let c_path = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).unwrap();
-        assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
+        crate::files::make_fifo(&path);
         path
     };
     // Nobody writes to them: an open() that waited would never return.
