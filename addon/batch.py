@@ -209,16 +209,29 @@ def _outputs_over_inputs(outputs, inputs) -> list[str]:
 # The temporary file the native writer writes an output through (native/core/src/files.rs,
 # `write_atomic`): `.<file name>.` then six random letters or digits, then `.part`.
 _PARTIAL_FILE = re.compile(r"\.(.+)\.[A-Za-z0-9]{6}\.part", re.DOTALL)
+# The most of an output's name (UTF-8 bytes) that its temporary file's name carries: the native
+# writer cuts longer names, at a character, so that ".NAME.XXXXXX.part" fits a file system's
+# 255 bytes.
+_TEMPORARY_NAME_BYTES = 255 - len("..XXXXXX.part")
+
+
+def _temporary_stem(name: str) -> str:
+    """The NAME that the native writer puts in the temporary file of an output called `name`:
+    the name as UTF-8 (bytes that are not, as U+FFFD), cut to `_TEMPORARY_NAME_BYTES` at a
+    character."""
+    utf8 = os.fsencode(name).decode("utf-8", "replace").encode()
+    return utf8[:_TEMPORARY_NAME_BYTES].decode("utf-8", "ignore")
 
 
 def _remove_partial_files(outputs) -> None:
     """Remove the temporary files that a run killed outright (SIGKILL, a power cut) left of
     any of `outputs`: no running write of this run can be among them, and nothing else is
-    named so. A run writing the same outputs at the same time is not supported: its write
-    would fail."""
+    named so (two names alike in their first `_TEMPORARY_NAME_BYTES` bytes share their
+    temporary files' names). A run writing the same outputs at the same time is not supported:
+    its write would fail."""
     names = {}
     for path in outputs:
-        names.setdefault(os.path.dirname(path), set()).add(os.path.basename(path))
+        names.setdefault(os.path.dirname(path), set()).add(_temporary_stem(os.path.basename(path)))
     for folder, outputs_there in names.items():
         try:
             with os.scandir(folder or ".") as entries:

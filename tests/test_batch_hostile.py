@@ -98,6 +98,23 @@ def test_a_run_removes_the_temporary_files_an_earlier_killed_run_left_of_its_out
     assert all(f"removed {out / name}, left by an earlier run" in printed for name in left), printed
 
 
+def test_the_temporary_files_of_outputs_named_near_the_255_byte_limit_are_removed_too(addon, tmp_path, capsys):
+    # A 247-byte output name: its temporary file carries its first 241 bytes (242 would cut
+    # the "é" in half).
+    stem = "a" * 241 + "é"
+    recipe = tmp_path / f"{stem}.json"
+    recipe.write_text(json.dumps({"size": 16}))
+    out = tmp_path / "out"
+    out.mkdir()
+    left = f".{'a' * 241}.aB3xY9.part"
+    kept = f".{'a' * 240}.aB3xY9.part"
+    for name in (left, kept):
+        (out / name).write_bytes(b"half a file")
+    assert addon.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == sorted([f"{stem}.png", kept])
+    assert f"removed {out / left}, left by an earlier run" in capsys.readouterr().out
+
+
 def test_contact_sheet_removes_its_own_temporary_file_left_by_an_earlier_run(addon, tmp_path, capsys):
     matcaps = tmp_path / "caps"
     recipe = tmp_path / "m0.json"

@@ -85,7 +85,7 @@ def test_ctrl_c_during_an_export_leaves_the_earlier_file_and_no_partial_one(tmp_
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.exr"], "no temporary file is left"
 
 
-@pytest.mark.parametrize("work", ["bake", "bake_to_file", "paint", "render_preview"])
+@pytest.mark.parametrize("work", ["bake", "bake_to_file", "paint", "render_preview", "contact_sheet"])
 def test_a_job_cancelled_from_another_thread_raises_cancelled(work, tmp_path):
     job = matcap_native.Job()
     cancelled = cancel_when_started(job)
@@ -96,19 +96,52 @@ def test_a_job_cancelled_from_another_thread_raises_cancelled(work, tmp_path):
     elif work == "paint":
         circles = [{"type": "circle", "center": [4096, 4096], "radius": 3000, "color": [1, 0.5, 0]}] * 100
         call = lambda: matcap_native.paint({"width": 8192, "height": 8192, "shapes": circles}, job=job)  # noqa: E731
-    else:
+    elif work == "render_preview":
         sphere = addon_sphere()
         view, projection = matcap_native.frame(sphere, size=(2048, 2048))
         matcap = matcap_native.bake({"size": 64})
         call = lambda: matcap_native.render_preview(  # noqa: E731
             sphere, matcap, view, projection, size=(2048, 2048), samples=8, backend="cpu", job=job
         )
+    else:
+        matcaps = [matcap_native.bake({"size": 64, "rotation": [0, 10 * i, 0]}) for i in range(16)]
+        call = lambda: matcap_native.contact_sheet(addon_sphere(), matcaps, cell=(1024, 1024), samples=4, job=job)  # noqa: E731
     with pytest.raises(matcap_native.Cancelled, match="^cancelled$"):
         call()
     latency = time.perf_counter() - cancelled[0]
     print(f"{work}: cancel() to Cancelled {latency * 1000:.0f} ms, {job.progress:.1%} done")
     assert job.cancelled and job.progress < 1.0
     assert list(tmp_path.iterdir()) == [], "a cancelled export writes nothing"
+
+
+def test_a_bake_beside_other_threads_bakes_gets_its_share_and_stops_without_waiting_for_them():
+    # On one pool shared by every thread, a bake started while others fill it ran its rows as
+    # theirs finished, and a cancel waited for them (half a second per thread baking beside).
+    others = [matcap_native.Job() for _ in range(4)]
+
+    def bake_beside(job):
+        with contextlib.suppress(matcap_native.Cancelled):
+            matcap_native.bake(LONG, job=job, backend="cpu")
+
+    threads = [threading.Thread(target=bake_beside, args=(j,)) for j in others]
+    for t in threads:
+        t.start()
+    try:
+        while min(j.progress for j in others) == 0.0:
+            time.sleep(0.005)
+        job = matcap_native.Job()
+        cancelled = cancel_when_started(job)
+        with pytest.raises(matcap_native.Cancelled):
+            matcap_native.bake(LONG, job=job, backend="cpu")
+        latency = time.perf_counter() - cancelled[0]
+        beside = [j.progress for j in others]
+    finally:
+        for j in others:
+            j.cancel()
+        for t in threads:
+            t.join()
+    print(f"beside 4 bakes: cancel() to Cancelled {latency * 1000:.0f} ms; theirs {min(beside):.0%}–{max(beside):.0%} done")
+    assert max(beside) < 1.0, "the bake started and stopped while the others were still baking"
 
 
 def addon_sphere() -> matcap_native.Mesh:

@@ -277,9 +277,11 @@ def contact_sheet(
     flip: bool = False,
     samples: int = 1,
     workbench: Workbench = "5.0",
+    job: Job | None = None,
+    progress: Progress | None = None,
 ) -> npt.NDArray[np.float32]:
     """One mesh drawn with each matcap in a grid of ``cell``-sized pictures, each labelled (by
     default a file's name, or "bake N") in a strip under it: float32 (height, width, 4), linear,
     straight alpha, row 0 = top. ``columns`` defaults to as square a grid as the count allows;
     without ``view`` and ``projection`` the mesh is framed from the front (``frame``).
-    ``workbench`` as for ``render_preview``."""
+    ``workbench`` as for ``render_preview``; ``job`` and ``progress`` as for ``bake``."""

@@ -248,7 +248,10 @@ impl Recipe {
     pub fn from_file(path: &Path) -> Result<Recipe> {
         let bytes = crate::files::read_input(path, "recipe", MAX_RECIPE_FILE_BYTES, "64 MiB")?;
         let text = String::from_utf8(bytes).map_err(|e| {
-            Error::file(path, format!("not a recipe: the file is not UTF-8 text (at byte {})", e.utf8_error().valid_up_to()))
+            Error::file(
+                path,
+                format!("not a recipe: the file is not UTF-8 text (at byte {})", e.utf8_error().valid_up_to()),
+            )
         })?;
         let mut recipe = Recipe::from_json(&text)?;
         let relative: Vec<_> = recipe

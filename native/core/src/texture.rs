@@ -184,8 +184,8 @@ fn unreadable(path: &Path, what: &str, e: &image::ImageError) -> Error {
                 ImageFormatHint::Exact(f) => format_words(f),
                 _ => "a known",
             };
-            let detail =
-                std::error::Error::source(d).map_or_else(String::new, |s| format!(" (the decoder says: {})", decoder_detail(s)));
+            let detail = std::error::Error::source(d)
+                .map_or_else(String::new, |s| format!(" (the decoder says: {})", decoder_detail(s)));
             format!("the file is damaged or not {format} image{detail}")
         }
         ImageError::Unsupported(_) => "not an image this build reads (PNG, JPEG, OpenEXR or Radiance HDR)".into(),
@@ -833,16 +833,20 @@ mod tests {
             Layer::new((2, 2), LayerAttributes::named(format!("part{i}").as_str()), Encoding::SMALL_LOSSLESS, channels)
         };
         let layers: exr::prelude::Layers<_> = (0..parts).map(layer).collect();
-        exr::prelude::Image::from_layers(exr::prelude::ImageAttributes::new(exr::prelude::IntegerBounds::from_dimensions((2, 2))), layers)
-            .write()
-            .to_file(path)
-            .unwrap();
+        exr::prelude::Image::from_layers(
+            exr::prelude::ImageAttributes::new(exr::prelude::IntegerBounds::from_dimensions((2, 2))),
+            layers,
+        )
+        .write()
+        .to_file(path)
+        .unwrap();
         let mut bytes = std::fs::read(path).unwrap();
         let key = b"dataWindow\0box2i\0\x10\0\0\0";
         let mut at = 0;
         while let Some(found) = bytes[at..].windows(key.len()).position(|w| w == key) {
             let start = at + found + key.len();
-            bytes[start + 8..start + 16].copy_from_slice(&[(side - 1).to_le_bytes(), (side - 1).to_le_bytes()].concat());
+            bytes[start + 8..start + 16]
+                .copy_from_slice(&[(side - 1).to_le_bytes(), (side - 1).to_le_bytes()].concat());
             at = start;
         }
         std::fs::write(path, bytes).unwrap();

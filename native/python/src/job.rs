@@ -21,7 +21,8 @@ pyo3::create_exception!(
 /// How often the calling thread looks for Ctrl+C and reports progress while work runs.
 const POLL: Duration = Duration::from_millis(50);
 
-/// A handle on long work (`bake`, `bake_to_file`, `paint`, `render_preview`): pass it as
+/// A handle on long work (`bake`, `bake_to_file`, `paint`, `render_preview`,
+/// `contact_sheet`): pass it as
 /// `job=`, then from any thread read `progress` (0 to 1) or `cancel()` it; the work stops
 /// within a band of rows and raises `Cancelled`. A Job is for one call.
 #[pyclass(name = "Job", module = "matcap_native", frozen)]
@@ -59,8 +60,8 @@ impl PyJob {
     }
 }
 
-/// Run `work` as `job`'s (a fresh one when None) with the GIL released, on a thread of its
-/// own while the calling thread waits: every `POLL` it takes the GIL to look for a signal
+/// Run `work` as `job`'s (a fresh one when None) with the GIL released, on a thread (and
+/// rayon workers, `on_own_workers`) of its own while the calling thread waits: every `POLL` it takes the GIL to look for a signal
 /// (Ctrl+C: Python only sees those on the main thread) and to call `progress(fraction)`. A
 /// signal's exception, or one `progress` raised, cancels the work, waits for it to stop and is
 /// raised in place of its outcome.
@@ -78,8 +79,12 @@ pub fn run<T: Send>(
             let (done, finished) = channel();
             let on_worker = &*job;
             // A panic in the work comes back as its outcome (`internal_error`), never through
-            // the scope, which would raise it as a BaseException.
-            scope.spawn(move || done.send(std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(on_worker)))));
+            // the scope, which would raise it as a BaseException. Its rows run on workers of
+            // their own, so that other threads' work neither delays them nor a cancel.
+            scope.spawn(move || {
+                let work = std::panic::AssertUnwindSafe(|| matcap_core::job::on_own_workers(|| work(on_worker)));
+                done.send(std::panic::catch_unwind(work))
+            });
             loop {
                 match finished.recv_timeout(POLL) {
                     Ok(outcome) => return Some(outcome),

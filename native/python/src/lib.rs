@@ -43,12 +43,12 @@ fn to_py(e: Error) -> PyErr {
         Error::File { path, message, errno: Some(errno) } => {
             PyOSError::new_err((errno, message, path.into_os_string()))
         }
-        Error::File { path, message, errno: None } => Python::attach(|py| {
-            match FILE_CONTENT_ERROR.import(py, "matcap_native", "FileContentError") {
+        Error::File { path, message, errno: None } => {
+            Python::attach(|py| match FILE_CONTENT_ERROR.import(py, "matcap_native", "FileContentError") {
                 Ok(class) => PyErr::from_type(class.clone(), (py.None(), message, path.into_os_string())),
                 Err(e) => e,
-            }
-        }),
+            })
+        }
         Error::Unavailable { .. } => PyRuntimeError::new_err(e.to_string()),
         Error::Cancelled => job::Cancelled::new_err(e.to_string()),
     }
@@ -91,9 +91,7 @@ fn internal_error(payload: Box<dyn std::any::Any + Send>) -> PyErr {
 
 /// Run core work `f` with the GIL released, a panic in it an `InternalError`.
 fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> matcap_core::Result<T> + Send) -> PyResult<T> {
-    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
-        .map_err(internal_error)?
-        .map_err(to_py)
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))).map_err(internal_error)?.map_err(to_py)
 }
 
 /// The most values (numbers, text, lists, objects) a recipe or painting given as Python
@@ -231,7 +229,10 @@ impl<'py> ToJson<'py> {
             let what = if n > 1 { format!("has {n} items: ") } else { String::new() };
             return Err(self.invalid(
                 at,
-                format!("{what}the {} holds more than {MAX_DOCUMENT_VALUES} values in all, more than any needs", self.root),
+                format!(
+                    "{what}the {} holds more than {MAX_DOCUMENT_VALUES} values in all, more than any needs",
+                    self.root
+                ),
             ));
         }
         Ok(())
@@ -674,7 +675,8 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJob>()?;
     m.add("Cancelled", m.py().get_type::<job::Cancelled>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
-    let errors = PyModule::from_code(m.py(), FILE_CONTENT_ERROR_SOURCE, c"matcap_native_errors.py", c"matcap_native_errors")?;
+    let errors =
+        PyModule::from_code(m.py(), FILE_CONTENT_ERROR_SOURCE, c"matcap_native_errors.py", c"matcap_native_errors")?;
     m.add("FileContentError", errors.getattr("FileContentError")?)?;
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;

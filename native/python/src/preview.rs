@@ -4,12 +4,12 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use matcap_core::error::shortened;
+use matcap_core::limits::MAX_SHEET_CELLS;
 use matcap_core::preview::{
     self, mesh::MAX_ELEMENTS, render::mat4_of_rows, Camera, Cell, Layout, MatcapImage, Mesh, Object, Settings,
     Workbench,
 };
-use matcap_core::error::shortened;
-use matcap_core::limits::MAX_SHEET_CELLS;
 use matcap_core::Error;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArray, PyUntypedArrayMethods};
@@ -362,11 +362,12 @@ pub fn frame<'py>(
 /// One mesh with each of `matcaps` (BakeResults or matcap files) in a grid of `cell`-sized
 /// pictures, each labelled (by default a file's name, or "bake N"): float32 (height, width, 4),
 /// linear, straight alpha, row 0 = the top. Without `view` and `projection` the mesh is framed
-/// from the front (`frame`). The GIL is released while drawing.
+/// from the front (`frame`). The GIL is released while drawing; `job` and `progress` as for
+/// `bake` (the matcap files are decoded before, each looking for Ctrl+C after it).
 #[pyfunction]
 #[pyo3(signature = (mesh, matcaps, labels = None, view = None, projection = None, cell = None, columns = None,
     base_color = (0.8, 0.8, 0.8), background = (0.05, 0.05, 0.05, 1.0), flip = false, samples = None,
-    workbench = "5.0"))]
+    workbench = "5.0", job = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn contact_sheet<'py>(
     py: Python<'py>,
@@ -382,6 +383,8 @@ pub fn contact_sheet<'py>(
     flip: bool,
     samples: Option<&Bound<'py, PyAny>>,
     workbench: &str,
+    job: Option<&Bound<'py, PyJob>>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let workbench: Workbench = workbench.parse().map_err(to_py)?;
     let cell = pair_or("cell", cell, (256, 256))?;
@@ -404,7 +407,15 @@ pub fn contact_sheet<'py>(
     let [object] = scene.as_slice() else {
         return Err(to_py(Error::invalid("mesh", "must be one mesh (a Mesh, a tuple of arrays or a dict)")));
     };
-    let decoded = matcaps.iter().map(|m| matcap_of(py, m)).collect::<PyResult<Vec<_>>>()?;
+    // (A thousand files take seconds to decode: Ctrl+C is looked for after each.)
+    let decoded = matcaps
+        .iter()
+        .map(|m| {
+            let matcap = matcap_of(py, m)?;
+            py.check_signals()?;
+            Ok(matcap)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     let labels = match labels {
         Some(labels) if labels.len() != matcaps.len() => {
             return Err(to_py(Error::invalid(
@@ -423,11 +434,14 @@ pub fn contact_sheet<'py>(
     .for_workbench(workbench);
     let default_colour = default_colour_of(base_color)?;
     let render = settings_of(cell, background, flip, samples);
-    let sheet = detached(py, || {
+    let sheet = crate::job::run(py, job, progress, |job| {
         let cells: Vec<Cell> = decoded.iter().zip(&labels).map(|(matcap, label)| Cell { matcap, label }).collect();
-        let object =
-            Object { mesh: &object.mesh, matrix: object.matrix, base_color: object.base_color.unwrap_or(default_colour) };
-        preview::contact_sheet(object, &cells, &camera, &Layout { columns, render })
+        let object = Object {
+            mesh: &object.mesh,
+            matrix: object.matrix,
+            base_color: object.base_color.unwrap_or(default_colour),
+        };
+        preview::contact_sheet_cancellable(object, &cells, &camera, &Layout { columns, render }, job)
     })?;
     let array = Array3::from_shape_vec((sheet.height, sheet.width, 4), sheet.rgba).expect("height·width·4 floats");
     Ok(PyArray3::from_owned_array(py, array))
@@ -471,7 +485,10 @@ fn items_of<'py>(field: &str, value: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'
     let sequence = value.cast::<PySequence>().map_err(|_| bad())?;
     let len = sequence.len()?;
     if len > MAX_SHEET_CELLS {
-        return Err(to_py(Error::invalid(field, format!("has {len} items; a sheet has at most {MAX_SHEET_CELLS} cells"))));
+        return Err(to_py(Error::invalid(
+            field,
+            format!("has {len} items; a sheet has at most {MAX_SHEET_CELLS} cells"),
+        )));
     }
     (0..len).map(|i| sequence.get_item(i)).collect()
 }

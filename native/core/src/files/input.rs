@@ -34,7 +34,11 @@ fn kind_of(metadata: &Metadata) -> &'static str {
 
 fn not_regular(path: &Path, what: &str, metadata: &Metadata) -> Error {
     let errno = metadata.is_dir().then_some(libc::EISDIR);
-    Error::File { path: path.to_path_buf(), message: format!("cannot open the {what}: it is {}", kind_of(metadata)), errno }
+    Error::File {
+        path: path.to_path_buf(),
+        message: format!("cannot open the {what}: it is {}", kind_of(metadata)),
+        errno,
+    }
 }
 
 /// Open the regular file at `path` for reading; `what` names it in errors ("texture",

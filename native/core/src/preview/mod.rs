@@ -14,4 +14,4 @@ pub use load::load_mesh;
 pub use matcap::MatcapImage;
 pub use mesh::Mesh;
 pub use render::{render, render_cancellable, Image, Object, Settings};
-pub use sheet::{contact_sheet, Cell, Layout};
+pub use sheet::{contact_sheet, contact_sheet_cancellable, Cell, Layout};

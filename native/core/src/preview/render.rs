@@ -99,6 +99,24 @@ pub fn render_cancellable(
     settings: &Settings,
     job: &Job,
 ) -> Result<Image> {
+    job.expect(band_count(settings));
+    draw(objects, matcap, camera, settings, job)
+}
+
+/// The units of progress a render of `settings` has: its bands of `BAND_ROWS` rows.
+pub(super) fn band_count(settings: &Settings) -> u64 {
+    settings.height.div_ceil(BAND_ROWS) as u64
+}
+
+/// `render_cancellable` with its bands already announced to `job` (`band_count`): a contact
+/// sheet announces every cell's at once, so that its progress only grows.
+pub(super) fn draw(
+    objects: &[Object],
+    matcap: &MatcapImage,
+    camera: &Camera,
+    settings: &Settings,
+    job: &Job,
+) -> Result<Image> {
     check(objects, camera, settings)?;
     let s = settings.samples;
     let (width, height) = (settings.width * s, settings.height * s);
@@ -110,7 +128,7 @@ pub fn render_cancellable(
     // Allocated, not zeroed: every band writes each of its values once (a memset would
     // otherwise come first, on one thread).
     let mut rgba = Vec::with_capacity(len);
-    job.expect(bins.count() as u64);
+    debug_assert_eq!(bins.count() as u64, band_count(settings));
     let out = &mut rgba.spare_capacity_mut()[..len];
     let lists = (0..bins.count()).into_par_iter().map(|band| bins.list(band));
     // Each of rayon's jobs keeps its band buffers from one band to the next. (`zip_eq`: a band

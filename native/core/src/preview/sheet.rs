@@ -7,8 +7,9 @@ use ab_glyph::{point, Font, FontRef, PxScale, ScaleFont};
 
 use super::camera::Camera;
 use super::matcap::MatcapImage;
-use super::render::{render, Image, Object, Settings, MAX_SIDE};
+use super::render::{band_count, draw, Image, Object, Settings, MAX_SIDE};
 use crate::error::{Error, Result};
+use crate::job::Job;
 
 const FONT: &[u8] = include_bytes!("../../fonts/DejaVuSansMono.ttf");
 /// The labels' colour, linear light: a light grey that reads on dark and mid backgrounds.
@@ -37,6 +38,18 @@ impl Layout {
 /// Draw `object` once per cell, with the cell's matcap, from `camera`, in a grid with each
 /// cell's label under it: linear RGBA, straight alpha, rows from the top.
 pub fn contact_sheet(object: Object, cells: &[Cell], camera: &Camera, layout: &Layout) -> Result<Image> {
+    contact_sheet_cancellable(object, cells, camera, layout, &Job::default())
+}
+
+/// `contact_sheet` as `job`'s work: a unit of progress a band of a cell's rows,
+/// `Error::Cancelled` once it is cancelled (within a band, as a preview's).
+pub fn contact_sheet_cancellable(
+    object: Object,
+    cells: &[Cell],
+    camera: &Camera,
+    layout: &Layout,
+    job: &Job,
+) -> Result<Image> {
     if cells.is_empty() {
         return Err(Error::invalid("matcaps", "needs at least one matcap"));
     }
@@ -59,9 +72,10 @@ pub fn contact_sheet(object: Object, cells: &[Cell], camera: &Camera, layout: &L
     let background = layout.render.background;
     let mut sheet = Image { width, height, rgba: background.repeat(width * height) };
     let font = FontRef::try_from_slice(FONT).expect("the bundled font parses");
+    job.expect(cells.len() as u64 * band_count(&layout.render));
     for (i, cell) in cells.iter().enumerate() {
         let (x0, y0) = ((i % columns) * cell_w, (i / columns) * cell_h);
-        let picture = render(&[object], cell.matcap, camera, &layout.render)?;
+        let picture = draw(&[object], cell.matcap, camera, &layout.render, job)?;
         for (r, row) in picture.rgba.chunks_exact(picture.width * 4).enumerate() {
             let at = ((y0 + r) * width + x0) * 4;
             sheet.rgba[at..at + row.len()].copy_from_slice(row);
@@ -211,6 +225,23 @@ mod tests {
         assert_eq!(fitted("", 0.0, 100, advance), "");
         assert_eq!(fitted("né\u{0301}e", 3.0, 100, advance), "né\u{0301}e", "a mark takes no room");
         assert_eq!(fitted(&"\u{0301}".repeat(50), 3.0, 10, advance), format!("{}…", "\u{0301}".repeat(10)));
+    }
+
+    #[test]
+    fn a_sheet_reports_its_cells_bands_as_progress_and_stops_once_cancelled() {
+        let mesh = square();
+        let object = Object { mesh: &mesh, matrix: Mat4::IDENTITY, base_color: [1.0; 3] };
+        let matcap = flat_matcap([0.5; 3]);
+        let cells: Vec<Cell> = (0..3).map(|_| Cell { matcap: &matcap, label: "x" }).collect();
+        let job = Job::default();
+        let sheet = contact_sheet_cancellable(object, &cells, &camera(), &layout(None), &job).unwrap();
+        assert_eq!(sheet, contact_sheet(object, &cells, &camera(), &layout(None)).unwrap());
+        assert_eq!(job.progress(), 1.0);
+        let cancelled = Job::default();
+        cancelled.cancel();
+        let stopped = contact_sheet_cancellable(object, &cells, &camera(), &layout(None), &cancelled);
+        assert!(matches!(stopped, Err(Error::Cancelled)));
+        assert_eq!(cancelled.progress(), 0.0, "no cell was drawn");
     }
 
     #[test]
