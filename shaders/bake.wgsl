@@ -34,7 +34,8 @@ struct Light {
     // xyz: kd · material.diffuse ⊙ colour · intensity; w: the N·H below which the highlight
     // is negligible.
     diffuse: vec4<f32>,
-    // xyz: ks · material.specular ⊙ colour · intensity.
+    // xyz: ks · material.specular ⊙ colour · intensity; w: 1 for a point light whose light
+    // falls off as 1/d², else 0.
     specular: vec4<f32>,
 }
 
@@ -49,6 +50,8 @@ const INV_SCALE: f32 = 2.0161290322580645; // 1 / 0.496, Blender's matcap scale
 const PI: f32 = 3.14159265358979;
 const HALF_PI: f32 = 1.5707963267948966;
 const DEGENERATE: f32 = 1e-6;
+// The least squared distance an inverse-square falloff divides by (shading.rs).
+const NEAREST_SQUARED: f32 = 1e-12;
 
 // The view normal at image position (x, y) in pixels; past the disk, the rim normal.
 fn matcap_normal(x: f32, y: f32) -> vec3<f32> {
@@ -167,17 +170,21 @@ fn shade(n: vec3<f32>) -> Shade {
     for (var i = 0u; i < params.light_count; i++) {
         let light = lights[i];
         var l = light.source.xyz;
+        // The share of the light's intensity that arrives: 1/d² for an inverse-square light.
+        var arriving = 1.0;
         if light.source.w != 0.0 {
             // A point light on the surface lights it head-on (L = N).
             let d = light.source.xyz - n;
-            let len = length(d);
+            let squared = dot(d, d);
+            let len = sqrt(squared);
             l = select(d / len, n, len < DEGENERATE);
+            arriving = select(1.0, 1.0 / max(squared, NEAREST_SQUARED), light.specular.w != 0.0);
         }
         let n_dot_l = dot(n, l);
         if n_dot_l <= 0.0 {
             continue;
         }
-        diffuse += light.diffuse.xyz * n_dot_l;
+        diffuse += light.diffuse.xyz * (n_dot_l * arriving);
         let h = vec3<f32>(l.x, l.y, l.z + 1.0);
         let h_len = length(h);
         if h_len < DEGENERATE {
@@ -187,7 +194,7 @@ fn shade(n: vec3<f32>) -> Shade {
         if n_dot_h < light.diffuse.w {
             continue;
         }
-        specular += light.specular.xyz * lobe(n_dot_h, params.shininess);
+        specular += light.specular.xyz * (lobe(n_dot_h, params.shininess) * arriving);
     }
     return Shade(diffuse, specular);
 }

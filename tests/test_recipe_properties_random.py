@@ -49,7 +49,13 @@ class Draw:
         light = {"color": self.triple(), "intensity": self.number(0.0, LEVEL)}
         if self.r.random() < 0.5:
             return {"type": "directional", "direction": self.direction(), **light}
-        return {"type": "point", "position": self.triple(-COORDINATE, COORDINATE), **light}
+        # On or outside the sphere: a point light inside it is refused (it lights nothing shown).
+        while True:
+            position = self.triple(-COORDINATE, COORDINATE)
+            if sum(v * v for v in position) >= 1.0:
+                break
+        falloff = {"falloff": "inverse_square"} if self.r.random() < 0.5 else {}
+        return {"type": "point", "position": position, **falloff, **light}
 
     def shape(self):
         kind = self.r.choice(["point", "triangle", "circle", "sphere_circle"])

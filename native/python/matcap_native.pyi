@@ -173,24 +173,38 @@ def paint(
     ``progress`` as for ``bake``."""
 
 def save_image(
-    image: npt.NDArray[np.float32], path: str | PathLike[str], format: Literal["png", "png16", "exr"] = "png", overwrite: bool = False
+    image: npt.NDArray[np.float32],
+    path: str | PathLike[str],
+    format: Literal["png", "png16", "exr"] = "png",
+    overwrite: bool = False,
+    preview: bool = False,
 ) -> None:
     """Write a linear float32 (height, width, 3 or 4) image atomically: "png" (8-bit sRGB),
-    "png16" or "exr" (linear float). FileExistsError unless ``overwrite``."""
+    "png16" or "exr" (linear float). FileExistsError unless ``overwrite``. A ``preview`` PNG
+    carries the marker ``is_preview`` finds (a picture drawn with matcaps, not a matcap)."""
+
+def is_preview(path: str | PathLike[str]) -> bool:
+    """Whether ``path`` is a PNG that ``save_image(..., preview=True)`` marked; False for any
+    other file, and for one that cannot be read."""
 
 def linear_to_srgb(linear: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
     """sRGB-encoded display values in [0, 1] of linear light (clamped first), as a new
     float32 array of the same shape."""
 
 def default_recipe() -> str:
-    """The default recipe (what ``{}`` means) as JSON text."""
+    """The default recipe (what ``{}`` means) as JSON text, version 1."""
 
 def normalize_recipe(recipe: Mapping[str, Any] | str) -> str:
-    """Validate a recipe and return it as JSON text with every default filled in."""
+    """Validate a recipe and return it as JSON text with every default filled in, written as
+    the oldest version that holds the fields it uses (docs/recipe.md, Versions): version 1,
+    byte for byte as before, unless a newer field is used (a point light's
+    ``"falloff": "inverse_square"``: version 2), and a newer field only where it is not its
+    default. Any version this build reads may be given, whatever fields it uses; a newer one
+    is refused by its version (ValueError ``version: the recipe is version 3, ...``)."""
 
 def read_recipe(path: str | PathLike[str]) -> str:
     """Read and validate a recipe file, resolving relative texture paths against its folder;
-    returns JSON text."""
+    returns JSON text, written as ``normalize_recipe`` writes it."""
 
 def environment_warnings(path: str | PathLike[str]) -> tuple[str, ...]:
     """Load an environment image (a recipe's ``environment.image``) as a bake would, leaving it

@@ -174,7 +174,7 @@ pub fn bake_rows(recipe: &Recipe, texture: Option<&Texture>, rows: Range<usize>,
 mod tests {
     use super::*;
     use crate::geometry::pixel_centre_in_disk;
-    use crate::recipe::{Light, Material, Samples};
+    use crate::recipe::{Falloff, Light, Material, Samples};
 
     fn luminance(m: &Matcap, c: usize, r: usize) -> f32 {
         let i = (r * m.size + c) * 3;
@@ -241,7 +241,11 @@ mod tests {
             one_light(Light::directional([0.3, 0.2, 1.0], [1.0; 3], 1.0), 1e6),
             one_light(Light::point([0.0, 0.0, 1.0], [1.0; 3], 1.0), 20.0),
             one_light(Light::point([0.6, 0.0, 0.8], [1.0; 3], 1.0), 20.0),
-            one_light(Light::point([0.0, 0.0, 0.0], [1.0; 3], 1.0), 20.0),
+            // An inverse-square light on the surface: 10¹² times its intensity right under it.
+            one_light(
+                Light { falloff: Some(Falloff::InverseSquare), ..Light::point([0.0, 0.0, 1.0], [1.0; 3], 1.0) },
+                20.0,
+            ),
             one_light(Light::directional([0.0, 1.0, 0.0], [1e4; 3], 1e4), 5.0),
         ];
         for r in &cases {

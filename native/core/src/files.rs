@@ -208,7 +208,7 @@ pub fn bake_to_file(
 fn write_matcap(rows: MatcapRows<'_>, path: &Path, format: Format, overwrite: bool, band_rows: usize) -> Result<()> {
     let shape = Shape::square_rgb(rows.size());
     if format != Format::BlenderExr {
-        return write_image(shape, path, format, overwrite, band_rows, |r| Ok(rows.combined(r)?));
+        return write_image(shape, path, format, overwrite, false, band_rows, |r| Ok(rows.combined(r)?));
     }
     let channels = ["diffuse", "specular"]
         .into_iter()
@@ -220,8 +220,9 @@ fn write_matcap(rows: MatcapRows<'_>, path: &Path, format: Format, overwrite: bo
     })
 }
 
-/// Write a linear image as PNG (sRGB-encoded colour, linear alpha) or single-layer float EXR.
-pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: bool) -> Result<()> {
+/// Write a linear image as PNG (sRGB-encoded colour, linear alpha) or single-layer float EXR;
+/// a `preview` PNG carries the preview marker (`is_preview`).
+pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: bool, preview: bool) -> Result<()> {
     let ImageRef { width, height, channels, data } = image;
     if channels != 3 && channels != 4 {
         return Err(Error::invalid("image", format!("must have 3 (RGB) or 4 (RGBA) channels (got {channels})")));
@@ -251,9 +252,23 @@ pub fn save_image(image: ImageRef<'_>, path: &Path, format: Format, overwrite: b
         ));
     }
     let shape = image.shape();
-    write_image(shape, path, format, overwrite, shape.band_rows(), |rows| {
+    write_image(shape, path, format, overwrite, preview, shape.band_rows(), |rows| {
         Ok(Cow::Borrowed(&data[shape.floats_of(rows)]))
     })
+}
+
+/// The text chunk that marks a PNG as a picture MatCap Creator drew with matcaps (a preview of a
+/// mesh, a contact sheet), not a matcap: a folder of matcaps skips such files.
+pub const PREVIEW_MARKER: (&str, &str) = ("MatCap Creator", "preview");
+
+/// Whether the file at `path` is a PNG that carries the preview marker. Only its header and
+/// the chunks before its image data are read; a file that is not a PNG, or not readable, is
+/// no preview (whoever reads it as a matcap says what is wrong with it).
+pub fn is_preview(path: &Path) -> bool {
+    let Ok(file) = open_input(path, "image") else { return false };
+    let Ok(reader) = png::Decoder::new(std::io::BufReader::new(file)).read_info() else { return false };
+    let (keyword, text) = PREVIEW_MARKER;
+    reader.info().uncompressed_latin1_text.iter().any(|chunk| chunk.keyword == keyword && chunk.text == text)
 }
 
 /// Write one image as PNG or single-layer EXR, `band_rows` rows at a time from `band(rows)`.
@@ -262,12 +277,13 @@ fn write_image<'a>(
     path: &Path,
     format: Format,
     overwrite: bool,
+    preview: bool,
     band_rows: usize,
     mut band: impl FnMut(Range<usize>) -> std::result::Result<Cow<'a, [f32]>, Failure>,
 ) -> Result<()> {
     write_atomic(path, overwrite, |out| match format {
-        Format::Png8 => png_writer::write(out, shape, png::BitDepth::Eight, band_rows, band),
-        Format::Png16 => png_writer::write(out, shape, png::BitDepth::Sixteen, band_rows, band),
+        Format::Png8 => png_writer::write(out, shape, png::BitDepth::Eight, preview, band_rows, band),
+        Format::Png16 => png_writer::write(out, shape, png::BitDepth::Sixteen, preview, band_rows, band),
         Format::Exr => {
             let channels = Channel::rgb(0, shape.channels, str::to_owned, false).collect();
             exr_writer::write(out, shape, channels, band_rows, |rows| Ok(vec![band(rows)?]))
@@ -585,7 +601,7 @@ mod tests {
         ] {
             let mut asked = Vec::new();
             let path = dir.path().join("m");
-            write_image(shape, &path, format, true, band_rows, |rows| {
+            write_image(shape, &path, format, true, false, band_rows, |rows| {
                 asked.push(rows.clone());
                 Ok(Cow::Borrowed(&data[shape.floats_of(rows)]))
             })
@@ -607,11 +623,11 @@ mod tests {
             for format in [Format::Png8, Format::Png16, Format::Exr] {
                 let (whole, streamed) = (dir.path().join("whole"), dir.path().join("streamed"));
                 whole_image_file(image, &whole, format);
-                save_image(image, &streamed, format, true).unwrap();
+                save_image(image, &streamed, format, true, false).unwrap();
                 assert_same_file(&whole, &streamed, format, &format!("{width}×{height}×{channels}"));
                 for band_rows in [1, 7] {
                     let band = |rows| Ok(Cow::Borrowed(&data[image.shape().floats_of(rows)]));
-                    write_image(image.shape(), &streamed, format, true, band_rows, band).unwrap();
+                    write_image(image.shape(), &streamed, format, true, false, band_rows, band).unwrap();
                     assert_same_file(&whole, &streamed, format, &format!("{width}×{height}×{channels}, {band_rows}"));
                 }
             }
@@ -773,16 +789,33 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("x.exr");
         let empty = ImageRef { width: 0, height: 0, channels: 4, data: &[] };
-        let e = save_image(empty, &path, Format::Exr, false).unwrap_err().to_string();
+        let e = save_image(empty, &path, Format::Exr, false, false).unwrap_err().to_string();
         assert_eq!(e, "image: is empty (0×0): an image needs a pixel at least");
         let mut data = vec![0.5f32; 3 * 2 * 3];
         data[3 * 4 + 1] = f32::NAN;
         for format in [Format::Exr, Format::Png8] {
             let image = ImageRef { width: 3, height: 2, channels: 3, data: &data };
-            let e = save_image(image, &path, format, false).unwrap_err().to_string();
+            let e = save_image(image, &path, format, false, false).unwrap_err().to_string();
             assert_eq!(e, "image: holds NaN or infinite values (the first at row 1, column 1)");
         }
         assert!(!path.exists(), "nothing is written");
+    }
+
+    #[test]
+    fn a_preview_png_carries_the_marker_that_tells_it_from_a_matcap() {
+        let dir = tempfile::tempdir().unwrap();
+        let data = vec![0.25f32; 4 * 3 * 4];
+        let image = ImageRef { width: 4, height: 3, channels: 4, data: &data };
+        let (preview, plain, exr) = (dir.path().join("p.png"), dir.path().join("m.png"), dir.path().join("m.exr"));
+        save_image(image, &preview, Format::Png8, false, true).unwrap();
+        save_image(image, &plain, Format::Png16, false, false).unwrap();
+        save_image(image, &exr, Format::Exr, false, true).unwrap();
+        assert!(is_preview(&preview));
+        assert!(!is_preview(&plain) && !is_preview(&exr) && !is_preview(&dir.path().join("none.png")));
+        // The pixels are the same either way: the marker is a text chunk before them.
+        let decoded = |p: &Path| image::open(p).unwrap().to_rgba16().into_raw();
+        save_image(image, &plain, Format::Png8, true, false).unwrap();
+        assert_eq!(decoded(&preview), decoded(&plain));
     }
 
     #[test]

@@ -13,6 +13,10 @@ pub const MAX_SHININESS: f64 = 1.0e6;
 /// Bound on angles (degrees), point-light coordinates and canvas coordinates, so f32 stays
 /// exact enough.
 pub const MAX_COORDINATE: f64 = 1.0e6;
+/// How far inside the sphere's surface (radius 1) a point light may be and still count as on
+/// it: a position meant to be on the surface and stored rounded (Blender's float properties)
+/// may fall short of it by about 10⁻⁷.
+pub const ON_THE_SURFACE: f64 = 1.0e-6;
 /// Width and height of a painted canvas.
 pub const MAX_CANVAS_SIDE: u32 = 8192;
 pub const MAX_SHAPES: usize = 100_000;

@@ -1,25 +1,33 @@
 //! The recipe: one versioned data type that describes a matcap (docs/recipe.md). JSON on disk,
 //! the same fields in the add-on, the batch command and the Python API. Parsing rejects unknown
-//! fields; `validate` checks every value's domain and names the field it rejects.
+//! fields; `validate` checks every value's domain and names the field it rejects. A recipe is
+//! written as the oldest version that holds the fields it uses (`Recipe::version`).
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{shown_number, Error, Result};
 use crate::limits::{
-    MAX_COORDINATE, MAX_LEVEL, MAX_LIGHTS, MAX_RECIPE_FILE_BYTES, MAX_SAMPLES, MAX_SHININESS, MAX_SIZE,
+    MAX_COORDINATE, MAX_LEVEL, MAX_LIGHTS, MAX_RECIPE_FILE_BYTES, MAX_SAMPLES, MAX_SHININESS, MAX_SIZE, ON_THE_SURFACE,
 };
 use crate::paint::PaintSpec;
 use crate::schema::{self, RECIPE};
-use crate::validate::{check_colour, check_each, check_finite, check_int, check_range, At, ONLY_PATHS_MAY_BE_OS_NAMES};
+use crate::validate::{
+    check_colour, check_each, check_finite, check_int, check_range, must_be, whole_between, At,
+    ONLY_PATHS_MAY_BE_OS_NAMES,
+};
 
-pub const RECIPE_VERSION: u32 = 1;
+/// The newest recipe version this build reads.
+pub const RECIPE_VERSION: u32 = 2;
+/// The version of a recipe that uses no field added since the format began.
+const FIRST_VERSION: u32 = 1;
 
+/// A recipe's fields. Its version is not one of them: a file's `version` is checked when it is
+/// read, and the version written is the one its fields need (`Recipe::version`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Recipe {
-    pub version: u32,
     /// Side of the square matcap in pixels, 1..=8192.
     pub size: u32,
     /// How many sub-samples each pixel gets: `"adaptive"` (the default: as many as it needs,
@@ -148,6 +156,18 @@ pub enum LightKind {
     Point,
 }
 
+/// How a point light dims with its distance d from the surface point (docs/conventions.md,
+/// Lighting).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Falloff {
+    /// Not at all: `intensity` arrives wherever the light shines.
+    #[default]
+    None,
+    /// As 1/d²: `intensity` is what arrives at unit distance (the sphere's radius).
+    InverseSquare,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Light {
@@ -156,9 +176,14 @@ pub struct Light {
     /// Directional lights: the view-space direction *towards* the light (any non-zero length).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub direction: Option<[f64; 3]>,
-    /// Point lights: the view-space position (the sphere has radius 1 at the origin).
+    /// Point lights: the view-space position (the sphere has radius 1 at the origin), on or
+    /// outside the sphere.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position: Option<[f64; 3]>,
+    /// Point lights: the distance falloff; not given, `Falloff::None`, which is written by
+    /// leaving it out (a version-1 recipe has no such field).
+    #[serde(default, skip_serializing_if = "is_no_falloff")]
+    pub falloff: Option<Falloff>,
     #[serde(default = "white")]
     pub color: [f64; 3],
     #[serde(default = "one")]
@@ -167,6 +192,9 @@ pub struct Light {
 
 fn default_light_kind() -> LightKind {
     LightKind::Directional
+}
+fn is_no_falloff(falloff: &Option<Falloff>) -> bool {
+    falloff.unwrap_or_default() == Falloff::None
 }
 fn white() -> [f64; 3] {
     [1.0; 3]
@@ -182,11 +210,19 @@ pub const DEFAULT_POSITION: [f64; 3] = [0.0, 0.0, 3.0];
 
 impl Light {
     pub fn directional(direction: [f64; 3], color: [f64; 3], intensity: f64) -> Self {
-        Light { kind: LightKind::Directional, direction: Some(direction), position: None, color, intensity }
+        Light {
+            kind: LightKind::Directional,
+            direction: Some(direction),
+            position: None,
+            falloff: None,
+            color,
+            intensity,
+        }
     }
 
+    /// A point light without a distance falloff.
     pub fn point(position: [f64; 3], color: [f64; 3], intensity: f64) -> Self {
-        Light { kind: LightKind::Point, direction: None, position: Some(position), color, intensity }
+        Light { kind: LightKind::Point, direction: None, position: Some(position), falloff: None, color, intensity }
     }
 }
 
@@ -209,7 +245,6 @@ impl Default for Recipe {
     /// A studio look: a key light from the upper left, a cool fill from the lower right.
     fn default() -> Self {
         Recipe {
-            version: RECIPE_VERSION,
             size: 512,
             samples: Samples::Adaptive,
             rotation: [0.0; 3],
@@ -234,14 +269,32 @@ impl Recipe {
 
     /// Parse and validate a recipe given as a JSON value (what the Python binding builds).
     /// A recipe from a newer version is refused before its fields are read: they may be
-    /// ones this build does not know.
+    /// ones this build does not know. Any version this build reads may hold any field it
+    /// knows (a version-1 file with a later field is read, and written as the version the
+    /// field needs).
     pub fn from_value(value: serde_json::Value) -> Result<Recipe> {
         if let Some(version) = value.get("version").and_then(serde_json::Value::as_u64) {
             check_version(version)?;
         }
-        let recipe: Recipe = schema::parse(value, &RECIPE, "recipe")?;
+        let mut recipe: Recipe = schema::parse(value, &RECIPE, "recipe")?;
         recipe.validate()?;
+        // A falloff given as "none" is the default: held as not given, which is how it is
+        // written.
+        for light in &mut recipe.lights {
+            light.falloff = light.falloff.filter(|f| *f != Falloff::None);
+        }
         Ok(recipe)
+    }
+
+    /// The version this recipe is written as: the oldest that holds every field it uses, so
+    /// that one using nothing newer is read by every build. A field added since version 1
+    /// joins the list with the version that brought it (and `RECIPE_VERSION` follows).
+    pub fn version(&self) -> u32 {
+        let uses = [
+            // A point light's distance falloff.
+            (2, self.lights.iter().any(|l| l.falloff.unwrap_or_default() != Falloff::None)),
+        ];
+        uses.into_iter().filter(|&(_, used)| used).fold(FIRST_VERSION, |newest, (version, _)| newest.max(version))
     }
 
     /// Read a recipe file; a relative texture path is taken from the file's folder.
@@ -278,8 +331,9 @@ impl Recipe {
         texture.into_iter().chain(environment)
     }
 
-    /// The recipe as JSON text. A texture path that is not UTF-8 (a file name some systems
-    /// allow) cannot be JSON text: an error that names the field.
+    /// The recipe as JSON text, its `version` first (`Recipe::version`). A texture path that
+    /// is not UTF-8 (a file name some systems allow) cannot be JSON text: an error that names
+    /// the field.
     pub fn to_json(&self) -> Result<String> {
         if let Some((field, image)) = self.image_paths().find(|(_, image)| image.to_str().is_none()) {
             return Err(Error::invalid(
@@ -287,7 +341,15 @@ impl Recipe {
                 format!("{} is not UTF-8, which JSON text must be: rename the file", image.display()),
             ));
         }
-        Ok(serde_json::to_string_pretty(self).expect("a recipe with UTF-8 paths always serialises"))
+        /// A recipe as a file holds it.
+        #[derive(Serialize)]
+        struct Written<'a> {
+            version: u32,
+            #[serde(flatten)]
+            recipe: &'a Recipe,
+        }
+        let written = Written { version: self.version(), recipe: self };
+        Ok(serde_json::to_string_pretty(&written).expect("a recipe with UTF-8 paths always serialises"))
     }
 
     /// Give the path field `field` (`texture.image`, `texture.paint.image` or
@@ -307,7 +369,6 @@ impl Recipe {
     /// Check every value's domain (docs/recipe.md); the error names the field.
     pub fn validate(&self) -> Result<()> {
         let root = At::root("");
-        check_version(u64::from(self.version))?;
         check_int(&root.field("size"), self.size, 1, MAX_SIZE)?;
         if let Samples::Fixed(k) = self.samples {
             check_int(&root.field("samples"), k, 1, MAX_SAMPLES)?;
@@ -354,6 +415,11 @@ impl Light {
                         .field("position")
                         .invalid("only point lights have a position (a directional light has a direction)"));
                 }
+                if self.falloff.is_some() {
+                    return Err(at
+                        .field("falloff")
+                        .invalid("only point lights have a falloff (a directional light's light never dims)"));
+                }
                 let d = self.direction.unwrap_or(DEFAULT_DIRECTION);
                 let direction = at.field("direction");
                 for (j, c) in d.iter().enumerate() {
@@ -370,7 +436,16 @@ impl Light {
                         .invalid("only directional lights have a direction (a point light has a position)"));
                 }
                 let p = self.position.unwrap_or(DEFAULT_POSITION);
-                check_each(&at.field("position"), p, -MAX_COORDINATE, MAX_COORDINATE)?;
+                let position = at.field("position");
+                check_each(&position, p, -MAX_COORDINATE, MAX_COORDINATE)?;
+                let distance = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                if distance < 1.0 - ON_THE_SURFACE {
+                    // (Shown rounded down, so that it never reads as 1.)
+                    let shown = shown_number((distance * 1000.0).floor() / 1000.0);
+                    return Err(position.invalid(format!(
+                        "is inside the sphere (|position| = {shown} < 1), where it lights nothing the matcap shows: place it on or outside the sphere"
+                    )));
+                }
             }
         }
         check_colour(&at.field("color"), self.color)?;
@@ -378,15 +453,18 @@ impl Light {
     }
 }
 
-/// Only this build's recipe version is read: a newer one may mean fields differently.
+/// Versions up to this build's are read: a newer one may hold fields this build does not know,
+/// or mean them differently.
 fn check_version(version: u64) -> Result<()> {
     match version {
-        v if v == u64::from(RECIPE_VERSION) => Ok(()),
         v if v > u64::from(RECIPE_VERSION) => Err(Error::invalid(
             "version",
-            format!("the recipe is version {v}, from a newer MatCap Creator; this one reads version {RECIPE_VERSION}: update the add-on to use it"),
+            format!("the recipe is version {v}, from a newer MatCap Creator; this one reads versions up to {RECIPE_VERSION}: update the add-on to use it"),
         )),
-        v => Err(Error::invalid("version", format!("must be {RECIPE_VERSION} (got {v})"))),
+        v if v < u64::from(FIRST_VERSION) => {
+            Err(Error::invalid("version", must_be(&whole_between(FIRST_VERSION, RECIPE_VERSION), v)))
+        }
+        _ => Ok(()),
     }
 }
 
@@ -416,6 +494,173 @@ mod tests {
         let mut r = Recipe { texture: Some(TextureSource::Image("checker.png".into())), ..Recipe::default() };
         r.lights.push(Light::point([0.0, 2.0, 2.0], [1.0, 0.5, 0.0], 3.0));
         assert_eq!(Recipe::from_json(&r.to_json().unwrap()).unwrap(), r);
+        r.lights
+            .push(Light { falloff: Some(Falloff::InverseSquare), ..Light::point([0.0, 0.0, 1.05], [1.0; 3], 0.01) });
+        assert_eq!(Recipe::from_json(&r.to_json().unwrap()).unwrap(), r);
+    }
+
+    /// A point light and a directional one as every build before the falloff wrote them.
+    const VERSION_1_TEXT: &str = r#"{
+  "version": 1,
+  "size": 64,
+  "samples": "adaptive",
+  "rotation": [
+    0.0,
+    0.0,
+    0.0
+  ],
+  "flip": false,
+  "texture": null,
+  "material": {
+    "ka": 1.0,
+    "kd": 1.0,
+    "ks": 0.5,
+    "shininess": 40.0,
+    "ambient": [
+      0.8,
+      0.8,
+      0.8
+    ],
+    "diffuse": [
+      0.8,
+      0.78,
+      0.75
+    ],
+    "specular": [
+      1.0,
+      1.0,
+      1.0
+    ]
+  },
+  "ambient_light": [
+    0.05,
+    0.05,
+    0.06
+  ],
+  "lights": [
+    {
+      "type": "directional",
+      "direction": [
+        -0.5,
+        0.6,
+        0.6
+      ],
+      "color": [
+        1.0,
+        1.0,
+        1.0
+      ],
+      "intensity": 1.0
+    },
+    {
+      "type": "point",
+      "position": [
+        0.5,
+        -2.0,
+        3.0
+      ],
+      "color": [
+        1.0,
+        0.5,
+        0.25
+      ],
+      "intensity": 0.5
+    }
+  ]
+}"#;
+
+    fn version_1_recipe() -> Recipe {
+        Recipe {
+            size: 64,
+            lights: vec![
+                Light::directional([-0.5, 0.6, 0.6], [1.0; 3], 1.0),
+                Light::point([0.5, -2.0, 3.0], [1.0, 0.5, 0.25], 0.5),
+            ],
+            ..Recipe::default()
+        }
+    }
+
+    #[test]
+    fn a_recipe_that_uses_no_newer_field_is_written_as_version_1_as_before() {
+        let r = version_1_recipe();
+        assert_eq!(r.version(), 1);
+        assert_eq!(r.to_json().unwrap(), VERSION_1_TEXT);
+        assert_eq!(Recipe::from_json(VERSION_1_TEXT).unwrap(), r);
+        // A falloff given as "none" is the default, written as it was: not at all.
+        let none = VERSION_1_TEXT.replace(r#""type": "point","#, r#""type": "point", "falloff": "none","#);
+        assert_eq!(Recipe::from_json(&none).unwrap(), r);
+        assert_eq!(Recipe::from_json(&none).unwrap().to_json().unwrap(), VERSION_1_TEXT);
+        // A version-2 file that uses nothing newer is written as version 1, which every build reads.
+        let two = VERSION_1_TEXT.replace(r#""version": 1"#, r#""version": 2"#);
+        assert_eq!(Recipe::from_json(&two).unwrap().to_json().unwrap(), VERSION_1_TEXT);
+        assert_eq!(Recipe::default().version(), 1);
+        assert!(Recipe::default().to_json().unwrap().starts_with("{\n  \"version\": 1,\n  \"size\": 512,"));
+    }
+
+    #[test]
+    fn a_recipe_with_a_falloff_is_written_as_version_2_and_reads_back() {
+        let mut r = version_1_recipe();
+        r.lights[1].falloff = Some(Falloff::InverseSquare);
+        assert_eq!(r.version(), 2);
+        let written = r.to_json().unwrap();
+        let expected = VERSION_1_TEXT
+            .replace(r#""version": 1"#, r#""version": 2"#)
+            .replace("        3.0\n      ],\n", "        3.0\n      ],\n      \"falloff\": \"inverse_square\",\n");
+        assert_eq!(written, expected);
+        assert_eq!(Recipe::from_json(&written).unwrap(), r);
+        // A version-1 file that uses the falloff is read all the same, and written as version 2.
+        let one = written.replace(r#""version": 2"#, r#""version": 1"#);
+        assert_eq!(Recipe::from_json(&one).unwrap(), r);
+        assert_eq!(Recipe::from_json(&one).unwrap().to_json().unwrap(), written);
+        // A file without a version reads as the fields say.
+        assert_eq!(
+            Recipe::from_json(r#"{"lights": [{"type": "point", "falloff": "inverse_square"}]}"#).unwrap().version(),
+            2
+        );
+    }
+
+    #[test]
+    fn a_recipe_using_every_newer_field_needs_the_newest_version() {
+        let r = Recipe {
+            lights: vec![Light {
+                falloff: Some(Falloff::InverseSquare),
+                ..Light::point([0.0, 0.0, 2.0], [1.0; 3], 1.0)
+            }],
+            ..Recipe::default()
+        };
+        assert_eq!(r.version(), RECIPE_VERSION);
+    }
+
+    #[test]
+    fn a_newer_version_is_refused_by_its_version_before_its_fields() {
+        let e = err(r#"{"version": 3, "lights": [{"type": "point", "glow": "rim"}], "ramp": [0, 1]}"#);
+        assert!(
+            e.starts_with(
+                "version: the recipe is version 3, from a newer MatCap Creator; this one reads versions up to 2"
+            ),
+            "{e}"
+        );
+        let e = Recipe::from_value(serde_json::json!({"version": 7, "colour": 1})).unwrap_err().to_string();
+        assert!(e.starts_with("version: the recipe is version 7, from a newer MatCap Creator"), "{e}");
+    }
+
+    #[test]
+    fn a_point_light_on_the_surface_is_allowed_and_one_inside_is_refused() {
+        let at = |p: [f64; 3]| Recipe { lights: vec![Light::point(p, [1.0; 3], 1.0)], ..Recipe::default() }.validate();
+        // On the surface, exactly or as float32 rounding leaves it (Blender's properties).
+        for p in [[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [f64::from(0.707_106_77f32), f64::from(0.707_106_77f32), 0.0]] {
+            assert!(at(p).is_ok(), "{p:?}");
+        }
+        assert!(at([0.0, 0.0, 1.0 + 1e-9]).is_ok() && at([0.0, 0.0, 1.0 - 1e-7]).is_ok());
+        for (p, shown) in [([0.0, 0.0, 0.0], "0"), ([0.0, 0.42, 0.0], "0.42"), ([0.0, 0.0, -0.9999], "0.999")] {
+            let e = at(p).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!("lights[0].position: is inside the sphere (|position| = {shown} < 1), where it lights nothing the matcap shows: place it on or outside the sphere")
+            );
+        }
+        // The default position (no position given) is outside.
+        assert!(Recipe::from_json(r#"{"lights": [{"type": "point"}]}"#).is_ok());
     }
 
     #[test]
@@ -429,7 +674,12 @@ mod tests {
             (r#"{"lights": [{}, {}, {"type": "directional", "direction": [0, 0, 0]}]}"#, "lights[2].direction: must be non-zero; at line 1, column 58"),
             (r#"{"lights": [{"type": "spot"}]}"#, "lights[0].type: must be \"directional\" or \"point\" (got the text \"spot\"); at line 1, column 22"),
             (r#"{"lights": [{"color": [1, -1, 1]}]}"#, "lights[0].color[1]: must be a number between 0 and 10000 (got -1); at line 1, column 27"),
-            (r#"{"version": 2}"#, "version: the recipe is version 2, from a newer MatCap Creator; this one reads version 1: update the add-on to use it; at line 1, column 13"),
+            (r#"{"version": 3}"#, "version: the recipe is version 3, from a newer MatCap Creator; this one reads versions up to 2: update the add-on to use it; at line 1, column 13"),
+            (r#"{"version": 0}"#, "version: must be a whole number between 1 and 2 (got 0); at line 1, column 13"),
+            (r#"{"lights": [{}, {}, {"type": "point", "falloff": "quadratic"}]}"#, "lights[2].falloff: must be \"none\" or \"inverse_square\" (got the text \"quadratic\"); at line 1, column 50"),
+            (r#"{"lights": [{"type": "directional", "falloff": "inverse_square"}]}"#, "lights[0].falloff: only point lights have a falloff (a directional light's light never dims); at line 1, column 48"),
+            (r#"{"lights": [{"falloff": "none"}]}"#, "lights[0].falloff: only point lights have a falloff (a directional light's light never dims); at line 1, column 25"),
+            (r#"{"lights": [{}, {"type": "point", "position": [0.1, 0.2, 0.3]}]}"#, "lights[1].position: is inside the sphere (|position| = 0.374 < 1), where it lights nothing the matcap shows: place it on or outside the sphere; at line 1, column 47"),
             (r#"{"texture": {"video": "a.mp4"}}"#, "texture.video: unknown field; a texture has image, paint; at line 1, column 23"),
             ("{", "recipe: not valid JSON at line 1, column 1: the text ends too soon (a closing bracket or quote is missing)"),
             ("{} {}", "recipe: not valid JSON at line 1, column 4: more text after the end of the document"),

@@ -348,7 +348,7 @@ pub mod recipes {
             .collect()
     }
 
-    use crate::recipe::{Light, Material, Recipe};
+    use crate::recipe::{Falloff, Light, Material, Recipe};
     use crate::texture::Texture;
 
     pub fn plain() -> Recipe {
@@ -395,7 +395,7 @@ pub mod recipes {
     }
 
     /// The reference set and the hard cases (rim, poles, seam, light behind, shininess 0 and
-    /// 10⁴, HDR, point light on and inside the surface, 16 lights), by name, at 512², the
+    /// 10⁴, HDR, point light on and near the surface, 16 lights), by name, at 512², the
     /// default mode: each recipe, and whether it is baked on `checker_texture`. Every mode
     /// and backend is held to its bound on all of them.
     pub const CASES: [&str; 15] = [
@@ -409,7 +409,7 @@ pub mod recipes {
         "shininess 0",
         "shininess 1e4",
         "point light on the surface",
-        "point light inside",
+        "point light close, inverse square",
         "point light near the rim",
         "poles",
         "seam",
@@ -429,13 +429,19 @@ pub mod recipes {
             "shininess 0" => (one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 1.0), 0.0), false),
             "shininess 1e4" => (one_light(Light::directional([0.3, 0.5, 0.8], [1.0; 3], 3.0), 1e4), false),
             "point light on the surface" => (one_light(Light::point([0.6, 0.0, 0.8], [1.0; 3], 1.0), 50.0), false),
-            "point light inside" => (one_light(Light::point([0.1, 0.2, 0.3], [1.0; 3], 1.0), 50.0), false),
+            // A hot spot 400 times the light's intensity under it, at 0.05 of the radius.
+            "point light close, inverse square" => (one_light(close_light([0.0, 0.0, 1.05], 0.001), 50.0), false),
             "point light near the rim" => (one_light(Light::point([0.9, 0.3, 0.6], [1.0; 3], 2.0), 80.0), false),
             "poles" => (Recipe { rotation: [-90.0, 0.0, 0.0], ..plain() }, true),
             "seam" => (Recipe { rotation: [0.0, 180.0, 0.0], ..plain() }, true),
             "16 lights" => (sixteen_lights(), false),
             _ => panic!("no case {name:?}"),
         }
+    }
+
+    /// An inverse-square point light at `position` whose light at unit distance is `intensity`.
+    pub fn close_light(position: [f64; 3], intensity: f64) -> Light {
+        Light { falloff: Some(Falloff::InverseSquare), ..Light::point(position, [1.0; 3], intensity) }
     }
 
     /// The most lights a recipe may have, all around the sphere, points and directions, some
@@ -533,11 +539,40 @@ mod tests {
         adaptive_shininess_zero: "shininess 0";
         adaptive_shininess_1e4: "shininess 1e4";
         adaptive_point_light_on_the_surface: "point light on the surface";
-        adaptive_point_light_inside: "point light inside";
+        adaptive_point_light_close_inverse_square: "point light close, inverse square";
         adaptive_point_light_near_the_rim: "point light near the rim";
         adaptive_poles: "poles";
         adaptive_seam: "seam";
         adaptive_sixteen_lights: "16 lights";
+    }
+
+    /// Near an inverse-square light the falloff bends fastest: over the pixels it lights
+    /// (brighter than the ambient), not only over the whole disk, the adaptive bake is within
+    /// the default's bound of the reference, on axis and off it, near the rim.
+    #[test]
+    fn adaptive_converges_at_a_close_light_s_hot_spot() {
+        let off_axis = Recipe {
+            material: crate::recipe::Material { shininess: 500.0, ks: 1.0, ..crate::recipe::Material::default() },
+            lights: vec![recipes::close_light([0.45, 0.45, 0.8], 2.2e-4)],
+            ..Recipe::default()
+        };
+        for recipe in [recipes::case("point light close, inverse square").0, off_axis] {
+            let (m, r) = (bake_with_texture(&recipe, None), bake_reference(&recipe, None));
+            let size = recipe.size as usize;
+            let ambient = recipe.material.ka * recipe.material.ambient[0] * recipe.ambient_light[0];
+            let code = |v: f64| linear_to_srgb(v as f32) as f64 * 255.0;
+            let mut diffs: Vec<f64> = (0..size * size)
+                .filter(|&p| pixel_centre_in_disk(p % size, p / size, size) && r.combined[p * 3] > ambient + 0.01)
+                .flat_map(|p| p * 3..p * 3 + 3)
+                .map(|i| (code(f64::from(m.combined[i])) - code(r.combined[i])).abs())
+                .collect();
+            assert!(diffs.len() > 1000, "the hot spot covers {} channels", diffs.len());
+            diffs.sort_by(f64::total_cmp);
+            let rmse = (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt();
+            let (p99, max) = (diffs[(diffs.len() - 1) * 99 / 100], diffs[diffs.len() - 1]);
+            eprintln!("{:?}: lit pixels rmse {rmse:.3} p99 {p99:.3} max {max:.3}", recipe.lights[0].position);
+            assert!(rmse <= 0.25 && p99 <= 1.0, "rmse {rmse:.3} p99 {p99:.3} (max {max:.3})");
+        }
     }
 
     #[test]

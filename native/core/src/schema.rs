@@ -70,6 +70,9 @@ pub(crate) struct Field {
     kind: Kind,
     /// Whether the field has no default, so must be given.
     required: bool,
+    /// Whether the type holds it. One that does not (a recipe's version, which its fields
+    /// decide when it is written) is checked, then taken out before serde reads the object.
+    kept: bool,
 }
 
 pub(crate) struct Object {
@@ -79,11 +82,15 @@ pub(crate) struct Object {
 }
 
 const fn field(name: &'static str, kind: Kind) -> Field {
-    Field { name, kind, required: false }
+    Field { name, kind, required: false, kept: true }
 }
 
 const fn required(name: &'static str, kind: Kind) -> Field {
-    Field { name, kind, required: true }
+    Field { name, kind, required: true, kept: true }
+}
+
+const fn checked_only(name: &'static str, kind: Kind) -> Field {
+    Field { name, kind, required: false, kept: false }
 }
 
 const COLOUR: Kind = Kind::Numbers { n: 3, names: "red, green, blue" };
@@ -110,6 +117,7 @@ static LIGHT: Object = Object {
         field("type", Kind::Word(&["directional", "point"])),
         field("direction", Kind::Optional(&Kind::Numbers { n: 3, names: "x, y, z towards the light" })),
         field("position", Kind::Optional(&Kind::Numbers { n: 3, names: "x, y, z" })),
+        field("falloff", Kind::Optional(&Kind::Word(&["none", "inverse_square"]))),
         field("color", COLOUR),
         field("intensity", Kind::Number),
     ],
@@ -192,7 +200,7 @@ pub(crate) const PAINTING: Kind = Kind::Object(&PAINT);
 static RECIPE_FIELDS: Object = Object {
     what: "the recipe",
     fields: &[
-        field("version", Kind::Whole { lo: 0, hi: u32::MAX }),
+        checked_only("version", Kind::Whole { lo: 0, hi: u32::MAX }),
         field("size", Kind::Whole { lo: 1, hi: MAX_SIZE }),
         field("samples", Kind::Samples),
         field("rotation", Kind::Numbers { n: 3, names: "degrees about X, Y, Z" }),
@@ -362,7 +370,8 @@ fn check(value: &mut Value, kind: &Kind, at: &At) -> Result<()> {
 }
 
 /// Check each field of `map` against `object`'s, in the order the object lists them (the
-/// order `validate` checks in); `tag` is a key already checked.
+/// order `validate` checks in), and take out those the type does not hold; `tag` is a key
+/// already checked.
 fn fields(map: &mut Map<String, Value>, object: &Object, tag: Option<&str>, at: &At) -> Result<()> {
     let known = |key: &str| Some(key) == tag || object.fields.iter().any(|f| f.name == key);
     if let Some(key) = map.keys().find(|key| !known(key)) {
@@ -385,6 +394,9 @@ fn fields(map: &mut Map<String, Value>, object: &Object, tag: Option<&str>, at: 
             }
             None => {}
         }
+    }
+    for f in object.fields.iter().filter(|f| !f.kept) {
+        map.remove(f.name);
     }
     Ok(())
 }
@@ -606,13 +618,13 @@ mod tests {
              "edge_color": [0, 1, 1], "softness": 0.2, "opacity": 0.9},
         ]);
         let common = json!({
-            "version": 1, "size": 64, "samples": 4, "rotation": [1, 2, 3], "flip": true,
+            "version": 2, "size": 64, "samples": 4, "rotation": [1, 2, 3], "flip": true,
             "material": {"ka": 1, "kd": 1, "ks": 0.5, "shininess": 40, "ambient": [0.8, 0.8, 0.8],
                          "diffuse": [0.8, 0.7, 0.6], "specular": [1, 1, 1]},
             "ambient_light": [0.1, 0.1, 0.1],
             "lights": [
                 {"type": "directional", "direction": [0, 0, 1], "color": [1, 1, 1], "intensity": 1},
-                {"type": "point", "position": [0, 2, 2], "color": [1, 0.5, 0], "intensity": 2},
+                {"type": "point", "position": [0, 2, 2], "falloff": "inverse_square", "color": [1, 0.5, 0], "intensity": 2},
             ],
         });
         let with = |texture: Value| {
@@ -638,10 +650,10 @@ mod tests {
     }
 
     #[test]
-    fn the_full_recipes_pass_and_hold_every_field_the_types_write() {
+    fn the_full_recipes_pass_and_hold_every_field_a_recipe_writes() {
         for recipe in full_recipes() {
             let parsed = Recipe::from_value(recipe.clone()).unwrap();
-            let written = serde_json::to_value(&parsed).unwrap();
+            let written: Value = serde_json::from_str(&parsed.to_json().unwrap()).unwrap();
             let (mut given, mut wrote) = (Vec::new(), Vec::new());
             pointers(&recipe, String::new(), &mut given);
             pointers(&written, String::new(), &mut wrote);

@@ -4,34 +4,61 @@
 use crate::environment::EnvironmentLight;
 use crate::lanes::{pow_unit, Lanes, Lanes3, LANES};
 use crate::real::{Real, V3};
-use crate::recipe::{LightKind, Recipe, DEFAULT_DIRECTION, DEFAULT_POSITION};
+use crate::recipe::{Falloff, LightKind, Recipe, DEFAULT_DIRECTION, DEFAULT_POSITION};
 
 /// Below this length L + V (the light straight behind) or position − P (a point light on the
 /// surface) are degenerate.
 const DEGENERATE: f64 = 1e-6;
+/// The least squared distance an inverse-square falloff divides by: a light on the surface
+/// gives the point under it 10¹² times its intensity, as one `DEGENERATE` away would, never
+/// an infinity (nor, times the largest colours and coefficients, more than f32 holds).
+const NEAREST_SQUARED: f64 = DEGENERATE * DEGENERATE;
 
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Source<T> {
     /// Unit vector towards the light.
     Towards(V3<T>),
-    Position(V3<T>),
+    Position(V3<T>, Falloff),
+}
+
+/// L from surface point (and normal) `n` towards a point light at `p`, and the squared
+/// distance between them; a point light on the surface lights it head-on (L = N).
+#[inline(always)]
+fn towards_point<T: Real>(p: V3<T>, n: V3<T>) -> (V3<T>, T) {
+    let d = p - n;
+    let squared = d.dot(d);
+    let len = squared.sqrt();
+    let l = if len < T::of(DEGENERATE) { n } else { d.scale(T::ONE / len) };
+    (l, squared)
+}
+
+/// The share of an inverse-square light's intensity that arrives `squared` (its distance
+/// squared) away: 1/d², d at least `DEGENERATE`.
+#[inline(always)]
+fn inverse_square<T: Real>(squared: T) -> T {
+    T::ONE / squared.max(T::of(NEAREST_SQUARED))
 }
 
 impl<T: Real> PreparedLight<T> {
-    /// L at surface point (and normal) `n`: the direction towards the light; a point light on
-    /// the surface lights it head-on (L = N).
+    /// L at surface point (and normal) `n`: the direction towards the light.
     #[inline(always)]
     fn towards(&self, n: V3<T>) -> V3<T> {
         match self.source {
             Source::Towards(l) => l,
-            Source::Position(p) => {
-                let d = p - n;
-                let len = d.length();
-                if len < T::of(DEGENERATE) {
-                    n
-                } else {
-                    d.scale(T::ONE / len)
-                }
+            Source::Position(p, _) => towards_point(p, n).0,
+        }
+    }
+
+    /// L at surface point `n`, and the share of the light's intensity that arrives there (1
+    /// but for an inverse-square point light).
+    #[inline(always)]
+    fn arriving(&self, n: V3<T>) -> (V3<T>, T) {
+        match self.source {
+            Source::Towards(l) => (l, T::ONE),
+            Source::Position(p, Falloff::None) => (towards_point(p, n).0, T::ONE),
+            Source::Position(p, Falloff::InverseSquare) => {
+                let (l, squared) = towards_point(p, n);
+                (l, inverse_square(squared))
             }
         }
     }
@@ -44,7 +71,8 @@ pub(crate) struct PreparedLight<T> {
     pub diffuse: V3<T>,
     /// ks · material.specular ⊙ colour · intensity.
     pub specular: V3<T>,
-    /// Below this N·H the highlight adds less than `NEGLIGIBLE` to any channel: skip `powf`.
+    /// Below this N·H the highlight adds less than `NEGLIGIBLE` to any channel, wherever on the
+    /// sphere: skip `powf`.
     pub n_dot_h_cutoff: T,
 }
 
@@ -92,14 +120,24 @@ impl<T: Real> Lighting<T> {
             .lights
             .iter()
             .map(|l| {
-                let source = match l.kind {
+                let falloff = l.falloff.unwrap_or_default();
+                let (source, most_arriving) = match l.kind {
                     LightKind::Directional => {
-                        Source::Towards(V3::of(normalize_f64(l.direction.unwrap_or(DEFAULT_DIRECTION))))
+                        (Source::Towards(V3::of(normalize_f64(l.direction.unwrap_or(DEFAULT_DIRECTION)))), 1.0)
                     }
-                    LightKind::Point => Source::Position(V3::of(l.position.unwrap_or(DEFAULT_POSITION))),
+                    LightKind::Point => {
+                        let p = l.position.unwrap_or(DEFAULT_POSITION);
+                        // The surface comes within ||p| − 1| of the light.
+                        let nearest = ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 1.0).abs();
+                        let most = match falloff {
+                            Falloff::None => 1.0,
+                            Falloff::InverseSquare => inverse_square(nearest * nearest),
+                        };
+                        (Source::Position(V3::of(p), falloff), most)
+                    }
                 };
                 let specular = hadamard3(m.specular, l.color, m.ks * l.intensity);
-                let peak = specular.iter().cloned().fold(0.0f64, f64::max);
+                let peak = specular.iter().cloned().fold(0.0f64, f64::max) * most_arriving;
                 // peak · c^s < NEGLIGIBLE ⇔ c < (NEGLIGIBLE / peak)^(1/s).
                 let cutoff = if m.shininess > 0.0 && peak > NEGLIGIBLE {
                     (NEGLIGIBLE / peak).powf(1.0 / m.shininess)
@@ -126,7 +164,10 @@ impl<T: Real> Lighting<T> {
 
     /// Where directional lights' highlights peak (N = H, the unit half vector, in view space)
     /// and how wide their cores are (radians, where the lobe falls below about a quarter):
-    /// for the adaptive bake's criterion. Point lights' peaks move with the surface point.
+    /// for the adaptive bake's criterion. Point lights' peaks move with the surface point; they
+    /// and an inverse-square light's hot spot (about as wide as the light is far from the
+    /// surface) are left to the curvature part, measured down to 0.02 of the radius
+    /// (`adaptive_converges_at_a_close_light_s_hot_spot`).
     pub fn highlight_cores(&self) -> Vec<(V3<T>, T)> {
         if self.shininess <= T::ZERO {
             return Vec::new();
@@ -152,12 +193,12 @@ impl<T: Real> Lighting<T> {
         let mut specular = V3::splat(T::ZERO);
         let eps = T::of(DEGENERATE);
         for light in &self.lights {
-            let l = light.towards(n);
+            let (l, arriving) = light.arriving(n);
             let n_dot_l = n.dot(l);
             if n_dot_l <= T::ZERO {
                 continue;
             }
-            diffuse = diffuse + light.diffuse.scale(n_dot_l);
+            diffuse = diffuse + light.diffuse.scale(n_dot_l * arriving);
             let h = V3::new(l.x, l.y, l.z + T::ONE);
             let h_len = h.length();
             if h_len < eps {
@@ -167,7 +208,7 @@ impl<T: Real> Lighting<T> {
             if n_dot_h < light.n_dot_h_cutoff {
                 continue;
             }
-            specular = specular + light.specular.scale(n_dot_h.powf(self.shininess));
+            specular = specular + light.specular.scale(n_dot_h.powf(self.shininess) * arriving);
         }
         if let Some(environment) = &self.environment {
             let (d, s) = environment.shade(n);
@@ -184,12 +225,17 @@ impl Lighting<f32> {
     pub(crate) fn shade_lanes(&self, n: &Lanes3) -> (Lanes3, Lanes3) {
         let mut diffuse = [[self.ambient.x; LANES], [self.ambient.y; LANES], [self.ambient.z; LANES]];
         let mut specular = [[0.0; LANES]; 3];
+        let shininess = self.shininess;
         for light in &self.lights {
-            // One loop per kind, so that a directional light's L and H stay loop constants.
+            // One loop per kind, so that a directional light's L and H stay loop constants, and
+            // a light without a falloff multiplies by a constant 1 (which changes no bit).
             match light.source {
-                Source::Towards(l) => light.add_lanes(n, |_| l, self.shininess, &mut diffuse, &mut specular),
-                Source::Position(_) => {
-                    light.add_lanes(n, |n| light.towards(n), self.shininess, &mut diffuse, &mut specular)
+                Source::Towards(l) => light.add_lanes(n, |_| (l, 1.0), shininess, &mut diffuse, &mut specular),
+                Source::Position(p, Falloff::None) => {
+                    light.add_lanes(n, |n| (towards_point(p, n).0, 1.0), shininess, &mut diffuse, &mut specular)
+                }
+                Source::Position(_, Falloff::InverseSquare) => {
+                    light.add_lanes(n, |n| light.arriving(n), shininess, &mut diffuse, &mut specular)
                 }
             }
         }
@@ -211,7 +257,7 @@ impl Lighting<f32> {
         for light in &self.lights {
             let (lo, hi) = match light.source {
                 Source::Towards(l) => n_dot_l_range(normals, |_| l),
-                Source::Position(_) => n_dot_l_range(normals, |n| light.towards(n)),
+                Source::Position(..) => n_dot_l_range(normals, |n| light.towards(n)),
             };
             for i in 0..LANES {
                 let widen = (hi[i] - lo[i]) * pad;
@@ -237,28 +283,30 @@ fn n_dot_l_range(normals: &[[&Lanes; 3]], towards: impl Fn(V3<f32>) -> V3<f32>) 
 }
 
 impl PreparedLight<f32> {
-    /// Add this light's diffuse and specular terms at normals `n`, whose L is `towards(N)`.
+    /// Add this light's diffuse and specular terms at normals `n`, whose L and share of the
+    /// light arriving are `arriving(N)`.
     #[inline(always)]
     fn add_lanes(
         &self,
         n: &Lanes3,
-        towards: impl Fn(V3<f32>) -> V3<f32>,
+        arriving: impl Fn(V3<f32>) -> (V3<f32>, f32),
         shininess: f32,
         diffuse: &mut Lanes3,
         specular: &mut Lanes3,
     ) {
         let eps = DEGENERATE as f32;
-        let (mut n_dot_h, mut highlight) = ([0.0; LANES], [false; LANES]);
+        let (mut n_dot_h, mut highlight, mut share) = ([0.0; LANES], [false; LANES], [0.0; LANES]);
         for i in 0..LANES {
             let normal = V3::new(n[0][i], n[1][i], n[2][i]);
-            let l = towards(normal);
+            let (l, arrives) = arriving(normal);
+            share[i] = arrives;
             let n_dot_l = normal.dot(l);
             let lit = n_dot_l > 0.0;
             let h = V3::new(l.x, l.y, l.z + 1.0);
             let h_len = h.length();
             n_dot_h[i] = (normal.dot(h) / h_len.max(eps)).max(0.0);
             highlight[i] = lit & (h_len >= eps) & (n_dot_h[i] >= self.n_dot_h_cutoff);
-            let d = if lit { n_dot_l } else { 0.0 };
+            let d = if lit { n_dot_l * share[i] } else { 0.0 };
             for (c, light_d) in [self.diffuse.x, self.diffuse.y, self.diffuse.z].into_iter().enumerate() {
                 diffuse[c][i] += light_d * d;
             }
@@ -270,7 +318,7 @@ impl PreparedLight<f32> {
             return;
         }
         for i in 0..LANES {
-            let p = if highlight[i] { pow_unit(n_dot_h[i], shininess) } else { 0.0 };
+            let p = if highlight[i] { pow_unit(n_dot_h[i], shininess) * share[i] } else { 0.0 };
             for (c, light_s) in [self.specular.x, self.specular.y, self.specular.z].into_iter().enumerate() {
                 specular[c][i] += light_s * p;
             }
@@ -342,6 +390,85 @@ mod tests {
         let s = l.shade(V3::new(0.0, 0.0, 1.0));
         assert!(s.diffuse.x.is_finite() && s.specular.x.is_finite());
         assert_eq!(s.diffuse.x, 1.0, "on the surface L = N");
+    }
+
+    fn inverse_square_light(position: [f64; 3], intensity: f64) -> Light {
+        Light { falloff: Some(Falloff::InverseSquare), ..Light::point(position, [1.0; 3], intensity) }
+    }
+
+    /// 1/d² against values worked by hand (shininess 10, kd = ks = 1, white): at unit distance
+    /// it is the light's intensity, twice as far a quarter of it.
+    #[test]
+    fn inverse_square_falloff_matches_hand_values() {
+        let cases = [
+            // From the centre, d = 1: N·L = N·H = 1.
+            ([0.0, 0.0, 2.0], [0.0, 0.0, 1.0], 1.0, 1.0),
+            // d = 2: a quarter.
+            ([0.0, 0.0, 3.0], [0.0, 0.0, 1.0], 0.25, 0.25),
+            // d = (0, −1.4, 0.2), d² = 2, N·L = 1/√2: diffuse 1/(2√2); N·H = 0.99747…, ^10 / 2.
+            ([0.0, -2.0, 1.0], [0.0, -0.6, 0.8], 0.353_553_390_593, 0.487_562_499_998),
+            // d = (−0.6, 0, 1.2), d² = 1.8, N·L = 0.6/√1.8.
+            ([0.0, 0.0, 2.0], [0.6, 0.0, 0.8], 0.248_451_997_500, 0.006_480_317_536),
+            // Along N at unit distance: N·L = 1, N·H = 0.9^½, ^10 = 0.9⁵.
+            ([1.2, 0.0, 1.6], [0.6, 0.0, 0.8], 1.0, 0.590_49),
+        ];
+        for (position, n, diffuse, specular) in cases {
+            let l = Lighting::<f64>::new(&recipe(vec![inverse_square_light(position, 1.0)], 10.0));
+            let s = l.shade(V3::of(n));
+            assert!((s.diffuse.x - diffuse).abs() < 1e-11, "{position:?} at {n:?}: diffuse {}", s.diffuse.x);
+            assert!((s.specular.x - specular).abs() < 1e-11, "{position:?} at {n:?}: specular {}", s.specular.x);
+            // Without the falloff the same light is d² times brighter.
+            let plain =
+                Lighting::<f64>::new(&recipe(vec![Light::point(position, [1.0; 3], 1.0)], 10.0)).shade(V3::of(n));
+            let d = V3::<f64>::of(position) - V3::of(n);
+            assert!((plain.diffuse.x - diffuse * d.dot(d)).abs() < 1e-11);
+        }
+    }
+
+    /// The f32 formulas against the f64 ones for lights close to the sphere and far from it.
+    #[test]
+    fn inverse_square_falloff_in_f32_matches_f64() {
+        let lights = vec![
+            inverse_square_light([0.0, 0.0, 1.05], 0.01),
+            inverse_square_light([-1.5, 0.4, 0.3], 2.0),
+            inverse_square_light([0.0, 0.0, 40.0], 1e3),
+        ];
+        let r = recipe(lights, 60.0);
+        let (single, double) = (Lighting::<f32>::new(&r), Lighting::<f64>::new(&r));
+        for i in 0..=40 {
+            for j in 0..=40 {
+                let (x, y) = (i as f64 / 20.0 - 1.0, j as f64 / 20.0 - 1.0);
+                if x * x + y * y > 1.0 {
+                    continue;
+                }
+                let n = [x, y, (1.0 - x * x - y * y).max(0.0).sqrt()];
+                let (a, b) = (single.shade(V3::of(n)), double.shade(V3::of(n)));
+                for (f, d) in [(a.diffuse.x, b.diffuse.x), (a.specular.x, b.specular.x)] {
+                    assert!((f64::from(f) - d).abs() <= 1e-4 * (d + 1e-3), "at {n:?}: {f} vs {d}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_inverse_square_light_on_the_surface_is_finite() {
+        let l = Lighting::<f32>::new(&recipe(vec![inverse_square_light([0.0, 0.0, 1.0], 1.0)], 50.0));
+        let s = l.shade(V3::new(0.0, 0.0, 1.0));
+        assert!((s.diffuse.x / 1e12 - 1.0).abs() < 1e-6, "as if a millionth of the radius away: {}", s.diffuse.x);
+        assert!(s.specular.x.is_finite() && s.specular.x > 0.0);
+        let next = l.shade(V3::new(0.0, 0.001, 0.999_999_5));
+        assert!(next.diffuse.x.is_finite() && next.diffuse.x < 1e12);
+    }
+
+    /// A highlight's cutoff holds for the most light an inverse-square light sends (at the
+    /// point nearest it): no highlight that adds more than `NEGLIGIBLE` is skipped.
+    #[test]
+    fn the_highlight_cutoff_allows_for_the_falloff() {
+        let near = Lighting::<f64>::new(&recipe(vec![inverse_square_light([0.0, 0.0, 1.01], 1.0)], 1e4));
+        let plain = Lighting::<f64>::new(&recipe(vec![Light::point([0.0, 0.0, 1.01], [1.0; 3], 1.0)], 1e4));
+        assert!(near.lights[0].n_dot_h_cutoff < plain.lights[0].n_dot_h_cutoff);
+        let cutoff = near.lights[0].n_dot_h_cutoff;
+        assert!(near.lights[0].specular.x * cutoff.powf(1e4) / 0.01f64.powi(2) <= 1.000_001 * NEGLIGIBLE);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! beside the example tests: what must hold for every recipe, not only the ones we thought of.
 
 use matcap_core::paint::{paint, Interpolation, PaintSpec, Shape};
-use matcap_core::recipe::{Light, Material, Samples};
+use matcap_core::recipe::{Falloff, Light, Material, Samples};
 use matcap_core::{bake, Matcap, Recipe};
 use proptest::prelude::*;
 
@@ -10,11 +10,19 @@ fn colour() -> impl Strategy<Value = [f64; 3]> {
     [0.0..2.0f64, 0.0..2.0, 0.0..2.0]
 }
 
+fn length(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
 fn light() -> impl Strategy<Value = Light> {
     let direction = [-1.0..1.0f64, -1.0..1.0, -1.0..1.0].prop_filter("non-zero", |d| d.iter().any(|c| c.abs() > 1e-3));
+    // Point lights on or outside the sphere (inside one is refused), some with a falloff.
+    let position = [-3.0..3.0f64, -3.0..3.0, -3.0..3.0].prop_filter("outside the sphere", |p| length(*p) >= 1.0);
+    let falloff = prop_oneof![Just(None), Just(Some(Falloff::None)), Just(Some(Falloff::InverseSquare))];
     prop_oneof![
         (direction, colour(), 0.0..3.0f64).prop_map(|(d, c, e)| Light::directional(d, c, e)),
-        ([-3.0..3.0f64, -3.0..3.0, -3.0..3.0], colour(), 0.0..3.0f64).prop_map(|(p, c, e)| Light::point(p, c, e)),
+        (position, falloff, colour(), 0.0..3.0f64)
+            .prop_map(|(p, falloff, c, e)| Light { falloff, ..Light::point(p, c, e) }),
     ]
 }
 
@@ -62,15 +70,21 @@ fn fixed_samples() -> impl Strategy<Value = Samples> {
 }
 
 /// The brightest each pass may be, per channel, by conventions §4 (untextured: T = 1; every
-/// N·L, N·H at most 1).
+/// N·L, N·H at most 1; an inverse-square light's share at most 1/d², d the nearest the
+/// surface comes to it, |p| − 1, less 10⁻⁶ for f32's rounding of the position and the normal,
+/// and at least 10⁻⁶).
 fn bounds(r: &Recipe) -> ([f64; 3], [f64; 3]) {
     let m = &r.material;
     let (mut d, mut s) = ([0.0; 3], [0.0; 3]);
     for c in 0..3 {
         d[c] = m.ka * m.ambient[c] * r.ambient_light[c];
         for l in &r.lights {
-            d[c] += m.kd * m.diffuse[c] * l.color[c] * l.intensity;
-            s[c] += m.ks * m.specular[c] * l.color[c] * l.intensity;
+            let most = match (l.falloff, l.position) {
+                (Some(Falloff::InverseSquare), Some(p)) => 1.0 / (length(p) - 1.0 - 1e-6).max(1e-6).powi(2),
+                _ => 1.0,
+            };
+            d[c] += m.kd * m.diffuse[c] * l.color[c] * l.intensity * most;
+            s[c] += m.ks * m.specular[c] * l.color[c] * l.intensity * most;
         }
     }
     (d, s)
@@ -142,7 +156,14 @@ proptest! {
 
     #[test]
     fn a_recipe_round_trips_through_json(r in recipe(any_samples())) {
-        prop_assert_eq!(Recipe::from_json(&r.to_json().unwrap()).unwrap(), r);
+        let written = r.to_json().unwrap();
+        // (A falloff of "none" is the default, read back as not given.)
+        let lights = r.lights.iter().map(|l| Light { falloff: l.falloff.filter(|f| *f != Falloff::None), ..l.clone() });
+        prop_assert_eq!(Recipe::from_json(&written).unwrap(), Recipe { lights: lights.collect(), ..r.clone() });
+        let uses_falloff = r.lights.iter().any(|l| l.falloff == Some(Falloff::InverseSquare));
+        let version = if uses_falloff { 2 } else { 1 };
+        prop_assert_eq!(r.version(), version);
+        prop_assert!(written.starts_with(&format!("{{\n  \"version\": {version},")), "{}", written);
     }
 
     #[test]

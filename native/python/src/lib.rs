@@ -596,10 +596,18 @@ fn paint<'py>(
 
 /// Write a linear float32 image of shape (height, width, 3 or 4) atomically as "png"
 /// (8-bit sRGB), "png16" or "exr" (linear float). An existing file is kept unless
-/// `overwrite` is true (FileExistsError).
+/// `overwrite` is true (FileExistsError). A `preview` PNG carries the marker `is_preview`
+/// finds.
 #[pyfunction]
-#[pyo3(signature = (image, path, format = "png", overwrite = false))]
-fn save_image(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf, format: &str, overwrite: bool) -> PyResult<()> {
+#[pyo3(signature = (image, path, format = "png", overwrite = false, preview = false))]
+fn save_image(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    path: PathBuf,
+    format: &str,
+    overwrite: bool,
+    preview: bool,
+) -> PyResult<()> {
     let format: Format = format.parse().map_err(to_py)?;
     let bad =
         || to_py(Error::invalid("image", "must be a C-contiguous float32 array of shape (height, width, 3 or 4)"));
@@ -610,7 +618,15 @@ fn save_image(py: Python<'_>, image: &Bound<'_, PyAny>, path: PathBuf, format: &
     }
     let data = array.as_slice().map_err(|_| bad())?;
     let image = ImageRef { width: shape[1], height: shape[0], channels: shape[2], data };
-    detached(py, || files::save_image(image, &path, format, overwrite))
+    detached(py, || files::save_image(image, &path, format, overwrite, preview))
+}
+
+/// Whether `path` is a PNG that `save_image(..., preview=True)` marked as a picture drawn with
+/// matcaps (a preview, a contact sheet) rather than a matcap; False for any other file, and
+/// for one that cannot be read.
+#[pyfunction]
+fn is_preview(py: Python<'_>, path: PathBuf) -> bool {
+    py.detach(|| files::is_preview(&path))
 }
 
 /// Linear light → sRGB-encoded values in [0, 1] (clamped first), for display: a float32
@@ -630,14 +646,15 @@ fn default_recipe() -> PyResult<String> {
     Recipe::default().to_json().map_err(to_py)
 }
 
-/// Validate a recipe (dict or JSON string) and return it as JSON with every default filled in.
+/// Validate a recipe (dict or JSON string) and return it as JSON with every default filled in,
+/// written as the version its fields need (`Recipe::to_json`).
 #[pyfunction]
 fn normalize_recipe(recipe: &Bound<'_, PyAny>) -> PyResult<String> {
     recipe_of(recipe)?.to_json().map_err(to_py)
 }
 
 /// Read and validate a recipe file; relative texture paths are resolved against its folder.
-/// Returns the recipe as JSON text.
+/// Returns the recipe as JSON text, as `normalize_recipe` writes it.
 #[pyfunction]
 fn read_recipe(py: Python<'_>, path: PathBuf) -> PyResult<String> {
     detached(py, || Recipe::from_file(&path).and_then(|r| r.to_json()))
@@ -684,6 +701,7 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(warm_up, m)?)?;
     m.add_function(wrap_pyfunction!(paint, m)?)?;
     m.add_function(wrap_pyfunction!(save_image, m)?)?;
+    m.add_function(wrap_pyfunction!(is_preview, m)?)?;
     m.add_function(wrap_pyfunction!(linear_to_srgb, m)?)?;
     m.add_function(wrap_pyfunction!(default_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;

@@ -215,7 +215,7 @@ fn evaluate_row<'a>(setup: &Setup<'a, f32>, y: f32, row: &mut SubSampleRow, keep
 mod tests {
     use super::*;
     use crate::bake::scalar::ScalarScratch;
-    use crate::recipe::{Light, Material, Recipe, Samples};
+    use crate::recipe::{Falloff, Light, Material, Recipe, Samples};
     use crate::texture::Texture;
 
     /// The fast path against its scalar twin at f32: the same formulas, so the same values to
@@ -235,7 +235,10 @@ mod tests {
             Light::directional([0.0, 0.0, -1.0], [1.0; 3], 2.0),
             Light::point([0.2, -1.5, 1.5], [1.0, 0.4, 0.2], 0.8),
             Light::point([0.6, 0.0, 0.8], [0.5; 3], 3.0),
-            Light::point([0.0, 0.0, 0.0], [0.5; 3], 1.0),
+            Light { falloff: Some(Falloff::InverseSquare), ..Light::point([0.0, 0.3, 1.1], [1.0, 0.8, 0.6], 0.02) },
+            Light { falloff: Some(Falloff::InverseSquare), ..Light::point([-2.0, 0.5, 1.0], [0.4; 3], 4.0) },
+            // On the surface: 10¹² times its intensity right under it.
+            Light { falloff: Some(Falloff::InverseSquare), ..Light::point([-0.6, 0.0, 0.8], [0.5; 3], 1e-6) },
         ];
         for (shininess, flip, rotation) in
             [(0.0, false, [0.0; 3]), (37.0, true, [20.0, -70.0, 5.0]), (1e4, false, [-90.0, 0.0, 0.0])]

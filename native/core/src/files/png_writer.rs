@@ -16,16 +16,18 @@ use crate::colour::{linear_to_srgb16, linear_to_srgb8};
 const IDAT_BYTES: usize = 1 << 20;
 
 /// Write a PNG of `shape` (sRGB-encoded colour, linear alpha) at `depth` (8 or 16 bits),
-/// taking rows from `band(rows)`, `band_rows` at a time from the top.
+/// taking rows from `band(rows)`, `band_rows` at a time from the top; a `preview` carries
+/// `PREVIEW_MARKER`.
 pub(super) fn write<'a>(
     out: impl Write,
     shape: Shape,
     depth: BitDepth,
+    preview: bool,
     band_rows: usize,
     band: impl FnMut(Range<usize>) -> Result<Cow<'a, [f32]>, Failure>,
 ) -> Result<(), Failure> {
     let mut file = FirstError { out, error: None };
-    let written = write_rows(&mut file, shape, depth, band_rows, band);
+    let written = write_rows(&mut file, shape, depth, preview, band_rows, band);
     match file.error {
         Some(system) if written.is_err() => Err(Failure::Io(system)),
         _ => written,
@@ -36,6 +38,7 @@ fn write_rows<'a>(
     out: impl Write,
     shape: Shape,
     depth: BitDepth,
+    preview: bool,
     band_rows: usize,
     mut band: impl FnMut(Range<usize>) -> Result<Cow<'a, [f32]>, Failure>,
 ) -> Result<(), Failure> {
@@ -44,6 +47,10 @@ fn write_rows<'a>(
     encoder.set_depth(depth);
     encoder.set_compression(png::Compression::Fast);
     encoder.set_filter(png::Filter::Adaptive);
+    if preview {
+        let (keyword, text) = super::PREVIEW_MARKER;
+        encoder.add_text_chunk(keyword.to_owned(), text.to_owned())?;
+    }
     let mut writer = encoder.write_header()?;
     let mut stream = writer.stream_writer_with_size(IDAT_BYTES)?;
     let mut codes = Vec::new();

@@ -9,7 +9,7 @@ use super::buffers::{buffer_limit, floats_of, read_back, scoped, texels, upload,
 use super::device::Gpu;
 use crate::bake::{Matcap, Setup};
 use crate::job::Job;
-use crate::recipe::Recipe;
+use crate::recipe::{Falloff, Recipe};
 use crate::shading::Source;
 use crate::texture::Texture;
 
@@ -59,12 +59,13 @@ fn vec4(v: [f32; 3], w: f32) -> [u32; 4] {
 /// The shader's `Light` array (at least one entry: a storage buffer may not be empty).
 fn lights(setup: &Setup<'_, f32>) -> Vec<u8> {
     let packed = setup.lighting.lights.iter().flat_map(|light| {
-        let (source, w) = match light.source {
-            Source::Towards(l) => ([l.x, l.y, l.z], 0.0),
-            Source::Position(p) => ([p.x, p.y, p.z], 1.0),
+        let (source, w, inverse_square) = match light.source {
+            Source::Towards(l) => ([l.x, l.y, l.z], 0.0, 0.0),
+            Source::Position(p, Falloff::None) => ([p.x, p.y, p.z], 1.0, 0.0),
+            Source::Position(p, Falloff::InverseSquare) => ([p.x, p.y, p.z], 1.0, 1.0),
         };
         let (d, s) = (light.diffuse, light.specular);
-        [vec4(source, w), vec4([d.x, d.y, d.z], light.n_dot_h_cutoff), vec4([s.x, s.y, s.z], 0.0)].concat()
+        [vec4(source, w), vec4([d.x, d.y, d.z], light.n_dot_h_cutoff), vec4([s.x, s.y, s.z], inverse_square)].concat()
     });
     let mut words: Vec<u32> = packed.collect();
     words.resize(words.len().max(12), 0);

@@ -89,6 +89,33 @@ fn adaptive_on_the_gpu_meets_the_default_bound() {
     }
 }
 
+/// Inverse-square lights, close to the sphere and far, on the GPU and its CPU twin (fixed
+/// 4×4): within 10⁻⁴ of each other in linear light, relatively, in both passes; and one on the
+/// surface (10¹² times its intensity under it) stays finite.
+#[test]
+fn an_inverse_square_falloff_matches_its_cpu_twin() {
+    let Some(gpu) = gpu() else { return };
+    let checker = recipes::checker_texture();
+    let material = crate::recipe::Material { shininess: 120.0, ks: 1.0, ..crate::recipe::Material::default() };
+    let lights = vec![
+        recipes::close_light([0.0, 0.0, 1.05], 0.001),
+        recipes::close_light([0.45, 0.45, 0.8], 3e-4),
+        recipes::close_light([-3.0, 1.0, 2.0], 6.0),
+    ];
+    let recipe = Recipe { size: 128, samples: Samples::Fixed(4), material, lights, ..Recipe::default() };
+    for texture in [None, Some(&checker)] {
+        let (on_gpu, on_cpu) = (the_gpu_bake(&gpu, &recipe, texture), bake_with_texture(&recipe, texture));
+        let mut worst = 0.0f32;
+        for (g, c) in on_gpu.diffuse.iter().chain(&on_gpu.specular).zip(on_cpu.diffuse.iter().chain(&on_cpu.specular)) {
+            worst = worst.max((g - c).abs() / (c.abs() + 1e-3));
+        }
+        eprintln!("textured {}: the largest difference from the CPU, relative, {worst:.2e}", texture.is_some());
+        assert!(worst <= 1e-4, "{worst}");
+    }
+    let on_surface = Recipe { lights: vec![recipes::close_light([0.0, 0.6, 0.8], 1.0)], ..recipe };
+    the_gpu_bake(&gpu, &on_surface, None);
+}
+
 /// A bake split into bands of rows is the same, bit for bit, as one band: the bands' rows and
 /// offsets line up.
 #[test]

@@ -83,9 +83,11 @@ impl Camera {
         self.projection.w_axis.w == 0.0
     }
 
-    /// A perspective camera with Blender's default lens that frames `mesh` (its bounding
-    /// sphere) in a `width`×`height` image, looking from `direction` (from the mesh's centre
-    /// towards the camera; Blender's front view is −Y), world Z up on screen.
+    /// A perspective camera with Blender's default lens that frames `mesh` in a
+    /// `width`×`height` image, looking from `direction` (from the mesh's centre towards the
+    /// camera; Blender's front view is −Y), world Z up on screen: its bounding box, seen from
+    /// there, is centred and fills `FRAME_FILL` of the picture along the dimension it fills
+    /// first, every corner inside.
     pub fn frame(mesh: &Mesh, width: usize, height: usize, direction: Vec3) -> Result<Camera> {
         if !direction.is_finite() || direction.length_squared() == 0.0 {
             return Err(Error::invalid("direction", "must be a finite, non-zero vector"));
@@ -95,23 +97,58 @@ impl Camera {
         }
         let direction = direction.normalize();
         let (lo, hi) = mesh.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));
-        let centre = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
         let aspect = width as f32 / height as f32;
         // Blender fits the lens's field of view to the image's longer side.
         let fov_y =
             if aspect >= 1.0 { 2.0 * ((DEFAULT_LENS_FOV * 0.5).tan() / aspect).atan() } else { DEFAULT_LENS_FOV };
-        let narrowest = fov_y.min(2.0 * ((fov_y * 0.5).tan() * aspect).atan());
-        // A margin of a tenth around the sphere.
-        let distance = radius * 1.1 / (narrowest * 0.5).sin();
-        let eye = centre + direction * distance;
+        let half = Vec3::new((fov_y * 0.5).tan() * aspect, (fov_y * 0.5).tan(), 1.0);
         let up = if direction.cross(Vec3::Z).length_squared() < 1e-8 { Vec3::Y } else { Vec3::Z };
+        // The view's axes in world space: right, up, and towards the camera.
+        let towards = direction;
+        let right = up.cross(towards).normalize();
+        let axes = [right, towards.cross(right), towards];
+        let mut centre = (lo + hi) * 0.5;
+        let mut distance = radius;
+        // Fitted, then re-centred on screen (perspective leaves the box off-centre where its
+        // near side is larger than its far side) and fitted again, until both settle.
+        for round in 0..FRAME_ROUNDS {
+            let corners: Vec<Vec3> = (0..8)
+                .map(|i| {
+                    let corner = Vec3::select(glam::BVec3::new(i & 1 != 0, i & 2 != 0, i & 4 != 0), hi, lo) - centre;
+                    Vec3::new(corner.dot(axes[0]), corner.dot(axes[1]), corner.dot(axes[2]))
+                })
+                .collect();
+            // A corner (x, y, z) is inside FRAME_FILL of the edge where |x| ≤ fill·half.x·(d − z).
+            let nearest = corners.iter().map(|c| c.z).fold(f32::MIN, f32::max);
+            distance = corners
+                .iter()
+                .map(|c| c.z + (c.x.abs() / half.x).max(c.y.abs() / half.y) / FRAME_FILL)
+                .fold(nearest + radius * 1e-3, f32::max);
+            if round + 1 == FRAME_ROUNDS {
+                break;
+            }
+            let on_screen = |c: &Vec3| (c.truncate() / (distance - c.z)) / half.truncate();
+            let (low, high) = corners
+                .iter()
+                .map(on_screen)
+                .fold((glam::Vec2::MAX, glam::Vec2::MIN), |(l, h), p| (l.min(p), h.max(p)));
+            let offset = (low + high) * 0.5 * half.truncate() * distance;
+            centre += axes[0] * offset.x + axes[1] * offset.y;
+        }
+        let eye = centre + direction * distance;
         let view = glam::camera::rh::view::look_at_mat4(eye, centre, up);
         let near = (distance - radius * 1.5).max(distance * 1e-3);
         let projection = glam::camera::rh::proj::opengl::perspective(fov_y, aspect, near, distance + radius * 1.5);
         Camera::new(view, projection)
     }
 }
+
+/// How much of a framed picture the mesh's bounding box fills along its fuller dimension: a
+/// margin of 3 % each side, about Blender's View Selected's.
+const FRAME_FILL: f32 = 0.94;
+/// Fits of the distance in `Camera::frame`, each after re-centring on the one before.
+const FRAME_ROUNDS: usize = 4;
 
 #[cfg(test)]
 mod tests {
@@ -150,13 +187,6 @@ mod tests {
             Mesh::new("mesh", vec![[2.0, 3.0, 4.0], [4.0, 3.0, 4.0], [3.0, 5.0, 6.0]], None, vec![[0, 1, 2]]).unwrap();
         let camera = Camera::frame(&mesh, 200, 100, Vec3::new(0.0, -1.0, 0.0)).unwrap();
         assert!(camera.is_perspective());
-        // The centre maps to the middle of the image, every corner inside it.
-        let centre = camera.projection.project_point3(camera.view.transform_point3(Vec3::new(3.0, 4.0, 5.0)));
-        assert!(centre.truncate().length() < 1e-5, "{centre:?}");
-        for p in &mesh.positions {
-            let ndc = camera.projection.project_point3(camera.view.transform_point3(Vec3::from(*p)));
-            assert!(ndc.abs().max_element() < 1.0, "{ndc:?}");
-        }
         // From the front (−Y), world +X is to the right and +Z up.
         let right = camera.view.transform_vector3(Vec3::X);
         let up = camera.view.transform_vector3(Vec3::Z);
@@ -164,5 +194,41 @@ mod tests {
         assert!(Camera::frame(&mesh, 10, 10, Vec3::ZERO).is_err());
         // Looking straight down has Y up instead.
         assert!(Camera::frame(&mesh, 10, 10, Vec3::Z).is_ok());
+    }
+
+    /// The bounding box's corners on screen (NDC x and y) through `camera`.
+    fn box_on_screen(camera: &Camera, lo: Vec3, hi: Vec3) -> (glam::Vec2, glam::Vec2) {
+        (0..8)
+            .map(|i| Vec3::select(glam::BVec3::new(i & 1 != 0, i & 2 != 0, i & 4 != 0), hi, lo))
+            .map(|p| camera.projection.project_point3(camera.view.transform_point3(p)).truncate())
+            .fold((glam::Vec2::MAX, glam::Vec2::MIN), |(l, h), p| (l.min(p), h.max(p)))
+    }
+
+    #[test]
+    fn frame_fills_the_picture_with_the_bounding_box_centred_and_whole() {
+        let cube = |size: Vec3| {
+            let p = (0..8).map(|i| [(i & 1) as f32, ((i >> 1) & 1) as f32, (i >> 2) as f32]);
+            Mesh::new("box", p.map(|c| (Vec3::from(c) * size).to_array()).collect(), None, vec![[0, 3, 5], [1, 6, 7]])
+                .unwrap()
+        };
+        let views = [Vec3::NEG_Y, Vec3::new(1.0, -1.0, 0.7), Vec3::Z, Vec3::new(-0.2, -1.0, -2.0)];
+        for (size, (width, height)) in [
+            (Vec3::ONE, (256, 256)),
+            (Vec3::new(4.0, 0.2, 0.2), (256, 256)),
+            (Vec3::new(0.3, 0.3, 3.0), (320, 180)),
+            (Vec3::new(2.0, 1.0, 0.5), (180, 320)),
+        ] {
+            let mesh = cube(size);
+            let (lo, hi) = mesh.bounds().unwrap();
+            for direction in views {
+                let camera = Camera::frame(&mesh, width, height, direction).unwrap();
+                let (low, high) = box_on_screen(&camera, lo, hi);
+                let filled = (high - low) * 0.5;
+                let at = format!("{size:?} in {width}×{height} from {direction:?}: {low:?}..{high:?}");
+                assert!(low.min_element() >= -0.95 && high.max_element() <= 0.95, "inside, with a margin: {at}");
+                assert!(filled.max_element() >= 0.9, "fills at least 90 % one way: {at}");
+                assert!(((low + high) * 0.5).abs().max_element() < 0.01, "centred: {at}");
+            }
+        }
     }
 }

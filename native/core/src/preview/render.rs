@@ -1238,7 +1238,8 @@ mod tests {
     }
 
     /// The largest previews docs/reliability.md's "Scale" measures (a UV sphere framed as
-    /// `Camera::frame` frames it) are well within both bounds.
+    /// `Camera::frame` frames it, 94 % of the picture) are well within both bounds: at most a
+    /// third of each.
     #[test]
     fn the_largest_documented_previews_are_within_the_bounds() {
         let cost = |mesh: &Mesh, side: usize, samples: usize| {
@@ -1257,7 +1258,7 @@ mod tests {
         ] {
             let (samples, entries) = cost(mesh, side, samples);
             eprintln!("{name}: {samples} samples, {entries} band entries");
-            assert!(samples * 4 < MAX_DRAWN_SAMPLES && entries * 4 < MAX_BINNED_TRIANGLES, "{name}");
+            assert!(samples * 3 < MAX_DRAWN_SAMPLES && entries * 3 < MAX_BINNED_TRIANGLES, "{name}");
         }
     }
 
