@@ -6,6 +6,7 @@ import bpy
 import matcap_native
 
 from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio, worlds
+from .native_errors import NATIVE_ERRORS
 
 
 def settings_of(scene):
@@ -35,6 +36,17 @@ def bake_recipe(scene) -> dict:
     a bundled world HDRI is given as its file."""
     recipe = recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
     return worlds.resolve(recipe, worlds.folder())
+
+
+def environment_notes(scene) -> list[str]:
+    """What to tell the user of the scene's environment image (one that is not 2:1 is read as
+    equirectangular all the same: `matcap_native.environment_warnings`); none where it has no
+    image, or one the bake itself refuses, naming it."""
+    image = (bake_recipe(scene).get("environment") or {}).get("image")
+    try:
+        return matcap_native.environment_warnings(image) if image else []
+    except NATIVE_ERRORS:
+        return []
 
 
 def texture_of(scene) -> dict:

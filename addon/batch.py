@@ -7,7 +7,9 @@
             --out IMAGE [--cell N] [--overwrite]
 
 `--preview MESH` (bake and presets) also writes `<name>_preview.png` beside each matcap: the
-mesh (glTF or OBJ) drawn with it as Workbench would, natively (docs/preview.md).
+mesh (glTF or OBJ) drawn with it as Workbench would, natively (docs/preview.md). Previews and
+sheets are marked as such, and a folder given to contact-sheet yields each matcap once, no
+previews.
 
 One line per recipe (and its progress every 2 s while a large one bakes), then a summary; exit
 code 0, or 1 with a clear message for each failed recipe (the others still finish). Ctrl+C
@@ -36,7 +38,7 @@ import matcap_native
 
 from . import mesh_arrays, naming, worlds
 from .files import EXTENSIONS
-from .native_errors import NATIVE_ERRORS
+from .native_errors import NATIVE_ERRORS, message
 
 
 # Characters a terminal acts on rather than shows (controls: ESC sequences, carriage return,
@@ -131,6 +133,8 @@ def parser() -> argparse.ArgumentParser:
 
 # The matcap files a folder given to contact-sheet contributes, by extension.
 MATCAP_EXTENSIONS = (".exr", ".png", ".jpg", ".jpeg", ".hdr", ".tif", ".tiff")
+# The end of the name `--preview` gives each matcap's preview picture.
+_PREVIEW_SUFFIX = "_preview.png"
 PREVIEW_SIZE = 512
 
 
@@ -155,7 +159,7 @@ class _Preview:
             backend=self.backend, workbench=mesh_arrays.WORKBENCH,
         )
         target = self.target(matcap_path)
-        matcap_native.save_image(image, target, "png", overwrite=True)
+        matcap_native.save_image(image, target, "png", overwrite=True, preview=True)
         return target
 
 
@@ -177,10 +181,21 @@ def _not_regular(path: str, what: str) -> str | None:
 
 
 def _matcap_files(folder: str) -> list[str]:
-    """The matcap files of a folder given to contact-sheet, by extension, sorted: regular files
-    only (through symlinks), so that a FIFO or a device in it is never opened."""
+    """The matcap files of a folder given to contact-sheet, sorted: regular files only (through
+    symlinks), so that a FIFO or a device in it is never opened; no previews (`*_preview.png`,
+    or a file carrying the preview marker, `matcap_native.is_preview`); and one file per stem,
+    the first of `MATCAP_EXTENSIONS`' order (`bake --format exr2` and `png` of one recipe: its
+    two-pass EXR)."""
+    by_stem = {}
     with os.scandir(folder) as entries:
-        return sorted(e.path for e in entries if e.name.lower().endswith(MATCAP_EXTENSIONS) and e.is_file())
+        for entry in entries:
+            stem, extension = os.path.splitext(entry.name)
+            extension = extension.lower()
+            if extension not in MATCAP_EXTENSIONS or entry.name.lower().endswith(_PREVIEW_SUFFIX) or not entry.is_file():
+                continue
+            by_stem.setdefault(stem, []).append((MATCAP_EXTENSIONS.index(extension), entry.path))
+    chosen = (min(found)[1] for found in by_stem.values())
+    return sorted(path for path in chosen if not matcap_native.is_preview(path))
 
 
 def _outputs_over_inputs(outputs, inputs) -> list[str]:
@@ -295,7 +310,7 @@ def contact_sheet(args) -> int:
     try:
         mesh = matcap_native.load_mesh(args.mesh)
     except NATIVE_ERRORS as error:
-        print(f"matcap_creator: --mesh: {shown(error)}", file=err)
+        print(f"matcap_creator: --mesh: {shown(message(error))}", file=err)
         return 1
     _remove_partial_files([args.out])
     try:
@@ -304,9 +319,9 @@ def contact_sheet(args) -> int:
                 mesh, paths, cell=(args.cell, args.cell), samples=2, workbench=mesh_arrays.WORKBENCH
             )
             with _in_command_line_words(args.out):
-                matcap_native.save_image(sheet, args.out, formats[extension], overwrite=args.overwrite)
+                matcap_native.save_image(sheet, args.out, formats[extension], overwrite=args.overwrite, preview=True)
     except NATIVE_ERRORS as error:
-        print(f"matcap_creator: {shown(error)}", file=err)
+        print(f"matcap_creator: {shown(message(error))}", file=err)
         return 1
     except KeyboardInterrupt as stop:
         word, status = _stopped(stop)
@@ -505,7 +520,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
                 raise OSError(f"{args.preview}: {problem}")
             preview = _Preview(args.preview, args.backend)
         except NATIVE_ERRORS as error:
-            print(f"matcap_creator: --preview: {shown(error)}", file=err)
+            print(f"matcap_creator: --preview: {shown(message(error))}", file=err)
             return 1
     _remove_partial_files(outputs)
     failures = written = 0
@@ -539,7 +554,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
                         notes += f", preview {shown(preview.draw(target))}"
                 except NATIVE_ERRORS as error:
                     failures += 1
-                    print(f"{label}: FAILED: {shown(error)}", file=err, flush=True)
+                    print(f"{label}: FAILED: {shown(message(error))}", file=err, flush=True)
                     continue
                 ms = (time.perf_counter() - start) * 1000
                 print(f"{label} → {shown(target)} ({ms:.0f} ms{notes})", file=out, flush=True)
@@ -560,7 +575,7 @@ def execute(argv) -> int:
     try:
         args = parser().parse_args(list(argv))
     except ValueError as error:
-        print(f"matcap_creator: {shown(error)}", file=sys.stderr)
+        print(f"matcap_creator: {shown(message(error))}", file=sys.stderr)
         return 1
     except _Exit as done:
         return done.status

@@ -20,7 +20,7 @@ import tempfile
 
 import bpy
 
-from . import bake_service, changes, long_work, naming, operators, preferences, preview, studio
+from . import bake_service, changes, naming, native_errors, operators, preferences, preview, studio
 
 DEBOUNCE_S = 0.05
 POLL_S = 0.02
@@ -121,7 +121,7 @@ def tick():
         preview.show_bake(problem)
     outcome = session.bakes.take()
     if isinstance(outcome, BaseException):
-        session.error = long_work.error_text(outcome)
+        session.error = native_errors.message(outcome)
         preview.show_bake(outcome)
     elif outcome is not None:
         result, path = outcome

@@ -6,17 +6,6 @@ import threading
 
 import matcap_native
 
-from .native_errors import NATIVE_ERRORS
-
-
-def error_text(error: BaseException) -> str:
-    """What to tell the user of an exception work raised: a native error's own message (it
-    names the field or file at fault); any other's class too, for it is a bug's (a native
-    panic arrives as pyo3's PanicException), whose message alone may say nothing."""
-    if isinstance(error, NATIVE_ERRORS):
-        return str(error)
-    message = str(error)
-    return f"{type(error).__name__}: {message}" if message else type(error).__name__
 
 
 class Work:

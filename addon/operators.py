@@ -12,7 +12,7 @@ import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import bake_service, changes, files, long_work, preferences, recipe_convert, studio
-from .native_errors import NATIVE_ERRORS
+from .native_errors import NATIVE_ERRORS, message
 
 
 class _SceneOperator:
@@ -42,7 +42,7 @@ class _ModalWork:
         try:
             run = bake_service.scene_bake(context.scene)
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         return self.start(context, run)
 
@@ -70,14 +70,14 @@ class _ModalWork:
             self.report({"WARNING"}, f"{self.bl_label} cancelled: nothing was changed")
             return {"CANCELLED"}
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         except BaseException as error:
             # A bug's or a native panic's (a BaseException): the work has ended all the same,
             # so it is reported here, in its own words, with its traceback on the console,
             # rather than raised into Blender's event loop.
             traceback.print_exception(error)
-            self.report({"ERROR"}, f"{self.bl_label} failed: {long_work.error_text(error)}")
+            self.report({"ERROR"}, f"{self.bl_label} failed: {message(error)}")
             return {"CANCELLED"}
         return self.finish(context, value)
 
@@ -109,7 +109,7 @@ class MATCAP_OT_bake_and_apply(_ModalWork, _SceneOperator, bpy.types.Operator):
         try:
             result = bake_service.bake_scene(context.scene)
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         return self.finish(context, result)
 
@@ -117,8 +117,10 @@ class MATCAP_OT_bake_and_apply(_ModalWork, _SceneOperator, bpy.types.Operator):
         try:
             name = bake_service.install_bake(context.scene, result)
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
+        for note in bake_service.environment_notes(context.scene):
+            self.report({"WARNING"}, note)
         self.report({"INFO"}, f"Installed matcap {name}")
         return {"FINISHED"}
 
@@ -136,7 +138,7 @@ class MATCAP_OT_load_recipe(_SceneOperator, bpy.types.Operator, ImportHelper):
         try:
             recipe = json.loads(matcap_native.read_recipe(self.filepath))
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
         changes.notify()
@@ -157,7 +159,7 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
             # The file browser asked before an existing file is replaced (check_existing).
             files.write_text_atomic(self.filepath, text + "\n")
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         return {"FINISHED"}
 
@@ -197,13 +199,23 @@ class MATCAP_OT_export(_ModalWork, _SceneOperator, bpy.types.Operator, ExportHel
 
     def execute(self, context):
         path = files.with_extension(self.filepath, self.format)
+        folder = os.path.dirname(path)
+        try:
+            os.makedirs(folder or ".", exist_ok=True)
+        except OSError as error:
+            self.report({"ERROR"}, f"Cannot make the folder {folder}: {error.strerror or error}")
+            return {"CANCELLED"}
         try:
             run = bake_service.scene_export(context.scene, path, self.format, self.overwrite)
             if in_a_window(context):
                 return self.start(context, run)
             run()
+        except FileExistsError:
+            # The file browser's confirmation is what replaces a file (a script: overwrite=True).
+            self.report({"ERROR"}, f"{path}: already exists (choose it again in the file browser to replace it)")
+            return {"CANCELLED"}
         except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         return self.finish(context, None)
 
@@ -267,8 +279,10 @@ class MATCAP_OT_remove(_SceneOperator, bpy.types.Operator):
         return context.window_manager.invoke_confirm(self, event, message=f"Remove {name} and its older versions?")
 
     def execute(self, context):
-        studio.remove_names(studio.removable_matcap(context.scene))
+        removed = studio.removable_matcap(context.scene)
+        studio.remove_names(removed)
         context.scene.matcap_creator.installed_name = ""
+        self.report({"INFO"}, f"Removed {len(removed)} version(s) of {context.scene.matcap_creator.name}")
         return {"FINISHED"}
 
 

@@ -9,7 +9,7 @@ import matcap_native
 import numpy as np
 
 from . import bake_service, changes, light_tool, operators, preview, scene_tools
-from .native_errors import NATIVE_ERRORS
+from .native_errors import NATIVE_ERRORS, message
 
 
 class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
@@ -42,7 +42,7 @@ class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
         try:
             context.space_data.image = show(context.scene)
         except NATIVE_ERRORS as e:
-            self.report({"ERROR"}, str(e))
+            self.report({"ERROR"}, message(e))
             return {"CANCELLED"}
         context.window_manager.modal_handler_add(self)
         context.workspace.status_text_set("Click/drag: highlight here · Shift past the rim: rim light · "
@@ -62,7 +62,7 @@ class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
             try:
                 show(context.scene)
             except NATIVE_ERRORS as e:
-                self.report({"WARNING"}, str(e))
+                self.report({"WARNING"}, message(e))
         elif action in {"finish", "cancel"}:
             context.workspace.status_text_set(None)
             return {"FINISHED"} if action == "finish" else {"CANCELLED"}

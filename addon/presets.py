@@ -3,7 +3,8 @@ recipe (`bpy.ops.matcap.apply_recipe`). Seven ship in `presets/`; users add thei
 the + button (AddPresetBase writes them to the user's `scripts/presets/matcap_creator`).
 Choosing one in the menu runs it (`matcap.apply_preset`) and names the matcap after it.
 The menu shows each preset's matcap as the sidebar preview does (bare, on Suzanne or on the
-active mesh), baked and drawn natively (`thumbnails`). The batch command reads a
+active mesh), baked and drawn natively and shown as the scene's colour settings show
+renders (`thumbnails`). The batch command reads a
 preset's recipe without running it (`read_preset`)."""
 
 import ast
@@ -15,8 +16,8 @@ import bpy.utils.previews
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import bake_service, changes, files, operators, preview, recipe_convert, studio, worlds
-from .native_errors import NATIVE_ERRORS
+from . import bake_service, changes, files, operators, preview, recipe_convert, studio, view_transform, worlds
+from .native_errors import NATIVE_ERRORS, message
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -80,18 +81,24 @@ THUMBNAIL_SIZE = 96
 # The menu's thumbnails, in units of an icon (20 px at the default UI scale).
 THUMBNAIL_SCALE = 4.0
 _thumbnails = None
-# Per preset file: what its thumbnail shows (the file's version, what it is shown on) and
-# whether it baked, so that a menu redraw bakes nothing that has not changed.
+# Per preset file: what its thumbnail shows (the file's version, what it is shown on and
+# under which colour settings) and whether it baked, so that a menu redraw bakes nothing that
+# has not changed.
 _drawn: dict[str, tuple] = {}
 
 
-def thumbnails(paths: list[str], shape: str) -> dict:
+def thumbnails(paths: list[str], shape: str, table=None) -> dict:
     """Each preset's thumbnail (a bpy.types.ImagePreview): its matcap as the sidebar preview
-    shows it (`shape`, Preview On), baked and drawn natively at THUMBNAIL_SIZE², again only
-    when the preset file or what it is shown on changes (the active mesh is followed by name,
-    not by its edits). None for a preset that does not bake: choosing it reports why."""
+    shows it (`shape`, Preview On), baked and drawn natively at THUMBNAIL_SIZE², shown
+    through `table` (a view_transform.Table; by default the scene's, made if need be), again
+    only when the preset file, what it is shown on or the table's colour settings change (the
+    active mesh is followed by name, not by its edits). None for a preset that does not bake:
+    choosing it reports why. Raises view_transform.ERRORS where the scene's table cannot be
+    made."""
+    if table is None:
+        table = view_transform.table(bpy.context.scene)
     active = bpy.context.active_object if shape == "ACTIVE" else None
-    shown_on = (shape, active.name if active is not None else "")
+    shown_on = (shape, active.name if active is not None else "", table.settings)
     mesh, mesh_made = None, False
     shown = {}
     for path in paths:
@@ -111,7 +118,7 @@ def thumbnails(paths: list[str], shape: str) -> dict:
             try:
                 recipe = worlds.resolve(json.loads(matcap_native.normalize_recipe(read_preset(path))), worlds.folder())
                 result = matcap_native.bake({**recipe, "size": THUMBNAIL_SIZE, "samples": preview.SAMPLES})
-                preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE)
+                preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE, table)
                 _drawn[path] = ((version, shown_on), True)
             except NATIVE_ERRORS:
                 _drawn[path] = ((version, shown_on), False)
@@ -132,7 +139,7 @@ class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
         try:
             recipe = json.loads(matcap_native.normalize_recipe(self.recipe))
         except ValueError as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
         changes.notify()
@@ -157,26 +164,38 @@ class MATCAP_OT_apply_preset(operators._SceneOperator, bpy.types.Operator):
         # A preset is a Python file (Blender's own presets are run the same way): whatever it
         # raises is the preset's failure, reported, and the menu's title stays as it was.
         except Exception as error:
-            self.report({"ERROR"}, f"Preset '{name}' failed: {str(error).strip()}")
+            self.report({"ERROR"}, f"Preset '{name}' failed: {message(error).strip()}")
             return {"CANCELLED"}
         studio.start_matcap_for_preset(context.scene, name)
         context.scene.matcap_creator.name = name
-        MATCAP_MT_presets.bl_label = name
-        MATCAP_MT_presets.active_path = self.filepath
+        context.scene.matcap_creator.preset = self.filepath
         return {"FINISHED"}
+
+
+def menu_title(scene) -> str:
+    """The Presets menu's title in `scene`: the preset last chosen or added there (the scene
+    holds it, so undo and loading a file bring back theirs), while its file exists."""
+    path = scene.matcap_creator.preset
+    return preset_name(path) if path and os.path.isfile(path) else "Presets"
 
 
 class MATCAP_MT_presets(bpy.types.Menu):
     bl_label = "Presets"
     preset_subdir = SUBDIR
     preset_operator = MATCAP_OT_apply_preset.bl_idname
-    # The file of the preset the title names, which − removes: a title does not say which file.
-    active_path = ""
 
     def draw(self, context):
         # Drawn here, not by Menu.path_menu, which gives every entry the same icon.
         paths = preset_files()
-        shown = thumbnails(paths, context.scene.matcap_creator.preview_shape)
+        # Blender refuses to make a table of its colour management while it draws (as
+        # AttributeError): the sidebar preview makes the scene's from a timer its panel, which
+        # holds this menu, asks for (preview.icon_id); until then the entries show no thumbnails.
+        try:
+            table = view_transform.table(context.scene)
+        except (AttributeError, *view_transform.ERRORS):
+            table = None
+        shape = context.scene.matcap_creator.preview_shape
+        shown = thumbnails(paths, shape, table) if table is not None else dict.fromkeys(paths)
         grid = self.layout.grid_flow(columns=3, even_columns=True, even_rows=True)
         for path in paths:
             cell = grid.column(align=True)
@@ -201,21 +220,21 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
 
     def execute(self, context):
         if self.remove_active:
-            return self._remove_active()
+            return self._remove_active(context.scene)
         # The recipe first, so that a scene no recipe file can hold is reported, not written.
         if not self.remove_name:
             try:
                 self.recipe_json = matcap_native.normalize_recipe(bake_service.recipe_of(context.scene))
             except ValueError as error:
-                self.report({"ERROR"}, str(error))
+                self.report({"ERROR"}, message(error))
                 return {"CANCELLED"}
         return super().execute(context)
 
-    def _remove_active(self):
+    def _remove_active(self, scene):
         # Not AddPresetBase's: it looks the title up among the user's presets only, so it
         # silently does nothing for a shipped one, and it may find another of the same title.
-        path = MATCAP_MT_presets.active_path
-        if not path:
+        path = scene.matcap_creator.preset
+        if not path or not os.path.isfile(path):
             self.report({"ERROR"}, "No preset chosen: choose the one to remove in the Presets menu")
             return {"CANCELLED"}
         name = preset_name(path)
@@ -227,14 +246,14 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
         except OSError as error:
             self.report({"ERROR"}, f"Cannot remove the preset '{name}': {error.strerror or error}")
             return {"CANCELLED"}
-        MATCAP_MT_presets.bl_label, MATCAP_MT_presets.active_path = "Presets", ""
+        scene.matcap_creator.preset = ""
         self.report({"INFO"}, f"Removed the preset '{name}'")
         return {"FINISHED"}
 
     def add(self, context, filepath):
         files.write_text_atomic(filepath, preset_text(self.recipe_json))
-        # AddPresetBase titles the menu with the new preset, so − now removes this one.
-        MATCAP_MT_presets.active_path = filepath
+        # The menu is titled with the new preset, and − now removes this one.
+        context.scene.matcap_creator.preset = filepath
 
 
 classes = (MATCAP_OT_apply_recipe, MATCAP_OT_apply_preset, MATCAP_MT_presets, MATCAP_OT_add_preset)

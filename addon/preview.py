@@ -5,14 +5,18 @@ Changes (addon/changes.py) only schedule a timer (debounce); the timer builds th
 the main thread and hands it to a background thread that bakes with the GIL released, always
 the latest recipe only (older pending ones are dropped: bake_service.BackgroundBake);
 finished bakes are copied into the preview icon on the main thread. So dragging a slider
-never waits for a bake."""
+never waits for a bake.
+
+The icon holds display values: the bake as the scene's colour settings show Workbench's
+renders (view_transform), shown again when those settings change (`icon_id`)."""
 
 import bpy
 import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, long_work, mesh_arrays, preferences, studio
+from . import bake_service, changes, mesh_arrays, preferences, studio, view_transform
+from . import native_errors
 from .native_errors import NATIVE_ERRORS
 
 SIZE = 256
@@ -27,6 +31,10 @@ error = ""
 # bake per change serves both, and the live bakes get the machine (the preview's own, 3 to 4
 # of them to each live one while a slider is dragged, took 40 % of the live rate).
 _shows_live = False
+# The bake shown, as scene-linear RGBA, and the colour settings it was last shown under (or
+# was to be: a table that could not be made is not tried again until they change).
+_shown_rgba = None
+_shown_settings = None
 
 
 def preview_recipe(scene) -> dict:
@@ -34,11 +42,20 @@ def preview_recipe(scene) -> dict:
 
 
 def icon_id() -> int:
-    return _previews["matcap"].icon_id if _previews is not None else 0
+    """The preview icon's id, for the panel that draws it. Blender redraws every region when
+    the scene's colour settings change, and colour management cannot run while it draws: a
+    change since the icon was shown has a timer show it again (`redisplay`)."""
+    if _previews is None:
+        return 0
+    scene = bpy.context.scene
+    if (scene is not None and view_transform.settings(scene) != _shown_settings
+            and not bpy.app.timers.is_registered(redisplay)):
+        bpy.app.timers.register(redisplay, first_interval=0.0)
+    return _previews["matcap"].icon_id
 
 
 def pixels() -> np.ndarray:
-    """The preview's RGBA display values (sRGB), row 0 = the bottom."""
+    """The preview's RGBA display values (as the scene shows renders), row 0 = the bottom."""
     return np.array(_previews["matcap"].image_pixels_float[:], dtype=np.float32)
 
 
@@ -56,9 +73,9 @@ def _at_size(linear: np.ndarray, size: int) -> np.ndarray:
     return total / (factor * factor)
 
 
-def draw_icon(icon, result, mesh, size: int) -> None:
-    """Show a bake in a preview icon (a bpy.types.ImagePreview) as the sidebar shows it: the
-    matcap itself (`mesh` None), or the matcap on `mesh`, framed and drawn natively at `size`²."""
+def icon_rgba(result, mesh, size: int) -> np.ndarray:
+    """A bake as the sidebar shows it, in scene-linear RGBA (row 0 = the top): the matcap
+    itself (`mesh` None), or the matcap on `mesh`, framed and drawn natively at `size`²."""
     if mesh is None:
         linear = _at_size(result.combined, size)
         rgba = np.ones(linear.shape[:2] + (4,), dtype=np.float32)
@@ -75,17 +92,51 @@ def draw_icon(icon, result, mesh, size: int) -> None:
             backend=preferences.backend(),
             workbench=mesh_arrays.WORKBENCH,
         )
-    rgba[..., :3] = matcap_native.linear_to_srgb(np.ascontiguousarray(rgba[..., :3]))
+    return rgba
+
+
+def show_in_icon(icon, rgba: np.ndarray, table) -> None:
+    """Show scene-linear RGBA (row 0 = the top) in a preview icon (a bpy.types.ImagePreview)
+    as display values, through `table` (a view_transform.Table)."""
+    # Blender's rows start at the bottom.
+    shown = np.empty(rgba.shape, dtype=np.float32)
+    shown[..., :3] = table.apply(rgba[::-1, :, :3])
+    shown[..., 3] = rgba[::-1, :, 3]
     icon.image_size = (rgba.shape[1], rgba.shape[0])
     # foreach_set copies the buffer at once; assigning the array converts it value by value
     # (25 ms for 256², on the main thread).
-    icon.image_pixels_float.foreach_set(np.ascontiguousarray(rgba[::-1]).ravel())
+    icon.image_pixels_float.foreach_set(shown.ravel())
+
+
+def draw_icon(icon, result, mesh, size: int, table) -> None:
+    """Show a bake in a preview icon as the sidebar shows it (`icon_rgba`), through `table`."""
+    show_in_icon(icon, icon_rgba(result, mesh, size), table)
 
 
 def _show(result) -> None:
+    global _shown_rgba, _shown_settings
     scene = bpy.context.scene
-    shape = scene.matcap_creator.preview_shape if scene is not None else "SPHERE"
-    draw_icon(_previews["matcap"], result, preview_mesh(shape), SIZE)
+    rgba = icon_rgba(result, preview_mesh(scene.matcap_creator.preview_shape), SIZE)
+    _shown_rgba, _shown_settings = rgba, view_transform.settings(scene)
+    show_in_icon(_previews["matcap"], rgba, view_transform.table(scene))
+
+
+def redisplay():
+    """The timer `icon_id` sets: show the bake again under the scene's colour settings now,
+    its table made here (where the presets menu finds it too). Runs once."""
+    global _shown_settings, error
+    scene = bpy.context.scene
+    if scene is None or _previews is None:
+        return None
+    _shown_settings = view_transform.settings(scene)
+    try:
+        table = view_transform.table(scene)
+        if _shown_rgba is not None:
+            show_in_icon(_previews["matcap"], _shown_rgba, table)
+    except view_transform.ERRORS as problem:
+        error = f"The scene's colour management failed: {native_errors.message(problem)}"
+    studio.redraw_3d_views()
+    return None
 
 
 _suzanne = None
@@ -117,19 +168,33 @@ def preview_mesh(shape: str):
     return matcap_native.Mesh(*entry["mesh"])
 
 
+def shown_on_note(context) -> str | None:
+    """What the panel says where Preview On asks for the active object and the preview shows
+    the bare matcap instead (there is no active mesh object); None otherwise."""
+    if context.scene.matcap_creator.preview_shape != "ACTIVE":
+        return None
+    active = context.active_object
+    if active is None:
+        return "No active object: showing the bare matcap"
+    if active.type != "MESH":
+        return f"'{active.name}' is not a mesh: showing the bare matcap"
+    return None
+
+
 def show_bake(outcome) -> None:
     """Show a finished bake, or the error that came instead."""
     global error
     # BaseException: a native panic is one, and the worker hands on whatever the bake raised.
     if isinstance(outcome, BaseException):
-        error = long_work.error_text(outcome)
+        error = native_errors.message(outcome)
     else:
         error = ""
         try:
             _show(outcome)
         except NATIVE_ERRORS as problem:
-            # The mesh shown on (the active object) would not draw.
-            error = str(problem)
+            # The mesh shown on (the active object) would not draw, or the scene's colour
+            # management failed (view_transform.ERRORS are among these).
+            error = native_errors.message(problem)
     studio.redraw_3d_views()
 
 
@@ -182,11 +247,13 @@ def register() -> None:
 
 
 def unregister() -> None:
-    global _previews
+    global _previews, _shown_rgba, _shown_settings
     changes.unfollow(schedule)
-    if bpy.app.timers.is_registered(tick):
-        bpy.app.timers.unregister(tick)
+    for timer in (tick, redisplay):
+        if bpy.app.timers.is_registered(timer):
+            bpy.app.timers.unregister(timer)
     _bakes.wait()
     _bakes.forget()
     bpy.utils.previews.remove(_previews)
     _previews = None
+    _shown_rgba = _shown_settings = None

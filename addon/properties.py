@@ -18,7 +18,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from . import changes, files
+from . import changes, files, worlds
 
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
@@ -35,7 +35,7 @@ FIXED_SAMPLES = 4
 
 # Settings that are not part of the recipe, so changing them need not bake again.
 _NOT_RECIPE = {
-    "name", "initialized", "version", "installed_name", "active_light", "active_shape", "format",
+    "name", "initialized", "version", "installed_name", "preset", "active_light", "active_shape", "format",
     "tool_mode", "tool_color", "tool_edge_color", "tool_point_size", "tool_softness", "preview_shape",
 }
 
@@ -92,6 +92,11 @@ class MATCAP_PG_light(bpy.types.PropertyGroup):
                                    subtype="DIRECTION", size=3, default=(-0.55, 0.65, 0.55))
     position: FloatVectorProperty(name="Position", description="View-space position",
                                   subtype="XYZ", size=3, default=(0.0, 0.0, 3.0), min=-1e6, max=1e6)
+    falloff: EnumProperty(name="Falloff", description="How a point light's light fades with distance", items=[
+        ("NONE", "None", "The same light at any distance: Intensity multiplies the colour"),
+        ("INVERSE_SQUARE", "Inverse Square",
+         "Fades with the square of the distance, as a real light: Intensity is the light at distance 1 (the sphere's radius)"),
+    ], default="NONE")
     color: colour("Color", (1.0, 1.0, 1.0), "Colour of the light")
     intensity: FloatProperty(name="Intensity", description="Multiplier of the light's colour",
                              min=0.0, max=LEVEL, soft_max=10.0, default=1.0)
@@ -184,6 +189,11 @@ class MATCAP_PG_owner(bpy.types.PropertyGroup):
                              options={"HIDDEN"})
 
 
+def _bundled_worlds(_self, _context, _edit_text) -> list[str]:
+    """The World HDRI field's menu: Blender's bundled world HDRIs (the field takes no other)."""
+    return worlds.names(worlds.folder())
+
+
 @notifies_changes
 class MATCAP_PG_settings(bpy.types.PropertyGroup):
     name: StringProperty(name="Name", description="Name of the matcap; each bake installs a new version of it", default="matcap")
@@ -195,7 +205,7 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
                            default=DEFAULT_SAMPLING)
     samples: IntProperty(name="Samples", description="Sub-samples per axis and pixel, with Fixed sampling", min=1, max=16,
                          default=FIXED_SAMPLES)
-    rotation: FloatVectorProperty(name="Rotation", description="Rotation of the textured sphere (Blender's XYZ Euler order)",
+    rotation: FloatVectorProperty(name="Rotation", description="Rotation of the textured sphere in view space (Blender's XYZ Euler order): X tilts it towards you, Y turns it left and right, Z rolls the picture",
                                   subtype="EULER", size=3, default=(0.0, 0.0, 0.0))
     flip: BoolProperty(name="Flip", description="Mirror left and right, as Blender's matcap flip does", default=False)
     texture_source: EnumProperty(name="Texture", description="Where the sphere's texture comes from", items=[
@@ -214,16 +224,18 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
         ("FILE", "File", "An equirectangular HDRI file (EXR, HDR: linear; PNG, JPEG: sRGB)"),
     ], default="NONE")
     environment_world: StringProperty(name="World HDRI", description="File name of one of Blender's bundled world HDRIs",
-                                      default="forest.exr")
+                                      default="forest.exr", search=_bundled_worlds, search_options={"SORT"})
     environment_image: file_path("HDRI File", "Equirectangular HDRI: longitude across, +Z at the top, +X in the middle")
     environment_strength: FloatProperty(name="Strength", description="Scales the HDRI's light", min=0.0, max=1e4,
                                         soft_max=10.0, default=1.0)
     environment_rotation: FloatVectorProperty(name="World Rotation", subtype="EULER", size=3, default=(0.0, 0.0, 0.0),
-                                              description="Rotation of the world around the sphere (Blender's XYZ Euler order)")
+                                              description="Rotation of the world around the sphere in world space (Blender's XYZ Euler order): Z turns the HDRI about the vertical, as a Mapping node's Z does")
     ambient_light: colour("Ambient Light", DEFAULT["ambient_light"], "Light reaching every point from every direction")
     lights: CollectionProperty(type=MATCAP_PG_light, name="Lights", description="The lights, in view space")
     active_light: IntProperty(name="Active Light", description="The light being edited", default=0)
     installed_name: StringProperty(name="Installed", description="Studio light of the latest bake", default="")
+    preset: StringProperty(name="Preset", description="File of the preset last chosen or added in this scene: the "
+                           "Presets menu's title, and what its − button removes", default="", options={"HIDDEN"})
     owner: PointerProperty(type=MATCAP_PG_owner, name="Owner",
                            description="Which installed matcaps are this scene's to replace and remove")
     format: EnumProperty(name="Format", description="File format of Export (Bake & Apply always installs a two-pass EXR)",

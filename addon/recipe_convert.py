@@ -10,16 +10,18 @@ SHAPE_TYPES = {"POINT": "point", "TRIANGLE": "triangle", "CIRCLE": "circle", "SP
 INTERPOLATIONS = {"SRGB": "srgb", "LINEAR": "linear"}
 # Recipe names back to property enum items.
 _LIGHT_ENUM = {v: k for k, v in LIGHT_TYPES.items()}
+_FALLOFFS = {"NONE": "none", "INVERSE_SQUARE": "inverse_square"}
+_FALLOFF_ENUM = {v: k for k, v in _FALLOFFS.items()}
 _SHAPE_ENUM = {v: k for k, v in SHAPE_TYPES.items()}
 _INTERPOLATION_ENUM = {v: k for k, v in INTERPOLATIONS.items()}
 
 
 def _triple(v) -> list[float]:
-    return [float(c) for c in v]
+    return [_decimal(c) for c in v]
 
 
 def _pair(v) -> list[float]:
-    return [float(v[0]), float(v[1])]
+    return [_decimal(v[0]), _decimal(v[1])]
 
 
 # The recipe's bound on angles in degrees (the sphere's rotation, a sphere circle's longitude).
@@ -32,16 +34,31 @@ def _float32(value: float) -> float:
     return struct.unpack("f", struct.pack("f", value))[0]
 
 
+def _shortest(exact: float, same) -> float:
+    """The decimal of fewest digits near `exact` for which `same(decimal)` holds, else `exact`."""
+    for digits in range(1, 18):
+        shortest = float(f"{exact:.{digits}g}")
+        if same(shortest):
+            return shortest
+    return exact
+
+
+def _decimal(value) -> float:
+    """A float property's value (a float32) as the shortest decimal that is the same float32,
+    so that a saved recipe reads as typed (0.8, not 0.800000011920929) and bakes the same. A
+    value that is no float32 (from a plain namespace) is kept as it is."""
+    value = float(value)
+    if not math.isfinite(value) or abs(value) > 3.4e38:
+        return value
+    return _shortest(value, lambda decimal: _float32(decimal) == value)
+
+
 def _degrees(radians: float, low: float, high: float) -> float:
     """An angle property (radians, a float32) in degrees: the shortest decimal whose radians
     are the same float32 (30° is held as 30.0000009°, and reads back as 30; a tiny angle keeps
     its digits), clamped to [low, high] (90° reads back as a little more than 90°)."""
-    exact = math.degrees(radians)
-    for digits in range(1, 18):
-        shortest = float(f"{exact:.{digits}g}")
-        if _float32(math.radians(shortest)) == _float32(radians):
-            break
-    return min(max(shortest, low), high)
+    exact = _shortest(math.degrees(radians), lambda decimal: _float32(math.radians(decimal)) == _float32(radians))
+    return min(max(exact, low), high)
 
 
 # What the scene settings mean: 0, before the sphere circle's angles were angle properties
@@ -79,15 +96,15 @@ def to_recipe(settings, resolve_path=lambda p: p, image_as_file=True) -> dict:
     path, as a recipe file needs; with `image_as_file` false it is left out (None), for a
     bake that is given the image's pixels instead."""
     m = settings.material
+    # (No version: the native layer writes the one the fields used need.)
     return {
-        "version": 1,
         "size": int(settings.size),
         "samples": "adaptive" if settings.sampling == "ADAPTIVE" else int(settings.samples),
         "rotation": [_degrees(a, -_MAX_COORDINATE, _MAX_COORDINATE) for a in settings.rotation],
         "flip": bool(settings.flip),
         "texture": _texture(settings, resolve_path, image_as_file),
         "material": {
-            "ka": m.ka, "kd": m.kd, "ks": m.ks, "shininess": m.shininess,
+            "ka": _decimal(m.ka), "kd": _decimal(m.kd), "ks": _decimal(m.ks), "shininess": _decimal(m.shininess),
             "ambient": _triple(m.ambient), "diffuse": _triple(m.diffuse), "specular": _triple(m.specular),
         },
         "ambient_light": _triple(settings.ambient_light),
@@ -100,7 +117,7 @@ def _environment(settings, resolve_path):
     if settings.environment_source == "NONE":
         return None
     out = {
-        "strength": float(settings.environment_strength),
+        "strength": _decimal(settings.environment_strength),
         "rotation": [_degrees(a, -_MAX_COORDINATE, _MAX_COORDINATE) for a in settings.environment_rotation],
     }
     if settings.environment_source == "WORLD":
@@ -111,11 +128,13 @@ def _environment(settings, resolve_path):
 
 
 def _light(light) -> dict:
-    out = {"type": LIGHT_TYPES[light.type], "color": _triple(light.color), "intensity": float(light.intensity)}
+    out = {"type": LIGHT_TYPES[light.type], "color": _triple(light.color), "intensity": _decimal(light.intensity)}
     if light.type == "DIRECTIONAL":
         out["direction"] = _triple(light.direction)
     else:
         out["position"] = _triple(light.position)
+        if light.falloff != "NONE":
+            out["falloff"] = _FALLOFFS[light.falloff]
     return out
 
 
@@ -150,17 +169,17 @@ def painting(p, resolve_path=lambda p: p) -> dict:
 
 def _shape(s) -> dict:
     kind = SHAPE_TYPES[s.type]
-    out = {"type": kind, "opacity": float(s.opacity)}
+    out = {"type": kind, "opacity": _decimal(s.opacity)}
     if kind == "point":
-        out.update(position=_pair(s.position), size=float(s.size), color=_triple(s.color), round=bool(s.round))
+        out.update(position=_pair(s.position), size=_decimal(s.size), color=_triple(s.color), round=bool(s.round))
     elif kind == "triangle":
         out.update(points=[_pair(s.position), _pair(s.point_b), _pair(s.point_c)],
                    colors=[_triple(s.color), _triple(s.color_b), _triple(s.color_c)])
     else:
         out.update(color=_triple(s.color), edge_color=_triple(s.edge_color) if s.use_edge_color else None,
-                   softness=float(s.softness))
+                   softness=_decimal(s.softness))
         if kind == "circle":
-            out.update(center=_pair(s.position), radius=float(s.radius))
+            out.update(center=_pair(s.position), radius=_decimal(s.radius))
         else:
             out.update({field: _degrees(getattr(s, field), *_ANGLE_RANGES[field]) for field in _ANGLE_RANGES})
         if out["edge_color"] is None:
@@ -217,6 +236,7 @@ def add_lights(settings, lights: list) -> None:
             light.direction = source["direction"]
         if "position" in source:
             light.position = source["position"]
+        light.falloff = _FALLOFF_ENUM[source.get("falloff", "none")]
 
 
 def _painting_from(p, source: dict) -> None:

@@ -269,9 +269,12 @@ def removable_matcap(scene) -> list[str]:
 def reconcile(after_undo: bool) -> None:
     """Make scenes, views and files agree again after undo or redo (`after_undo`) or loading
     a file: put back an owner id that undo took away; point a scene whose matcap is gone at
-    the newest of its owner's versions that exists (or at none), and after undo also a scene
-    whose matcap an undone bake replaced (the newer one is kept); with it the render shading
-    and the 3D views that showed the old or missing one."""
+    the newest of its owner's versions that exists, and after undo also a scene whose matcap
+    an undone bake replaced (the newer one is kept); with it the render shading and the 3D
+    views that showed the old or missing one. A scene whose matcap is gone with every version
+    of it (undo after Remove, a cleaned studio-light folder) keeps its name, which the panel
+    shows as missing until Bake & Apply makes it again, and what showed it shows Blender's
+    fallback."""
     installed = [n for n in matcap_names() if is_installed(n)]
     fallback = fallback_matcap()
     for scene in bpy.data.scenes:
@@ -281,7 +284,8 @@ def reconcile(after_undo: bool) -> None:
             settings.owner.id, settings.owner.file, settings.owner.session = issued
         recorded = settings.installed_name
         owner = owner_of(scene)
-        newest = naming.versions_of(owner, installed)[-1] if owner else ""
+        versions = naming.versions_of(owner, installed) if owner else []
+        newest = versions[-1] if versions else ""
         parsed = naming.parse(recorded)
         replaced = (after_undo and newest and (parsed is None or parsed.owner == owner)
                     and (not recorded or parsed.version < naming.parse(newest).version))
@@ -289,13 +293,13 @@ def reconcile(after_undo: bool) -> None:
             continue
         if not recorded and not replaced:
             continue
-        settings.installed_name = newest
-        if not newest:
-            continue
-        # A shading that showed a missing light now reads as Blender's fallback.
+        shown = newest or fallback
+        if newest:
+            settings.installed_name = newest
+        # A shading that showed a missing light reads as Blender's fallback.
         for shading in [scene.display.shading, *view_shadings()]:
-            if shading.light == "MATCAP" and shading.studio_light in (recorded, fallback):
-                shading.studio_light = newest
+            if shading.light == "MATCAP" and shading.studio_light in (recorded, fallback) and shown:
+                shading.studio_light = shown
 
 
 # Scenes whose unsaved owner id the save under way adopted for its file (record_save), to

@@ -3,7 +3,7 @@ lights, sphere and output, and the Bake & Apply and Live buttons."""
 
 import bpy
 
-from . import live, paint_tool, preview, recipe_convert, studio
+from . import live, paint_tool, presets, preview, recipe_convert, studio
 
 
 class MATCAP_UL_lights(bpy.types.UIList):
@@ -46,13 +46,15 @@ class MATCAP_PT_main(_Section, bpy.types.Panel):
         settings = context.scene.matcap_creator
         layout = self.layout
         row = layout.row(align=True)
-        row.menu("MATCAP_MT_presets", text=bpy.types.MATCAP_MT_presets.bl_label)
+        row.menu("MATCAP_MT_presets", text=presets.menu_title(context.scene))
         row.operator("matcap.add_preset", text="", icon="ADD")
         row.operator("matcap.add_preset", text="", icon="REMOVE").remove_active = True
         if newer := recipe_convert.newer_settings_message(settings):
             layout.label(text=newer, icon="ERROR")
         layout.template_icon(icon_value=preview.icon_id(), scale=8.0)
         layout.prop(settings, "preview_shape", text="On")
+        if note := preview.shown_on_note(context):
+            layout.label(text=note, icon="INFO")
         if preview.error:
             layout.label(text=preview.error, icon="ERROR")
         layout.prop(settings, "name")
@@ -167,6 +169,8 @@ class MATCAP_PT_lights(_Section, bpy.types.Panel):
             box = layout.box()
             box.prop(light, "type")
             box.prop(light, "direction" if light.type == "DIRECTIONAL" else "position")
+            if light.type == "POINT":
+                box.prop(light, "falloff")
             box.prop(light, "color")
             box.prop(light, "intensity")
         layout.prop(settings, "ambient_light")

@@ -31,9 +31,10 @@ def resolve(recipe: dict, world_folder: str) -> dict:
     if not environment or environment.get("world") is None:
         return recipe
     name = environment["world"]
-    path = os.path.join(world_folder, name)
-    if name not in names(world_folder):
+    # Names are matched whatever their case ("Forest.exr"), as on a file system that ignores it.
+    found = [n for n in names(world_folder) if n.lower() == str(name).lower()]
+    if not found:
         bundled = ", ".join(names(world_folder)) or "none"
         raise ValueError(f"environment.world: Blender has no studio-light world HDRI {name!r} (it has {bundled})")
     image = {key: value for key, value in environment.items() if key != "world"}
-    return {**recipe, "environment": {**image, "image": path}}
+    return {**recipe, "environment": {**image, "image": os.path.join(world_folder, found[0])}}

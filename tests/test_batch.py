@@ -3,6 +3,7 @@
 import json
 
 import bpy
+import matcap_native
 import pytest
 
 
@@ -158,6 +159,27 @@ def test_contact_sheet_draws_a_mesh_with_each_matcap_of_a_folder(addon, recipes,
     assert addon.batch.execute(argv) == 1, "an existing sheet is kept unless --overwrite"
     assert "already exists" in capsys.readouterr().err
     assert addon.batch.execute(argv + ["--overwrite"]) == 0
+
+
+def test_contact_sheet_of_a_baked_folder_takes_each_matcap_once_and_no_previews(addon, recipes, mesh_file, tmp_path, capsys):
+    # The README's sequence: bake with previews (two formats of each recipe), then a sheet of
+    # the folder.
+    good, second, _ = recipes
+    baked = tmp_path / "baked"
+    for fmt in ("exr2", "png"):
+        assert addon.batch.execute(["bake", str(good), str(second), "--out", str(baked), "--size", "32",
+                                    "--format", fmt, "--preview", str(mesh_file)]) == 0
+    # A picture drawn with matcaps under another name is known by its marker.
+    (baked / "clay_preview.png").rename(baked / "renamed.png")
+    assert matcap_native.is_preview(baked / "renamed.png") and not matcap_native.is_preview(baked / "clay.png")
+    assert sorted(p.name for p in baked.iterdir()) == ["clay.exr", "clay.png", "gloss.exr", "gloss.png", "gloss_preview.png",
+                                                       "renamed.png"]
+    assert addon.batch._matcap_files(str(baked)) == [str(baked / "clay.exr"), str(baked / "gloss.exr")]
+    out = tmp_path / "sheet.png"
+    argv = ["contact-sheet", "--mesh", str(mesh_file), "--matcaps", str(baked), "--out", str(out), "--cell", "48"]
+    assert addon.batch.execute(argv) == 0
+    assert "2 matcaps" in capsys.readouterr().out
+    assert matcap_native.is_preview(out), "a sheet is a picture, not a matcap, for the next sheet"
 
 
 @pytest.mark.parametrize(

@@ -33,6 +33,17 @@ def test_a_world_name_resolves_to_blenders_file_and_an_unknown_one_is_refused(ad
     assert addon.worlds.resolve({"size": 8}, "/nowhere") == {"size": 8}
 
 
+def test_a_world_name_is_matched_whatever_its_case_and_picked_from_a_menu(addon, scene):
+    folder = addon.worlds.folder()
+    resolved = addon.worlds.resolve({"environment": {"world": "Forest.EXR"}}, folder)
+    assert resolved["environment"]["image"] == os.path.join(folder, "forest.exr")
+    # The field's menu lists the bundled worlds and takes no other text.
+    settings = scene.matcap_creator
+    search = type(settings).__annotations__["environment_world"].keywords
+    assert search["search"](settings, bpy.context, "") == addon.worlds.names(folder)
+    assert search["search_options"] == {"SORT"}
+
+
 @pytest.mark.parametrize("environment", [
     {"world": "city.exr", "strength": 0.5, "rotation": [0.0, 10.0, 200.0]},
     {"image": "/tmp/sky.hdr", "strength": 3.0, "rotation": [45.0, 0.0, -30.0]},
@@ -187,3 +198,15 @@ def test_cycles_mirror_ball_and_the_matcap_agree_on_where_the_bright_spots_are(a
     correlation = np.corrcoef(np.log(cycles[inside] + 1e-3), np.log(ours[inside] + 1e-3))[0, 1]
     print(f"log-light correlation {correlation:.4f}")
     assert correlation > 0.97, correlation
+
+
+def test_bake_and_apply_warns_of_an_environment_image_that_is_not_2_to_1(addon, scene, user_matcaps, tmp_path, capfd):
+    square = tmp_path / "square.png"
+    bpy.data.images.new("square", 16, 16).save(filepath=str(square))
+    settings = scene.matcap_creator
+    settings.environment_source, settings.environment_image = "FILE", str(square)
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    assert "16×16, not 2:1" in capfd.readouterr().out
+    settings.environment_source, settings.environment_world = "WORLD", "sunset.exr"
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    assert "not 2:1" not in capfd.readouterr().out

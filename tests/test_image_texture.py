@@ -106,6 +106,7 @@ def _spaces():
 
 
 def test_the_preview_follows_the_image(scene, addon):
+    scene.view_settings.view_transform = "Standard"  # the preview's values below are sRGB-encoded
     preview = addon.preview
     red = bpy.data.images.new("red", 16, 8, float_buffer=True)
     red.pixels.foreach_set(np.tile([1.0, 0.0, 0.0, 1.0], 16 * 8).astype(np.float32))

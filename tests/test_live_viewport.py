@@ -273,6 +273,7 @@ def test_a_textured_recipe_decodes_its_image_once_while_the_recipe_changes(live,
 
 
 def test_while_live_is_on_the_preview_shows_the_live_bake_and_bakes_none_of_its_own(live, views, addon, scene):
+    scene.view_settings.view_transform = "Standard"  # compared with the sRGB-encoded bake below
     preview, settings = addon.preview, addon.bake_service.settings_of(scene)
     turn_on(live)
     preview_driver.unschedule(preview)

@@ -6,6 +6,7 @@ speaks the parser's language."""
 import json
 import os
 
+import bpy
 import matcap_native
 import numpy as np
 import pytest
@@ -79,11 +80,11 @@ RECIPES = [
     ("intensity negative", lambda d: bake({"lights": [{}, {"intensity": -1}]}), ValueError,
      "lights[1].intensity: must be a number between 0 and 10000 (got -1)"),
     ("light field slip", lambda d: bake({"lights": [{"colour": [1, 1, 1]}]}), ValueError,
-     'lights[0].colour: unknown field (did you mean "color"?); a light has type, direction, position, color, '
-     "intensity"),
-    ("newer version", lambda d: bake({"version": 2, "glow": 1}), ValueError,
-     "version: the recipe is version 2, from a newer MatCap Creator; this one reads version 1: update the "
-     "add-on to use it"),
+     'lights[0].colour: unknown field (did you mean "color"?); a light has type, direction, position, falloff, '
+     "color, intensity"),
+    ("newer version", lambda d: bake({"version": 3, "glow": 1}), ValueError,
+     "version: the recipe is version 3, from a newer MatCap Creator; this one reads versions up to 2: update "
+     "the add-on to use it"),
     ("texture as text", lambda d: bake({"texture": "a.png"}), ValueError,
      f'texture: must be {TEXTURE}, got the text "a.png"'),
     ("texture empty", lambda d: bake({"texture": {}}), ValueError,
@@ -243,12 +244,12 @@ FILES = [
      "[Errno 2] cannot open the recipe: No such file or directory: '{d}/none.json'"),
     ("recipe file with a slip", lambda d: matcap_native.read_recipe(
         _write(d, "r.json", '{\n  "size": 64,\n  "lights": [{"colour": [1, 1, 1]}]\n}')), ValueError,
-     'lights[0].colour: unknown field (did you mean "color"?); a light has type, direction, position, color, '
-     "intensity; at line 3, column 25"),
+     'lights[0].colour: unknown field (did you mean "color"?); a light has type, direction, position, falloff, '
+     "color, intensity; at line 3, column 25"),
     ("recipe file with a byte-order mark reads", lambda d: json.loads(matcap_native.read_recipe(
         _write(d, "bom.json", '\ufeff{"size": 64, "version": 3}'))), ValueError,
-     "version: the recipe is version 3, from a newer MatCap Creator; this one reads version 1: update the "
-     "add-on to use it; at line 1, column 25"),
+     "version: the recipe is version 3, from a newer MatCap Creator; this one reads versions up to 2: update "
+     "the add-on to use it; at line 1, column 25"),
     ("mesh missing", lambda d: matcap_native.load_mesh(os.path.join(d, "none.glb")), FileNotFoundError,
      "[Errno 2] cannot open the mesh: No such file or directory: '{d}/none.glb'"),
     ("mesh not a mesh", lambda d: matcap_native.load_mesh(_write(d, "x.png", "hello")), matcap_native.FileContentError,
@@ -295,7 +296,7 @@ BATCH = [
     ("recipe size negative", ["bake", "{d}/r.json", "--out", "{d}/out"],
      "[1/1] {d}/r.json: FAILED: size: must be a whole number between 1 and 8192 (got -5); at line 1, column 10"),
     ("recipe missing", ["bake", "{d}/none.json", "--out", "{d}/out"],
-     "[1/1] {d}/none.json: FAILED: [Errno 2] cannot open the recipe: No such file or directory: '{d}/none.json'"),
+     "[1/1] {d}/none.json: FAILED: {d}/none.json: cannot open the recipe: No such file or directory"),
 ]
 
 
@@ -320,3 +321,14 @@ def test_a_content_error_names_its_file_as_an_oserror_does(tmp_path):
 
 def test_the_table_is_the_size_the_issue_asks():
     assert len(TABLE) + len(BATCH) >= 60
+
+
+def test_the_add_on_reports_a_file_error_by_its_path_not_pythons_errno(addon, tmp_path):
+    with pytest.raises(RuntimeError) as raised:
+        bpy.ops.matcap.load_recipe(filepath=str(tmp_path / "none.json"))
+    assert str(raised.value).strip() == f"Error: {tmp_path}/none.json: cannot open the recipe: No such file or directory"
+    message = addon.native_errors.message
+    assert message(FileNotFoundError(2, "No such file or directory", "/x/y.png")) == "/x/y.png: No such file or directory"
+    assert message(OSError("disk on fire")) == "disk on fire", "no file: the error's own words"
+    assert message(ValueError("size: must be a whole number")) == "size: must be a whole number"
+    assert message(KeyError("k")) == "KeyError: 'k'", "a bug says what it is"

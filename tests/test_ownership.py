@@ -167,6 +167,67 @@ def test_the_installed_label_notices_a_missing_file(scene, user_matcaps, addon):
     assert any("missing" in text and "Bake & Apply" in text for text in labels), labels
 
 
+def panel_labels(addon) -> list[str]:
+    labels = []
+    addon.ui.MATCAP_PT_main.draw(type("Panel", (), {"layout": _RecordingLayout(labels)})(), bpy.context)
+    return labels
+
+
+def assert_missing_and_made_again(addon, user_matcaps, removed: str) -> None:
+    """The scene records `removed`, gone with all its versions: the panel says so, nothing
+    shows it, and Bake & Apply installs it again."""
+    scene = bpy.context.scene
+    assert scene.matcap_creator.installed_name == removed and not addon.studio.is_installed(removed)
+    assert f"{removed} is missing: Bake & Apply again" in panel_labels(addon)
+    assert scene.display.shading.studio_light != removed
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    again = scene.matcap_creator.installed_name
+    assert addon.studio.is_installed(again) and (user_matcaps / again).is_file()
+    assert scene.display.shading.studio_light == again
+
+
+def test_undo_after_remove_leaves_the_matcap_missing_not_a_traceback(scene, user_matcaps, preview, addon):
+    import preview_driver
+
+    removed = bake(scene)
+    bpy.ops.ed.undo_push(message="baked")
+    assert bpy.ops.matcap.remove() == {"FINISHED"}
+    bpy.ops.ed.undo_push(message="removed")
+    preview_driver.unschedule(preview)
+    assert bpy.ops.ed.undo() == {"FINISHED"}
+    # The handler ran to its end: the preview refresh after the reconcile was scheduled.
+    assert scheduled(preview), "the undo handler ran to the preview refresh"
+    preview_driver.unschedule(preview)
+    addon.studio.reconcile(after_undo=True)
+    assert_missing_and_made_again(addon, user_matcaps, removed)
+
+
+@pytest.mark.parametrize("gone_by", ["remove", "a cleaned folder"])
+def test_opening_a_file_whose_matcap_is_gone_leaves_it_missing(scene, user_matcaps, tmp_path, preview, addon, gone_by):
+    import preview_driver
+
+    removed = bake(scene)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "a.blend"))
+    if gone_by == "remove":
+        assert bpy.ops.matcap.remove() == {"FINISHED"}
+    else:
+        for file in user_matcaps.iterdir():
+            file.unlink()
+        bpy.context.preferences.studio_lights.refresh()
+    preview_driver.unschedule(preview)
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "a.blend"))
+    assert scheduled(preview), "the load handler ran to the preview refresh"
+    preview_driver.unschedule(preview)
+    assert_missing_and_made_again(addon, user_matcaps, removed)
+
+
+def test_remove_says_what_it_removed(scene, user_matcaps, capfd):
+    bake(scene)
+    bake(scene, shininess=5.0)
+    assert bpy.ops.matcap.remove() == {"FINISHED"}
+    assert "Removed 1 version(s) of matcap" in capfd.readouterr().out
+
+
 class _RecordingLayout:
     """A stand-in layout that records the labels a panel draws."""
 

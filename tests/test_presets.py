@@ -40,7 +40,7 @@ def test_shipped_presets_apply_and_bake_visibly_distinct_matcaps(addon, scene):
     for a, b in itertools.combinations(sorted(images), 2):
         difference = np.abs(images[a] - images[b]).mean()
         assert difference > 0.02, f"{a} and {b} look alike (mean |Δ| {difference:.4f})"
-    assert bpy.types.MATCAP_MT_presets.bl_label == "Toon", "the menu shows the last preset chosen"
+    assert addon.presets.menu_title(scene) == "Toon", "the menu shows the last preset chosen"
 
 
 def test_users_add_their_own_presets(addon, scene, user_presets):
@@ -61,7 +61,7 @@ def test_choosing_a_preset_names_the_matcap_in_one_undoable_operator(addon, scen
     settings = addon.bake_service.settings_of(scene)
     for stem, name in (("glossy_plastic", "Glossy Plastic"), ("clay", "Clay")):
         assert bpy.ops.matcap.apply_preset(filepath=shipped(addon, stem)) == {"FINISHED"}
-        assert settings.name == name and bpy.types.MATCAP_MT_presets.bl_label == name
+        assert settings.name == name and addon.presets.menu_title(scene) == name
     assert settings.material.shininess == 6.0, "the recipe too, in the same call"
     bpy.ops.ed.undo_push(message="clay")
     assert bpy.ops.matcap.apply_preset(filepath=shipped(addon, "toon")) == {"FINISHED"}
@@ -69,6 +69,14 @@ def test_choosing_a_preset_names_the_matcap_in_one_undoable_operator(addon, scen
     bpy.ops.ed.undo()
     settings = bpy.context.scene.matcap_creator
     assert (settings.name, settings.material.shininess) == ("Clay", 6.0), "one undo takes the whole preset back"
+    assert addon.presets.menu_title(bpy.context.scene) == "Clay", "and the menu's title with it"
+    # − acts on what the title says: Clay, a shipped preset, not the undone Toon.
+    with pytest.raises(RuntimeError, match="'Clay' is a shipped preset"):
+        bpy.ops.matcap.add_preset(remove_active=True)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    assert addon.presets.menu_title(bpy.context.scene) == "Presets", "File > New starts with no preset"
+    with pytest.raises(RuntimeError, match="No preset chosen"):
+        bpy.ops.matcap.add_preset(remove_active=True)
 
 
 def test_baking_presets_one_after_another_keeps_one_matcap_per_preset(addon, scene, user_matcaps):
@@ -90,7 +98,7 @@ def test_a_preset_that_fails_is_reported_and_does_not_become_the_title(addon, sc
     broken.write_text(addon.presets.preset_text('{"size": 0}'))
     with pytest.raises(RuntimeError, match=r"Preset 'Broken' failed: .*size: "):
         bpy.ops.matcap.apply_preset(filepath=str(broken))
-    assert bpy.types.MATCAP_MT_presets.bl_label == "Toon"
+    assert addon.presets.menu_title(scene) == "Toon"
     assert scene.matcap_creator.name == "Toon"
 
 
@@ -99,7 +107,7 @@ def test_removing_a_shipped_preset_says_why_it_cannot(addon, scene):
     with pytest.raises(RuntimeError, match="'Clay' is a shipped preset: it cannot be removed"):
         bpy.ops.matcap.add_preset(remove_active=True)
     assert os.path.exists(shipped(addon, "clay"))
-    assert bpy.types.MATCAP_MT_presets.bl_label == "Clay"
+    assert addon.presets.menu_title(scene) == "Clay"
 
 
 def test_remove_takes_the_chosen_user_preset_not_a_shipped_one_of_the_same_name(addon, scene, user_presets):
@@ -111,7 +119,7 @@ def test_remove_takes_the_chosen_user_preset_not_a_shipped_one_of_the_same_name(
     assert scene.matcap_creator.name == "Clay (user)"
     assert bpy.ops.matcap.add_preset(remove_active=True) == {"FINISHED"}
     assert not mine.exists() and os.path.exists(shipped(addon, "clay"))
-    assert bpy.types.MATCAP_MT_presets.bl_label == "Presets"
+    assert addon.presets.menu_title(scene) == "Presets"
     with pytest.raises(RuntimeError, match="No preset chosen"):
         bpy.ops.matcap.add_preset(remove_active=True)
 
@@ -120,7 +128,7 @@ def test_a_user_preset_named_like_a_shipped_one_gets_its_own_file_and_batch_outp
     assert bpy.ops.matcap.add_preset(name="Clay") == {"FINISHED"}
     (mine,) = [p for p in addon.presets.preset_files() if not addon.presets.is_shipped(p)]
     assert os.path.basename(mine) == "Clay_user.py"
-    assert bpy.types.MATCAP_MT_presets.bl_label == addon.presets.preset_name(mine) != "Clay"
+    assert addon.presets.menu_title(scene) == addon.presets.preset_name(mine) != "Clay"
     out = tmp_path / "presets"
     assert addon.batch.execute(["presets", "--out", str(out), "--size", "16", "--format", "png"]) == 0
     assert {p.name for p in out.iterdir()} >= {"clay.png", "clay_user.png"}
@@ -170,6 +178,7 @@ def _thumbnail(addon, path):
 
 
 def test_each_preset_has_a_thumbnail_of_its_matcap_as_the_preview_shows_it(addon, scene, user_presets, monkeypatch):
+    scene.view_settings.view_transform = "Standard"  # compared with the sRGB-encoded bake below
     broken = user_presets / "Broken.py"
     broken.write_text(addon.presets.preset_text('{"texture": {"image": "/no/such/texture.png"}}'))
     paths = addon.presets.preset_files()

@@ -105,6 +105,7 @@ def test_an_edited_image_too_large_to_hash_is_read_again_with_each_recipe(scene,
 
 
 def test_the_preview_shows_the_matcap_on_suzanne_or_the_active_object(scene, addon):
+    scene.view_settings.view_transform = "Standard"  # the values below are sRGB-encoded
     preview = addon.preview
     settings = addon.bake_service.settings_of(scene)
     preview_driver.run(preview)
@@ -125,3 +126,26 @@ def test_the_preview_shows_the_matcap_on_suzanne_or_the_active_object(scene, add
     preview_driver.run(preview)
     cube = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)
     assert preview.error == "" and not np.allclose(cube, sphere) and not np.allclose(cube, suzanne)
+
+
+def test_the_panel_says_when_preview_on_active_object_shows_the_bare_matcap(scene, addon):
+    settings = addon.bake_service.settings_of(scene)
+    settings.preview_shape = "ACTIVE"
+    labels = lambda: [kw.get("text") for method, _, kw, _ in drawn(addon)]  # noqa: E731
+    assert "No active object: showing the bare matcap" in labels()
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(camera)
+    bpy.context.view_layer.objects.active = camera
+    assert "'Camera' is not a mesh: showing the bare matcap" in labels()
+    bpy.ops.mesh.primitive_cube_add()
+    assert not any("bare matcap" in (text or "") for text in labels())
+    settings.preview_shape = "SPHERE"
+    bpy.context.view_layer.objects.active = camera
+    assert not any("bare matcap" in (text or "") for text in labels())
+
+
+def drawn(addon) -> list:
+    """The calls the main panel's draw makes (method, args, kwargs, result)."""
+    from test_ui_expectations import drawn as calls_of
+
+    return calls_of(addon.ui.MATCAP_PT_main.draw, scene=bpy.context.scene, active_object=bpy.context.active_object)

@@ -79,6 +79,24 @@ def test_recipe_files_save_and_load(scene, addon, tmp_path):
     assert_same_recipe(addon.recipe_convert.to_recipe(settings), FULL)
 
 
+def test_a_saved_recipe_holds_the_decimals_typed_not_float32_noise(scene, addon, tmp_path):
+    settings = scene.matcap_creator
+    addon.recipe_convert.from_recipe(settings, normalized(FULL))
+    path = tmp_path / "look.json"
+    assert bpy.ops.matcap.save_recipe(filepath=str(path)) == {"FINISHED"}
+    text = path.read_text()
+    saved = json.loads(text)
+    assert saved["material"]["kd"] == 0.9 and saved["material"]["diffuse"] == [0.7, 0.5, 0.3]
+    assert saved["ambient_light"] == [0.02, 0.03, 0.04] and saved["lights"][0]["color"] == [1.0, 0.5, 0.25]
+    assert "0.8999999761581421" not in text and "0.699999988079071" not in text and "0.0299999" not in text
+    # The decimals are the same float32s: reading the file back changes no property.
+    before = addon.recipe_convert.to_recipe(settings)
+    assert bpy.ops.matcap.load_recipe(filepath=str(path)) == {"FINISHED"}
+    assert addon.recipe_convert.to_recipe(settings) == before
+    assert [settings.material.kd, *settings.material.diffuse] == [pytest.approx(v, abs=0) for v in
+                                                                 (0.8999999761581421, 0.699999988079071, 0.5, 0.30000001192092896)]
+
+
 def test_a_bad_recipe_file_is_reported_and_changes_nothing(scene, addon, tmp_path):
     settings = addon.bake_service.settings_of(scene)
     settings.material.shininess = 77.0

@@ -43,8 +43,7 @@ def test_preview_render_renders_through_workbench_and_restores_the_scene(scene, 
     image.pixels.foreach_get(pixels)
     centre = pixels.reshape(48, 48, 4)[24, 24, :3]
     assert centre.sum() > 0.3, "the sphere is lit by the matcap"
-    # Its first call installed the matcap, as Bake & Apply does; rendering again changes
-    # neither the scene's shading nor any 3D view.
+    # Rendering changes neither the scene's shading nor any 3D view.
     scene.display.shading.light = "FLAT"
     views = [s.shading for screen in bpy.data.screens for a in screen.areas for s in a.spaces if s.type == "VIEW_3D"]
     for view in views:
@@ -98,15 +97,17 @@ def test_use_scene_lights_converts_sun_and_point_lights_to_view_space(scene, add
     assert bpy.ops.matcap.use_scene_lights() == {"FINISHED"}
     recipe = addon.bake_service.recipe_of(scene)
     directional, positional = recipe["lights"]
-    assert directional["type"] == "directional" and directional["intensity"] == pytest.approx(3.0)
+    # In Cycles' units over π (docs/conventions.md#scene-lights; tests/test_scene_lights.py
+    # renders them): a sun's strength, a point's irradiance at the sphere's radius.
+    assert directional["type"] == "directional" and directional["intensity"] == pytest.approx(3.0 / math.pi)
     np.testing.assert_allclose(directional["direction"], [1.0, 0.0, 0.0], atol=1e-6)
     np.testing.assert_allclose(directional["color"], [1.0, 0.5, 0.25], atol=1e-6)
-    assert positional["type"] == "point"
+    assert positional["type"] == "point" and positional["falloff"] == "inverse_square"
     np.testing.assert_allclose(positional["position"], [0.0, 2.0, 0.0], atol=1e-5)
-    assert positional["intensity"] == pytest.approx(100.0 / (4 * math.pi * 4.0), rel=1e-5)
+    assert positional["intensity"] == pytest.approx(100.0 / (4 * math.pi * math.pi), rel=1e-5)
 
 
 def test_use_scene_lights_without_lights_is_reported(scene):
     workbench.add_sphere(scene)
-    with pytest.raises(RuntimeError, match="no visible Sun or Point light"):
+    with pytest.raises(RuntimeError, match="The scene renders no light that reaches the sphere"):
         bpy.ops.matcap.use_scene_lights()

@@ -125,18 +125,27 @@ def test_export_writes_each_format_and_never_overwrites_unasked(scene, tmp_path,
     (tmp_path / "whole").unlink()
     (tmp_path / "mine.png").write_bytes(b"mine")
     # Called from a script, without the file browser's warning, nothing is replaced unasked.
-    with pytest.raises(RuntimeError, match=r"mine\.png: already exists"):
+    with pytest.raises(RuntimeError, match=r"mine\.png: already exists \(choose it again in the file browser to replace it\)$"):
         bpy.ops.matcap.export(filepath=str(tmp_path / "mine.png"), format="png")
     assert (tmp_path / "mine.png").read_bytes() == b"mine"
     assert bpy.ops.matcap.export(filepath=str(tmp_path / "mine.png"), format="png", overwrite=True) == {"FINISHED"}
     assert (tmp_path / "mine.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_export_into_a_folder_that_does_not_exist_makes_it(scene, tmp_path):
+    path = tmp_path / "new" / "deeper" / "m.png"
+    assert bpy.ops.matcap.export(filepath=str(path), format="png") == {"FINISHED"}
+    assert path.read_bytes()[:4] == b"\x89PNG"
+    (tmp_path / "file").write_bytes(b"x")
+    with pytest.raises(RuntimeError, match=r"Cannot make the folder .*file/sub: (Not a directory|File exists)$"):
+        bpy.ops.matcap.export(filepath=str(tmp_path / "file" / "sub" / "m.png"), format="png")
+
+
 def test_export_names_the_file_for_its_format_and_a_folder_as_a_folder(scene, tmp_path):
     assert bpy.ops.matcap.export(filepath=str(tmp_path / "look.exr"), format="png") == {"FINISHED"}
     assert (tmp_path / "look.png").read_bytes()[:4] == b"\x89PNG" and not (tmp_path / "look.exr").exists()
     (tmp_path / "folder.png").mkdir()
-    with pytest.raises(RuntimeError, match="is a folder, not a file: .*folder.png") as error:
+    with pytest.raises(RuntimeError, match="folder.png: is a folder, not a file$") as error:
         bpy.ops.matcap.export(filepath=str(tmp_path / "folder.png"), format="png", overwrite=True)
     assert ".part" not in str(error.value)
 

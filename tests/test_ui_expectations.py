@@ -73,3 +73,10 @@ def test_the_presets_menu_tells_a_user_preset_from_a_shipped_one_of_the_same_nam
     assert [result.filepath for method, _, _, result in calls if method == "operator"] == paths
     icons = [kw["icon_value"] for method, _, kw, _ in calls if method == "template_icon"]
     assert icons == [shown[path].icon_id for path in paths]
+
+
+def test_the_two_rotations_say_which_space_they_turn_in(addon):
+    settings = addon.properties.MATCAP_PG_settings.bl_rna.properties
+    sphere, world = settings["rotation"].description, settings["environment_rotation"].description
+    assert "in view space" in sphere and "Z rolls the picture" in sphere
+    assert "in world space" in world and "Z turns the HDRI about the vertical" in world

@@ -34,27 +34,33 @@ def render(scene, matcap: str, size: int = 128, base=(1.0, 1.0, 1.0), specular: 
     return render_rgba(scene, matcap, (size, size), base, specular, transparent=False)[..., :3].copy()
 
 
-def render_rgba(scene, matcap: str, size, base=(1.0, 1.0, 1.0), specular=True, transparent=True) -> np.ndarray:
-    """Render `scene` through its camera with `matcap` in SINGLE colour mode, AA and dither off,
-    Standard view transform, the film transparent (alpha 0 where no mesh is) unless
-    `transparent` is False: (height, width, 4) linear floats, row 0 = top."""
-    width, height = size
+def set_up_render(scene, matcap: str, size, base=(1.0, 1.0, 1.0), specular=True, transparent=True) -> None:
+    """Workbench renders of `scene` through its camera with `matcap` in SINGLE colour mode,
+    AA and dither off, the film transparent (alpha 0 where no mesh is) unless `transparent`
+    is False; the colour settings and the output as they are."""
     scene.render.engine = "BLENDER_WORKBENCH"
-    scene.render.resolution_x, scene.render.resolution_y = width, height
+    scene.render.resolution_x, scene.render.resolution_y = size
     scene.render.resolution_percentage = 100
     scene.render.film_transparent = transparent
     scene.render.dither_intensity = 0.0
     scene.display.render_aa = "OFF"
-    scene.view_settings.view_transform = "Standard"
-    scene.view_settings.look = "None"
-    scene.view_settings.exposure = 0.0
-    scene.view_settings.gamma = 1.0
     shading = scene.display.shading
     shading.light = "MATCAP"
     shading.studio_light = matcap
     shading.color_type = "SINGLE"
     shading.single_color = base
     shading.show_specular_highlight = specular
+
+
+def render_rgba(scene, matcap: str, size, base=(1.0, 1.0, 1.0), specular=True, transparent=True) -> np.ndarray:
+    """Render `scene` as `set_up_render` sets it up, Standard view transform: (height, width,
+    4) linear floats, row 0 = top."""
+    width, height = size
+    set_up_render(scene, matcap, size, base, specular, transparent)
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.look = "None"
+    scene.view_settings.exposure = 0.0
+    scene.view_settings.gamma = 1.0
     settings = scene.render.image_settings
     settings.file_format = "OPEN_EXR"
     settings.color_depth = "32"
