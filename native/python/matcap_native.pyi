@@ -3,13 +3,16 @@
 Recipes are Mappings (or JSON text) as documented in docs/recipe.md: numbers may be numpy
 scalars, lists may be tuples or numpy arrays, file paths may be ``os.PathLike``; an object
 given as an array, a set, bytes, a container inside itself or nesting deeper than 32 levels
-is refused. Validation errors raise ValueError whose message starts with the field path
-(``lights[2].direction: must be non-zero``); file errors raise the OSError subclass of the
-system's error (FileNotFoundError, PermissionError, ...; ``errno`` and ``filename`` set), or
-``FileContentError`` (an OSError) when the file was read but its content is at fault, and
-FileExistsError when a file would be replaced without ``overwrite=True``; a backend that
-cannot be had here (``backend="gpu"`` without an adapter) raises RuntimeError. A fault inside
-the module (a bug) raises ``InternalError``, an ordinary Exception, never a BaseException.
+is refused. Errors the user's input or machine causes are ``MatcapError``s, each also the builtin it
+would otherwise be: validation errors raise ``RecipeError`` (a ValueError) whose message starts
+with the field path (``lights[2].direction: must be non-zero``); file errors raise the
+``MatcapFileError`` (an OSError) of the system's error (``MatcapFileNotFoundError``, a
+FileNotFoundError; ``MatcapPermissionError``, ...; ``errno`` and ``filename`` set), or
+``FileContentError`` when the file was read but its content is at fault, and
+``MatcapFileExistsError`` when a file would be replaced without ``overwrite=True``; a backend
+that cannot be had here (``backend="gpu"`` without an adapter) raises ``BackendError`` (a
+RuntimeError). A fault inside the module (a bug) raises ``InternalError``, a RuntimeError but
+no ``MatcapError``, and never a BaseException.
 
 Long work (``bake``, ``bake_to_file``, ``paint``, ``render_preview``) runs on a thread of its
 own with the GIL released while the calling thread waits: Ctrl+C stops it within a band of rows
@@ -20,7 +23,7 @@ returns nothing and writes nothing.
 """
 
 from os import PathLike
-from typing import Any, Callable, Final, Literal, Mapping, Required, TypedDict, overload
+from typing import Any, Callable, Final, Literal, Mapping, Required, TypedDict, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -33,17 +36,43 @@ Format = Literal["png", "png16", "exr", "exr2"]
 
 class Cancelled(Exception):
     """The work's Job was cancelled (``Job.cancel()``) before it finished: nothing was
-    returned or written."""
+    returned or written. Not a ``MatcapError``: a cancel is no error."""
 
-class FileContentError(OSError):
+class MatcapError(Exception):
+    """What the module raises for the user's input or machine (a bad value, a file, a backend
+    this machine lacks); each subclass is also the builtin exception it would otherwise be."""
+
+class RecipeError(MatcapError, ValueError):
+    """A value out of its domain, in a recipe, a painting or an argument: the message starts
+    with the field's path (``lights[2].direction: must be non-zero``)."""
+
+class BackendError(MatcapError, RuntimeError):
+    """What was asked for cannot be had on this machine: no GPU adapter, a lost device."""
+
+class MatcapFileError(MatcapError, OSError):
+    """A file could not be read or written: ``errno``, ``strerror`` and ``filename`` as for
+    OSError; the subclass of the system's error where there is one."""
+
+class MatcapFileNotFoundError(MatcapFileError, FileNotFoundError): ...
+
+class MatcapFileExistsError(MatcapFileError, FileExistsError):
+    """The file exists and the call did not ask to overwrite it."""
+
+class MatcapIsADirectoryError(MatcapFileError, IsADirectoryError): ...
+class MatcapNotADirectoryError(MatcapFileError, NotADirectoryError): ...
+class MatcapPermissionError(MatcapFileError, PermissionError): ...
+
+class FileContentError(MatcapFileError):
     """A file was read but its content is not what was asked for (damaged, too large, not an
     image or mesh, a pipe or a device): ``filename`` names it and ``strerror`` says what is
     wrong; ``errno`` is None. ``str()`` is ``"filename: strerror"``."""
 
 class InternalError(RuntimeError):
     """A fault inside matcap_native (a bug, never the input's): the call stopped, nothing was
-    returned or written, and the module goes on working."""
+    returned or written, and the module goes on working. Not a ``MatcapError``: a caller that
+    reports those to the user lets a bug through, to be seen and reported."""
 
+@final
 class Job:
     """A handle on one long call: pass it as ``job=``, then from any thread read
     ``progress`` or ``cancel()`` it; the work stops within a band of rows and raises
@@ -60,6 +89,7 @@ class Job:
 
 Progress = Callable[[float], object]
 
+@final
 class BakeResult:
     """A baked matcap: float32 arrays of shape (size, size, 3), linear light, row 0 = top,
     read-only."""
@@ -82,12 +112,13 @@ class BakeResult:
         """Write atomically as "png" (8-bit sRGB), "png16", "exr" (linear combined) or "exr2"
         (Blender's two-pass diffuse + specular, half float)."""
 
+@final
 class Texture:
     """A texture decoded to linear light once, for ``bake(recipe, texture=...)`` to use again
     without decoding: from a float32 (height, width, 3 or 4) array with row 0 = the top (alpha
     ignored; linear, or sRGB-encoded values in [0, 1] with ``srgb``), or from a file."""
 
-    def __init__(self, pixels: npt.NDArray[np.float32], srgb: bool = False) -> None: ...
+    def __new__(cls, pixels: npt.NDArray[np.float32], srgb: bool = False) -> Texture: ...
     @staticmethod
     def load(path: str | PathLike[str]) -> Texture:
         """Decode an image file (PNG/JPEG as sRGB, EXR/HDR linear), once while the file is
@@ -155,22 +186,24 @@ def bake_to_file(
     stopped, it leaves no file and an earlier file of that name as it was. The GIL is released
     while baking and writing."""
 
+# (A stub holds only the overloads; the last one is for an `srgb8` known only when run.)
 @overload
 def paint(
     spec: Mapping[str, Any] | str, srgb8: Literal[False] = False, job: Job | None = None, progress: Progress | None = None
-) -> npt.NDArray[np.float32]: ...
-@overload
-def paint(
-    spec: Mapping[str, Any] | str, srgb8: Literal[True], job: Job | None = None, progress: Progress | None = None
-) -> npt.NDArray[np.uint8]: ...
-def paint(
-    spec: Mapping[str, Any] | str, srgb8: bool = False, job: Job | None = None, progress: Progress | None = None
-) -> npt.NDArray[np.float32] | npt.NDArray[np.uint8]:
+) -> npt.NDArray[np.float32]:
     """Paint a texture (the object under a recipe's ``texture.paint``, docs/painting.md):
     float32 (height, width, 4), linear light, straight alpha, row 0 = top; with ``srgb8``,
     uint8 8-bit sRGB. Errors name the field, e.g. ``shapes[3].radius: ...``; shapes covering
     more than 2³³ canvas pixels in all (each shape's box, summed) are refused. ``job`` and
     ``progress`` as for ``bake``."""
+@overload
+def paint(
+    spec: Mapping[str, Any] | str, srgb8: Literal[True], job: Job | None = None, progress: Progress | None = None
+) -> npt.NDArray[np.uint8]: ...
+@overload
+def paint(
+    spec: Mapping[str, Any] | str, srgb8: bool = False, job: Job | None = None, progress: Progress | None = None
+) -> npt.NDArray[np.float32] | npt.NDArray[np.uint8]: ...
 
 def save_image(
     image: npt.NDArray[np.float32],
@@ -214,12 +247,13 @@ def environment_warnings(path: str | PathLike[str]) -> tuple[str, ...]:
 Matrix4 = npt.ArrayLike
 """A row-major 4×4 (a numpy array, nested sequences, Blender's ``mathutils.Matrix``)."""
 
+@final
 class Mesh:
     """A triangle mesh in world space (Blender's +Z up): float32 (N, 3) positions and unit
     normals, uint32 (M, 3) indices. From ``load_mesh``, or from arrays (normals None: computed,
     area-weighted); coordinates must be finite and within ±1e12, indices within the vertices."""
 
-    def __init__(self, positions: npt.ArrayLike, normals: npt.ArrayLike | None, indices: npt.ArrayLike) -> None: ...
+    def __new__(cls, positions: npt.ArrayLike, normals: npt.ArrayLike | None, indices: npt.ArrayLike) -> Mesh: ...
     @property
     def positions(self) -> npt.NDArray[np.float32]: ...
     @property

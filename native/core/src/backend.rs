@@ -5,8 +5,10 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
+use crate::adapter::{Adapter, AdapterChoice};
 use crate::bake::{bake_cancellable, Matcap};
 use crate::error::{Error, Result};
+use crate::export;
 use crate::files::{self, Format};
 use crate::job::Job;
 use crate::preview::{self, Camera, Image, MatcapImage, Object, Settings};
@@ -62,21 +64,20 @@ pub fn gpu_samples_per_axis(samples: Samples) -> u32 {
     }
 }
 
-/// A GPU adapter as the user sees it.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Adapter {
-    pub name: String,
-    /// "discrete", "integrated", "virtual", "cpu" (a software rasteriser) or "other".
-    pub kind: &'static str,
-    pub driver: String,
-    /// The graphics API: "vulkan", "dx12", "metal".
-    pub api: String,
-}
+impl Backend {
+    /// The adapters this choice lets take a GPU job; None for the CPU.
+    fn adapter_choice(self) -> Option<AdapterChoice> {
+        match self {
+            Backend::Auto => Some(AdapterChoice::Hardware),
+            Backend::Gpu => Some(AdapterChoice::Any),
+            Backend::Cpu => None,
+        }
+    }
 
-impl Adapter {
-    /// A real GPU, not a software one: what `Backend::Auto` may pick.
-    pub fn is_hardware(&self) -> bool {
-        matches!(self.kind, "discrete" | "integrated" | "virtual")
+    /// The adapters that may take a job of `sub_samples`; None where the CPU takes it: the CPU
+    /// chosen, or `Auto` and a job too small to gain from a GPU.
+    fn gpu_for(self, sub_samples: u64) -> Option<AdapterChoice> {
+        self.adapter_choice().filter(|_| self != Backend::Auto || sub_samples >= AUTO_MIN_SUB_SAMPLES)
     }
 }
 
@@ -137,7 +138,19 @@ pub fn adapters() -> Vec<Adapter> {
 /// Start creating the device `backend` would use on a thread of its own, so that the first
 /// bake does not wait for it; returns at once.
 pub fn warm_up(backend: Backend) {
-    gpu::warm_up(backend)
+    if let Some(choice) = backend.adapter_choice() {
+        gpu::warm_up(choice)
+    }
+}
+
+/// Bake a validated recipe on the GPU that `backend` (`Auto` or `Gpu`) picks, at the GPU's
+/// sampling (`gpu_samples_per_axis`): the result and the adapter; None where `Auto` leaves the
+/// job to the CPU (no hardware GPU, or a job too small to gain); an error message where the
+/// GPU failed or cannot take the job, or `job` was cancelled.
+fn bake_on_gpu(recipe: &Recipe, texture: Option<&Texture>, backend: Backend, job: &Job) -> GpuOutcome<Matcap> {
+    let k = gpu_samples_per_axis(recipe.samples);
+    let sub_samples = (recipe.size as u64).pow(2) * (k as u64).pow(2);
+    backend.gpu_for(sub_samples).map_or(Ok(None), |choice| gpu::bake(recipe, texture, k, choice, job))
 }
 
 /// Bake a validated recipe (with `texture` in place of its own, where given) on `backend`,
@@ -145,14 +158,14 @@ pub fn warm_up(backend: Backend) {
 /// job, and says why; `Gpu` reports that as an error instead. As `job`'s work
 /// (`bake_cancellable`).
 pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend, job: &Job) -> Result<(Matcap, MadeBy)> {
-    on_backend(backend, job, || gpu::bake(recipe, texture, backend, job), || bake_cancellable(recipe, texture, job))
+    on_backend(backend, job, || bake_on_gpu(recipe, texture, backend, job), || bake_cancellable(recipe, texture, job))
 }
 
 /// The largest export baked whole on the GPU: a larger one streams bands of rows from the CPU,
 /// since three 8192² float images would hold 2.4 GB where the streamed export holds tens of MB.
 pub const GPU_EXPORT_MAX_SIZE: u32 = 4096;
 
-/// `files::bake_to_file` on `backend`, saying who made the file: where the GPU takes the job
+/// `export::bake_to_file` on `backend`, saying who made the file: where the GPU takes the job
 /// (up to `GPU_EXPORT_MAX_SIZE`), baked whole there and written; else streamed from the CPU
 /// (with the reason where the GPU was asked for or found). An existing file is refused before
 /// anything is baked. `Gpu` fails as for `bake_on` when the GPU fails. As `job`'s work: a
@@ -167,7 +180,7 @@ pub fn bake_to_file_on(
     job: &Job,
 ) -> Result<MadeBy> {
     recipe.validate()?;
-    let stream = |texture: Option<&Texture>| files::bake_to_file(recipe, texture, path, format, overwrite, job);
+    let stream = |texture: Option<&Texture>| export::bake_to_file(recipe, texture, path, format, overwrite, job);
     if backend == Backend::Cpu {
         stream(texture)?;
         return Ok(MadeBy::Cpu { reason: None });
@@ -182,7 +195,7 @@ pub fn bake_to_file_on(
     let own = if texture.is_none() { crate::bake::load_texture(recipe, job)? } else { None };
     let texture = texture.or(own.as_deref());
     let whole_on_gpu =
-        || gpu::bake(recipe, texture, backend, job).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
+        || bake_on_gpu(recipe, texture, backend, job).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
     let (baked, made_by) = on_backend(backend, job, whole_on_gpu, || stream(texture).map(|()| None))?;
     if let Some(matcap) = baked {
         files::save(matcap.passes(), path, format, overwrite)?;
@@ -201,12 +214,11 @@ pub fn render_on(
     job: &Job,
 ) -> Result<(Image, MadeBy)> {
     preview::render::check(objects, camera, settings)?;
-    on_backend(
-        backend,
-        job,
-        || gpu::render(objects, matcap, camera, settings, backend, job),
-        || preview::render_cancellable(objects, matcap, camera, settings, job),
-    )
+    let samples = (settings.width * settings.height * settings.samples * settings.samples) as u64;
+    let on_gpu = || {
+        backend.gpu_for(samples).map_or(Ok(None), |choice| gpu::render(objects, matcap, camera, settings, choice, job))
+    };
+    on_backend(backend, job, on_gpu, || preview::render_cancellable(objects, matcap, camera, settings, job))
 }
 
 /// Without the GPU path (the macOS wheels): no adapters, nothing to open, `Auto` on the CPU
@@ -219,10 +231,10 @@ mod gpu {
         Vec::new()
     }
 
-    pub(super) fn warm_up(_: Backend) {}
+    pub(super) fn warm_up(_: AdapterChoice) {}
 
-    pub(super) fn bake(_: &Recipe, _: Option<&Texture>, backend: Backend, _: &Job) -> GpuOutcome<Matcap> {
-        none(backend)
+    pub(super) fn bake(_: &Recipe, _: Option<&Texture>, _: u32, choice: AdapterChoice, _: &Job) -> GpuOutcome<Matcap> {
+        none(choice)
     }
 
     pub(super) fn render(
@@ -230,16 +242,16 @@ mod gpu {
         _: &MatcapImage,
         _: &Camera,
         _: &Settings,
-        backend: Backend,
+        choice: AdapterChoice,
         _: &Job,
     ) -> GpuOutcome<Image> {
-        none(backend)
+        none(choice)
     }
 
-    fn none<T>(backend: Backend) -> GpuOutcome<T> {
-        match backend {
-            Backend::Gpu => Err("this build has no GPU path (the macOS wheels bake on the CPU)".to_owned()),
-            _ => Ok(None),
+    fn none<T>(choice: AdapterChoice) -> GpuOutcome<T> {
+        match choice {
+            AdapterChoice::Any => Err("this build has no GPU path (the macOS wheels bake on the CPU)".to_owned()),
+            AdapterChoice::Hardware => Ok(None),
         }
     }
 }

@@ -100,7 +100,7 @@ pub fn bake(recipe: &Recipe) -> Result<Matcap> {
 pub fn load_texture(recipe: &Recipe, job: &Job) -> Result<Option<Arc<Texture>>> {
     match &recipe.texture {
         None => Ok(None),
-        Some(TextureSource::Image(path)) => crate::file_cache::texture(path).map(Some),
+        Some(TextureSource::Image(path)) => Texture::cached(path).map(Some),
         Some(TextureSource::Paint(spec)) => {
             Ok(Some(Arc::new(crate::paint::paint_cancellable(spec, job)?.to_texture())))
         }

@@ -1,7 +1,8 @@
-//! The one error type of the core. The Python binding converts it in one place:
-//! `Invalid` → ValueError, `Exists` → FileExistsError, `File` → OSError (the subclass its
-//! `errno` selects: FileNotFoundError, PermissionError, ...), `Unavailable` → RuntimeError,
-//! `Cancelled` → `matcap_native.Cancelled` (or the KeyboardInterrupt that cancelled it).
+//! The one error type of the core. The Python binding converts it in one place
+//! (`native/python/src/errors.rs`): `Invalid` → `RecipeError`, `Exists` →
+//! `MatcapFileExistsError`, `File` → the `MatcapFileError` its `errno` selects (each also the
+//! builtin OSError subclass it stands for), `Unavailable` → `BackendError`, `Cancelled` →
+//! `matcap_native.Cancelled` (or the KeyboardInterrupt that cancelled it).
 
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};

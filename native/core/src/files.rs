@@ -1,8 +1,9 @@
 //! Matcap files (docs/conventions.md §5): PNG 8/16-bit sRGB, single-layer linear EXR, and the
-//! Blender two-pass EXR. Every file is written a band of rows at a time, so a recipe can be
-//! baked straight into one without its whole float passes in memory (`bake_to_file`); a
-//! whole bake (`save`) or image (`save_image`) is written the same way, from slices. Every
-//! write is atomic and never replaces a file unless asked.
+//! Blender two-pass EXR. Every file is written a band of rows at a time from a row source
+//! (`MatcapRows`), so a recipe can be baked straight into one without its whole float passes
+//! in memory (`export::bake_to_file`); a whole bake (`save`) or image (`save_image`) is
+//! written the same way, from slices. Every write is atomic and never replaces a file unless
+//! asked.
 
 mod exr_writer;
 mod input;
@@ -19,15 +20,8 @@ use std::ops::Range;
 use std::path::Path;
 use std::str::FromStr;
 
-use crate::bake::{bake_rows, load_texture, Band, Matcap};
 use crate::error::{Error, Result};
-use crate::job::Job;
-use crate::texture::Texture;
-use crate::Recipe;
 use exr_writer::Channel;
-
-/// The largest finite half float; brighter values are clamped to it in half-float files.
-pub(crate) const HALF_MAX: f32 = 65504.0;
 
 /// About how many floats of each image a band holds: 4 MiB, a few dozen rows of an 8192²
 /// matcap, where the whole image is 805 MB (RGB f32).
@@ -69,12 +63,6 @@ pub struct Passes<'a> {
     pub diffuse: &'a [f32],
     pub specular: &'a [f32],
     pub combined: &'a [f32],
-}
-
-impl Matcap {
-    pub fn passes(&self) -> Passes<'_> {
-        Passes { size: self.size, diffuse: &self.diffuse, specular: &self.specular, combined: &self.combined }
-    }
 }
 
 /// A linear float image, borrowed: RGB or RGBA (straight alpha), rows from the top.
@@ -123,49 +111,38 @@ impl Shape {
     }
 }
 
-/// Where a matcap file's rows come from, a band at a time.
-#[derive(Clone, Copy)]
-enum MatcapRows<'a> {
-    /// A whole bake in memory: its rows are borrowed.
-    Passes(Passes<'a>),
-    /// A validated recipe, each band baked when the file needs it (`bake_rows`), as `job`'s
-    /// work.
-    Recipe(&'a Recipe, Option<&'a Texture>, &'a Job),
-}
+/// Where a matcap file's rows come from, a band at a time: a whole bake in memory
+/// (`Passes`), or a recipe baked as the file needs it (`export`).
+pub(crate) trait MatcapRows {
+    /// Side of the square matcap, in pixels.
+    fn size(&self) -> usize;
 
-impl<'a> MatcapRows<'a> {
-    fn size(self) -> usize {
-        match self {
-            MatcapRows::Passes(passes) => passes.size,
-            MatcapRows::Recipe(recipe, ..) => recipe.size as usize,
-        }
-    }
-
-    /// Rows `rows` of the diffuse and specular passes (a bake's error: it was cancelled).
-    fn passes(self, rows: Range<usize>) -> Result<[Cow<'a, [f32]>; 2]> {
-        Ok(match self {
-            MatcapRows::Passes(p) => {
-                let at = Shape::square_rgb(p.size).floats_of(rows);
-                [Cow::Borrowed(&p.diffuse[at.clone()]), Cow::Borrowed(&p.specular[at])]
-            }
-            MatcapRows::Recipe(recipe, texture, job) => {
-                let Band { diffuse, specular, .. } = bake_rows(recipe, texture, rows, job)?;
-                [Cow::Owned(diffuse), Cow::Owned(specular)]
-            }
-        })
-    }
+    /// Rows `rows` of the diffuse and specular passes (an error: making them failed, a bake
+    /// cancelled).
+    fn passes(&self, rows: Range<usize>) -> Result<[Cow<'_, [f32]>; 2]>;
 
     /// Rows `rows` of the combined image.
-    fn combined(self, rows: Range<usize>) -> Result<Cow<'a, [f32]>> {
-        Ok(match self {
-            MatcapRows::Passes(p) => Cow::Borrowed(&p.combined[Shape::square_rgb(p.size).floats_of(rows)]),
-            MatcapRows::Recipe(..) => {
-                let [diffuse, specular] = self.passes(rows)?;
-                let mut combined = diffuse.into_owned();
-                combined.iter_mut().zip(specular.iter()).for_each(|(c, s)| *c += s);
-                Cow::Owned(combined)
-            }
-        })
+    fn combined(&self, rows: Range<usize>) -> Result<Cow<'_, [f32]>> {
+        let [diffuse, specular] = self.passes(rows)?;
+        let mut combined = diffuse.into_owned();
+        combined.iter_mut().zip(specular.iter()).for_each(|(c, s)| *c += s);
+        Ok(Cow::Owned(combined))
+    }
+}
+
+/// A whole bake in memory: its rows are borrowed.
+impl MatcapRows for Passes<'_> {
+    fn size(&self) -> usize {
+        self.size
+    }
+
+    fn passes(&self, rows: Range<usize>) -> Result<[Cow<'_, [f32]>; 2]> {
+        let at = Shape::square_rgb(self.size).floats_of(rows);
+        Ok([Cow::Borrowed(&self.diffuse[at.clone()]), Cow::Borrowed(&self.specular[at])])
+    }
+
+    fn combined(&self, rows: Range<usize>) -> Result<Cow<'_, [f32]>> {
+        Ok(Cow::Borrowed(&self.combined[Shape::square_rgb(self.size).floats_of(rows)]))
     }
 }
 
@@ -181,31 +158,22 @@ pub fn save(passes: Passes<'_>, path: &Path, format: Format, overwrite: bool) ->
             ));
         }
     }
-    write_matcap(MatcapRows::Passes(passes), path, format, overwrite, Shape::square_rgb(passes.size).band_rows())
+    write_matcap(&passes, path, format, overwrite, matcap_band_rows(passes.size))
 }
 
-/// Validate `recipe` and bake it straight into `path` as `format`, a band of rows at a time,
-/// atomically (as `save`): only a band of its passes is ever in memory. `texture`, when given,
-/// replaces the recipe's own. An existing file is refused before anything is baked. As
-/// `job`'s work, a unit a row: cancelled, it stops within a band and leaves no file (and an
-/// earlier one of that name as it was).
-pub fn bake_to_file(
-    recipe: &Recipe,
-    texture: Option<&Texture>,
-    path: &Path,
-    format: Format,
-    overwrite: bool,
-    job: &Job,
-) -> Result<()> {
-    recipe.validate()?;
-    let own = if texture.is_none() { load_texture(recipe, job)? } else { None };
-    job.expect(recipe.size as u64);
-    let rows = MatcapRows::Recipe(recipe, texture.or(own.as_deref()), job);
-    write_matcap(rows, path, format, overwrite, Shape::square_rgb(recipe.size as usize).band_rows())
+/// How many rows a band of a `size`² matcap file holds.
+pub(crate) fn matcap_band_rows(size: usize) -> usize {
+    Shape::square_rgb(size).band_rows()
 }
 
 /// Write a matcap's rows as `format`, `band_rows` rows at a time.
-fn write_matcap(rows: MatcapRows<'_>, path: &Path, format: Format, overwrite: bool, band_rows: usize) -> Result<()> {
+pub(crate) fn write_matcap(
+    rows: &impl MatcapRows,
+    path: &Path,
+    format: Format,
+    overwrite: bool,
+    band_rows: usize,
+) -> Result<()> {
     let shape = Shape::square_rgb(rows.size());
     if format != Format::BlenderExr {
         return write_image(shape, path, format, overwrite, false, band_rows, |r| Ok(rows.combined(r)?));
@@ -383,23 +351,26 @@ pub fn write_atomic(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::bake::Matcap;
     use crate::colour::{linear_to_srgb16, linear_to_srgb8};
+    use crate::limits::HALF_MAX;
     use crate::recipe::{Light, Samples};
+    use crate::texture::Texture;
     use crate::{bake, bake_with_texture, Recipe};
     use exr::prelude::{f16, read_all_flat_layers_from_file, AnyChannel, AnyChannels, FlatSamples, Image, Layer};
     use exr::prelude::{Encoding, LayerAttributes, SpecificChannels, WritableImage};
     use image::ImageEncoder;
 
-    const FORMATS: [Format; 4] = [Format::Png8, Format::Png16, Format::Exr, Format::BlenderExr];
+    pub(crate) const FORMATS: [Format; 4] = [Format::Png8, Format::Png16, Format::Exr, Format::BlenderExr];
 
     fn small() -> Matcap {
         bake(&Recipe { size: 16, samples: Samples::Fixed(1), ..Recipe::default() }).unwrap()
     }
 
     /// A matcap with HDR highlights (clamped in PNGs, kept in EXRs) and a texture.
-    fn textured(size: u32) -> (Recipe, Texture) {
+    pub(crate) fn textured(size: u32) -> (Recipe, Texture) {
         let texels = (0..64).map(|i| [(i % 8) as f32 / 8.0, (i / 8) as f32 / 8.0, 0.25]).collect();
         let recipe =
             Recipe { size, lights: vec![Light::directional([0.3, 0.5, 1.0], [1.0; 3], 40.0)], ..Recipe::default() };
@@ -506,87 +477,6 @@ mod tests {
                 assert_same_file(&whole, &saved, format, &format!("{size}²"));
             }
         }
-    }
-
-    #[test]
-    fn a_recipe_baked_band_by_band_writes_the_whole_bake_s_file() {
-        // Sizes that are and are not whole bands (and EXR blocks of 16 rows), one row, and bands
-        // of one row, of less than a block, and of more rows than the image.
-        let dir = tempfile::tempdir().unwrap();
-        for size in [1, 15, 16, 40] {
-            let (recipe, texture) = textured(size);
-            let m = bake_with_texture(&recipe, Some(&texture));
-            for format in FORMATS {
-                let whole = dir.path().join("whole");
-                save(m.passes(), &whole, format, true).unwrap();
-                for band_rows in [1, 7, 16, 17, 64] {
-                    let streamed = dir.path().join("streamed");
-                    write_matcap(
-                        MatcapRows::Recipe(&recipe, Some(&texture), &Job::default()),
-                        &streamed,
-                        format,
-                        true,
-                        band_rows,
-                    )
-                    .unwrap();
-                    let case = format!("{size}², bands of {band_rows} rows");
-                    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap(), "{case}: {format:?}");
-                    write_matcap(MatcapRows::Passes(m.passes()), &streamed, format, true, band_rows).unwrap();
-                    assert!(std::fs::read(&whole).unwrap() == std::fs::read(&streamed).unwrap(), "{case}: {format:?}");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn a_cancelled_export_leaves_no_file_and_the_earlier_one_intact() {
-        let dir = tempfile::tempdir().unwrap();
-        // Two bands of rows at least in every format; the job is cancelled once the first is
-        // baked, so the file stops in the middle.
-        let recipe = Recipe { size: 2048, samples: Samples::Fixed(4), ..Recipe::default() };
-        for format in FORMATS {
-            let path = dir.path().join(format!("kept-{format:?}"));
-            std::fs::write(&path, b"precious").unwrap();
-            let job = Job::default();
-            let outcome = std::thread::scope(|s| {
-                let export = s.spawn(|| bake_to_file(&recipe, None, &path, format, true, &job));
-                while job.progress() == 0.0 {
-                    std::thread::yield_now();
-                }
-                job.cancel();
-                export.join().unwrap()
-            });
-            assert!(matches!(outcome, Err(Error::Cancelled)), "{format:?}: {outcome:?}");
-            assert!(job.progress() < 1.0, "{format:?}");
-            assert_eq!(std::fs::read(&path).unwrap(), b"precious", "{format:?}");
-        }
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(names.len(), FORMATS.len(), "no temporary file is left: {names:?}");
-    }
-
-    #[test]
-    fn bake_to_file_writes_what_save_does_and_refuses_before_baking() {
-        let dir = tempfile::tempdir().unwrap();
-        let recipe = Recipe { size: 24, ..Recipe::default() };
-        for format in FORMATS {
-            let (saved, baked) = (dir.path().join("saved"), dir.path().join("baked"));
-            save(bake(&recipe).unwrap().passes(), &saved, format, true).unwrap();
-            bake_to_file(&recipe, None, &baked, format, true, &Job::default()).unwrap();
-            assert!(std::fs::read(&saved).unwrap() == std::fs::read(&baked).unwrap(), "{format:?}");
-        }
-        let kept = dir.path().join("kept.png");
-        std::fs::write(&kept, b"precious").unwrap();
-        // Refused before the bake: a recipe whose texture file is missing fails on the texture
-        // first, so here the texture is valid and the file is what stops it.
-        let err = bake_to_file(&recipe, None, &kept, Format::Png8, false, &Job::default()).unwrap_err();
-        assert!(matches!(err, Error::Exists { .. }), "{err}");
-        assert_eq!(std::fs::read(&kept).unwrap(), b"precious");
-        let bad = Recipe { size: 0, ..Recipe::default() };
-        let err =
-            bake_to_file(&bad, None, &dir.path().join("bad.png"), Format::Png8, false, &Job::default()).unwrap_err();
-        assert!(err.to_string().starts_with("size: "), "{err}");
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert!(!names.iter().any(|n| n.to_string_lossy().ends_with(".part")), "{names:?}");
     }
 
     #[test]

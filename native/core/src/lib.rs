@@ -2,11 +2,13 @@
 //! meshes. No Python here: the PyO3 module
 //! in `native/python` only converts types and errors.
 
+pub mod adapter;
 pub mod backend;
 pub mod bake;
 pub mod colour;
 pub mod environment;
 pub mod error;
+pub mod export;
 pub mod file_cache;
 pub mod files;
 #[doc(hidden)]

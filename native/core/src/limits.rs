@@ -1,6 +1,9 @@
-//! The bounds a recipe and a painting are held to, in one place: the schema's words
-//! (`schema`), the checks (`validate`), the recipe and the painting all read them from here.
+//! The bounds a recipe, a painting and the files written are held to, in one place: the
+//! schema's words (`schema`), the checks (`validate`), the recipe, the painting, the texture
+//! and the file writers all read them from here.
 
+/// The largest finite half float; brighter values are clamped to it in half-float files.
+pub const HALF_MAX: f32 = 65504.0;
 /// Side of the square matcap, in pixels.
 pub const MAX_SIZE: u32 = 8192;
 /// Sub-samples per axis of a fixed k×k.

@@ -4,13 +4,15 @@
 use std::io::{Read, Seek};
 use std::mem::MaybeUninit;
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
 use crate::colour::SrgbDecoder;
 use crate::error::{Error, Result};
+use crate::file_cache::FileCache;
 use crate::lanes::{floor_i32, Lanes, Lanes3, LANES};
+use crate::limits::HALF_MAX;
 use crate::real::{Real, V3};
 
 /// Largest texture side accepted from a file.
@@ -212,7 +214,7 @@ pub enum Encoding {
 /// images hold), so that every product of the bake stays finite in f32 (texel ·
 /// coefficient · colour · light colour · intensity · 16 lights < 2e22). Brighter values from
 /// files or arrays (an HDR's sun) are clamped to it on decoding.
-pub const MAX_TEXEL: f32 = crate::files::HALF_MAX;
+pub const MAX_TEXEL: f32 = HALF_MAX;
 
 /// An equirectangular texture in linear light, row 0 = the north pole.
 #[derive(Clone, Debug)]
@@ -225,6 +227,9 @@ pub struct Texture {
     /// shared by bakes, a `matcap_native.Texture` or a cached file, builds it once).
     pyramid: OnceLock<MinMaxPyramid>,
 }
+
+/// Textures decoded from files (`Texture::cached`).
+static TEXTURES: FileCache<Texture> = FileCache::new();
 
 impl PartialEq for Texture {
     fn eq(&self, o: &Self) -> bool {
@@ -256,6 +261,12 @@ impl Texture {
     /// (EXR, HDR) as linear; alpha is ignored, as Blender ignores it.
     pub fn load(path: &Path) -> Result<Texture> {
         Texture::load_as(path, "texture")
+    }
+
+    /// The decoded texture of the file at `path` (as `load`), from the cache while the file
+    /// is unchanged.
+    pub fn cached(path: &Path) -> Result<Arc<Texture>> {
+        TEXTURES.load(path, "cannot open the texture", Texture::load, |t| t.texels.len() * size_of::<[f32; 3]>())
     }
 
     /// `load`, the file called a `what` in errors ("environment image", "matcap").
@@ -988,5 +999,27 @@ mod tests {
         assert!(Texture::new(2, 2, vec![[0.0; 3]; 3]).is_err());
         assert!(Texture::new(1, 1, vec![[f32::NAN, 0.0, 0.0]]).is_err());
         assert!(Texture::new(1, 1, vec![[0.0, 1e24, 0.0]]).is_err());
+    }
+
+    #[test]
+    fn a_file_is_decoded_once_until_it_changes() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.png");
+        image::save_buffer(&path, &[128; 4 * 2 * 3], 4, 2, image::ExtendedColorType::Rgb8).unwrap();
+        let first = Texture::cached(&path).unwrap();
+        assert!(Arc::ptr_eq(&first, &Texture::cached(&path).unwrap()), "the same decoded texture");
+        // A new file (other content, other size): decoded anew.
+        image::save_buffer(&path, &[255; 8 * 2 * 3], 8, 2, image::ExtendedColorType::Rgb8).unwrap();
+        let second = Texture::cached(&path).unwrap();
+        assert!(!Arc::ptr_eq(&first, &second) && second.width == 8 && second.texels[0][0] == 1.0);
+        // Replaced by a copy with the same size and modification time (as `cp -p` makes).
+        let copy = dir.path().join("copy.png");
+        image::save_buffer(&copy, &[0; 8 * 2 * 3], 8, 2, image::ExtendedColorType::Rgb8).unwrap();
+        let when = std::fs::metadata(&path).unwrap().modified().unwrap();
+        std::fs::File::options().write(true).open(&copy).unwrap().set_modified(when).unwrap();
+        std::fs::rename(&copy, &path).unwrap();
+        assert_eq!(Texture::cached(&path).unwrap().texels[0][0], 0.0, "the replacement, not the cached texture");
+        std::fs::remove_file(&path).unwrap();
+        assert!(matches!(Texture::cached(&path), Err(Error::File { .. })), "a missing file is an error, cached or not");
     }
 }

@@ -10,7 +10,7 @@ use matcap_core::texture::{Encoding, Texture};
 use matcap_core::{bake_on, At, Backend, Error, Recipe};
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileExistsError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{
     PyBool, PyByteArray, PyBytes, PyDict, PyFloat, PyFrozenSet, PyInt, PyList, PyMapping, PyMemoryView, PySequence,
@@ -19,56 +19,13 @@ use pyo3::types::{
 use serde::Deserialize;
 use serde_json::Value;
 
+mod errors;
 mod job;
 mod plain;
 mod preview;
 
+use errors::{to_py, InternalError};
 use job::PyJob;
-
-pyo3::create_exception!(
-    matcap_native,
-    InternalError,
-    PyRuntimeError,
-    "A fault inside matcap_native (a bug, never the input's): the call stopped, nothing was returned or written, and the module goes on working."
-);
-
-/// The one conversion of core errors into Python exceptions. A file error with the system's
-/// error number becomes OSError(errno, message, path), which Python turns into the matching
-/// subclass (FileNotFoundError, PermissionError, IsADirectoryError, ...); one whose content is
-/// at fault, a `FileContentError` (an OSError) with the same `strerror` and `filename`.
-fn to_py(e: Error) -> PyErr {
-    match e {
-        Error::Invalid { .. } => PyValueError::new_err(e.to_string()),
-        Error::Exists { .. } => PyFileExistsError::new_err(e.to_string()),
-        Error::File { path, message, errno: Some(errno) } => {
-            PyOSError::new_err((errno, message, path.into_os_string()))
-        }
-        Error::File { path, message, errno: None } => {
-            Python::attach(|py| match FILE_CONTENT_ERROR.import(py, "matcap_native", "FileContentError") {
-                Ok(class) => PyErr::from_type(class.clone(), (py.None(), message, path.into_os_string())),
-                Err(e) => e,
-            })
-        }
-        Error::Unavailable { .. } => PyRuntimeError::new_err(e.to_string()),
-        Error::Cancelled => job::Cancelled::new_err(e.to_string()),
-    }
-}
-
-static FILE_CONTENT_ERROR: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
-
-/// An OSError whose `errno` is None (the system did not refuse), printed as the core words it,
-/// `path: message`: OSError's own str() would read "[Errno None] ...". Defined in Python, the
-/// one way to give an OSError subclass its own `__str__` and OSError's attributes together.
-const FILE_CONTENT_ERROR_SOURCE: &std::ffi::CStr = c"
-class FileContentError(OSError):
-    '''A file was read but its content is not what was asked for (damaged, too large, not an
-    image or mesh): ``filename`` names it and ``strerror`` says what is wrong; ``errno`` is None.'''
-
-    __module__ = 'matcap_native'
-
-    def __str__(self):
-        return f'{self.filename}: {self.strerror}' if self.filename is not None else super().__str__()
-";
 
 /// A panic's message, as the core's `expect`s and `assert`s word it.
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
@@ -430,7 +387,7 @@ impl PyTexture {
     /// unchanged: decoded files are kept in a bounded cache.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let texture = detached(py, || matcap_core::file_cache::texture(&path))?;
+        let texture = detached(py, || Texture::cached(&path))?;
         Ok(PyTexture { texture })
     }
 
@@ -692,9 +649,10 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJob>()?;
     m.add("Cancelled", m.py().get_type::<job::Cancelled>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
-    let errors =
-        PyModule::from_code(m.py(), FILE_CONTENT_ERROR_SOURCE, c"matcap_native_errors.py", c"matcap_native_errors")?;
-    m.add("FileContentError", errors.getattr("FileContentError")?)?;
+    let errors = errors::module(m.py())?;
+    for name in errors::NAMES {
+        m.add(name, errors.getattr(name)?)?;
+    }
     m.add_function(wrap_pyfunction!(bake, m)?)?;
     m.add_function(wrap_pyfunction!(bake_to_file, m)?)?;
     m.add_function(wrap_pyfunction!(backends, m)?)?;

@@ -264,7 +264,7 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
     }
     let path: PathBuf =
         matcap.extract().map_err(|_| to_py(Error::invalid("matcap", "must be a BakeResult or a path to an image")))?;
-    detached(py, || matcap_core::file_cache::matcap(&path))
+    detached(py, || MatcapImage::cached(&path))
 }
 
 /// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on `backend`

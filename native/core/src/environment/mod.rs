@@ -11,6 +11,7 @@ use std::path::Path;
 use std::sync::{Arc, Mutex};
 
 use crate::error::{Error, Result};
+use crate::file_cache::FileCache;
 use crate::geometry::{equirect_uv, Rotation};
 use crate::lanes::{Lanes3, LANES};
 use crate::real::{Real, V3};
@@ -25,6 +26,9 @@ pub struct EnvironmentImage {
     maps: Mutex<VecDeque<(u64, Arc<Texture>)>>,
 }
 
+/// Environment images decoded from files, their pyramids built (`EnvironmentImage::cached`).
+static ENVIRONMENTS: FileCache<EnvironmentImage> = FileCache::new();
+
 /// Lobe maps kept per image: the diffuse one and a few shininesses, so a slider that comes
 /// back to a value finds its map.
 const MAPS_KEPT: usize = 6;
@@ -35,10 +39,15 @@ impl EnvironmentImage {
     }
 
     /// Decode the image file at `path` (as a texture is, its errors naming an environment image)
-    /// and build its pyramid. `file_cache::environment` keeps the result while the file is
-    /// unchanged.
+    /// and build its pyramid. `cached` keeps the result while the file is unchanged.
     pub fn load(path: &Path) -> Result<Self> {
         Ok(EnvironmentImage::new(Texture::load_as(path, "environment image")?))
+    }
+
+    /// The environment image at `path` (as `load`: decoded, its pyramid built, its lobe maps
+    /// kept with it as they are made), from the cache while the file is unchanged.
+    pub fn cached(path: &Path) -> Result<Arc<EnvironmentImage>> {
+        ENVIRONMENTS.load(path, "cannot open the environment image", EnvironmentImage::load, EnvironmentImage::bytes)
     }
 
     /// The map of lobe exponent `n` (1: the irradiance), made at its first use.
@@ -66,7 +75,7 @@ impl EnvironmentImage {
         &self.levels[0]
     }
 
-    /// The bytes its pyramid and maps hold (what `file_cache` bounds).
+    /// The bytes its pyramid and maps hold (what its cache bounds).
     pub fn bytes(&self) -> usize {
         let maps = self.maps.lock().unwrap_or_else(|p| p.into_inner());
         let texels = self.levels.iter().chain(maps.iter().map(|(_, m)| &**m)).map(|t| t.texels.len()).sum::<usize>();
@@ -78,7 +87,7 @@ impl EnvironmentImage {
 /// from the cache while the file is unchanged.
 pub fn load(environment: &Environment) -> Result<Arc<EnvironmentImage>> {
     match (&environment.image, &environment.world) {
-        (Some(image), _) => crate::file_cache::environment(image),
+        (Some(image), _) => EnvironmentImage::cached(image),
         (None, world) => Err(Error::invalid(
             "environment.world",
             format!(
@@ -92,7 +101,7 @@ pub fn load(environment: &Environment) -> Result<Arc<EnvironmentImage>> {
 /// Load the environment image at `path` as a bake would (into the cache) and say what about
 /// it is accepted but worth reporting (`warnings`).
 pub fn check_image(path: &Path) -> Result<Vec<String>> {
-    Ok(warnings(crate::file_cache::environment(path)?.image()))
+    Ok(warnings(EnvironmentImage::cached(path)?.image()))
 }
 
 /// What an environment image may hold that is accepted but worth saying: a shape other

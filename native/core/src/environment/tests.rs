@@ -257,3 +257,15 @@ fn a_relative_environment_path_follows_the_recipe_file() {
     let r = Recipe::from_file(&path).unwrap();
     assert_eq!(r.environment.unwrap().image, Some(dir.path().join("hdri/sky.exr")));
 }
+
+#[test]
+fn an_environment_is_prefiltered_once_until_its_file_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sky.png");
+    image::save_buffer(&path, &[128; 4 * 2 * 3], 4, 2, image::ExtendedColorType::Rgb8).unwrap();
+    let first = EnvironmentImage::cached(&path).unwrap();
+    assert!(Arc::ptr_eq(&first, &EnvironmentImage::cached(&path).unwrap()), "the same pyramid and maps");
+    image::save_buffer(&path, &[255; 8 * 2 * 3], 8, 2, image::ExtendedColorType::Rgb8).unwrap();
+    let second = EnvironmentImage::cached(&path).unwrap();
+    assert!(!Arc::ptr_eq(&first, &second) && second.image().width == 8);
+}

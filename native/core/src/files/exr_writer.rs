@@ -13,7 +13,8 @@ use exr::block::UncompressedBlock;
 use exr::meta::Headers;
 use exr::prelude::{f16, AnyChannel, AnyChannels, Encoding, FlatSamples, Image, Layer, LayerAttributes, WritableImage};
 
-use super::{Failure, Shape, HALF_MAX};
+use super::{Failure, Shape};
+use crate::limits::HALF_MAX;
 
 /// One channel of a file: its name and where its samples are, component `component` of a
 /// band's image `image`; half floats (clamped to what they hold) or full ones.

@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use super::buffers::{buffer_limit, floats_of, read_back, scoped, texels, upload, words, Pacer, CANCELLED, TIMEOUT};
-use super::device::Gpu;
+use super::device::Device;
 use crate::bake::{Matcap, Setup};
 use crate::job::Job;
 use crate::recipe::{Falloff, Recipe};
@@ -122,22 +122,31 @@ pub(crate) fn over_limits(size: u64, texture: Option<&Texture>, limits: &wgpu::L
         .then(|| format!("a row of {size} pixels is over the GPU's buffer limit of {} MB", buffer_limit >> 20))
 }
 
-/// Bake a validated recipe with `k`×`k` sub-samples a pixel on `gpu`, as `job`'s work: a unit
-/// of progress a row; `CANCELLED` once `job` is cancelled (within a band's time).
-pub(crate) fn bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>, k: u32, job: &Job) -> Result<Matcap, String> {
+/// Bake a validated recipe with `k`×`k` sub-samples a pixel on `gpu` with `pipeline` (built
+/// on it), as `job`'s work: a unit of progress a row; `CANCELLED` once `job` is cancelled
+/// (within a band's time).
+pub(crate) fn bake(
+    gpu: &Device,
+    pipeline: &BakePipeline,
+    recipe: &Recipe,
+    texture: Option<&Texture>,
+    k: u32,
+    job: &Job,
+) -> Result<Matcap, String> {
     if recipe.environment.is_some() {
         return Err("an environment is baked on the CPU: the GPU kernel has no lobe maps".into());
     }
     if let Some(reason) = over_limits(recipe.size as u64, texture, &gpu.limits) {
         return Err(reason);
     }
-    bake_in_bands(gpu, recipe, texture, k, band_rows(recipe.size as u64, k as u64, &gpu.limits), job)
+    bake_in_bands(gpu, pipeline, recipe, texture, k, band_rows(recipe.size as u64, k as u64, &gpu.limits), job)
 }
 
 /// `bake`, in bands of at most `most_rows` rows, each a dispatch sized to last about a
 /// submission's time (`Pacer`).
 pub(crate) fn bake_in_bands(
-    gpu: &Gpu,
+    gpu: &Device,
+    pipeline: &BakePipeline,
     recipe: &Recipe,
     texture: Option<&Texture>,
     k: u32,
@@ -173,7 +182,7 @@ pub(crate) fn bake_in_bands(
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("bake"),
-            layout: &gpu.bake.layout,
+            layout: &pipeline.layout,
             entries: &[
                 wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
                 wgpu::BindGroupEntry { binding: 1, resource: lights.as_entire_binding() },
@@ -194,7 +203,7 @@ pub(crate) fn bake_in_bands(
             {
                 let mut pass = encoder
                     .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("bake"), timestamp_writes: None });
-                pass.set_pipeline(&gpu.bake.pipeline);
+                pass.set_pipeline(&pipeline.pipeline);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.dispatch_workgroups(size.div_ceil(8) as u32, rows.div_ceil(8) as u32, 1);
             }

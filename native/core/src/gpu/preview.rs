@@ -10,7 +10,7 @@ use glam::{DMat4, DVec4, Mat4};
 use super::buffers::{
     buffer_limit, floats, floats_of, read_back, scoped, texels, upload, wait, words, Pacer, CANCELLED, TIMEOUT,
 };
-use super::device::Gpu;
+use super::device::Device;
 use crate::job::Job;
 use crate::preview::render::{resolve, transforms};
 use crate::preview::{Camera, Image, MatcapImage, Object, Settings};
@@ -167,13 +167,14 @@ struct Draw {
     triangles: u64,
 }
 
-/// Render `objects` with `matcap` from `camera` on `gpu` (checked as `preview::render`
+/// Render `objects` with `matcap` from `camera` on `gpu` with `pipeline` (built on it; checked as `preview::render`
 /// checks), as `job`'s work: in bands of rows, each drawn in submissions of as many triangles
 /// as last about a submission's time (`Pacer`), then read back and averaged down; a unit of
 /// progress a triangle drawn in a band and one a band read back, and `CANCELLED` once `job`
 /// is cancelled (within a submission's time).
 pub(crate) fn render(
-    gpu: &Gpu,
+    gpu: &Device,
+    pipeline: &PreviewPipeline,
     objects: &[Object],
     matcap: &MatcapImage,
     camera: &Camera,
@@ -183,7 +184,7 @@ pub(crate) fn render(
     if let Some(reason) = over_limits(objects, matcap, settings, &gpu.limits) {
         return Err(reason);
     }
-    let (device, queue, pipeline) = (&gpu.device, &gpu.queue, &gpu.preview);
+    let (device, queue) = (&gpu.device, &gpu.queue);
     let s = settings.samples;
     let (width, height) = ((settings.width * s) as u64, (settings.height * s) as u64);
     let band = band_rows(settings, &gpu.limits);

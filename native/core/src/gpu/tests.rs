@@ -5,9 +5,9 @@
 use std::sync::Arc;
 
 use super::bake::{bake_in_bands, band_rows, over_limits};
-use super::device::{device, device_in, Gpu};
+use super::shared::{device, device_in, Gpu};
 use super::*;
-use crate::backend::{bake_on, MadeBy};
+use crate::backend::{bake_on, gpu_samples_per_axis, Backend, MadeBy};
 use crate::bake::bake_with_texture;
 use crate::recipe::Samples;
 use crate::reference::{bake_reference, recipes, srgb8_error};
@@ -16,7 +16,7 @@ use crate::{Job, Recipe};
 /// The device the tests run on (any adapter), logged; None (with a message) only where no
 /// adapter is found and MATCAP_REQUIRE_GPU is unset.
 fn gpu() -> Option<Arc<Gpu>> {
-    match device(Backend::Gpu) {
+    match device(AdapterChoice::Any) {
         Ok(Some(gpu)) => {
             eprintln!(
                 "GPU tests on {} ({}, {}, {})",
@@ -42,7 +42,7 @@ fn cases(size: u32, samples: Samples) -> impl Iterator<Item = (&'static str, Rec
 }
 
 fn the_gpu_bake(gpu: &Gpu, recipe: &Recipe, texture: Option<&Texture>) -> Matcap {
-    let matcap = bake::bake(gpu, recipe, texture, gpu_samples_per_axis(recipe.samples), &Job::default())
+    let matcap = bake::bake(gpu, &gpu.bake, recipe, texture, gpu_samples_per_axis(recipe.samples), &Job::default())
         .unwrap_or_else(|e| panic!("{e}"));
     let finite = matcap.diffuse.iter().chain(&matcap.specular).chain(&matcap.combined).all(|v| v.is_finite());
     assert!(finite, "no NaN or Inf");
@@ -124,9 +124,9 @@ fn bands_join_without_a_seam() {
     let checker = recipes::checker_texture();
     let recipe =
         Recipe { size: 61, samples: Samples::Fixed(3), rotation: [10.0, 40.0, 0.0], ..recipes::three_lights() };
-    let whole = bake_in_bands(&gpu, &recipe, Some(&checker), 3, 61, &Job::default()).unwrap();
+    let whole = bake_in_bands(&gpu, &gpu.bake, &recipe, Some(&checker), 3, 61, &Job::default()).unwrap();
     for rows in [1, 7, 60] {
-        let banded = bake_in_bands(&gpu, &recipe, Some(&checker), 3, rows, &Job::default()).unwrap();
+        let banded = bake_in_bands(&gpu, &gpu.bake, &recipe, Some(&checker), 3, rows, &Job::default()).unwrap();
         assert_eq!(banded, whole, "at most {rows} rows a band");
     }
 }
@@ -172,15 +172,16 @@ fn a_lost_device_is_replaced_at_the_next_call() {
     let Some(shared) = gpu() else { return };
     // A slot of its own: the shared device goes on serving the other tests.
     let slot = std::sync::Mutex::new(None);
-    let first = device_in(&slot, Backend::Gpu).unwrap().expect("an adapter");
-    assert!(Arc::ptr_eq(&first, &device_in(&slot, Backend::Gpu).unwrap().unwrap()), "kept while it works");
+    let first = device_in(&slot, AdapterChoice::Any).unwrap().expect("an adapter");
+    assert!(Arc::ptr_eq(&first, &device_in(&slot, AdapterChoice::Any).unwrap().unwrap()), "kept while it works");
     let recipe = Recipe { size: 32, samples: Samples::Fixed(2), ..recipes::three_lights() };
     first.device.destroy();
-    let failed = bake::bake(&first, &recipe, None, 2, &Job::default()).expect_err("a bake on a lost device fails");
+    let failed =
+        bake::bake(&first, &first.bake, &recipe, None, 2, &Job::default()).expect_err("a bake on a lost device fails");
     eprintln!("on the lost device: {failed}");
     // (A destroyed device is lost once its queue is empty, the WebGPU rule, seen at a poll.)
     let _ = first.device.poll(wgpu::PollType::Poll);
-    let second = device_in(&slot, Backend::Gpu).unwrap().expect("an adapter");
+    let second = device_in(&slot, AdapterChoice::Any).unwrap().expect("an adapter");
     assert!(!Arc::ptr_eq(&first, &second), "the lost device was replaced");
     assert_eq!(the_gpu_bake(&second, &recipe, None), the_gpu_bake(&shared, &recipe, None));
 }
@@ -320,7 +321,7 @@ fn the_preview_kernel_matches_its_cpu_twin() {
         ),
     ];
     for (name, objects, matcap, camera, settings) in scenes {
-        let on_gpu = super::preview::render(&gpu, &objects, matcap, camera, &settings, &Job::default())
+        let on_gpu = super::preview::render(&gpu, &gpu.preview, &objects, matcap, camera, &settings, &Job::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
         let on_cpu = render(&objects, matcap, camera, &settings).unwrap();
         assert!(on_gpu.rgba.iter().all(|v| v.is_finite()), "{name}: no NaN or Inf");
@@ -506,7 +507,7 @@ fn a_preview_over_the_buffer_limit_is_drawn_in_bands_of_rows() {
         gpu.adapter.name, gpu.limits.max_buffer_size, gpu.limits.max_texture_dimension_2d
     );
     let narrowed = |limits| wgpu::Limits { max_buffer_size: 1 << 20, ..limits };
-    let small = device::open_within(Backend::Gpu, narrowed).unwrap().expect("an adapter");
+    let small = shared::open_within(AdapterChoice::Any, narrowed).unwrap().expect("an adapter");
     let baked = bake_with_texture(&Recipe { size: 64, ..recipes::three_lights() }, None);
     let matcap = MatcapImage::of_bake(&baked);
     let sphere = crate::reference::uv_sphere(24, 1.0, [0.0; 3]);
@@ -514,8 +515,9 @@ fn a_preview_over_the_buffer_limit_is_drawn_in_bands_of_rows() {
     let camera = Camera::frame(&sphere, 300, 200, glam::Vec3::new(0.3, -1.0, 0.4)).unwrap();
     for samples in [1, 3] {
         let settings = Settings { width: 300, height: 200, background: [0.05, 0.05, 0.05, 1.0], flip: false, samples };
-        let on_gpu = super::preview::render(&small, &objects, &matcap, &camera, &settings, &Job::default())
-            .unwrap_or_else(|e| panic!("{samples}×{samples}: {e}"));
+        let on_gpu =
+            super::preview::render(&small, &small.preview, &objects, &matcap, &camera, &settings, &Job::default())
+                .unwrap_or_else(|e| panic!("{samples}×{samples}: {e}"));
         let on_cpu = render(&objects, &matcap, &camera, &settings).unwrap();
         let share = share_within_one_code(&on_gpu, &on_cpu);
         eprintln!("{samples}×{samples} in bands: {:.3} % of pixels within 1/255 of the CPU", share * 100.0);

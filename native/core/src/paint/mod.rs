@@ -136,7 +136,7 @@ impl Plan {
         let srgb = spec.interpolation == Interpolation::Srgb;
         let encode = |c: [f64; 3]| c.map(|v| encode_in(srgb, v as f32));
         let image = match &spec.image {
-            Some(path) => Some(resample(&*crate::file_cache::texture(path)?, width, height)),
+            Some(path) => Some(resample(&*Texture::cached(path)?, width, height)),
             None => None,
         };
         let prepared: Vec<Prepared> =

@@ -2,13 +2,18 @@
 //! files and bakes, a specular one; read from a bake or a file as Blender reads it.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use exr::prelude::{FlatSamples, ReadChannels, ReadLayers};
 
 use crate::bake::Matcap;
 use crate::error::{Error, Result};
+use crate::file_cache::FileCache;
 use crate::lanes::{floor_i32, LANES};
 use crate::texture::{exr_header, exr_sample, read_checked_exr, Texture, MAX_TEXEL};
+
+/// Matcaps decoded from files (`MatcapImage::cached`).
+static MATCAPS: FileCache<MatcapImage> = FileCache::new();
 
 /// One pass: linear RGB texels, rows from the file's top.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,6 +96,12 @@ impl MatcapImage {
         }
         let t = Texture::load_as(path, "matcap")?;
         Ok(MatcapImage { diffuse: Pass { width: t.width, height: t.height, texels: t.texels }, specular: None })
+    }
+
+    /// The matcap file at `path` (as `load`), from the cache while it is unchanged.
+    pub fn cached(path: &Path) -> Result<Arc<MatcapImage>> {
+        let texels = |m: &MatcapImage| m.diffuse.texels.len() + m.specular.as_ref().map_or(0, |s| s.texels.len());
+        MATCAPS.load(path, "cannot open the matcap", MatcapImage::load, |m| texels(m) * size_of::<[f32; 3]>())
     }
 }
 
@@ -225,5 +236,21 @@ mod tests {
         std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
         assert!(MatcapImage::load(&truncated).is_err());
         assert!(MatcapImage::load(&dir.path().join("missing.exr")).is_err());
+    }
+
+    #[test]
+    fn a_matcap_file_is_decoded_once_until_it_changes() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.exr");
+        let baked = crate::bake(&crate::Recipe { size: 8, ..crate::Recipe::default() }).unwrap();
+        crate::files::save(baked.passes(), &path, crate::files::Format::BlenderExr, false).unwrap();
+        let first = MatcapImage::cached(&path).unwrap();
+        assert!(Arc::ptr_eq(&first, &MatcapImage::cached(&path).unwrap()));
+        // Replaced by a PNG (read by its content, whatever its name).
+        let png = dir.path().join("m.png");
+        image::save_buffer(&png, &[7; 4 * 2 * 3], 4, 2, image::ExtendedColorType::Rgb8).unwrap();
+        std::fs::rename(&png, &path).unwrap();
+        let second = MatcapImage::cached(&path).unwrap();
+        assert!(second.specular.is_none() && second.diffuse.width == 4, "the new file, a PNG now");
     }
 }
