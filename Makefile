@@ -14,17 +14,26 @@ PLATFORMS ?= $(ALL_PLATFORMS)
 HOST_WHEEL = $(WHEEL_DIR)/matcap_native-*-manylinux_2_28_x86_64.whl
 NATIVE_SOURCES := Cargo.toml Cargo.lock $(shell find native -name '*.rs' -o -name '*.toml' -o -name '*.pyi') $(wildcard shaders/*.wgsl)
 
-.PHONY: demo test wheel extension bench report system-deps clean
+.PHONY: demo test check wheel extension bench report system-deps clean
 
 demo: $(VENV)/.wheel system-deps
 	$(VPY) scripts/demo.py
 
 # Every platform's wheel is built first: tests/test_wheels.py checks each one's binary.
 # MATCAP_REQUIRE_GPU: the GPU tests fail, not skip, without an adapter (lavapipe here).
-test: $(VENV)/.wheel $(VENV)/.wheels $(LTS_VENVS:%=%/.wheel) system-deps
+test: check $(VENV)/.wheel $(VENV)/.wheels $(LTS_VENVS:%=%/.wheel) system-deps
 	MATCAP_REQUIRE_GPU=1 cargo test --workspace
 	MATCAP_REQUIRE_GPU=1 $(VPY) -m pytest tests
 	for venv in $(LTS_VENVS); do MATCAP_REQUIRE_GPU=1 $$venv/bin/python -m pytest tests -p no:cacheprovider || exit 1; done
+
+# The checks before the tests (well under 2 minutes once built): Rust's lints and format, the
+# Python lint (ruff.toml), and the checked-in stub against the module built from the same source
+# (stubtest; what it cannot see is in the allowlist, each with why).
+check: $(VENV)/.wheel
+	cargo clippy --workspace --all-targets -- -D warnings
+	cargo fmt --all -- --check
+	$(VENV)/bin/ruff check addon tests scripts
+	MYPYPATH=native/python $(VPY) -m mypy.stubtest matcap_native --allowlist native/python/stubtest-allowlist.txt
 
 bench:
 	cargo bench -p matcap_core --features reference

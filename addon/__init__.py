@@ -4,8 +4,20 @@ as Blender studio lights."""
 import bpy
 
 from . import (
-    batch, changes, lists, live, operators, paint_tool, place_light, preferences, presets, preview, properties, scene_tools,
-    session, ui,
+    batch,
+    changes,
+    lists,
+    live,
+    operators,
+    paint_tool,
+    place_light,
+    preferences,
+    presets,
+    preview,
+    properties,
+    scene_tools,
+    session,
+    ui,
 )
 
 classes = (

@@ -95,13 +95,13 @@ def scene_export(scene, path: str, format: str, overwrite: bool):
 def install_bake(scene, result) -> str:
     """Install a bake of the scene's recipe as a studio light of the scene's own (shown in
     `scene` and the 3D views that show a matcap); records and returns its name. Raises
-    `native_errors.NATIVE_ERRORS`."""
+    `native_errors.NATIVE_OR_FILE_ERRORS` (the studio-light folder is the add-on's to write)."""
     return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
 
 
 def bake_and_install(scene) -> str:
     """Bake the scene's recipe and install it (`install_bake`). Raises
-    `native_errors.NATIVE_ERRORS`."""
+    `native_errors.NATIVE_OR_FILE_ERRORS`."""
     return install_bake(scene, bake_scene(scene))
 
 

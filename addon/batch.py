@@ -38,8 +38,7 @@ import matcap_native
 
 from . import mesh_arrays, naming, worlds
 from .files import EXTENSIONS
-from .native_errors import NATIVE_ERRORS, message
-
+from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
 # Characters a terminal acts on rather than shows (controls: ESC sequences, carriage return,
 # newline), that reorder or hide text (format characters: bidirectional overrides), that break
@@ -271,8 +270,8 @@ def _in_command_line_words(path: str):
     message names the keyword argument `overwrite=True`, where the batch has --overwrite."""
     try:
         yield
-    except FileExistsError:
-        raise FileExistsError(f"{path}: already exists (pass --overwrite to replace it)") from None
+    except matcap_native.MatcapFileExistsError:
+        raise matcap_native.MatcapFileExistsError(f"{path}: already exists (pass --overwrite to replace it)") from None
 
 
 def contact_sheet(args) -> int:
@@ -342,7 +341,7 @@ def _read_preset(path: str) -> dict:
         text = presets.read_preset(path)
     except SyntaxError as error:
         # A user's preset file that is not Python: that preset fails, the others bake.
-        raise ValueError(f"{path}: not a MatCap Creator preset ({error.msg})") from None
+        raise matcap_native.RecipeError(f"{path}: not a MatCap Creator preset ({error.msg})") from None
     return json.loads(matcap_native.normalize_recipe(text))
 
 
@@ -475,7 +474,7 @@ def _recipe_of(args, path, read):
         return OSError(f"{path}: {problem}")
     try:
         recipe = worlds.resolve(read(path), worlds.folder())
-    except NATIVE_ERRORS as error:
+    except NATIVE_OR_FILE_ERRORS as error:
         return error
     if args.size is not None:
         recipe["size"] = args.size
@@ -519,7 +518,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
             if problem:
                 raise OSError(f"{args.preview}: {problem}")
             preview = _Preview(args.preview, args.backend)
-        except NATIVE_ERRORS as error:
+        except NATIVE_OR_FILE_ERRORS as error:
             print(f"matcap_creator: --preview: {shown(message(error))}", file=err)
             return 1
     _remove_partial_files(outputs)
@@ -552,7 +551,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
                     notes += f", installed as {shown(install(_Recipe(recipe, args.backend), stem, path))}" if install else ""
                     if preview is not None:
                         notes += f", preview {shown(preview.draw(target))}"
-                except NATIVE_ERRORS as error:
+                except NATIVE_OR_FILE_ERRORS as error:
                     failures += 1
                     print(f"{label}: FAILED: {shown(message(error))}", file=err, flush=True)
                     continue

@@ -3,6 +3,7 @@ by attribute). Blender's rows start at the bottom, the bake's at the top; byte i
 their colour space's values (decoded by the native layer when that is sRGB), float images
 hold scene-linear light."""
 
+import matcap_native
 import numpy as np
 
 
@@ -16,7 +17,7 @@ def is_srgb(image) -> bool:
         return True
     if space.is_data or space.name.startswith("Linear"):
         return False
-    raise ValueError(f"texture: the Image '{image.name}' is in colour space '{space.name}'; "
+    raise matcap_native.RecipeError(f"texture: the Image '{image.name}' is in colour space '{space.name}'; "
                      "set it to sRGB, a Linear space or Non-Color")
 
 
@@ -35,10 +36,10 @@ def signature(image) -> int:
 def bake_arguments(image) -> dict:
     """`matcap_native.bake`'s texture keywords for `image` (None: no image picked)."""
     if image is None:
-        raise ValueError("texture: pick an Image (or choose another texture source)")
+        raise matcap_native.RecipeError("texture: pick an Image (or choose another texture source)")
     width, height = image.size
     if width * height == 0:
-        raise ValueError(f"texture: the Image '{image.name}' has no pixels (is its file missing?)")
+        raise matcap_native.RecipeError(f"texture: the Image '{image.name}' has no pixels (is its file missing?)")
     channels = image.channels
     pixels = _read(image).reshape(height, width, channels)[::-1]
     if channels < 3:

@@ -19,6 +19,7 @@ import shutil
 import tempfile
 
 import bpy
+import matcap_native
 
 from . import bake_service, changes, naming, native_errors, operators, preferences, preview, studio
 
@@ -116,7 +117,7 @@ def tick():
         return None
     try:
         session.bakes.submit(scene, live_recipe(scene))
-    except ValueError as problem:
+    except matcap_native.RecipeError as problem:
         session.error = str(problem)
         preview.show_bake(problem)
     outcome = session.bakes.take()

@@ -7,7 +7,6 @@ import threading
 import matcap_native
 
 
-
 class Work:
     """`run(job)` on a worker thread, where `job` is this work's `matcap_native.Job`: it must
     not touch bpy (everything it needs is read before). `done()` says when it has ended;

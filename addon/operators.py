@@ -12,7 +12,7 @@ import matcap_native
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import bake_service, changes, files, long_work, preferences, recipe_convert, studio
-from .native_errors import NATIVE_ERRORS, message
+from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
 
 class _SceneOperator:
@@ -116,7 +116,7 @@ class MATCAP_OT_bake_and_apply(_ModalWork, _SceneOperator, bpy.types.Operator):
     def finish(self, context, result):
         try:
             name = bake_service.install_bake(context.scene, result)
-        except NATIVE_ERRORS as error:
+        except NATIVE_OR_FILE_ERRORS as error:
             self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         for note in bake_service.environment_notes(context.scene):
@@ -158,7 +158,7 @@ class MATCAP_OT_save_recipe(_SceneOperator, bpy.types.Operator, ExportHelper):
             text = matcap_native.normalize_recipe(bake_service.recipe_of(context.scene))
             # The file browser asked before an existing file is replaced (check_existing).
             files.write_text_atomic(self.filepath, text + "\n")
-        except NATIVE_ERRORS as error:
+        except NATIVE_OR_FILE_ERRORS as error:
             self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         return {"FINISHED"}

@@ -17,7 +17,7 @@ import matcap_native
 from bl_operators.presets import AddPresetBase
 
 from . import bake_service, changes, files, operators, preview, recipe_convert, studio, view_transform, worlds
-from .native_errors import NATIVE_ERRORS, message
+from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
 SUBDIR = "matcap_creator"
 SHIPPED = os.path.join(os.path.dirname(__file__), "presets")
@@ -41,7 +41,7 @@ def read_preset(path: str) -> str:
     for node in ast.walk(tree):
         if isinstance(node, ast.keyword) and node.arg == "recipe" and isinstance(node.value, ast.Constant):
             return node.value.value
-    raise ValueError(f"{path}: not a MatCap Creator preset (no recipe)")
+    raise matcap_native.RecipeError(f"{path}: not a MatCap Creator preset (no recipe)")
 
 
 def _presets_in(folder: str) -> list[str]:
@@ -120,7 +120,7 @@ def thumbnails(paths: list[str], shape: str, table=None) -> dict:
                 result = matcap_native.bake({**recipe, "size": THUMBNAIL_SIZE, "samples": preview.SAMPLES})
                 preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE, table)
                 _drawn[path] = ((version, shown_on), True)
-            except NATIVE_ERRORS:
+            except NATIVE_OR_FILE_ERRORS:
                 _drawn[path] = ((version, shown_on), False)
         shown[path] = _thumbnails[path] if _drawn[path][1] else None
     return shown
@@ -138,7 +138,7 @@ class MATCAP_OT_apply_recipe(operators._SceneOperator, bpy.types.Operator):
     def execute(self, context):
         try:
             recipe = json.loads(matcap_native.normalize_recipe(self.recipe))
-        except ValueError as error:
+        except matcap_native.RecipeError as error:
             self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
         recipe_convert.from_recipe(context.scene.matcap_creator, recipe)
@@ -225,7 +225,7 @@ class MATCAP_OT_add_preset(AddPresetBase, bpy.types.Operator):
         if not self.remove_name:
             try:
                 self.recipe_json = matcap_native.normalize_recipe(bake_service.recipe_of(context.scene))
-            except ValueError as error:
+            except matcap_native.RecipeError as error:
                 self.report({"ERROR"}, message(error))
                 return {"CANCELLED"}
         return super().execute(context)

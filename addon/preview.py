@@ -15,8 +15,7 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, mesh_arrays, preferences, studio, view_transform
-from . import native_errors
+from . import bake_service, changes, mesh_arrays, native_errors, preferences, studio, view_transform
 from .native_errors import NATIVE_ERRORS
 
 SIZE = 256
@@ -191,9 +190,9 @@ def show_bake(outcome) -> None:
         error = ""
         try:
             _show(outcome)
-        except NATIVE_ERRORS as problem:
+        except (*NATIVE_ERRORS, *view_transform.ERRORS) as problem:
             # The mesh shown on (the active object) would not draw, or the scene's colour
-            # management failed (view_transform.ERRORS are among these).
+            # management failed.
             error = native_errors.message(problem)
     studio.redraw_3d_views()
 
@@ -206,7 +205,7 @@ def tick():
         return None
     try:
         _bakes.submit(scene, preview_recipe(scene))
-    except ValueError as problem:
+    except matcap_native.RecipeError as problem:
         show_bake(problem)
     outcome = _bakes.take()
     if outcome is not None:

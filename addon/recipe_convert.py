@@ -5,6 +5,8 @@ fields (a PropertyGroup, or a plain namespace in a test) converts the same way."
 import math
 import struct
 
+import matcap_native
+
 LIGHT_TYPES = {"DIRECTIONAL": "directional", "POINT": "point"}
 SHAPE_TYPES = {"POINT": "point", "TRIANGLE": "triangle", "CIRCLE": "circle", "SPHERE_CIRCLE": "sphere_circle"}
 INTERPOLATIONS = {"SRGB": "srgb", "LINEAR": "linear"}
@@ -144,11 +146,11 @@ def _texture(settings, resolve_path, image_as_file):
     if settings.texture_source == "IMAGE":
         image = settings.image
         if image is None:
-            raise ValueError("texture: pick an Image (or choose another texture source)")
+            raise matcap_native.RecipeError("texture: pick an Image (or choose another texture source)")
         if not image_as_file:
             return None
         if not image.filepath:
-            raise ValueError(f"texture: the Image '{image.name}' has no file; save it as one to use it in a recipe file")
+            raise matcap_native.RecipeError(f"texture: the Image '{image.name}' has no file; save it as one to use it in a recipe file")
         return {"image": resolve_path(image.filepath)}
     if settings.texture_source == "PAINT":
         return {"paint": painting(settings.painting, resolve_path)}

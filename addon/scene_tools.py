@@ -12,7 +12,7 @@ import numpy as np
 from mathutils import Euler, Matrix
 
 from . import bake_service, changes, mesh_arrays, naming, operators, recipe_convert, scene_lights, studio, worlds
-from .native_errors import NATIVE_ERRORS, message
+from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
 
 def float_image(name: str, rgba: np.ndarray):
@@ -167,7 +167,7 @@ class MATCAP_OT_preview_render(operators._ModalWork, operators._SceneOperator, b
             return self._native(context, scene, settings, result)
         try:
             image = _workbench_render(scene, result)
-        except NATIVE_ERRORS as error:
+        except (*NATIVE_OR_FILE_ERRORS, RuntimeError) as error:  # RuntimeError: Blender's render refused
             self.report({"ERROR"}, f"Preview Render failed: {message(error)}")
             return {"CANCELLED"}
         name = f"{settings.name} preview render"
@@ -294,7 +294,7 @@ class MATCAP_OT_use_scene_lights(operators._SceneOperator, bpy.types.Operator):
         try:
             # The recipe's own bounds (at most 16 lights: an area light makes four).
             matcap_native.normalize_recipe({"lights": converted.lights})
-        except ValueError as error:
+        except matcap_native.RecipeError as error:
             self.report({"ERROR"}, f"The scene's lights cannot be used: {message(error)}")
             return {"CANCELLED"}
         settings = bake_service.settings_of(scene)

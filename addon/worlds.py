@@ -4,6 +4,8 @@ that gives the native layer the file instead. No bpy at import: only `folder()` 
 
 import os
 
+import matcap_native
+
 EXTENSIONS = (".exr", ".hdr")
 
 
@@ -35,6 +37,6 @@ def resolve(recipe: dict, world_folder: str) -> dict:
     found = [n for n in names(world_folder) if n.lower() == str(name).lower()]
     if not found:
         bundled = ", ".join(names(world_folder)) or "none"
-        raise ValueError(f"environment.world: Blender has no studio-light world HDRI {name!r} (it has {bundled})")
+        raise matcap_native.RecipeError(f"environment.world: Blender has no studio-light world HDRI {name!r} (it has {bundled})")
     image = {key: value for key, value in environment.items() if key != "world"}
     return {**recipe, "environment": {**image, "image": os.path.join(world_folder, found[0])}}

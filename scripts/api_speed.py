@@ -11,7 +11,6 @@ import pathlib
 import tempfile
 
 import numpy as np
-
 from report import median_ms
 
 # The bench's three lights (native/core/src/reference.rs, recipes::three_lights).

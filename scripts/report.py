@@ -33,7 +33,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-import bench_table
+import bench_table  # noqa: E402 (found through the sys.path entry above: scripts/ is not a package)
 
 SIZES = [256, 512, 1024]
 WORK = ROOT / "target" / "report"
@@ -542,7 +542,9 @@ def figures_markdown(found) -> str:
     if isinstance(found, dict):
         found = [{"figure": k, "value": v} for k, v in found.items()]
     columns = list(dict.fromkeys(k for row in found for k in row))
-    cell = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)
+    def cell(v):
+        return f"{v:.3g}" if isinstance(v, float) else str(v)
+
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     lines += ["| " + " | ".join(cell(row.get(c, "")) for c in columns) + " |" for row in found]
     return "\n".join(lines)

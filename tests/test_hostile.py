@@ -5,11 +5,10 @@ limit; cases that could block run in one under a time limit."""
 
 import os
 
+import hostile
 import matcap_native
 import numpy as np
 import pytest
-
-import hostile
 
 GIB = 1 << 30
 
@@ -62,7 +61,7 @@ MESH = matcap_native.Mesh(np.eye(3, dtype=np.float32), None, np.array([[0, 1, 2]
 attempt(lambda: {call})
 """
     done = hostile.outcome(hostile.run_limited(code, 1.5, timeout=60))
-    assert done.get("error") == "ValueError", done
+    assert done.get("error") == "RecipeError", done
     assert done["message"].startswith(message), done
 
 
@@ -73,7 +72,7 @@ positions = np.broadcast_to(np.zeros(3, np.float32), ({rows}, 3))
 attempt(lambda: matcap_native.Mesh(positions, None, np.array([[0, 1, 2]])))
 """
     done = hostile.outcome(hostile.run_limited(code, 1.5))
-    assert done == {"error": "ValueError",
+    assert done == {"error": "RecipeError",
                     "message": f"mesh.positions: has {rows} rows, over the 134217728 a mesh may have"}, done
 
 

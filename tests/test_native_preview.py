@@ -4,8 +4,8 @@ how it refuses bad input. Agreement with Workbench is tests/test_preview_mesh.py
 import errno
 import re
 
-import mathutils
 import matcap_native
+import mathutils
 import numpy as np
 import pytest
 
