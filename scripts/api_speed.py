@@ -1,4 +1,4 @@
-"""The cases of issue 9's table, timed as a user of the Python API meets them: `matcap_native`
+"""The speed report's cases, timed as a user of the Python API meets them: `matcap_native`
 in this process, the default (adaptive) bake unless a row says otherwise, median wall time
 after a warm-up (report.py's rule: at least 5 runs and 0.5 s).
 

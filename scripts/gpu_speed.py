@@ -1,4 +1,4 @@
-"""The GPU path against the CPU's (issue 12 §6), in one run on this machine: whole bakes at
+"""The GPU path against the CPU's, in one run on this machine: whole bakes at
 256² to 4096², 1×1 and 4×4 (adaptive up to 1024²), and the mesh preview of a 250k-triangle
 sphere at 1024², uploads and read-back included (native/core/examples/gpu_speed.rs). On a
 machine without a GPU the adapter is a software one (lavapipe): the table then says how the

@@ -1,4 +1,4 @@
-"""How long a matcap preview on a mesh takes (issue 10 §6): Suzanne subdivided four times
+"""How long a matcap preview on a mesh takes: Suzanne subdivided four times
 (about 250,000 triangles, smooth), at 1024², with a bundled matcap, drawn natively by
 `matcap_native.render_preview` and by Blender's Workbench (F12, AA off) from the same camera,
 in one run on this machine. Medians over repeated calls; the native figure is the call with

@@ -1,4 +1,4 @@
-"""`make report` (issue 9 §7): speed against error, measured in one run on this machine, written
+"""`make report`: speed against error, measured in one run on this machine, written
 to docs/speed.md with its plot docs/images/speed_vs_error.png and the README's speed line.
 
 It measures, in this order (the phases never overlap, so none slows another):
@@ -49,14 +49,14 @@ MEASURED_PATHS = ["native", "shaders", "addon", "scripts", "Cargo.toml", "Cargo.
 # Cycles render with this many samples.
 HEADLINE_SIZE, HEADLINE_CYCLES_SAMPLES = 512, 16
 CYCLES_SAMPLES = [4, 16, 64]
-BLENDER_MATCAP_SCALE = 0.496  # conventions §2: the sphere's diameter is 0.992 of the image
+BLENDER_MATCAP_SCALE = 0.496  # docs/conventions.md#matcap-pixel-and-normal: the sphere's diameter is 0.992 of the image
 # A Blender timing is the median of this many renders, fewer where they take long.
 BLENDER_RUNS, BLENDER_SECONDS = 3, 20.0
 # Sections measured by other parts of the project: scripts/<module>.py with a `measure()`
 # returning markdown, a list of rows (dicts, one column per key) or a dict (figure → value).
-HOOKS = [("api_speed", "Issue 9's cases through the Python API"), ("live_rate", "The live viewport"),
-         ("export_rss", "Streamed exports: memory"), ("preview_speed", "Previews on meshes (issue 10)"),
-         ("gpu_speed", "The GPU path against the CPU's (issue 12)")]
+HOOKS = [("api_speed", "The cases through the Python API"), ("live_rate", "The live viewport"),
+         ("export_rss", "Streamed exports: memory"), ("preview_speed", "Previews on meshes"),
+         ("gpu_speed", "The GPU path against the CPU's")]
 
 
 def main() -> None:
@@ -371,14 +371,14 @@ def how_measured(figures: dict) -> str:
   (`recipes::checker_texture`, 16×8 squares, sRGB 0.1 / 0.9).
 - **Error**: RMSE, p99 and max |Δ| of the combined image in 8-bit sRGB code values (1 = one step
   of 255) against the f64 32×32-sample reference, over the pixels whose centre is inside the
-  disk (conventions §6; `reference::srgb8_error`). Each reference was computed once per size and
+  disk (docs/conventions.md#accuracy; `reference::srgb8_error`). Each reference was computed once per size and
   case (untextured and textured, {refs}).
 - **Our bake**: `bake_with_texture`, median wall time of at least 5 runs and 0.5 s after a
   warm-up, rows in parallel (native/core/examples/speed_report). "front": no other row of the
   same size and case is both faster and lower in RMSE.
 - **The seed's method** (Gouraud): a UV sphere (meridians × meridians/2 stacks), Phong
   (`shading::Lighting`) evaluated once per vertex with the texture looked up per vertex
-  (conventions §3), projected exactly as the matcap maps normals to pixels (its outline is the
+  (docs/conventions.md#texture-on-the-sphere), projected exactly as the matcap maps normals to pixels (its outline is the
   disk's), back faces culled, colours interpolated barycentrically at pixel centres (top-left
   rule). Timed: the per-vertex shading, projection, triangle set-up and rasterisation, vertices
   and bands of 16 rows in parallel on the same rayon threads; not timed: building the mesh.
@@ -396,7 +396,7 @@ def how_measured(figures: dict) -> str:
   anchors only. The sphere is untextured; the textured ratios set the textured bake against the
   same renders.
 - **Other recipes**: `make bench` prints every mode's error on all five fixed recipes of
-  conventions §6 (plain, checker, shininess 800, three lights, HDR); the default mode's bound
+  docs/conventions.md#accuracy (plain, checker, shininess 800, three lights, HDR); the default mode's bound
   (RMSE ≤ 0.25, p99 ≤ 1 at 512²) is held by one test per case (`reference::tests::adaptive_*`)."""
 
 
@@ -478,7 +478,7 @@ def blender_section(figures: dict) -> str:
             cells.append(f"{ms(t)} ms: {ratio(t / bake[False])} / {ratio(t / bake[True])}")
         lines.append(f"| {renderer} | " + " | ".join(cells) + " |")
     lines += ["", f"The headline, Cycles {HEADLINE_CYCLES_SAMPLES} at {HEADLINE_SIZE}²: {h['untextured']:.0f}× untextured, "
-              f"{h['textured']:.0f}× with the checker (issue 9's goal: ≥ 180×)."]
+              f"{h['textured']:.0f}× with the checker (the goal: ≥ 180×)."]
     return "\n".join(lines)
 
 
@@ -515,7 +515,7 @@ def environment_section(figures: dict) -> str:
             if name.startswith("environment")]
     if not rows:
         return ""
-    lines = ["## Environments (issue 14)", "",
+    lines = ["## Environments", "",
              "Criterion medians (`cargo bench --bench environment`): a 512² bake of the default material lit only by a",
              "2048×1024 HDRI (a sky and a 2° sun), cold (the file decoded, its pyramid and both lobe maps made), after",
              "a shininess change (one lobe map made), and with the maps cached (kd changed). The error against the",

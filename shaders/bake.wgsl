@@ -1,4 +1,4 @@
-// The GPU bake (conventions §2–§5): one invocation per matcap pixel of a band of rows, the
+// The GPU bake (docs/conventions.md#matcap-pixel-and-normal, docs/conventions.md#texture-on-the-sphere, docs/conventions.md#lighting, docs/conventions.md#colour): one invocation per matcap pixel of a band of rows, the
 // mean of k×k stratified sub-samples at the strata's centres, (i + ½)/k. Its CPU twin is the
 // fixed k×k bake's fast path, `Setup::pixels` (native/core/src/bake/lanes.rs), whose
 // formulas each function below repeats: `matcap_normal` and `equirect_uv`
@@ -107,7 +107,7 @@ fn atan2_approx(y: f32, x: f32) -> f32 {
     return select(r, -r, y < 0.0);
 }
 
-// The equirectangular coordinate of a sphere-space unit normal (conventions §3).
+// The equirectangular coordinate of a sphere-space unit normal (docs/conventions.md#texture-on-the-sphere).
 fn equirect_uv(n: vec3<f32>) -> vec2<f32> {
     let u = 0.5 + atan2_approx(n.x, n.z) / (PI + PI);
     let v = acos_approx(clamp(n.y, -1.0, 1.0)) / PI;
@@ -163,7 +163,7 @@ fn lobe(x: f32, e: f32) -> f32 {
     return exp2(e * log2(x));
 }
 
-// Phong at view-space unit normal n, which is also the surface point (conventions §4).
+// Phong at view-space unit normal n, which is also the surface point (docs/conventions.md#lighting).
 fn shade(n: vec3<f32>) -> Shade {
     var diffuse = params.ambient.xyz;
     var specular = vec3<f32>(0.0);

@@ -1,4 +1,4 @@
-// The mesh preview (conventions §7), drawn as Blender's Workbench draws a matcap: one draw
+// The mesh preview (docs/preview.md#what-it-draws), drawn as Blender's Workbench draws a matcap: one draw
 // per object into a supersampled RGBA32F target with a depth test (nearer wins, the first
 // drawn on a tie), averaged down afterwards on the host. Its CPU twin is the preview renderer
 // (native/core/src/preview/render.rs), whose stages each part repeats: `transform` (the

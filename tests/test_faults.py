@@ -1,4 +1,4 @@
-"""Faults that lose nothing (hardening §3): a full or read-only disk during Export, the batch
+"""Faults that lose nothing: a full or read-only disk during Export, the batch
 and Bake & Apply; a missing, unwritable or damaged studio-light folder; files saved by this
 add-on opened without it or by an older one; the add-on going away while it bakes."""
 

@@ -1,5 +1,5 @@
 """Long work: progress, Ctrl+C, cancelling from another thread, the batch's SIGINT, the add-on's
-modal bakes, and many bakes at once (hardening §4). Latencies are printed, never asserted."""
+modal bakes, and many bakes at once. Latencies are printed, never asserted."""
 
 import contextlib
 import json

@@ -147,7 +147,7 @@ def test_exports_and_the_batch_bake_on_the_chosen_backend(addon, adapter, tmp_pa
 
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])
 def test_the_preview_issues_scenes_draw_on_the_gpu_as_on_the_cpu(scene, addon, adapter, projection):
-    """Issue 12 §3 on the preview issue's scenes (tests/test_preview_mesh.py: a sphere, Suzanne
+    """The GPU preview on the CPU preview's scenes (tests/test_preview_mesh.py: a sphere, Suzanne
     subdivided, a torus, Suzanne turned and squashed, flat faces), through the add-on's
     hand-over, with a detailed bundled matcap: ≥ 99.5 % of pixels within 1/255."""
     import importlib

@@ -1,4 +1,4 @@
-"""The preview renderer's Python API (issue 10 §3, §7): what it accepts, what it returns, and
+"""The preview renderer's Python API: what it accepts, what it returns, and
 how it refuses bad input. Agreement with Workbench is tests/test_preview_mesh.py's."""
 
 import errno

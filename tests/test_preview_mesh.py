@@ -1,4 +1,4 @@
-"""The native preview renderer against Blender's Workbench (issue 10 §4): the same meshes,
+"""The native preview renderer against Blender's Workbench: the same meshes,
 camera and matcap drawn by both, compared pixel by pixel in display values."""
 
 import importlib
@@ -17,7 +17,7 @@ SIZE = (256, 192)
 BASE = (0.8, 0.8, 0.8)
 # Bundled two-pass matcaps: smooth, HDR (a specular pass peaking near 158) and detailed.
 BUNDLED = ("clay_brown.exr", "ceramic_lightbulb.exr", "metal_carpaint.exr")
-# Issue 10 asks ≥ 99 % of pixels within 2/255 and a mean ≤ 0.5/255. With Workbench's normal
+# The bound: ≥ 99 % of pixels within 2/255 and a mean ≤ 0.5/255. With Workbench's normal
 # buffer and 4.2's incident vector drawn as Workbench draws them, every case here reaches
 # 99.98–100 % and 0.03–0.06/255 (docs/preview.md); the tighter bound holds them there, where
 # either model alone falls to 66–99.8 % on the detailed matcaps.
@@ -118,7 +118,7 @@ def agreement(blender: np.ndarray, native: np.ndarray) -> dict:
 def assert_agrees(blender, native, label: str) -> None:
     a = agreement(blender, native)
     assert a["covered"] > 2000, (label, a)
-    # Issue 10 §4: silhouettes ≤ 0.5 % of the covered pixels.
+    # Silhouettes: at most 0.5 % of the covered pixels.
     assert a["silhouette"] <= 0.005, (label, a)
     assert a["within 2"] >= WITHIN_2 and a["mean"] <= MEAN, (label, a)
 

@@ -1,5 +1,5 @@
 """A recipe round-trips through the add-on's scene properties unchanged up to float32
-rounding (hardening §2), over random valid recipes that reach every field and its bounds."""
+rounding, over random valid recipes that reach every field and its bounds."""
 
 import json
 import math

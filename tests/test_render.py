@@ -95,7 +95,7 @@ def test_two_pass_render_is_diffuse_times_base_plus_untinted_specular(addon, sph
     no_specular = workbench.render(sphere_scene, name, SIZE, base=tuple(base), specular=False)
     assert np.abs(no_specular - d * base)[on_sphere].max() < 1e-2
 
-    # And against our own arrays looked up at the exact sphere normal (conventions §7). The
+    # And against our own arrays looked up at the exact sphere normal (docs/preview.md#what-it-draws). The
     # mesh's interpolated normals and Workbench's half-float normal buffer put about ±1e-3
     # in N, worth up to 1.5e-2 on this highlight's slope.
     expected = workbench.matcap_lookup(result.diffuse, normals) * base + workbench.matcap_lookup(result.specular, normals)

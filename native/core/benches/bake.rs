@@ -1,4 +1,4 @@
-//! Bake speed against error (conventions §6). First prints each mode's error against the f64
+//! Bake speed against error (docs/conventions.md#accuracy). First prints each mode's error against the f64
 //! reference, then times it with criterion.
 //!
 //!     cargo bench -p matcap_core --features reference --bench bake
@@ -92,7 +92,7 @@ fn bench(c: &mut Criterion) {
             });
         }
     }
-    // The add-on's live preview: 256², 2×2 samples (issue target ≤ 8 ms median).
+    // The add-on's live preview: 256², 2×2 samples (the target: ≤ 8 ms median).
     for (name, recipe, _) in cases() {
         let recipe = Recipe { size: 256, samples: Samples::Fixed(2), ..recipe };
         let texture = if name == "checker" { Some(&checker) } else { None };

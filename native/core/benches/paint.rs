@@ -1,5 +1,5 @@
-//! Painter speed: a 1024×512 canvas with 1,000 and 10,000 mixed shapes (issue 3 targets:
-//! ≤ 15 ms and ≤ 120 ms median on 2 cores; issue 9: 1,000 shapes ≤ 8 ms, aiming at 5).
+//! Painter speed: a 1024×512 canvas with 1,000 and 10,000 mixed shapes (the targets:
+//! ≤ 15 ms and ≤ 120 ms median on 2 cores, and 1,000 shapes ≤ 8 ms, aiming at 5).
 //!
 //!     cargo bench -p matcap_core --bench paint
 

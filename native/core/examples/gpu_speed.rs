@@ -97,7 +97,7 @@ fn main() {
         faster_from(fixed),
         faster_from(adaptive)
     );
-    // The preview issue's mesh size: a 250k-triangle sphere, 1024², with a 512² bake.
+    // The preview speed report's mesh size: a 250k-triangle sphere, 1024², with a 512² bake.
     let mesh = matcap_core::reference::uv_sphere(250, 1.0, [0.0; 3]);
     let matcap = MatcapImage::of_bake(&bake_with_texture(&recipe(512, 2), Some(&texture)));
     let camera = Camera::frame(&mesh, 1024, 1024, glam::Vec3::new(0.3, -1.0, 0.4)).expect("a camera");

@@ -1,5 +1,6 @@
-//! The bake: every matcap pixel is the average of k×k stratified sub-samples (conventions §2),
-//! each a view normal whose sphere-space twin looks the texture up (§3) and is lit (§4).
+//! The bake: every matcap pixel is the average of k×k stratified sub-samples (docs/conventions.md#matcap-pixel-and-normal),
+//! each a view normal whose sphere-space twin looks the texture up (docs/conventions.md#texture-on-the-sphere) and is lit
+//! (docs/conventions.md#lighting).
 
 use std::ops::Range;
 use std::sync::Arc;

@@ -1,4 +1,4 @@
-//! The colour conventions (docs/conventions.md §5): the exact sRGB curve, nothing else.
+//! The colour conventions (docs/conventions.md#colour): the exact sRGB curve, nothing else.
 
 use crate::lanes::floor_i32;
 
@@ -93,7 +93,7 @@ impl Default for SrgbEncoder {
     }
 }
 
-/// Linear light → sRGB-encoded value, clamped to [0, 1] first (PNG outputs, conventions §5).
+/// Linear light → sRGB-encoded value, clamped to [0, 1] first (PNG outputs, docs/conventions.md#colour).
 #[inline]
 pub fn linear_to_srgb(l: f32) -> f32 {
     encode_srgb(if l.is_nan() { 0.0 } else { l.clamp(0.0, 1.0) })

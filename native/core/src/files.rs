@@ -1,4 +1,4 @@
-//! Matcap files (docs/conventions.md §5): PNG 8/16-bit sRGB, single-layer linear EXR, and the
+//! Matcap files (docs/conventions.md#colour): PNG 8/16-bit sRGB, single-layer linear EXR, and the
 //! Blender two-pass EXR. Every file is written a band of rows at a time from a row source
 //! (`MatcapRows`), so a recipe can be baked straight into one without its whole float passes
 //! in memory (`export::bake_to_file`); a whole bake (`save`) or image (`save_image`) is

@@ -1,14 +1,14 @@
-//! The geometry conventions (docs/conventions.md §1–§3), each held here and nowhere else.
+//! The geometry conventions (docs/conventions.md#spaces, docs/conventions.md#matcap-pixel-and-normal, docs/conventions.md#texture-on-the-sphere), each held here and nowhere else.
 
 use crate::real::{Real, V3};
 
-/// Blender Workbench's matcap scale: `uv = 0.496·m + 0.5` (conventions §2).
+/// Blender Workbench's matcap scale: `uv = 0.496·m + 0.5` (docs/conventions.md#matcap-pixel-and-normal).
 pub const BLENDER_MATCAP_SCALE: f64 = 0.496;
 
 /// The view-space unit normal that matcap image position (`x`, `y`) shows, for a `size`×`size`
 /// image. `x`, `y` are in pixels from the file's top-left corner (a pixel centre is `c + 0.5`).
 /// `flip` mirrors the lookup as Blender's flip does (m.x → −m.x). Past the disk the rim normal
-/// is returned, so the image is filled there (conventions §2).
+/// is returned, so the image is filled there (docs/conventions.md#matcap-pixel-and-normal).
 #[inline(always)]
 pub fn matcap_normal<T: Real>(x: T, y: T, size: T, flip: bool) -> V3<T> {
     let half = T::of(0.5);
@@ -28,7 +28,7 @@ pub fn matcap_normal<T: Real>(x: T, y: T, size: T, flip: bool) -> V3<T> {
 }
 
 /// Whether the centre of pixel (`c`, `r`) of a `size`² matcap lies inside the disk that
-/// Blender samples (|m| ≤ 1): the pixels over which accuracy is measured (conventions §6).
+/// Blender samples (|m| ≤ 1): the pixels over which accuracy is measured (docs/conventions.md#accuracy).
 pub fn pixel_centre_in_disk(c: usize, r: usize, size: usize) -> bool {
     let s = size as f64;
     let mx = ((c as f64 + 0.5) / s - 0.5) / BLENDER_MATCAP_SCALE;
@@ -44,7 +44,7 @@ pub struct Rotation<T> {
 
 impl<T: Real> Rotation<T> {
     /// R = Rz·Ry·Rx from Euler angles in degrees (Blender's 'XYZ' order), taking sphere space to
-    /// view space (conventions §1).
+    /// view space (docs/conventions.md#spaces).
     pub fn from_euler_xyz_degrees(deg: [f64; 3]) -> Self {
         let [ax, ay, az] = deg.map(f64::to_radians);
         let (sx, cx) = ax.sin_cos();
@@ -72,7 +72,7 @@ impl<T: Real> Rotation<T> {
     }
 }
 
-/// The equirectangular texture coordinate of a sphere-space unit normal (conventions §3):
+/// The equirectangular texture coordinate of a sphere-space unit normal (docs/conventions.md#texture-on-the-sphere):
 /// u = 0.5 + atan2(n.x, n.z)/2π (u = 0.5 faces the viewer at rotation 0), v = acos(n.y)/π
 /// (v = 0 is the north pole, the texture's top row).
 #[inline(always)]

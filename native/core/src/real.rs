@@ -1,5 +1,5 @@
 //! The scalar type the bake is generic over: `f32` for the product, `f64` for the reference
-//! (conventions §6). Both run the same formulas, so the reference measures precision and
+//! (docs/conventions.md#accuracy). Both run the same formulas, so the reference measures precision and
 //! sampling error, not a second reading of the conventions.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};

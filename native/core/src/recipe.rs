@@ -31,9 +31,9 @@ pub struct Recipe {
     /// Side of the square matcap in pixels, 1..=8192.
     pub size: u32,
     /// How many sub-samples each pixel gets: `"adaptive"` (the default: as many as it needs,
-    /// docs/conventions.md §6) or a fixed k×k, k in 1..=16.
+    /// docs/conventions.md#accuracy) or a fixed k×k, k in 1..=16.
     pub samples: Samples,
-    /// Sphere rotation, Euler degrees in Blender's 'XYZ' order (conventions §1).
+    /// Sphere rotation, Euler degrees in Blender's 'XYZ' order (docs/conventions.md#spaces).
     pub rotation: [f64; 3],
     /// Mirror the matcap left/right, as Blender's flip does.
     pub flip: bool,

@@ -1,4 +1,4 @@
-//! The accuracy reference and metrics of conventions §6, for tests and benchmarks only
+//! The accuracy reference and metrics of docs/conventions.md#accuracy, for tests and benchmarks only
 //! (feature `reference`): the same model in f64 with 32×32 stratified sub-samples per pixel.
 
 use crate::bake::Setup;
@@ -316,7 +316,7 @@ pub fn uv_sphere(rings: u32, r: f32, centre: [f32; 3]) -> crate::preview::Mesh {
     crate::preview::Mesh::new("mesh", positions, Some(normals), indices).unwrap()
 }
 
-/// The fixed recipes every mode is reported on (conventions §6).
+/// The fixed recipes every mode is reported on (docs/conventions.md#accuracy).
 pub mod recipes {
     /// Write `texels` (`w`×`h` linear RGB) as an EXR file.
     pub fn write_exr(path: &std::path::Path, w: usize, h: usize, texels: &[[f32; 3]]) {
@@ -508,7 +508,7 @@ mod tests {
     }
 
     /// The default mode, adaptive at 512², on one recipe: RMSE ≤ 0.25 and p99 ≤ 1 (8-bit sRGB
-    /// steps) against the reference (docs/conventions.md §6).
+    /// steps) against the reference (docs/conventions.md#accuracy).
     fn assert_adaptive_within_bounds(recipe: Recipe, texture: Option<&Texture>) {
         assert_eq!((recipe.size, recipe.samples), (512, Samples::Adaptive), "the default mode");
         let e = error_of(&recipe, texture);
@@ -602,7 +602,7 @@ mod tests {
     }
 
     /// At 256² the checker is minified over more of the disk, where a ramp's allowance must not
-    /// pass its edges (docs/conventions.md §6, "texture, minified"): the bound of the issue,
+    /// pass its edges (docs/conventions.md#accuracy, "texture, minified"): the bound asked for,
     /// stated at 512², holds here too (RMSE 0.23, p99 0.67).
     #[test]
     fn adaptive_checker_at_256_does_not_pass_edges_as_ramps() {

@@ -1,4 +1,4 @@
-//! The lighting conventions (docs/conventions.md §4): Phong per normal, in linear light, with
+//! The lighting conventions (docs/conventions.md#lighting): Phong per normal, in linear light, with
 //! the viewer at infinity (V = +z) and the sphere of radius 1 at the origin (P = N).
 
 use crate::environment::EnvironmentLight;

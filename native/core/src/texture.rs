@@ -1,4 +1,4 @@
-//! The sphere's texture: linear-light RGB texels and the bilinear lookup of conventions §3
+//! The sphere's texture: linear-light RGB texels and the bilinear lookup of docs/conventions.md#texture-on-the-sphere
 //! (texel centres at i + 0.5, u wraps, v clamps).
 
 use std::io::{Read, Seek};

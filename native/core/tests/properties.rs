@@ -69,7 +69,7 @@ fn fixed_samples() -> impl Strategy<Value = Samples> {
     (1u32..5).prop_map(Samples::Fixed)
 }
 
-/// The brightest each pass may be, per channel, by conventions §4 (untextured: T = 1; every
+/// The brightest each pass may be, per channel, by docs/conventions.md#lighting (untextured: T = 1; every
 /// N·L, N·H at most 1; an inverse-square light's share at most 1/d², d the nearest the
 /// surface comes to it, |p| − 1, less 10⁻⁶ for f32's rounding of the position and the normal,
 /// and at least 10⁻⁶).

@@ -267,7 +267,7 @@ fn matcap_of(py: Python<'_>, matcap: &Bound<'_, PyAny>) -> PyResult<Arc<MatcapIm
     detached(py, || MatcapImage::cached(&path))
 }
 
-/// Draw meshes with a matcap as Blender's Workbench does (conventions §7), on `backend`
+/// Draw meshes with a matcap as Blender's Workbench does (docs/preview.md#what-it-draws), on `backend`
 /// ("auto", "gpu" or "cpu", as for `bake`): float32 (height, width, 4), linear, straight
 /// alpha, row 0 = the top; with `report_backend`, (that, who drew it). `view` (world →
 /// camera) and `projection` (camera → OpenGL clip, as `Object.calc_matrix_camera` returns

@@ -11,8 +11,8 @@ use matcap_core::texture::Texture;
 use matcap_core::Recipe;
 use rayon::prelude::*;
 
-/// A unit UV sphere in sphere space (conventions §1), poles on ±y, the front (+z) at u = 0.5
-/// as the texture convention puts it (§3).
+/// A unit UV sphere in sphere space (docs/conventions.md#spaces), poles on ±y, the front (+z) at u = 0.5
+/// as the texture convention puts it (docs/conventions.md#texture-on-the-sphere).
 pub struct UvSphere {
     /// Unit normals, which on the unit sphere are also the positions.
     normals: Vec<V3<f32>>,

@@ -1,7 +1,7 @@
-//! The native half of `make report` (issue 9 §7; scripts/report.py draws and writes it): times
+//! The native half of `make report` (scripts/report.py draws and writes it): times
 //! the bake at each sample count, and the seed's per-vertex Gouraud sphere, on the bench's
 //! three-light recipe with and without the bench's checker texture, and measures each one's
-//! error against the f64 32×32 reference (conventions §6), computed once per size and case.
+//! error against the f64 32×32 reference (docs/conventions.md#accuracy), computed once per size and case.
 //!
 //!     cargo run --release -p matcap_core --features reference --example speed_report -- \
 //!         --json target/report/native.json [--sizes 256,512,1024]

@@ -1,4 +1,4 @@
-//! Adaptive sampling, the default bake (docs/conventions.md §6, whose table states each part
+//! Adaptive sampling, the default bake (docs/conventions.md#accuracy, whose table states each part
 //! and its level): a pixel gets as many sub-samples as it needs. Every pixel Blender reads
 //! first gets a sub-sample at each corner (shared with its neighbours: a corner line serves
 //! the rows above and below it) and one at its centre, whose weighted mean (2/3 the centre,
@@ -125,7 +125,7 @@ impl Setup<'_, f32> {
             work.clear();
             let read = criterion.read_columns(r);
             // Past the pixels Blender's lookup reads, the image only continues the rim
-            // outwards (conventions §2): one sub-sample at each pixel's centre.
+            // outwards (docs/conventions.md#matcap-pixel-and-normal): one sub-sample at each pixel's centre.
             let beyond = (0..read.start).chain(read.end..self.size).map(|c| c as u32);
             let unread = &mut work.unread;
             unread.place(beyond.clone(), &[0.5]);
@@ -341,7 +341,7 @@ impl<'a> Criterion<'a> {
         Criterion { texture: setup.texture, size, flip: setup.flip, pixel_m, rotation: setup.rotation, cores }
     }
 
-    /// The columns of row `r` whose pixels Blender's lookup may read (conventions §7): centres
+    /// The columns of row `r` whose pixels Blender's lookup may read (docs/preview.md#what-it-draws): centres
     /// inside the disk or within `READ_PAST_RIM_PX` of its rim, a run since the disk is
     /// convex (empty past its top and bottom).
     fn read_columns(&self, r: usize) -> Range<usize> {

@@ -1,4 +1,4 @@
-//! The bake's fast path (issue: the vector units). A row of sub-samples is worked a chunk of
+//! The bake's fast path (the vector units). A row of sub-samples is worked a chunk of
 //! `LANES` at a time, every stage (normal, texture coordinate, texture, light) a branch-free
 //! loop over the chunk, so the whole kernel is vector code. It is compiled once per vector
 //! extension and the best one the CPU has is picked at run time (`multiversion`), so one

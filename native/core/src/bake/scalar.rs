@@ -1,5 +1,5 @@
 //! The bake in the formulas' own scalar form, at any precision: the f64 reference's path
-//! (conventions §6) and the fast path's twin, for tests and benchmarks only.
+//! (docs/conventions.md#accuracy) and the fast path's twin, for tests and benchmarks only.
 
 use std::ops::Range;
 
@@ -11,7 +11,7 @@ use crate::real::{Real, V3};
 impl<T: Real> Setup<'_, T> {
     /// Pixels `cols` of row `r` into `diffuse` and `specular` (an RGB triple each per column
     /// of `cols`): every pixel the mean of `k`×`k` stratified sub-samples, one at the centre of
-    /// each stratum, (i + ½)/k (conventions §2). The reference's path, in the formulas' own
+    /// each stratum, (i + ½)/k (docs/conventions.md#matcap-pixel-and-normal). The reference's path, in the formulas' own
     /// scalar form (the product's is `pixels`, its twin on the vector units). The pixels are
     /// worked one sub-sample row at a time in stages over whole arrays: normals, then texture
     /// coordinates, then texture and light.

@@ -63,7 +63,7 @@ pub(crate) struct SphereGrid {
 
 impl SphereGrid {
     /// Texel centre (i + ½, j + ½) ↔ (u, v) ↔ longitude (u − ½)·2π, latitude (½ − v)·π
-    /// (conventions §3: u = ½ faces the viewer, row 0 is the north pole).
+    /// (docs/conventions.md#texture-on-the-sphere: u = ½ faces the viewer, row 0 is the north pole).
     pub fn new(width: usize, height: usize) -> Self {
         let (lon_sin, lon_cos) = (0..width)
             .map(|i| {

@@ -20,7 +20,7 @@ pub struct Camera {
 /// perspective view.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Workbench {
-    /// Blender 5.0 and conventions §7: I = normalize(−P), the direction to the sample.
+    /// Blender 5.0 and docs/preview.md#what-it-draws: I = normalize(−P), the direction to the sample.
     #[default]
     Blender5,
     /// Blender 4.2 LTS and 4.3: their composite's `get_view_vector_from_screen_uv` inverts the

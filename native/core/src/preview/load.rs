@@ -1,4 +1,4 @@
-//! Meshes from files (conventions §7): glTF 2.0 (.gltf with its buffers, .glb) and Wavefront
+//! Meshes from files (docs/preview.md#what-it-draws): glTF 2.0 (.gltf with its buffers, .glb) and Wavefront
 //! OBJ, merged into one `Mesh` in world space with Blender's axes (+Z up), as Blender's
 //! importers place them. Whatever a file holds, reading it ends in a mesh or an error naming
 //! the file, and what it makes us allocate stays bounded by its size and `MAX_ELEMENTS`.

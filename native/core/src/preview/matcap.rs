@@ -1,4 +1,4 @@
-//! The matcap a preview looks up (conventions §7): a diffuse image and, for Blender's two-pass
+//! The matcap a preview looks up (docs/preview.md#what-it-draws): a diffuse image and, for Blender's two-pass
 //! files and bakes, a specular one; read from a bake or a file as Blender reads it.
 
 use std::path::Path;

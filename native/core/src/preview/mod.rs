@@ -1,4 +1,4 @@
-//! Matcaps on meshes without Blender's GL (conventions §7): meshes from files or from Blender,
+//! Matcaps on meshes without Blender's GL (docs/preview.md#what-it-draws): meshes from files or from Blender,
 //! a camera, a matcap from a bake or a file, a CPU renderer that draws them as Workbench
 //! does, and contact sheets of one mesh with many matcaps.
 

@@ -1,5 +1,5 @@
 //! The preview renderer: meshes drawn with a matcap as Blender's Workbench draws them
-//! (conventions §7), on the CPU, with no GL context. Stages, each its own function: vertices
+//! (docs/preview.md#what-it-draws), on the CPU, with no GL context. Stages, each its own function: vertices
 //! to clip space (`transform`), triangles clipped at the near plane and set up in screen space
 //! (`set_up`), binned by bands of rows, rasterised into a depth and triangle buffer per band
 //! (`rasterise`), shaded once per visible pixel (`shade`) and averaged down from the
@@ -845,7 +845,7 @@ fn half_toward_zero(v: f32) -> f32 {
     }
 }
 
-/// Workbench's `matcap_uv_compute` (conventions §7): the normal in a basis turned towards the
+/// Workbench's `matcap_uv_compute` (docs/preview.md#what-it-draws): the normal in a basis turned towards the
 /// incident vector `i`, scaled to the disk, v up.
 #[inline(always)]
 pub(crate) fn matcap_uv(i: Vec3, n: Vec3, flip: bool) -> (f32, f32) {
@@ -964,7 +964,7 @@ mod tests {
 
     #[test]
     fn perspective_looks_up_through_the_incident_vector() {
-        // A square facing the camera: N = +z everywhere, so m = (−I.x, −I.y) (conventions §7).
+        // A square facing the camera: N = +z everywhere, so m = (−I.x, −I.y) (docs/preview.md#what-it-draws).
         let mesh = square(1.0, 0.0);
         let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -2.0));
         let projection = glam::camera::rh::proj::opengl::perspective(1.2, 1.0, 0.1, 10.0);

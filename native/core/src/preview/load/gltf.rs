@@ -463,7 +463,7 @@ fn add_primitive(parts: &mut Parts, primitive: &gltf::Primitive, instance: &Inst
     let normals = normals.unwrap_or_else(|| area_weighted_normals(&positions, &triangles));
     let world = instance.world;
     // A mirroring transform turns the winding: glTF then has the faces' fronts clockwise
-    // (§3.7.4), the renderer wants them counter-clockwise.
+    // (glTF 2.0 §3.7.4), the renderer wants them counter-clockwise.
     if Mat3::from_mat4(world).determinant() < 0.0 {
         triangles.iter_mut().for_each(|t| t.swap(1, 2));
     }
