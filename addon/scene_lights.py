@@ -159,15 +159,17 @@ def view_lights(lights, view_rotation: np.ndarray, centre: np.ndarray, radius: f
                         "color": colour, "intensity": power / math.pi})
             used.append(label)
             continue
-        made, cone = [], 1.0
+        made, cone, inside = [], 1.0, True
+        # An area light emits along its local −Z.
+        normal = -light.matrix[:3, 2] / np.linalg.norm(light.matrix[:3, 2])
         for position, share in _emitters(light):
             offset = (position - centre) / radius
             distance = float(np.linalg.norm(offset))
             if distance <= 1.0:
                 continue
+            inside = False
             towards = -offset / distance
             if light.kind == "AREA":
-                normal = -light.matrix[:3, 2] / np.linalg.norm(light.matrix[:3, 2])
                 emitted = _AREA_PER_WATT * spread_share(light.spread, float(normal @ towards))
             elif light.kind == "SPOT":
                 cone = spot_cone(light, towards)
@@ -181,7 +183,6 @@ def view_lights(lights, view_rotation: np.ndarray, centre: np.ndarray, radius: f
             made.append({"type": "point", "position": list(view_rotation @ offset), "falloff": "inverse_square",
                          "color": colour, "intensity": intensity})
         if not made:
-            inside = all(np.linalg.norm((p - centre) / radius) <= 1.0 for p, _ in _emitters(light))
             skipped.append(f"{label} ({'inside the sphere' if inside else 'shines away from the sphere'})")
             continue
         out.extend(made)

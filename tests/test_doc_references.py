@@ -1,6 +1,6 @@
 """The tree's references to its own docs: each `docs/NAME.md#anchor` (or, inside docs/, a
-`NAME.md#anchor` link) names a heading of that page, and nothing cites a numbered section
-("conventions §6") or an issue: headings are cited by their anchors, things by what they are.
+`NAME.md#anchor` link) names a heading of that page, and nothing cites a section by its number
+or an issue by its number: headings are cited by their anchors, things by what they are.
 Sections of outside specifications ("glTF 2.0 §3.6.2.3") are theirs to number."""
 
 import pathlib

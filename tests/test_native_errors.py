@@ -4,8 +4,6 @@ those while a bug of its own (a plain ValueError) reaches the console as a trace
 
 import errno
 import os
-import subprocess
-import sys
 
 import bpy
 import matcap_native
@@ -88,20 +86,6 @@ def test_an_errno_of_no_builtin_subclass_raises_the_file_error(read_only_dir):
         matcap_native.save_image(image, str(read_only_dir / "i.png"))
     assert type(raised.value) is matcap_native.MatcapFileError
     assert raised.value.errno == errno.EROFS and raised.value.filename == str(read_only_dir / "i.png")
-
-
-def test_a_backend_this_machine_lacks_raises_the_backend_error():
-    script = (
-        "import matcap_native\n"
-        "try:\n"
-        "    matcap_native.bake({'size': 16}, backend='gpu')\n"
-        "except matcap_native.BackendError as e:\n"
-        "    print(type(e).__name__, isinstance(e, RuntimeError))\n"
-    )
-    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
-                         env={**os.environ, "WGPU_BACKEND": "dx12"})
-    assert run.returncode == 0, run.stderr[-2000:]
-    assert run.stdout.strip() == "BackendError True"
 
 
 def test_a_cancelled_job_raises_cancelled():

@@ -179,7 +179,8 @@ def test_the_preview_issues_scenes_draw_on_the_gpu_as_on_the_cpu(scene, addon, a
 
 def test_without_an_adapter_auto_bakes_on_the_cpu_and_gpu_says_why():
     """No adapter (WGPU_BACKEND names an API this machine has none of): the CPU is all
-    `backends()` lists, "auto" bakes there, "gpu" raises RuntimeError naming the field."""
+    `backends()` lists, "auto" bakes there, "gpu" raises BackendError (a RuntimeError) naming
+    the field."""
     import subprocess
     import sys
 
@@ -190,11 +191,11 @@ def test_without_an_adapter_auto_bakes_on_the_cpu_and_gpu_says_why():
         "try:\n"
         "    matcap_native.bake({'size': 16}, backend='gpu')\n"
         "except RuntimeError as e:\n"
-        "    print('RuntimeError', e)\n"
+        "    print('RuntimeError', type(e).__name__, e)\n"
     )
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
                          env={**os.environ, "WGPU_BACKEND": "dx12"})
     assert run.returncode == 0, run.stderr[-2000:]
     listed, auto, gpu = run.stdout.strip().splitlines()
     assert listed == "['cpu']" and auto == "cpu"
-    assert gpu.startswith("RuntimeError backend: no GPU adapter was found"), gpu
+    assert gpu.startswith("RuntimeError BackendError backend: no GPU adapter was found"), gpu
