@@ -133,8 +133,12 @@ pub(crate) fn read_back(
     slice.map_async(wgpu::MapMode::Read, move |result| {
         let _ = sender.send(result);
     });
+    let started = std::time::Instant::now();
     wait(device, submission, timeout)?;
-    match receiver.try_recv() {
+    // The device is shared: another thread's poll may have taken this mapping's callback and
+    // not yet run it when our wait returns, so the callback is waited for, not just looked for.
+    let left = timeout.saturating_sub(started.elapsed()).max(Duration::from_millis(100));
+    match receiver.recv_timeout(left) {
         Ok(Ok(())) => {}
         Ok(Err(e)) => return Err(format!("the result could not be read back: {e}")),
         Err(_) => return Err("the result was not ready after the GPU finished".to_owned()),

@@ -524,3 +524,23 @@ fn a_preview_over_the_buffer_limit_is_drawn_in_bands_of_rows() {
         assert!(share >= 0.995, "{samples}×{samples}: {:.3} % within 1/255", share * 100.0);
     }
 }
+
+/// Bakes on many threads at once over the one shared device all read back their own results:
+/// one thread's poll may run another's mapping callback, and the other still gets its result.
+#[test]
+fn bakes_on_many_threads_share_the_device_and_each_reads_back_its_own() {
+    let Some(gpu) = gpu() else { return };
+    let recipes: Vec<Recipe> =
+        (0..16).map(|i| Recipe { size: 16 + i, samples: Samples::Fixed(1), ..recipes::three_lights() }).collect();
+    let alone: Vec<Matcap> = recipes.iter().map(|r| the_gpu_bake(&gpu, r, None)).collect();
+    std::thread::scope(|scope| {
+        for (recipe, alone) in recipes.iter().zip(&alone) {
+            let gpu = &gpu;
+            scope.spawn(move || {
+                for _ in 0..400 {
+                    assert_eq!(&the_gpu_bake(gpu, recipe, None), alone, "{}²", recipe.size);
+                }
+            });
+        }
+    });
+}
