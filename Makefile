@@ -39,7 +39,8 @@ bench:
 	cargo bench -p matcap_core --features reference
 	python3 scripts/bench_table.py
 
-# Speed against error, the seed's Gouraud sphere and Blender's renders, measured in one run on this
+# Speed against error, the seed's Gouraud sphere (the per-vertex method of the WebGL tool this
+# project grew from) and Blender's renders, measured in one run on this
 # machine (10–20 minutes on 2 cores): docs/speed.md, docs/images/speed_vs_error.png, the README's line.
 report: $(VENV)/.wheel $(VENV)/.report system-deps
 	$(VPY) scripts/report.py

@@ -2,7 +2,8 @@
 to docs/speed.md with its plot docs/images/speed_vs_error.png and the README's speed line.
 
 It measures, in this order (the phases never overlap, so none slows another):
-- the bake at 1×1 … 8×8 and adaptive, and the seed's per-vertex Gouraud sphere, each against
+- the bake at 1×1 … 8×8 and adaptive, and the seed's per-vertex Gouraud sphere (the seed: the
+  WebGL tool this project grew from), each against
   the f64 32×32 reference (native/core/examples/speed_report);
 - the live preview's bake, the painter and the environment (their criterion benches), and the preview's bake
   through the Python API;
@@ -376,7 +377,10 @@ def how_measured(figures: dict) -> str:
 - **Our bake**: `bake_with_texture`, median wall time of at least 5 runs and 0.5 s after a
   warm-up, rows in parallel (native/core/examples/speed_report). "front": no other row of the
   same size and case is both faster and lower in RMSE.
-- **The seed's method** (Gouraud): a UV sphere (meridians × meridians/2 stacks), Phong
+- **The seed's method** (Gouraud): the seed is the WebGL matcap tool this project grew from,
+  which lit a sphere mesh once per vertex and blended the colours across each triangle
+  (Gouraud shading), where the bake evaluates every pixel. Measured here: a UV sphere
+  (meridians × meridians/2 stacks), Phong
   (`shading::Lighting`) evaluated once per vertex with the texture looked up per vertex
   (docs/conventions.md#texture-on-the-sphere), projected exactly as the matcap maps normals to pixels (its outline is the
   disk's), back faces culled, colours interpolated barycentrically at pixel centres (top-left
