@@ -2,6 +2,7 @@
 as Blender studio lights."""
 
 import bpy
+import matcap_native
 
 from . import (
     batch,
@@ -18,6 +19,7 @@ from . import (
     scene_tools,
     session,
     ui,
+    worlds,
 )
 
 classes = (
@@ -39,6 +41,8 @@ def register():
     global _command
     for cls in classes:
         bpy.utils.register_class(cls)
+    # Recipes name Blender's bundled worlds: the native bakes find them in its folder.
+    matcap_native.set_worlds_folder(worlds.folder())
     properties.attach()
     changes.register()
     preview.register()

@@ -5,7 +5,7 @@ so that none of them imports another (data flows properties → recipe → bake 
 import bpy
 import matcap_native
 
-from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio, worlds
+from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio
 from .native_errors import NATIVE_ERRORS
 
 
@@ -32,16 +32,14 @@ def recipe_of(scene) -> dict:
 
 
 def bake_recipe(scene) -> dict:
-    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`, and
-    a bundled world HDRI is given as its file."""
-    recipe = recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
-    return worlds.resolve(recipe, worlds.folder())
+    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`."""
+    return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
 
 
 def environment_notes(scene) -> list[str]:
     """What to tell the user of the scene's environment image (one that is not 2:1 is read as
     equirectangular all the same: `matcap_native.environment_warnings`); none where it has no
-    image, or one the bake itself refuses, naming it."""
+    image file (Blender's own worlds are 2:1), or one the bake itself refuses, naming it."""
     image = (bake_recipe(scene).get("environment") or {}).get("image")
     try:
         return matcap_native.environment_warnings(image) if image else []

@@ -36,7 +36,7 @@ import unicodedata
 
 import matcap_native
 
-from . import mesh_arrays, naming, worlds
+from . import mesh_arrays, naming
 from .files import EXTENSIONS
 from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
@@ -150,11 +150,11 @@ class _Preview:
         """The picture drawn with the matcap file `matcap_path`: `<name>_preview.png` beside it."""
         return os.path.splitext(matcap_path)[0] + "_preview.png"
 
-    def draw(self, matcap_path: str) -> str:
-        """Draw the mesh with the matcap file into its `target` (replaced: it belongs to the
-        matcap just written)."""
+    def draw(self, bake, matcap_path: str) -> str:
+        """Draw the mesh with `bake`, the matcap just written into `matcap_path`, into its
+        `target` (replaced: it belongs to that matcap)."""
         image = matcap_native.render_preview(
-            self.mesh, matcap_path, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2,
+            self.mesh, bake, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2,
             backend=self.backend, workbench=mesh_arrays.WORKBENCH,
         )
         target = self.target(matcap_path)
@@ -404,17 +404,6 @@ def _out_folder_problem(path: str):
     return None
 
 
-class _Recipe:
-    """A recipe standing in for the bake `studio.install` saves: its `save` bakes the recipe
-    straight into the file, as the batch writes every file, so no whole bake is ever held."""
-
-    def __init__(self, recipe: dict, backend: str):
-        self.recipe, self.backend = recipe, backend
-
-    def save(self, path, format="png", overwrite=False):
-        matcap_native.bake_to_file(self.recipe, path, format, overwrite=overwrite, backend=self.backend)
-
-
 # Seconds between progress lines of one recipe's bake.
 PROGRESS_EVERY_S = 2.0
 
@@ -473,7 +462,7 @@ def _recipe_of(args, path, read):
     if problem:
         return OSError(f"{path}: {problem}")
     try:
-        recipe = worlds.resolve(read(path), worlds.folder())
+        recipe = read(path)
     except NATIVE_OR_FILE_ERRORS as error:
         return error
     if args.size is not None:
@@ -481,12 +470,24 @@ def _recipe_of(args, path, read):
     return recipe
 
 
+def _bake_kept(recipe: dict, target: str, args, progress):
+    """Bake `recipe` once and write it into `target` as `args.format`, keeping the bake for
+    the install and the preview to use rather than baking again or reading the file back (so
+    the whole float passes are in memory, where the plain batch streams them into the file).
+    An existing file is refused before anything is baked, as `bake_to_file` refuses it."""
+    if not args.overwrite and os.path.lexists(target):
+        raise matcap_native.MatcapFileExistsError(f"{target}: already exists")
+    bake = matcap_native.bake(recipe, backend=args.backend, progress=progress)
+    bake.save(target, args.format, overwrite=args.overwrite)
+    return bake
+
+
 def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the recipe file") -> int:
     """Bake each file of `paths` (its recipe from `read(path)`, its output named
-    `name_of(path)`, `kind` naming what it is in messages) with parsed `args`, straight into
-    its file (the whole float passes of an 8192² bake are never in memory);
-    `install(bake, name, path)` registers a studio light from `bake`, which saves as a
-    BakeResult does."""
+    `name_of(path)`, `kind` naming what it is in messages) with parsed `args`, once each:
+    straight into its file (the whole float passes of an 8192² bake are never in memory), or,
+    with an install or a preview to make from it, in memory (`_bake_kept`);
+    `install(bake, name, path)` registers a studio light from the BakeResult `bake`."""
     out, err = sys.stdout, sys.stderr
     # Checked before anything is written: with --overwrite the second would replace the
     # first's output, without it the batch would stop half done.
@@ -540,17 +541,21 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
                     image = (recipe.get("environment") or {}).get("image")
                     for note in matcap_native.environment_warnings(image) if image else ():
                         print(f"{label}: warning: {shown(note)}", file=err, flush=True)
+                    progress = _progress_lines(label, out)
+                    bake = None
                     with _in_command_line_words(target):
-                        made_by = matcap_native.bake_to_file(
-                            recipe, target, args.format, overwrite=args.overwrite, backend=args.backend,
-                            progress=_progress_lines(label, out),
-                        )
+                        if install is None and preview is None:
+                            made_by = matcap_native.bake_to_file(recipe, target, args.format, overwrite=args.overwrite,
+                                                                 backend=args.backend, progress=progress)
+                        else:
+                            bake = _bake_kept(recipe, target, args, progress)
+                            made_by = bake.backend
                     written += 1
                     wrote_it = True
                     notes = f", {shown(made_by)}"
-                    notes += f", installed as {shown(install(_Recipe(recipe, args.backend), stem, path))}" if install else ""
+                    notes += f", installed as {shown(install(bake, stem, path))}" if install else ""
                     if preview is not None:
-                        notes += f", preview {shown(preview.draw(target))}"
+                        notes += f", preview {shown(preview.draw(bake, target))}"
                 except NATIVE_OR_FILE_ERRORS as error:
                     failures += 1
                     print(f"{label}: FAILED: {shown(message(error))}", file=err, flush=True)

@@ -16,7 +16,7 @@ import bpy.utils.previews
 import matcap_native
 from bl_operators.presets import AddPresetBase
 
-from . import bake_service, changes, files, operators, preview, recipe_convert, studio, view_transform, worlds
+from . import bake_service, changes, files, operators, preview, recipe_convert, studio, view_transform
 from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
 SUBDIR = "matcap_creator"
@@ -116,7 +116,7 @@ def thumbnails(paths: list[str], shape: str, table=None) -> dict:
                 mesh_made = True
             icon = _thumbnails.get(path) or _thumbnails.new(path)
             try:
-                recipe = worlds.resolve(json.loads(matcap_native.normalize_recipe(read_preset(path))), worlds.folder())
+                recipe = json.loads(matcap_native.normalize_recipe(read_preset(path)))
                 result = matcap_native.bake({**recipe, "size": THUMBNAIL_SIZE, "samples": preview.SAMPLES})
                 preview.draw_icon(icon, result, mesh, THUMBNAIL_SIZE, table)
                 _drawn[path] = ((version, shown_on), True)

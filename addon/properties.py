@@ -18,7 +18,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from . import changes, files, worlds
+from . import changes, files
 
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
@@ -191,7 +191,7 @@ class MATCAP_PG_owner(bpy.types.PropertyGroup):
 
 def _bundled_worlds(_self, _context, _edit_text) -> list[str]:
     """The World HDRI field's menu: Blender's bundled world HDRIs (the field takes no other)."""
-    return worlds.names(worlds.folder())
+    return matcap_native.world_names()
 
 
 @notifies_changes

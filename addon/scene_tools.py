@@ -11,7 +11,7 @@ import matcap_native
 import numpy as np
 from mathutils import Euler, Matrix
 
-from . import bake_service, changes, mesh_arrays, naming, operators, recipe_convert, scene_lights, studio, worlds
+from . import bake_service, changes, mesh_arrays, naming, operators, recipe_convert, scene_lights, studio
 from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 
 
@@ -342,7 +342,7 @@ _world_items_kept = []
 def _world_items(_self, _context):
     # Blender reads the strings after this returns: they are kept here.
     _world_items_kept[:] = [("SCENE", "Scene World", "The scene world's Environment Texture, turned by its Mapping node")] + [
-        (name, os.path.splitext(name)[0].title(), f"Blender's bundled world HDRI {name}") for name in worlds.names(worlds.folder())
+        (name, os.path.splitext(name)[0].title(), f"Blender's bundled world HDRI {name}") for name in matcap_native.world_names()
     ]
     return _world_items_kept
 

@@ -147,17 +147,21 @@ def referenced_names(at_last_save: bool = True, besides=None) -> set[str]:
     return names - {""}
 
 
-def install(result, display_name: str, owner: str, scene=None) -> str:
-    """Save a bake as a two-pass EXR under a new versioned name of `owner` in the user folder
-    and load it. With `scene`: record it as the scene's matcap, show it there, in the 3D views
-    that show a matcap (or the active view) and in other scenes that showed an older version,
-    then remove the owner's older versions that nothing points at. Returns the name."""
-    folder = user_matcap_dir()
-    name = naming.next_file_name(naming.slug(display_name), owner, _all_names(),
-                                 _issued.get(owner, 0))
-    path = os.path.join(folder, name)
-    result.save(path, "exr2")
+def new_file(display_name: str, owner: str) -> str:
+    """The path of the next version of `owner`'s matcap in the user folder, for a bake to be
+    written into and then `install_file`d; its version is taken (a later one is never issued
+    the same, even where this one is never written)."""
+    name = naming.next_file_name(naming.slug(display_name), owner, _all_names(), _issued.get(owner, 0))
     _issued[owner] = naming.parse(name).version
+    return os.path.join(user_matcap_dir(), name)
+
+
+def install_file(path: str, owner: str, scene=None) -> str:
+    """Load the matcap file `path` (a `new_file` of `owner`'s, written) as a studio light.
+    With `scene`: record it as the scene's matcap, show it there, in the 3D views that show a
+    matcap (or the active view) and in other scenes that showed an older version, then remove
+    the owner's older versions that nothing points at. Returns its name."""
+    name = os.path.basename(path)
     if bpy.context.preferences.studio_lights.load(path, "MATCAP") is None:
         os.remove(path)
         raise OSError(f"{name}: Blender did not accept the matcap file")
@@ -167,6 +171,14 @@ def install(result, display_name: str, owner: str, scene=None) -> str:
         scene.matcap_creator.installed_name = name
     remove_versions(owner, keep={name})
     return name
+
+
+def install(result, display_name: str, owner: str, scene=None) -> str:
+    """Save the BakeResult `result` as a two-pass EXR under a new versioned name of `owner`
+    in the user folder and load it (`install_file`). Returns the name."""
+    path = new_file(display_name, owner)
+    result.save(path, "exr2")
+    return install_file(path, owner, scene)
 
 
 def _active_view_shading():

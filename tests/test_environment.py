@@ -17,30 +17,43 @@ def normalized(recipe) -> dict:
     return json.loads(matcap_native.normalize_recipe(recipe))
 
 
-def test_blender_ships_the_world_hdris_a_recipe_may_name(addon):
-    assert {"forest.exr", "sunset.exr", "studio.exr", "city.exr"} <= set(addon.worlds.names(addon.worlds.folder()))
-    assert addon.worlds.names("/no/such/folder") == []
+@pytest.fixture
+def worlds_folder(addon):
+    """Blender's folder of world HDRIs, which the add-on gave the native layer; given back to
+    it after a test that sets another."""
+    yield addon.worlds.folder()
+    matcap_native.set_worlds_folder(addon.worlds.folder())
 
 
-def test_a_world_name_resolves_to_blenders_file_and_an_unknown_one_is_refused(addon):
-    folder = addon.worlds.folder()
-    recipe = {"environment": {"world": "forest.exr", "strength": 2.0}}
-    resolved = addon.worlds.resolve(recipe, folder)
-    assert resolved["environment"] == {"strength": 2.0, "image": os.path.join(folder, "forest.exr")}
-    assert recipe["environment"]["world"] == "forest.exr", "the recipe itself keeps the name"
-    with pytest.raises(ValueError, match=r"^environment.world: Blender has no studio-light world HDRI 'moon.exr' \(it has city.exr, "):
-        addon.worlds.resolve({"environment": {"world": "moon.exr"}}, folder)
-    assert addon.worlds.resolve({"size": 8}, "/nowhere") == {"size": 8}
+def baked(recipe) -> np.ndarray:
+    return np.asarray(matcap_native.bake({"size": 16, **recipe}).combined)
 
 
-def test_a_world_name_is_matched_whatever_its_case_and_picked_from_a_menu(addon, scene):
-    folder = addon.worlds.folder()
-    resolved = addon.worlds.resolve({"environment": {"world": "Forest.EXR"}}, folder)
-    assert resolved["environment"]["image"] == os.path.join(folder, "forest.exr")
+def test_blender_ships_the_world_hdris_a_recipe_may_name(worlds_folder):
+    names = matcap_native.world_names()
+    assert {"forest.exr", "sunset.exr", "studio.exr", "city.exr"} <= set(names)
+    assert names == sorted(n for n in os.listdir(worlds_folder) if n.endswith((".exr", ".hdr"))), "the add-on gave Blender's folder"
+    matcap_native.set_worlds_folder("/no/such/folder")
+    assert matcap_native.world_names() == []
+
+
+def test_a_world_name_bakes_blenders_file_and_an_unknown_one_is_refused(worlds_folder):
+    by_name = baked({"environment": {"world": "forest.exr", "strength": 2.0}})
+    by_file = baked({"environment": {"image": os.path.join(worlds_folder, "forest.exr"), "strength": 2.0}})
+    np.testing.assert_array_equal(by_name, by_file)
+    with pytest.raises(matcap_native.RecipeError, match=r"^environment.world: Blender has no studio-light world HDRI 'moon.exr' \(it has city.exr, "):
+        baked({"environment": {"world": "moon.exr"}})
+    matcap_native.set_worlds_folder(None)
+    with pytest.raises(ValueError, match=r"^environment.world: \"forest.exr\" names one of Blender's bundled world HDRIs, but no folder of them is set"):
+        baked({"environment": {"world": "forest.exr"}})
+
+
+def test_a_world_name_is_matched_whatever_its_case_and_picked_from_a_menu(worlds_folder, scene):
+    np.testing.assert_array_equal(baked({"environment": {"world": "Forest.EXR"}}), baked({"environment": {"world": "forest.exr"}}))
     # The field's menu lists the bundled worlds and takes no other text.
     settings = scene.matcap_creator
     search = type(settings).__annotations__["environment_world"].keywords
-    assert search["search"](settings, bpy.context, "") == addon.worlds.names(folder)
+    assert search["search"](settings, bpy.context, "") == matcap_native.world_names()
     assert search["search_options"] == {"SORT"}
 
 

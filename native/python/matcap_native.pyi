@@ -244,6 +244,16 @@ def environment_warnings(path: str | PathLike[str]) -> tuple[str, ...]:
     cached for the bake, and return what is accepted but worth telling the user (an image
     that is not 2:1). Raises as a bake would for a missing or unreadable image."""
 
+def set_worlds_folder(folder: str | PathLike[str] | None) -> None:
+    """Find the world HDRIs that recipes name (``environment.world``, such as "forest.exr",
+    matched in any case) in ``folder`` from now on: Blender's bundled studio-light worlds,
+    which the add-on gives as it starts. ``None`` (the default at import) finds them nowhere,
+    and such a recipe is refused by name."""
+
+def world_names() -> list[str]:
+    """The world HDRIs' file names (.exr, .hdr) in the folder ``set_worlds_folder`` gave,
+    sorted; none where there is none or it cannot be read."""
+
 Matrix4 = npt.ArrayLike
 """A row-major 4×4 (a numpy array, nested sequences, Blender's ``mathutils.Matrix``)."""
 

@@ -23,6 +23,7 @@ mod errors;
 mod job;
 mod plain;
 mod preview;
+mod worlds;
 
 use errors::{to_py, InternalError};
 use job::PyJob;
@@ -665,6 +666,8 @@ fn matcap_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(normalize_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(read_recipe, m)?)?;
     m.add_function(wrap_pyfunction!(environment_warnings, m)?)?;
+    m.add_function(wrap_pyfunction!(worlds::set_worlds_folder, m)?)?;
+    m.add_function(wrap_pyfunction!(worlds::world_names, m)?)?;
     m.add_function(wrap_pyfunction!(panic_for_tests, m)?)?;
     m.add_function(wrap_pyfunction!(preview::load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(preview::render_preview, m)?)?;

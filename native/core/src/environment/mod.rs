@@ -5,12 +5,13 @@
 //! exponent, and looked up bilinearly at every sub-sample.
 
 mod prefilter;
+pub mod worlds;
 
 use std::collections::VecDeque;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::file_cache::FileCache;
 use crate::geometry::{equirect_uv, Rotation};
 use crate::lanes::{Lanes3, LANES};
@@ -83,18 +84,15 @@ impl EnvironmentImage {
     }
 }
 
-/// The environment image of a validated recipe's `environment`, decoded, its pyramid built,
-/// from the cache while the file is unchanged.
+/// The environment image of a validated recipe's `environment` (a world's file found in the
+/// worlds folder), decoded, its pyramid built, from the cache while the file is unchanged.
 pub fn load(environment: &Environment) -> Result<Arc<EnvironmentImage>> {
     match (&environment.image, &environment.world) {
         (Some(image), _) => EnvironmentImage::cached(image),
-        (None, world) => Err(Error::invalid(
-            "environment.world",
-            format!(
-                "{:?} names one of Blender's bundled world HDRIs, which the add-on and the batch command find; elsewhere give environment.image, the file's path",
-                world.as_deref().unwrap_or_default()
-            ),
-        )),
+        (None, world) => EnvironmentImage::cached(&worlds::path(
+            worlds::folder().as_deref(),
+            world.as_deref().unwrap_or_default(),
+        )?),
     }
 }
 
