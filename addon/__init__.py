@@ -1,37 +1,17 @@
 """MatCap Creator: make your own matcaps (paint a texture, light a sphere, bake) and use them
-as Blender studio lights."""
+as Blender studio lights.
+
+The add-on's packages (docs/architecture.md): `core` (logic without bpy), `blender` (the bpy
+glue), `operators`, `ui` (panels, menus, lists), `cli` (the batch command) and `presets`
+(the shipped preset files, data only)."""
 
 import bpy
 
-from . import (
-    batch,
-    changes,
-    lists,
-    live,
-    operators,
-    paint_tool,
-    place_light,
-    preferences,
-    presets,
-    preview,
-    properties,
-    scene_tools,
-    session,
-    ui,
-)
+from . import blender, operators, ui
+from .blender import changes, live, preferences, presets, preview, properties, session
+from .cli import batch
 
-classes = (
-    *preferences.classes,
-    *properties.classes,
-    *operators.classes,
-    *live.classes,
-    *scene_tools.classes,
-    *paint_tool.classes,
-    *place_light.classes,
-    *presets.classes,
-    *lists.classes,
-    *ui.classes,
-)
+classes = (*blender.classes, *operators.classes, *ui.classes)
 _command = None
 
 

@@ -81,8 +81,8 @@ def main() -> int:
     steps.done("wrote the two-pass EXR", exr)
 
     # Owned by this script, as the batch command owns by recipe file: a re-run replaces the last.
-    name = addon.studio.install(result, "demo", addon.naming.owner_of_file(__file__), scene)
-    steps.done(f"installed studio light {name}", pathlib.Path(addon.studio.user_matcap_dir()) / name)
+    name = addon.blender.studio.install(result, "demo", addon.core.naming.owner_of_file(__file__), scene)
+    steps.done(f"installed studio light {name}", pathlib.Path(addon.blender.studio.user_matcap_dir()) / name)
 
     preview = replace(OUT / "demo_preview.png")
     render_suzanne(scene, name, preview)

@@ -62,7 +62,7 @@ def _export_in_this_process(size: int, whole: bool) -> dict:
                 os.path.join(target, "matcap.exr"), "exr2")
             status = 0
         else:
-            status = addon.batch.execute(["bake", recipe, "--out", target, "--format", "exr2"])
+            status = addon.cli.batch.execute(["bake", recipe, "--out", target, "--format", "exr2"])
         seconds = time.perf_counter() - start
         peak = _status_kib("VmHWM")
         file_mb = os.path.getsize(os.path.join(target, "matcap.exr")) / MiB

@@ -54,8 +54,8 @@ def _checker_image(name: str):
 def _drag(addon, settings, updates: int) -> tuple[float, float]:
     """Drag the shininess slider until the views have shown `updates` new live matcaps.
     Returns (updates a second, main-thread milliseconds in the timers per update)."""
-    followers = {addon.live: None, addon.preview: None}  # the time each one's timer fires
-    shown, counted, in_timers = addon.live.light(), 0, 0.0
+    followers = {addon.blender.live: None, addon.blender.preview: None}  # the time each one's timer fires
+    shown, counted, in_timers = addon.blender.live.light(), 0, 0.0
     start = next_step = time.perf_counter()
     while counted < updates:
         now = time.perf_counter()
@@ -71,10 +71,10 @@ def _drag(addon, settings, updates: int) -> tuple[float, float]:
                 interval = follower.tick()
                 in_timers += time.perf_counter() - began
                 followers[follower] = None if interval is None else time.perf_counter() + interval
-        if addon.live.error():
-            raise RuntimeError(addon.live.error())
-        if addon.live.light() != shown:
-            shown, counted = addon.live.light(), counted + 1
+        if addon.blender.live.error():
+            raise RuntimeError(addon.blender.live.error())
+        if addon.blender.live.light() != shown:
+            shown, counted = addon.blender.live.light(), counted + 1
         wake = min([next_step, *(due for due in followers.values() if due is not None)])
         time.sleep(max(0.0, wake - time.perf_counter()))
     return updates / (time.perf_counter() - start), 1000.0 * in_timers / updates
@@ -84,7 +84,7 @@ def _bake_and_write_ms(addon, scene) -> tuple[float, float]:
     """The worker's two steps for the live recipe, timed alone: (bake ms, file write ms)."""
     import matcap_native
 
-    recipe, texture = addon.live.live_recipe(scene), addon.bake_service.texture_of(scene)
+    recipe, texture = addon.blender.live.live_recipe(scene), addon.blender.bake_service.texture_of(scene)
     bakes, writes = [], []
     folder = tempfile.mkdtemp(prefix="matcap-live-rate-")
     for n in range(5):
@@ -111,18 +111,18 @@ def measure(updates: int = UPDATES, runs: int = RUNS) -> dict:
     preferences.live_size = SIZE
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     figures = {}
     try:
         for case in ("untextured", "textured"):
             if case == "textured":
                 settings.texture_source, settings.image = "IMAGE", _checker_image("live rate checker")
-            addon.live.start(scene)
-            for follower in (addon.live, addon.preview):
+            addon.blender.live.start(scene)
+            for follower in (addon.blender.live, addon.blender.preview):
                 while follower.tick() is not None:  # the first update: the texture is decoded once
                     time.sleep(follower.POLL_S)
             drags = [_drag(addon, settings, updates) for _ in range(runs)]
-            addon.live.stop()
+            addon.blender.live.stop()
             bake_ms, write_ms = _bake_and_write_ms(addon, scene)
             figures |= {
                 f"{case}_updates_per_s": statistics.median(rate for rate, _ in drags),
@@ -131,7 +131,7 @@ def measure(updates: int = UPDATES, runs: int = RUNS) -> dict:
                 f"{case}_write_ms": write_ms,
             }
     finally:
-        addon.live.stop()
+        addon.blender.live.stop()
         preferences.live_size = size
     return figures
 

@@ -3,7 +3,7 @@
 `matcap_native.render_preview` and by Blender's Workbench (F12, AA off) from the same camera,
 in one run on this machine. Medians over repeated calls; the native figure is the call with
 a `Mesh` already built and the matcap file already decoded (its decoded copy is cached), and
-the hand-over from Blender (`addon/mesh_arrays.py`) and a first call are reported beside it.
+the hand-over from Blender (`addon/blender/mesh_arrays.py`) and a first call are reported beside it.
 
     .venv/bin/python scripts/preview_speed.py
 
@@ -56,7 +56,8 @@ def measure() -> dict:
     import bpy
     import matcap_native
 
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "addon"))
+    # The hand-over module alone (it imports nothing of the add-on), without enabling it.
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "addon" / "blender"))
     import mesh_arrays
 
     matcap = str(pathlib.Path(bpy.utils.system_resource("DATAFILES", path="studiolights/matcap")) / MATCAP)

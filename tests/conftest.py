@@ -42,7 +42,7 @@ def scene(addon):
 
 @pytest.fixture
 def user_matcaps(addon):
-    return pathlib.Path(addon.studio.user_matcap_dir())
+    return pathlib.Path(addon.blender.studio.user_matcap_dir())
 
 
 def _tmpfs(path: pathlib.Path, options: str):

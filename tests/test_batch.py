@@ -21,7 +21,7 @@ def recipes(tmp_path):
 def test_bake_every_recipe_with_a_line_each(addon, recipes, tmp_path, capsys):
     good, second, _ = recipes
     out = tmp_path / "out"
-    assert addon.batch.execute(["bake", str(good), str(second), "--out", str(out), "--format", "png", "--size", "32"]) == 0
+    assert addon.cli.batch.execute(["bake", str(good), str(second), "--out", str(out), "--format", "png", "--size", "32"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 3 and lines[0].startswith("[1/2] ") and "clay.png" in lines[0]
     assert lines[2].startswith("matcap_creator: 2 of 2 written, 0 failed (") and lines[2].endswith(" s)")
@@ -33,26 +33,26 @@ def test_bake_every_recipe_with_a_line_each(addon, recipes, tmp_path, capsys):
 def test_a_bad_recipe_fails_alone_with_exit_code_1(addon, recipes, tmp_path, capsys):
     good, second, bad = recipes
     out = tmp_path / "out"
-    assert addon.batch.execute(["bake", str(good), str(bad), str(second), "--out", str(out)]) == 1
+    assert addon.cli.batch.execute(["bake", str(good), str(bad), str(second), "--out", str(out)]) == 1
     captured = capsys.readouterr()
     assert "[2/3]" in captured.err and "lights[0].direction: must be non-zero" in captured.err
     assert sorted(p.name for p in out.iterdir()) == ["clay.exr", "gloss.exr"], "the others still finish"
     # Existing outputs are kept unless --overwrite.
-    assert addon.batch.execute(["bake", str(good), "--out", str(out)]) == 1
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(out)]) == 1
     assert "already exists" in capsys.readouterr().err
-    assert addon.batch.execute(["bake", str(good), "--out", str(out), "--overwrite"]) == 0
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(out), "--overwrite"]) == 0
 
 
 def test_install_registers_studio_lights_owned_by_each_recipe_file(addon, recipes, tmp_path, scene, capsys):
     good, second, _ = recipes
-    owner = addon.naming.owner_of_file(str(good))
-    assert addon.batch.execute(["bake", str(good), str(second), "--out", str(tmp_path / "o"), "--install"]) == 0
+    owner = addon.core.naming.owner_of_file(str(good))
+    assert addon.cli.batch.execute(["bake", str(good), str(second), "--out", str(tmp_path / "o"), "--install"]) == 0
     assert f"installed as mcc_clay_{owner}_v001.exr" in capsys.readouterr().out
     names = [light.name for light in bpy.context.preferences.studio_lights]
-    gloss = f"mcc_gloss_{addon.naming.owner_of_file(str(second))}_v001.exr"
+    gloss = f"mcc_gloss_{addon.core.naming.owner_of_file(str(second))}_v001.exr"
     assert f"mcc_clay_{owner}_v001.exr" in names and gloss in names, "one recipe's install keeps the other's"
     # A re-run replaces that recipe's earlier install only.
-    assert addon.batch.execute(["bake", str(good), "--out", str(tmp_path / "o"), "--install", "--overwrite"]) == 0
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(tmp_path / "o"), "--install", "--overwrite"]) == 0
     names = [light.name for light in bpy.context.preferences.studio_lights]
     assert f"mcc_clay_{owner}_v002.exr" in names and f"mcc_clay_{owner}_v001.exr" not in names and gloss in names
 
@@ -62,7 +62,7 @@ def test_install_beside_another_format_installs_the_two_pass_file(addon, recipes
 
     good, _, _ = recipes
     out = tmp_path / "o"
-    assert addon.batch.execute(["bake", str(good), "--out", str(out), "--format", "png", "--install"]) == 0
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(out), "--format", "png", "--install"]) == 0
     installed = capsys.readouterr().out.split("installed as ")[1].split(")")[0]
     assert (out / "clay.png").read_bytes()[:4] == b"\x89PNG"
     matcap_native.bake(json.loads(matcap_native.read_recipe(good))).save(tmp_path / "whole.exr", "exr2")
@@ -72,13 +72,13 @@ def test_install_beside_another_format_installs_the_two_pass_file(addon, recipes
 def test_the_add_ons_formats_are_the_native_ones(addon):
     import matcap_native
 
-    assert sorted(key for key, *_ in addon.files.FORMATS) == sorted(matcap_native.FORMATS)
+    assert sorted(key for key, *_ in addon.core.files.FORMATS) == sorted(matcap_native.FORMATS)
 
 
 def test_bad_arguments_exit_1_with_a_message(addon, capsys):
-    assert addon.batch.execute(["bake", "x.json"]) == 1
+    assert addon.cli.batch.execute(["bake", "x.json"]) == 1
     assert "--out" in capsys.readouterr().err
-    assert addon.batch.execute(["frobnicate"]) == 1
+    assert addon.cli.batch.execute(["frobnicate"]) == 1
 
 
 @pytest.mark.parametrize(
@@ -98,7 +98,7 @@ def test_an_unusable_out_folder_is_reported_not_raised(addon, recipes, tmp_path,
     else:
         out = "/dev/null/x"
     good, _, _ = recipes
-    assert addon.batch.execute(["bake", str(good), "--out", str(out)]) == 1
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(out)]) == 1
     assert f"matcap_creator: --out {out}: {message}" in capsys.readouterr().err
 
 
@@ -110,7 +110,7 @@ def test_recipes_writing_the_same_file_fail_before_anything_is_written(addon, tm
     for path in (first, second):
         path.write_text(json.dumps({"size": 32}))
     out = tmp_path / "out"
-    assert addon.batch.execute(["bake", str(first), str(second), "--out", str(out), *overwrite]) == 1
+    assert addon.cli.batch.execute(["bake", str(first), str(second), "--out", str(out), *overwrite]) == 1
     err = capsys.readouterr().err
     assert f"{first} and {second} would both write {out / 'clay.exr'}" in err
     assert not out.exists(), "nothing is written, not even the folder"
@@ -118,7 +118,7 @@ def test_recipes_writing_the_same_file_fail_before_anything_is_written(addon, tm
 
 @pytest.mark.parametrize("argv", [["--help"], ["bake", "--help"], ["presets", "--help"]])
 def test_help_prints_to_stdout_and_exits_0(addon, capsys, argv):
-    assert addon.batch.execute(argv) == 0
+    assert addon.cli.batch.execute(argv) == 0
     captured = capsys.readouterr()
     assert captured.out.startswith("usage: blender --background --command matcap_creator") and not captured.err
 
@@ -147,18 +147,18 @@ def mesh_file(tmp_path):
 def test_contact_sheet_draws_a_mesh_with_each_matcap_of_a_folder(addon, recipes, mesh_file, tmp_path, capsys):
     good, second, _ = recipes
     matcaps = tmp_path / "matcaps"
-    assert addon.batch.execute(["bake", str(good), str(second), "--out", str(matcaps), "--size", "32"]) == 0
+    assert addon.cli.batch.execute(["bake", str(good), str(second), "--out", str(matcaps), "--size", "32"]) == 0
     out = tmp_path / "sheet.png"
     argv = ["contact-sheet", "--mesh", str(mesh_file), "--matcaps", str(matcaps), "--out", str(out), "--cell", "48"]
-    assert addon.batch.execute(argv) == 0
+    assert addon.cli.batch.execute(argv) == 0
     assert "2 matcaps" in capsys.readouterr().out
     image = bpy.data.images.load(str(out))
     # Two cells side by side, each 48 wide, 48 tall and a 12-pixel label strip.
     assert tuple(image.size) == (96, 60)
     assert _drawn_at(out, 24, 24) and _drawn_at(out, 72, 24), "the mesh in each cell"
-    assert addon.batch.execute(argv) == 1, "an existing sheet is kept unless --overwrite"
+    assert addon.cli.batch.execute(argv) == 1, "an existing sheet is kept unless --overwrite"
     assert "already exists" in capsys.readouterr().err
-    assert addon.batch.execute(argv + ["--overwrite"]) == 0
+    assert addon.cli.batch.execute(argv + ["--overwrite"]) == 0
 
 
 def test_contact_sheet_of_a_baked_folder_takes_each_matcap_once_and_no_previews(addon, recipes, mesh_file, tmp_path, capsys):
@@ -167,17 +167,17 @@ def test_contact_sheet_of_a_baked_folder_takes_each_matcap_once_and_no_previews(
     good, second, _ = recipes
     baked = tmp_path / "baked"
     for fmt in ("exr2", "png"):
-        assert addon.batch.execute(["bake", str(good), str(second), "--out", str(baked), "--size", "32",
+        assert addon.cli.batch.execute(["bake", str(good), str(second), "--out", str(baked), "--size", "32",
                                     "--format", fmt, "--preview", str(mesh_file)]) == 0
     # A picture drawn with matcaps under another name is known by its marker.
     (baked / "clay_preview.png").rename(baked / "renamed.png")
     assert matcap_native.is_preview(baked / "renamed.png") and not matcap_native.is_preview(baked / "clay.png")
     assert sorted(p.name for p in baked.iterdir()) == ["clay.exr", "clay.png", "gloss.exr", "gloss.png", "gloss_preview.png",
                                                        "renamed.png"]
-    assert addon.batch._matcap_files(str(baked)) == [str(baked / "clay.exr"), str(baked / "gloss.exr")]
+    assert addon.cli.batch._matcap_files(str(baked)) == [str(baked / "clay.exr"), str(baked / "gloss.exr")]
     out = tmp_path / "sheet.png"
     argv = ["contact-sheet", "--mesh", str(mesh_file), "--matcaps", str(baked), "--out", str(out), "--cell", "48"]
-    assert addon.batch.execute(argv) == 0
+    assert addon.cli.batch.execute(argv) == 0
     assert "2 matcaps" in capsys.readouterr().out
     assert matcap_native.is_preview(out), "a sheet is a picture, not a matcap, for the next sheet"
 
@@ -197,17 +197,17 @@ def test_contact_sheet_bad_input_exits_1_naming_the_file(addon, mesh_file, tmp_p
     arguments = {"--mesh": str(mesh_file), "--matcaps": str(tmp_path / "notes.txt"), "--out": str(tmp_path / "s.png")}
     arguments[option] = str(tmp_path / value)
     argv = ["contact-sheet"] + [x for pair in arguments.items() for x in pair]
-    assert addon.batch.execute(argv) == 1
+    assert addon.cli.batch.execute(argv) == 1
     assert message in capsys.readouterr().err
 
 
 def test_bake_with_preview_writes_a_picture_beside_each_matcap(addon, recipes, mesh_file, tmp_path, capsys):
     good, _, _ = recipes
     out = tmp_path / "out"
-    assert addon.batch.execute(["bake", str(good), "--out", str(out), "--preview", str(mesh_file)]) == 0
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(out), "--preview", str(mesh_file)]) == 0
     assert "preview" in capsys.readouterr().out
     assert sorted(p.name for p in out.iterdir()) == ["clay.exr", "clay_preview.png"]
     image = bpy.data.images.load(str(out / "clay_preview.png"))
     assert tuple(image.size) == (512, 512) and _drawn_at(out / "clay_preview.png", 256, 256)
-    assert addon.batch.execute(["bake", str(good), "--out", str(tmp_path / "o2"), "--preview", "nowhere.glb"]) == 1
+    assert addon.cli.batch.execute(["bake", str(good), "--out", str(tmp_path / "o2"), "--preview", "nowhere.glb"]) == 1
     assert "--preview" in capsys.readouterr().err

@@ -30,7 +30,7 @@ def batch_process(tmp_path, *argvs) -> subprocess.Popen:
         import blender_dev
         addon = blender_dev.enable_from_source()
         print("ready", flush=True)
-        codes = [addon.batch.execute(argv) for argv in {[list(map(str, a)) for a in argvs]!r}]
+        codes = [addon.cli.batch.execute(argv) for argv in {[list(map(str, a)) for a in argvs]!r}]
         print("exit codes:", json.dumps(codes), flush=True)
         sys.exit(codes[-1])
     """)
@@ -92,7 +92,7 @@ def test_a_run_removes_the_temporary_files_an_earlier_killed_run_left_of_its_out
         (out / name).write_bytes(b"half a file")
     mesh = tmp_path / "quad.obj"
     mesh.write_text(OBJ_QUAD)
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png", "--preview", str(mesh)]) == 0
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png", "--preview", str(mesh)]) == 0
     assert sorted(p.name for p in out.iterdir()) == sorted(kept + ["clay.png", "clay_preview.png"])
     printed = capsys.readouterr().out
     assert all(f"removed {out / name}, left by an earlier run" in printed for name in left), printed
@@ -110,7 +110,7 @@ def test_the_temporary_files_of_outputs_named_near_the_255_byte_limit_are_remove
     kept = f".{'a' * 240}.aB3xY9.part"
     for name in (left, kept):
         (out / name).write_bytes(b"half a file")
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 0
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 0
     assert sorted(p.name for p in out.iterdir()) == sorted([f"{stem}.png", kept])
     assert f"removed {out / left}, left by an earlier run" in capsys.readouterr().out
 
@@ -119,13 +119,13 @@ def test_contact_sheet_removes_its_own_temporary_file_left_by_an_earlier_run(add
     matcaps = tmp_path / "caps"
     recipe = tmp_path / "m0.json"
     recipe.write_text(json.dumps({"size": 16}))
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(matcaps), "--format", "png"]) == 0
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(matcaps), "--format", "png"]) == 0
     mesh = tmp_path / "quad.obj"
     mesh.write_text(OBJ_QUAD)
     (tmp_path / ".sheet.png.Qw3rTy.part").write_bytes(b"half a sheet")
     (tmp_path / ".other.png.Qw3rTy.part").write_bytes(b"not ours")
     argv = ["contact-sheet", "--mesh", str(mesh), "--matcaps", str(matcaps), "--out", str(tmp_path / "sheet.png"), "--cell", "16"]
-    assert addon.batch.execute(argv) == 0
+    assert addon.cli.batch.execute(argv) == 0
     assert part_files(tmp_path) == [".other.png.Qw3rTy.part"]
 
 
@@ -136,7 +136,7 @@ def test_a_recipe_whose_output_is_the_recipe_file_itself_is_refused(addon, tmp_p
     recipe = tmp_path / "clay.png"  # a recipe file of any name
     text = json.dumps({"size": 16})
     recipe.write_text(text)
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(tmp_path), "--format", "png", "--overwrite"]) == 1
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(tmp_path), "--format", "png", "--overwrite"]) == 1
     err = capsys.readouterr().err
     assert f"matcap_creator: --out: {recipe} would replace {recipe}, the recipe file; nothing was written" in err
     assert recipe.read_text() == text
@@ -153,14 +153,14 @@ def test_an_output_that_is_a_recipe_s_texture_or_the_preview_mesh_is_refused(add
     gloss = tmp_path / "gloss.json"
     gloss.write_text(json.dumps({"size": 16, "texture": {"image": "out/gloss.png"}}))
     argv = ["bake", str(clay), str(gloss), "--out", str(out), "--format", "png", "--overwrite"]
-    assert addon.batch.execute(argv) == 1
+    assert addon.cli.batch.execute(argv) == 1
     err = capsys.readouterr().err
     assert f"{out / 'gloss.png'} would replace {texture}, the texture of {gloss}; nothing was written" in err
     # A mesh linked under the name of a preview the run would write: the same file by another name.
     mesh = tmp_path / "quad.obj"
     mesh.write_text(OBJ_QUAD)
     os.link(mesh, out / "clay_preview.png")
-    assert addon.batch.execute(["bake", str(clay), "--out", str(out), "--format", "png", "--overwrite",
+    assert addon.cli.batch.execute(["bake", str(clay), "--out", str(out), "--format", "png", "--overwrite",
                                 "--preview", str(mesh)]) == 1
     assert f"{out / 'clay_preview.png'} would replace {mesh}, the --preview mesh" in capsys.readouterr().err
     assert sorted(p.name for p in out.iterdir()) == ["clay_preview.png", "gloss.png"], "nothing was written"
@@ -173,14 +173,14 @@ def test_a_contact_sheet_written_over_one_of_its_matcaps_is_refused(addon, tmp_p
     for name in ("m0", "m1"):
         recipes.append(tmp_path / f"{name}.json")
         recipes[-1].write_text(json.dumps({"size": 16}))
-    assert addon.batch.execute(["bake", *map(str, recipes), "--out", str(caps), "--format", "png"]) == 0
+    assert addon.cli.batch.execute(["bake", *map(str, recipes), "--out", str(caps), "--format", "png"]) == 0
     before = (caps / "m0.png").read_bytes()
     mesh = tmp_path / "quad.obj"
     mesh.write_text(OBJ_QUAD)
     capsys.readouterr()
     for target, matcaps in ((caps / "m0.png", [caps]), (caps / "m0.png", [caps / "m0.png", caps / "m1.png"])):
         argv = ["contact-sheet", "--mesh", str(mesh), "--matcaps", *map(str, matcaps), "--out", str(target), "--overwrite"]
-        assert addon.batch.execute(argv) == 1
+        assert addon.cli.batch.execute(argv) == 1
         assert f"matcap_creator: --out: {target} would replace {caps / 'm0.png'}, a matcap; nothing was written" in capsys.readouterr().err
     assert (caps / "m0.png").read_bytes() == before
 
@@ -230,7 +230,7 @@ def test_control_characters_in_names_are_printed_escaped(addon, tmp_path, capsys
     bad = tmp_path / "bad\x1b]0;title\x07\rname.json"
     bad.write_text("{not json")
     out = tmp_path / "out\x1b[31m"
-    assert addon.batch.execute(["bake", str(good), str(bad), "--out", str(out), "--format", "png"]) == 1
+    assert addon.cli.batch.execute(["bake", str(good), str(bad), "--out", str(out), "--format", "png"]) == 1
     captured = capsys.readouterr()
     for stream in (captured.out, captured.err):
         assert not any(c in stream for c in "\x1b\x07\r"), repr(stream)
@@ -244,8 +244,8 @@ def test_an_existing_output_is_worded_for_the_command_line(addon, tmp_path, caps
     recipe = tmp_path / "clay.json"
     recipe.write_text(json.dumps({"size": 16}))
     out = tmp_path / "out"
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 0
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 1
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 0
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(out), "--format", "png"]) == 1
     err = capsys.readouterr().err
     assert f"[1/1] {recipe}: FAILED: {out / 'clay.png'}: already exists (pass --overwrite to replace it)" in err
     assert "overwrite=True" not in err
@@ -253,7 +253,7 @@ def test_an_existing_output_is_worded_for_the_command_line(addon, tmp_path, caps
     mesh.write_text(OBJ_QUAD)
     (tmp_path / "sheet.png").write_bytes(b"earlier")
     argv = ["contact-sheet", "--mesh", str(mesh), "--matcaps", str(out), "--out", str(tmp_path / "sheet.png"), "--cell", "16"]
-    assert addon.batch.execute(argv) == 1
+    assert addon.cli.batch.execute(argv) == 1
     err = capsys.readouterr().err
     assert f"matcap_creator: {tmp_path / 'sheet.png'}: already exists (pass --overwrite to replace it)" in err
     assert "overwrite=True" not in err and (tmp_path / "sheet.png").read_bytes() == b"earlier"
@@ -267,4 +267,4 @@ def test_an_existing_output_is_worded_for_the_command_line(addon, tmp_path, caps
     ("C:\\recipes\\clay.json", "C:\\recipes\\clay.json"),
 ])
 def test_shown_escapes_what_would_move_the_terminal_and_nothing_else(addon, text, shown):
-    assert addon.batch.shown(text) == shown
+    assert addon.cli.batch.shown(text) == shown

@@ -18,29 +18,29 @@ def normalized(recipe) -> dict:
 
 
 def test_blender_ships_the_world_hdris_a_recipe_may_name(addon):
-    assert {"forest.exr", "sunset.exr", "studio.exr", "city.exr"} <= set(addon.worlds.names(addon.worlds.folder()))
-    assert addon.worlds.names("/no/such/folder") == []
+    assert {"forest.exr", "sunset.exr", "studio.exr", "city.exr"} <= set(addon.core.worlds.names(addon.blender.worlds.folder()))
+    assert addon.core.worlds.names("/no/such/folder") == []
 
 
 def test_a_world_name_resolves_to_blenders_file_and_an_unknown_one_is_refused(addon):
-    folder = addon.worlds.folder()
+    folder = addon.blender.worlds.folder()
     recipe = {"environment": {"world": "forest.exr", "strength": 2.0}}
-    resolved = addon.worlds.resolve(recipe, folder)
+    resolved = addon.core.worlds.resolve(recipe, folder)
     assert resolved["environment"] == {"strength": 2.0, "image": os.path.join(folder, "forest.exr")}
     assert recipe["environment"]["world"] == "forest.exr", "the recipe itself keeps the name"
     with pytest.raises(ValueError, match=r"^environment.world: Blender has no studio-light world HDRI 'moon.exr' \(it has city.exr, "):
-        addon.worlds.resolve({"environment": {"world": "moon.exr"}}, folder)
-    assert addon.worlds.resolve({"size": 8}, "/nowhere") == {"size": 8}
+        addon.core.worlds.resolve({"environment": {"world": "moon.exr"}}, folder)
+    assert addon.core.worlds.resolve({"size": 8}, "/nowhere") == {"size": 8}
 
 
 def test_a_world_name_is_matched_whatever_its_case_and_picked_from_a_menu(addon, scene):
-    folder = addon.worlds.folder()
-    resolved = addon.worlds.resolve({"environment": {"world": "Forest.EXR"}}, folder)
+    folder = addon.blender.worlds.folder()
+    resolved = addon.core.worlds.resolve({"environment": {"world": "Forest.EXR"}}, folder)
     assert resolved["environment"]["image"] == os.path.join(folder, "forest.exr")
     # The field's menu lists the bundled worlds and takes no other text.
     settings = scene.matcap_creator
     search = type(settings).__annotations__["environment_world"].keywords
-    assert search["search"](settings, bpy.context, "") == addon.worlds.names(folder)
+    assert search["search"](settings, bpy.context, "") == addon.core.worlds.names(folder)
     assert search["search_options"] == {"SORT"}
 
 
@@ -51,27 +51,27 @@ def test_a_world_name_is_matched_whatever_its_case_and_picked_from_a_menu(addon,
 def test_the_environment_round_trips_through_the_properties(addon, scene, environment):
     settings = scene.matcap_creator
     sent = normalized({"environment": environment})
-    addon.recipe_convert.from_recipe(settings, sent)
-    back = normalized(addon.recipe_convert.to_recipe(settings))["environment"]
+    addon.core.recipe_convert.from_recipe(settings, sent)
+    back = normalized(addon.core.recipe_convert.to_recipe(settings))["environment"]
     assert back.keys() == sent["environment"].keys()
     assert back["strength"] == pytest.approx(environment["strength"])
     assert back["rotation"] == pytest.approx(environment["rotation"], abs=1e-4)
     assert back.get("world") == environment.get("world") and back.get("image") == environment.get("image")
-    addon.recipe_convert.from_recipe(settings, normalized({}))
-    assert settings.environment_source == "NONE" and "environment" not in normalized(addon.recipe_convert.to_recipe(settings))
+    addon.core.recipe_convert.from_recipe(settings, normalized({}))
+    assert settings.environment_source == "NONE" and "environment" not in normalized(addon.core.recipe_convert.to_recipe(settings))
 
 
 def test_a_scene_bakes_lit_by_a_bundled_world(addon, scene):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size = 64
-    unlit = addon.bake_service.bake_scene(scene).combined
+    unlit = addon.blender.bake_service.bake_scene(scene).combined
     settings.environment_source, settings.environment_world = "WORLD", "sunset.exr"
-    assert addon.bake_service.recipe_of(scene)["environment"]["world"] == "sunset.exr", "saved recipes keep the name"
-    lit = addon.bake_service.bake_scene(scene).combined
+    assert addon.blender.bake_service.recipe_for_file(scene)["environment"]["world"] == "sunset.exr", "saved recipes keep the name"
+    lit = addon.blender.bake_service.bake_scene(scene).combined
     assert np.isfinite(lit).all() and (lit > unlit).mean() > 0.95
     settings.environment_world = "moon.exr"
     with pytest.raises(ValueError, match="environment.world: Blender has no"):
-        addon.bake_service.bake_scene(scene)
+        addon.blender.bake_service.bake_scene(scene)
 
 
 def _world_with_image(path, rotation=None, vector_type="POINT"):
@@ -94,18 +94,18 @@ def _world_with_image(path, rotation=None, vector_type="POINT"):
 
 
 def test_from_world_takes_the_scene_worlds_image_and_its_mapping_rotation(addon, scene):
-    settings = addon.bake_service.settings_of(scene)
-    sunset = os.path.join(addon.worlds.folder(), "sunset.exr")
+    settings = addon.blender.bake_service.settings_of(scene)
+    sunset = os.path.join(addon.blender.worlds.folder(), "sunset.exr")
     for vector_type, expected in (("POINT", (0.0, 0.0, 30.0)), ("TEXTURE", (0.0, 0.0, -30.0))):
         scene.world = _world_with_image(sunset, (0.0, 0.0, math.radians(30.0)), vector_type)
         assert bpy.ops.matcap.from_world(source="SCENE") == {"FINISHED"}
         assert settings.environment_source == "FILE" and settings.environment_image == sunset
         assert [math.degrees(a) for a in settings.environment_rotation] == pytest.approx(expected, abs=1e-4)
-    assert addon.bake_service.bake_scene(scene).size == settings.size
+    assert addon.blender.bake_service.bake_scene(scene).size == settings.size
 
 
 def test_from_world_without_an_image_is_a_report_that_changes_nothing(addon, scene):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     scene.world = bpy.data.worlds.new("Plain")
     assert bpy.ops.matcap.from_world(source="SCENE") == {"CANCELLED"}
     assert settings.environment_source == "NONE"
@@ -122,10 +122,10 @@ def test_the_rotation_follows_the_view_it_is_taken_from(addon):
     # Right view (numpad 3): view x → world +Y, view y → world +Z, view z → world +X.
     right = Matrix(((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)))
     lookup = Euler((0.0, 0.0, math.radians(15.0)), "XYZ").to_matrix()
-    rotation = Euler(addon.scene_tools.environment_rotation(lookup, right), "XYZ").to_matrix()
+    rotation = Euler(addon.blender.worlds.environment_rotation(lookup, right), "XYZ").to_matrix()
     # The recipe's R·B must take view directions where the world's lookup does: lookup·V2W.
     for v in (Vector((1, 0, 0)), Vector((0, 1, 0)), Vector((0, 0, 1))):
-        assert (rotation @ addon.scene_tools.FRONT_VIEW @ v - lookup @ right @ v).length < 1e-6
+        assert (rotation @ addon.blender.worlds.FRONT_VIEW @ v - lookup @ right @ v).length < 1e-6
 
 
 def test_a_bundled_world_recipe_bakes_in_batch_with_a_warning_for_odd_images(addon, tmp_path, capsys):
@@ -136,16 +136,16 @@ def test_a_bundled_world_recipe_bakes_in_batch_with_a_warning_for_odd_images(add
     odd = tmp_path / "odd.json"
     odd.write_text(json.dumps({"size": 32, "environment": {"image": "square.png"}}))
     out = tmp_path / "out"
-    assert addon.batch.execute(["bake", str(recipe), str(odd), "--out", str(out), "--format", "png"]) == 0
+    assert addon.cli.batch.execute(["bake", str(recipe), str(odd), "--out", str(out), "--format", "png"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["odd.png", "sunset.png"]
     assert "[2/2] " in (err := capsys.readouterr().err) and "16×16, not 2:1" in err
-    assert matcap_native.environment_warnings(os.path.join(addon.worlds.folder(), "sunset.exr")) == ()
+    assert matcap_native.environment_warnings(os.path.join(addon.blender.worlds.folder(), "sunset.exr")) == ()
 
 
 def test_cycles_mirror_ball_and_the_matcap_agree_on_where_the_bright_spots_are(addon, scene, tmp_path):
     """A mirror sphere rendered by Cycles in the sunset world from the front, orthographic,
     and our mirror-like environment matcap: the brightest directions match."""
-    sunset = os.path.join(addon.worlds.folder(), "sunset.exr")
+    sunset = os.path.join(addon.blender.worlds.folder(), "sunset.exr")
     scene.world = _world_with_image(sunset)
     from workbench import add_sphere
 

@@ -14,6 +14,9 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "scripts"))
 import extension  # noqa: E402  (scripts/extension.py, what `make extension` runs)
 import wheels  # noqa: E402
 
+# Every module of the add-on, its packages' (core/, blender/, operators/, ui/, cli/) included.
+MODULES = sorted(p.relative_to(wheels.ADDON).as_posix() for p in wheels.ADDON.rglob("*.py") if "__pycache__" not in p.parts)
+
 INSTALL_AND_BAKE = r'''
 import importlib.machinery, os, sys
 os.environ["BLENDER_USER_RESOURCES"] = sys.argv[2]
@@ -40,13 +43,14 @@ print("installed:", bpy.context.scene.matcap_creator.installed_name)
 '''
 
 
-def test_every_platforms_zip_holds_only_its_wheel_and_names_only_its_platform(tmp_path):
+def test_every_platforms_zip_holds_the_addon_only_its_wheel_and_names_only_its_platform(tmp_path):
     zips = extension.build(wheels.manifest()["platforms"], tmp_path)
     for platform, zip_path in zip(wheels.manifest()["platforms"], zips):
         assert zip_path.name == f"matcap_creator-0.1.0-{platform.replace('-', '_')}.zip"
         with zipfile.ZipFile(zip_path) as archive:
             inside = [n for n in archive.namelist() if n.startswith("wheels/")]
             assert inside == [f"wheels/{wheels.manifest_wheel(platform)}"], inside
+            assert set(MODULES) <= set(archive.namelist()), sorted(set(MODULES) - set(archive.namelist()))
             manifest = tomllib.loads(archive.read("blender_manifest.toml").decode())
         # As Blender reads a built zip's manifest: its [build.generated] table in effect.
         wheels.blender_ext().pkg_manifest_dict_apply_build_generated_table(manifest)

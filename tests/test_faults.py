@@ -30,7 +30,7 @@ def studio_folder(addon, monkeypatch):
     """Point the add-on's user studio-light folder at a folder of the test's choosing."""
 
     def use(folder):
-        monkeypatch.setattr(addon.studio, "user_matcap_dir", lambda: str(folder))
+        monkeypatch.setattr(addon.blender.studio, "user_matcap_dir", lambda: str(folder))
 
     return use
 
@@ -55,7 +55,7 @@ def test_the_batch_on_a_full_disk_says_so_and_keeps_the_earlier_file(addon, full
     recipe.write_text(json.dumps({"size": BIG}))
     (full_disk_dir / "clay.exr").write_bytes(b"earlier")
     argv = ["bake", str(recipe), "--out", str(full_disk_dir), "--format", "exr2", "--overwrite"]
-    assert addon.batch.execute(argv) == 1
+    assert addon.cli.batch.execute(argv) == 1
     err = capsys.readouterr().err
     assert f"[1/1] {recipe}: FAILED: " in err and "No space left on device" in err and ".part" not in err
     assert sorted(p.name for p in full_disk_dir.iterdir()) == ["clay.exr"]
@@ -94,7 +94,7 @@ def test_a_damaged_matcap_in_the_studio_folder_is_ignored_and_install_still_work
     damaged.write_bytes(b"v/1\x01 not an OpenEXR file")
     try:
         bpy.context.preferences.studio_lights.refresh()
-        addon.studio.reconcile(after_undo=False)  # what loading a file runs
+        addon.blender.studio.reconcile(after_undo=False)  # what loading a file runs
         scene.matcap_creator.size = 32
         assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
         installed = scene.matcap_creator.installed_name
@@ -124,8 +124,8 @@ def test_a_file_saved_with_the_add_on_opens_without_it_and_keeps_its_recipe(scen
 
 
 def test_a_file_from_a_newer_add_on_opens_with_a_report_and_its_settings_as_saved(scene, addon, tmp_path, capfd):
-    settings = addon.bake_service.settings_of(scene)
-    newer = addon.recipe_convert.SETTINGS_VERSION + 1
+    settings = addon.blender.bake_service.settings_of(scene)
+    newer = addon.core.recipe_convert.SETTINGS_VERSION + 1
     settings.version, settings.sampling = newer, "ADAPTIVE"
     settings.material.shininess = 77.0
     path = str(tmp_path / "newer.blend")
@@ -137,7 +137,7 @@ def test_a_file_from_a_newer_add_on_opens_with_a_report_and_its_settings_as_save
     out = capfd.readouterr().out
     assert (f"MatCap Creator: scene 'Scene': Saved by a newer MatCap Creator (settings version {newer}; this one "
             f"reads up to {newer - 1}): kept as saved, update the add-on") in out
-    assert addon.recipe_convert.newer_settings_message(settings).startswith("Saved by a newer MatCap Creator")
+    assert addon.core.recipe_convert.newer_settings_message(settings).startswith("Saved by a newer MatCap Creator")
 
 
 def _slow_bakes(monkeypatch, seconds=0.5):
@@ -152,7 +152,7 @@ def _slow_bakes(monkeypatch, seconds=0.5):
 
 
 def test_unregistering_while_the_preview_bakes_leaves_no_thread_or_timer(scene, addon, monkeypatch):
-    preview = addon.preview
+    preview = addon.blender.preview
     preview_driver.run(preview)
     _slow_bakes(monkeypatch)
     scene.matcap_creator.material.shininess = 42.0
@@ -169,7 +169,7 @@ def test_unregistering_while_the_preview_bakes_leaves_no_thread_or_timer(scene, 
 
 @pytest.mark.parametrize("leave", ["unregister", "load"])
 def test_leaving_while_the_live_viewport_bakes_leaves_no_thread_or_timer(scene, addon, monkeypatch, tmp_path, leave):
-    live = addon.live
+    live = addon.blender.live
     assert bpy.ops.matcap.live_toggle() == {"FINISHED"}
     preview_driver.run(live)
     folder = live.folder()

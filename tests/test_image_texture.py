@@ -32,7 +32,7 @@ def byte_image(name, tmp_path, colorspace="sRGB"):
 
 
 def use_image(scene, addon, image):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.sampling, settings.samples = 64, "FIXED", 2
     settings.texture_source = "IMAGE"
     settings.image = image
@@ -42,10 +42,10 @@ def use_image(scene, addon, image):
 def test_an_image_bakes_as_its_file_does_until_it_is_painted(scene, addon, tmp_path):
     image = byte_image("tex", tmp_path)
     settings = use_image(scene, addon, image)
-    from_image = addon.bake_service.bake_scene(scene).diffuse
+    from_image = addon.blender.bake_service.bake_scene(scene).diffuse
     settings.texture_source = "FILE"
     settings.image_path = image.filepath_raw
-    from_file = addon.bake_service.bake_scene(scene).diffuse
+    from_file = addon.blender.bake_service.bake_scene(scene).diffuse
     np.testing.assert_allclose(from_image, from_file, atol=1e-6)
     # The top of the texture is the north pole: green (rising upwards) is larger at the top.
     assert from_image[8, 32, 1] > from_image[56, 32, 1]
@@ -54,7 +54,7 @@ def test_an_image_bakes_as_its_file_does_until_it_is_painted(scene, addon, tmp_p
     pixels[..., 2] = 1.0
     image.pixels.foreach_set(pixels.ravel())
     settings.texture_source = "IMAGE"
-    painted = addon.bake_service.bake_scene(scene).diffuse
+    painted = addon.blender.bake_service.bake_scene(scene).diffuse
     assert painted[32, 32, 2] > 2 * from_file[32, 32, 2]
 
 
@@ -64,11 +64,11 @@ def test_float_and_non_color_images_are_linear(scene, addon, tmp_path):
     floats = bpy.data.images.new("float", 64, 32, alpha=True, float_buffer=True)
     floats.pixels.foreach_set(linear.ravel())
     use_image(scene, addon, floats)
-    np.testing.assert_allclose(addon.bake_service.bake_scene(scene).diffuse, expected, atol=1e-6)
+    np.testing.assert_allclose(addon.blender.bake_service.bake_scene(scene).diffuse, expected, atol=1e-6)
     data = byte_image("data", tmp_path, colorspace="Non-Color")
     use_image(scene, addon, data)
     # 8-bit quantisation of the pattern: within half a code.
-    np.testing.assert_allclose(addon.bake_service.bake_scene(scene).diffuse, expected, atol=2.5e-3)
+    np.testing.assert_allclose(addon.blender.bake_service.bake_scene(scene).diffuse, expected, atol=2.5e-3)
 
 
 def test_recipe_files_refer_to_the_images_file(scene, addon, tmp_path):
@@ -82,10 +82,10 @@ def test_recipe_files_refer_to_the_images_file(scene, addon, tmp_path):
     with pytest.raises(RuntimeError, match="texture: the Image 'generated' has no file"):
         bpy.ops.matcap.save_recipe(filepath=str(tmp_path / "other.json"))
     assert not (tmp_path / "other.json").exists()
-    presets_before = addon.presets.preset_files()
+    presets_before = addon.blender.presets.preset_files()
     with pytest.raises(RuntimeError, match="texture: the Image 'generated' has no file"):
         bpy.ops.matcap.add_preset(name="Generated Look")
-    assert addon.presets.preset_files() == presets_before, "no preset written"
+    assert addon.blender.presets.preset_files() == presets_before, "no preset written"
     # A generated image still bakes: from its pixels.
     assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
 
@@ -107,7 +107,7 @@ def _spaces():
 
 def test_the_preview_follows_the_image(scene, addon):
     scene.view_settings.view_transform = "Standard"  # the preview's values below are sRGB-encoded
-    preview = addon.preview
+    preview = addon.blender.preview
     red = bpy.data.images.new("red", 16, 8, float_buffer=True)
     red.pixels.foreach_set(np.tile([1.0, 0.0, 0.0, 1.0], 16 * 8).astype(np.float32))
     use_image(scene, addon, red)
@@ -121,7 +121,7 @@ def test_the_preview_follows_the_image(scene, addon):
 
 
 def test_picking_an_image_refreshes_the_preview_and_is_saved_with_the_blend(scene, addon, tmp_path):
-    preview = addon.preview
+    preview = addon.blender.preview
     image = byte_image("tex", tmp_path)
     settings = use_image(scene, addon, None)
     preview_driver.unschedule(preview)
@@ -133,4 +133,4 @@ def test_picking_an_image_refreshes_the_preview_and_is_saved_with_the_blend(scen
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     settings = bpy.context.scene.matcap_creator
     assert settings.texture_source == "IMAGE" and settings.image.name == "tex"
-    assert addon.bake_service.bake_scene(bpy.context.scene).size == 64
+    assert addon.blender.bake_service.bake_scene(bpy.context.scene).size == 64

@@ -51,7 +51,7 @@ def test_the_sidebar_is_registered():
 
 def test_clear_all_empties_either_list_and_undo_brings_it_back(scene, addon):
     edit = bpy.ops.matcap.list_edit
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     for _ in range(5):
         edit(list="SHAPES", action="ADD")
     bpy.ops.ed.undo_push(message="five shapes")
@@ -62,8 +62,8 @@ def test_clear_all_empties_either_list_and_undo_brings_it_back(scene, addon):
     assert len(bpy.context.scene.matcap_creator.painting.shapes) == 5
     settings = bpy.context.scene.matcap_creator
     assert edit(list="LIGHTS", action="CLEAR") == {"FINISHED"}
-    assert len(settings.lights) == 0 and addon.bake_service.recipe_of(bpy.context.scene)["lights"] == []
-    assert len(addon.bake_service.settings_of(bpy.context.scene).lights) == 0, "the default lights do not come back"
+    assert len(settings.lights) == 0 and addon.blender.bake_service.recipe_for_file(bpy.context.scene)["lights"] == []
+    assert len(addon.blender.bake_service.settings_of(bpy.context.scene).lights) == 0, "the default lights do not come back"
     assert edit(list="LIGHTS", action="CLEAR") == {"CANCELLED"}, "an empty list: nothing to clear"
 
 
@@ -71,16 +71,16 @@ def test_clear_all_asks_first_only_for_more_than_a_few(scene, addon):
     asked = []
     manager = types.SimpleNamespace(invoke_confirm=lambda op, event, **kw: asked.append(kw) or {"RUNNING_MODAL"})
     context = types.SimpleNamespace(scene=scene, window_manager=manager)
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     cleared = []
     operator = types.SimpleNamespace(
         list="SHAPES", action="CLEAR", execute=lambda context: cleared.append(True) or {"FINISHED"},
-        _owner=lambda context: addon.lists.MATCAP_OT_list_edit._owner(operator, context),
+        _owner=lambda context: addon.operators.lists.MATCAP_OT_list_edit._owner(operator, context),
     )
-    for _ in range(addon.lists.CONFIRM_CLEAR_OVER):
+    for _ in range(addon.operators.lists.CONFIRM_CLEAR_OVER):
         settings.painting.shapes.add()
-    assert addon.lists.MATCAP_OT_list_edit.invoke(operator, context, None) == {"FINISHED"} and cleared
+    assert addon.operators.lists.MATCAP_OT_list_edit.invoke(operator, context, None) == {"FINISHED"} and cleared
     settings.painting.shapes.add()
-    assert addon.lists.MATCAP_OT_list_edit.invoke(operator, context, None) == {"RUNNING_MODAL"}
-    assert asked == [{"message": f"Remove all {addon.lists.CONFIRM_CLEAR_OVER + 1} shapes?"}]
-    assert len(settings.painting.shapes) == addon.lists.CONFIRM_CLEAR_OVER + 1, "asking removed nothing"
+    assert addon.operators.lists.MATCAP_OT_list_edit.invoke(operator, context, None) == {"RUNNING_MODAL"}
+    assert asked == [{"message": f"Remove all {addon.operators.lists.CONFIRM_CLEAR_OVER + 1} shapes?"}]
+    assert len(settings.painting.shapes) == addon.operators.lists.CONFIRM_CLEAR_OVER + 1, "asking removed nothing"

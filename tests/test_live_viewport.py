@@ -23,7 +23,7 @@ def studio_lights():
 
 def temporary_lights(addon):
     return {name: path for name, path in studio_lights().items()
-            if addon.naming.is_live(name) or path.startswith(tempfile.gettempdir() + os.sep + "matcap-live-")}
+            if addon.core.naming.is_live(name) or path.startswith(tempfile.gettempdir() + os.sep + "matcap-live-")}
 
 
 def preferences():
@@ -42,8 +42,8 @@ def files_in(folder):
 def live(scene, addon):
     """The live module, with Live off and the Live Size as it was after the test."""
     size = preferences().live_size
-    yield addon.live
-    addon.live.stop()
+    yield addon.blender.live
+    addon.blender.live.stop()
     # Looked up again: a test that disables the add-on leaves the old object dangling.
     preferences().live_size = size
 
@@ -61,7 +61,7 @@ def views(scene, addon):
     """The home file's 3D views set up as a user might have them: two showing Blender's own
     matcaps, one in Material Preview, the rest lit by studio lights."""
     shadings = view_shadings()
-    bundled = sorted(n for n in addon.studio.matcap_names() if not n.startswith("mcc_"))
+    bundled = sorted(n for n in addon.blender.studio.matcap_names() if not n.startswith("mcc_"))
     for shading in shadings:
         shading.type, shading.light = "SOLID", "STUDIO"
     first, second, material = shadings[:3]
@@ -81,7 +81,7 @@ def expected_file_bytes(addon, scene, tmp_path, size=512):
     """The two-pass EXR of the scene's recipe at `size`, written as the native bake writes it
     (the same recipe gives the same bytes)."""
     path = tmp_path / f"expected-{len(list(tmp_path.iterdir()))}.exr"
-    matcap_native.bake({**addon.bake_service.bake_recipe(scene), "size": size}).save(path, "exr2")
+    matcap_native.bake({**addon.blender.bake_service.recipe_for_bake(scene), "size": size}).save(path, "exr2")
     return path.read_bytes()
 
 
@@ -90,7 +90,7 @@ def test_live_shows_a_temporary_matcap_in_the_matcap_views_and_follows_the_recip
     user_files = files_in(user_matcaps)
     turn_on(live)
     name, folder = live.light(), live.folder()
-    assert addon.naming.is_live(name) and addon.naming.parse(name) is None
+    assert addon.core.naming.is_live(name) and addon.core.naming.parse(name) is None
     assert studio_lights()[name] == os.path.join(folder, name), "loaded in place from the temporary folder"
     assert os.path.dirname(folder) == tempfile.gettempdir() and folder != str(user_matcaps)
     assert files_in(folder) == [name]
@@ -105,7 +105,7 @@ def test_live_shows_a_temporary_matcap_in_the_matcap_views_and_follows_the_recip
     assert bpy.app.timers.is_registered(live.tick), "the change scheduled an update"
     preview_driver.run(live)
     newer = live.light()
-    assert newer != name and addon.naming.is_live(newer)
+    assert newer != name and addon.core.naming.is_live(newer)
     assert [v.studio_light for v in views["matcap"]] == [newer, newer]
     assert name not in studio_lights() and files_in(folder) == [newer], "the previous light and file are gone"
     assert open(os.path.join(folder, newer), "rb").read() == expected_file_bytes(addon, scene, tmp_path)
@@ -144,11 +144,11 @@ def test_a_view_the_user_put_on_another_matcap_is_left_alone(live, views, scene)
 def test_with_no_view_showing_a_matcap_the_active_view_goes_live_and_back(live, views, addon):
     for shading in views["matcap"]:
         shading.light = "STUDIO"
-    active = addon.studio.matcap_views()
+    active = addon.blender.studio.matcap_views()
     assert len(active) == 1
     pointer = active[0].as_pointer()
     turn_on(live)
-    live_views = [v for v in view_shadings() if addon.studio.shown(v) == live.light()]
+    live_views = [v for v in view_shadings() if addon.blender.studio.shown(v) == live.light()]
     assert [v.as_pointer() for v in live_views] == [pointer]
     bpy.ops.matcap.live_toggle()
     assert all(v.light == "STUDIO" for v in view_shadings() if v.type == "SOLID"), "the studio lighting is back"
@@ -217,8 +217,8 @@ def test_a_file_saved_with_live_on_points_at_no_temporary_light(live, views, add
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     assert [v.studio_light for v in views["matcap"]] == [name, name], "live again after the save"
     bpy.ops.wm.open_mainfile(filepath=str(blend))
-    shown = [addon.studio.shown(v) for v in view_shadings()]
-    assert not any(addon.naming.is_live(n) for n in shown)
+    shown = [addon.blender.studio.shown(v) for v in view_shadings()]
+    assert not any(addon.core.naming.is_live(n) for n in shown)
     assert shown.count(views["bundled"][1]) == 1 and shown.count(views["bundled"][2]) == 1, "as before Live"
 
 
@@ -229,7 +229,7 @@ def test_bake_and_apply_with_live_on_installs_the_permanent_version(live, views,
     scene.matcap_creator.name = "Lively"
     assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
     installed = scene.matcap_creator.installed_name
-    parsed = addon.naming.parse(installed)
+    parsed = addon.core.naming.parse(installed)
     assert parsed is not None and (parsed.slug, parsed.version) == ("lively", 1)
     assert files_in(user_matcaps) == sorted([*user_files, installed]), "only the permanent version is added there"
     assert studio_lights()[installed] == str(user_matcaps / installed)
@@ -246,7 +246,7 @@ def test_bake_and_apply_with_live_on_installs_the_permanent_version(live, views,
 def test_errors_are_shown_and_the_last_good_matcap_stays(live, views, addon, scene):
     turn_on(live)
     good = live.light()
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.lights[0].direction = (0.0, 0.0, 0.0)
     preview_driver.run(live)
     assert live.error().startswith("lights[0].direction: must be non-zero")
@@ -263,8 +263,8 @@ def test_a_textured_recipe_decodes_its_image_once_while_the_recipe_changes(live,
     settings = scene.matcap_creator
     settings.texture_source, settings.image = "IMAGE", bpy.data.images.new("tex", 64, 32)
     reads = []
-    real = addon.bake_service.texture_of
-    monkeypatch.setattr(addon.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
+    real = addon.blender.bake_service.texture_of
+    monkeypatch.setattr(addon.blender.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
     turn_on(live)
     for shininess in (10.0, 20.0):
         settings.material.shininess = shininess
@@ -274,13 +274,13 @@ def test_a_textured_recipe_decodes_its_image_once_while_the_recipe_changes(live,
 
 def test_while_live_is_on_the_preview_shows_the_live_bake_and_bakes_none_of_its_own(live, views, addon, scene):
     scene.view_settings.view_transform = "Standard"  # compared with the sRGB-encoded bake below
-    preview, settings = addon.preview, addon.bake_service.settings_of(scene)
+    preview, settings = addon.blender.preview, addon.blender.bake_service.settings_of(scene)
     turn_on(live)
     preview_driver.unschedule(preview)
     settings.material.shininess = 13.0
     assert not bpy.app.timers.is_registered(preview.tick), "one bake serves both"
     preview_driver.run(live)
-    live_bake = matcap_native.bake({**addon.bake_service.bake_recipe(scene), "size": 512})
+    live_bake = matcap_native.bake({**addon.blender.bake_service.recipe_for_bake(scene), "size": 512})
     averaged = live_bake.combined.reshape(256, 2, 256, 2, 3).mean(axis=(1, 3))
     shown = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4)[::-1, :, :3]
     # The preview icon holds 8-bit values.

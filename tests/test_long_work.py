@@ -211,7 +211,7 @@ def test_sigint_during_the_batch_stops_it_with_no_partial_file(addon, tmp_path, 
     blenders = signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         sent = sigint_after(1.0)
-        code = addon.batch.execute(["bake", *map(str, recipes), "--out", str(out), "--format", "png", "--overwrite"])
+        code = addon.cli.batch.execute(["bake", *map(str, recipes), "--out", str(out), "--format", "png", "--overwrite"])
         latency = time.perf_counter() - sent[0]
         assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN, "the batch put back the handler it found"
     finally:
@@ -226,12 +226,12 @@ def test_sigint_during_the_batch_stops_it_with_no_partial_file(addon, tmp_path, 
 
 
 def test_the_batch_prints_a_large_bake_s_progress(addon, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(addon.batch, "PROGRESS_EVERY_S", 0.0)
+    monkeypatch.setattr(addon.cli.batch, "PROGRESS_EVERY_S", 0.0)
     recipe = tmp_path / "big.json"
     # (Progress is looked at every 50 ms: LONG takes a second or more, where 1024² at 4×4 took 45 ms
     # on an AVX-512 machine and printed none.)
     recipe.write_text(json.dumps(LONG))
-    assert addon.batch.execute(["bake", str(recipe), "--out", str(tmp_path / "out"), "--format", "png"]) == 0
+    assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(tmp_path / "out"), "--format", "png"]) == 0
     lines = capsys.readouterr().out.splitlines()
     progress = [line for line in lines if line.startswith(f"[1/1] {recipe}: ")]
     assert progress and all(line.endswith("%") for line in progress), lines
@@ -274,7 +274,7 @@ def _modal(addon, operator_class, **members):
     """An object running `operator_class`'s modal loop and finish outside Blender's event loop
     (with `members` of the operator that its finish uses)."""
     reports = []
-    run = type("Run", (addon.operators._ModalWork,), {
+    run = type("Run", (addon.operators.base.ModalWork,), {
         "bl_label": operator_class.bl_label,
         "finish": operator_class.finish,
         "report": lambda self, kind, message: reports.append((kind.pop(), message)),
@@ -300,40 +300,40 @@ def _drive(run, context, presses_esc_at=None):
 
 
 def test_bake_and_apply_from_the_ui_bakes_off_the_main_thread_and_installs_at_the_end(addon, scene, user_matcaps):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.name = 1024, "Modal"
-    run, context, events, reports = _modal(addon, addon.operators.MATCAP_OT_bake_and_apply)
-    assert run.start(context, addon.bake_service.scene_bake(scene)) == {"RUNNING_MODAL"}
+    run, context, events, reports = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
+    assert run.start(context, addon.blender.bake_service.prepare_bake(scene)) == {"RUNNING_MODAL"}
     assert _drive(run, context) == {"FINISHED"}
     assert reports[-1][0] == "INFO" and reports[-1][1].startswith("Installed matcap mcc_")
-    assert settings.installed_name in addon.studio.matcap_names()
+    assert settings.installed_name in addon.blender.studio.matcap_names()
     assert events.progress[0] == "begin" and events.progress[-1] == "end" and events.timers == 0
     assert events.status[-1] is None, "the status bar is given back"
 
 
 def test_esc_cancels_bake_and_apply_and_changes_nothing(addon, scene, user_matcaps):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.sampling, settings.samples = 2048, "FIXED", 16
     before = sorted(os.listdir(user_matcaps)) if user_matcaps.exists() else []
-    lights = set(addon.studio.matcap_names())
-    run, context, events, reports = _modal(addon, addon.operators.MATCAP_OT_bake_and_apply)
-    run.start(context, addon.bake_service.scene_bake(scene))
+    lights = set(addon.blender.studio.matcap_names())
+    run, context, events, reports = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
+    run.start(context, addon.blender.bake_service.prepare_bake(scene))
     start = time.perf_counter()
     assert _drive(run, context, presses_esc_at=0.0) == {"CANCELLED"}
     print(f"Esc to the end of Bake & Apply: {(time.perf_counter() - start) * 1000:.0f} ms")
     assert reports == [("WARNING", "Bake & Apply cancelled: nothing was changed")]
-    assert set(addon.studio.matcap_names()) == lights and settings.installed_name == ""
+    assert set(addon.blender.studio.matcap_names()) == lights and settings.installed_name == ""
     assert (sorted(os.listdir(user_matcaps)) if user_matcaps.exists() else []) == before
     assert events.timers == 0 and events.progress[-1] == "end"
 
 
 def test_esc_cancels_an_export_and_leaves_the_earlier_file(addon, scene, tmp_path):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.sampling, settings.samples = 2048, "FIXED", 16
     path = tmp_path / "m.exr"
     path.write_bytes(b"earlier")
-    run, context, events, reports = _modal(addon, addon.operators.MATCAP_OT_export)
-    run.start(context, addon.bake_service.scene_export(scene, str(path), "exr2", True))
+    run, context, events, reports = _modal(addon, addon.operators.bake.MATCAP_OT_export)
+    run.start(context, addon.blender.bake_service.prepare_export(scene, str(path), "exr2", True))
     assert _drive(run, context, presses_esc_at=0.0) == {"CANCELLED"}
     assert reports[0][0] == "WARNING" and path.read_bytes() == b"earlier"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.exr"]
@@ -345,13 +345,13 @@ def test_the_preview_render_bakes_off_the_main_thread_and_esc_cancels_it(addon, 
 
     workbench.add_sphere(scene)
     scene.render.resolution_x = scene.render.resolution_y = 32
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.name, settings.size = "Modal", 2048
     if esc:
         settings.sampling, settings.samples = "FIXED", 16
-    operator = addon.scene_tools.MATCAP_OT_preview_render
+    operator = addon.operators.render.MATCAP_OT_preview_render
     run, context, events, reports = _modal(addon, operator, native=True, _native=operator._native)
-    run.start(context, addon.bake_service.scene_bake(scene))
+    run.start(context, addon.blender.bake_service.prepare_bake(scene))
     state = _drive(run, context, presses_esc_at=0.0 if esc else None)
     if esc:
         assert state == {"CANCELLED"} and "Modal preview render" not in bpy.data.images
@@ -362,10 +362,10 @@ def test_the_preview_render_bakes_off_the_main_thread_and_esc_cancels_it(addon, 
 
 
 def test_blender_ending_the_loop_stops_the_work_before_it_returns(addon, scene):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.sampling, settings.samples = 2048, "FIXED", 16
-    run, context, events, _ = _modal(addon, addon.operators.MATCAP_OT_bake_and_apply)
-    run.start(context, addon.bake_service.scene_bake(scene))
+    run, context, events, _ = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
+    run.start(context, addon.blender.bake_service.prepare_bake(scene))
     while run._work.progress == 0.0:
         time.sleep(0.01)
     run.cancel(context)  # as Blender calls it when a file is loaded mid-bake
@@ -373,15 +373,15 @@ def test_blender_ending_the_loop_stops_the_work_before_it_returns(addon, scene):
 
 
 def test_scripts_and_background_runs_bake_before_the_operator_returns(addon, scene, user_matcaps):
-    addon.bake_service.settings_of(scene).size = 32
+    addon.blender.bake_service.settings_of(scene).size = 32
     assert bpy.ops.matcap.bake_and_apply("INVOKE_DEFAULT") == {"FINISHED"}, "no window: no modal loop"
-    assert addon.bake_service.settings_of(scene).installed_name
+    assert addon.blender.bake_service.settings_of(scene).installed_name
 
 
 def test_a_thousand_property_changes_only_schedule_and_the_timer_shows_the_last(addon, scene, monkeypatch):
     import preview_driver
 
-    preview = addon.preview
+    preview = addon.blender.preview
     baked = []
     real_bake = matcap_native.bake
     monkeypatch.setattr(matcap_native, "bake", lambda recipe, **kw: baked.append(recipe) or real_bake(recipe, **kw))
@@ -403,7 +403,7 @@ def test_work_that_fails_unexpectedly_raises_on_the_main_thread(addon):
     def broken(job):
         raise KeyError("a bug")
 
-    work = addon.long_work.Work(broken)
+    work = addon.core.long_work.Work(broken)
     work.wait(10)
     assert work.done()
     with pytest.raises(KeyError, match="a bug"):
@@ -418,7 +418,7 @@ def test_bake_and_apply_reports_work_that_panics_in_the_work_s_own_words(addon, 
     def panics(job):
         raise _Panic("index out of bounds")
 
-    run, context, events, reports = _modal(addon, addon.operators.MATCAP_OT_bake_and_apply)
+    run, context, events, reports = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
     run.start(context, panics)
     assert _drive(run, context) == {"CANCELLED"}
     assert reports == [("ERROR", "Bake & Apply failed: _Panic: index out of bounds")]

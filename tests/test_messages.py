@@ -307,7 +307,7 @@ def test_each_bad_batch_argument_exits_1_in_our_words(addon, tmp_path, capsys, c
     d = str(tmp_path)
     _write(d, "r.json", '{"size": -5}')
     capsys.readouterr()
-    assert addon.batch.execute([a.replace("{d}", d) for a in argv]) == 1
+    assert addon.cli.batch.execute([a.replace("{d}", d) for a in argv]) == 1
     assert capsys.readouterr().err.strip() == message.replace("{d}", d)
 
 
@@ -329,7 +329,7 @@ def test_the_add_on_reports_a_file_error_by_its_path_not_pythons_errno(addon, tm
     with pytest.raises(RuntimeError) as raised:
         bpy.ops.matcap.load_recipe(filepath=str(tmp_path / "none.json"))
     assert str(raised.value).strip() == f"Error: {tmp_path}/none.json: cannot open the recipe: No such file or directory"
-    message = addon.native_errors.message
+    message = addon.core.native_errors.message
     assert message(FileNotFoundError(2, "No such file or directory", "/x/y.png")) == "/x/y.png: No such file or directory"
     assert message(OSError("disk on fire")) == "disk on fire", "no file: the error's own words"
     assert message(ValueError("size: must be a whole number")) == "size: must be a whole number"

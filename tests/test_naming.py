@@ -8,7 +8,7 @@ import pytest
 
 @pytest.fixture
 def naming(addon):
-    return addon.naming
+    return addon.core.naming
 
 
 def test_slug_is_file_name_safe(naming):

@@ -82,29 +82,29 @@ def test_the_addon_bakes_on_the_chosen_backend(scene, addon, adapter):
     from blender_dev import ADDON_MODULE
 
     prefs = bpy.context.preferences.addons[ADDON_MODULE].preferences
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size = 64
     try:
         prefs.backend = "GPU"
-        assert addon.bake_service.bake_scene(scene).backend.startswith(f"gpu: {adapter['name']}")
+        assert addon.blender.bake_service.bake_scene(scene).backend.startswith(f"gpu: {adapter['name']}")
         # The live preview's worker thread bakes on the backend read when the recipe was given.
-        background = addon.bake_service.BackgroundBake("matcap-test")
-        background.submit(scene, addon.bake_service.bake_recipe(scene))
+        background = addon.blender.bake_service.BackgroundBake("matcap-test")
+        background.submit(scene, addon.blender.bake_service.recipe_for_bake(scene))
         deadline = time.monotonic() + 30
         while (result := background.take()) is None and time.monotonic() < deadline:
             time.sleep(0.01)
         assert result is not None and result.backend.startswith("gpu: ")
         prefs.backend = "CPU"
-        assert addon.bake_service.bake_scene(scene).backend == "cpu"
+        assert addon.blender.bake_service.bake_scene(scene).backend == "cpu"
     finally:
         prefs.backend = "AUTO"
 
 
 def test_the_preferences_show_the_adapter(addon, adapter):
-    described = addon.preferences.describe(adapter)
+    described = addon.blender.preferences.describe(adapter)
     assert adapter["name"] in described and adapter["api"] in described
     assert ("software" in described) == (adapter["type"] == "cpu")
-    assert adapter in addon.preferences.backends_found()
+    assert adapter in addon.blender.preferences.backends_found()
 
 
 def test_a_preview_draws_on_the_gpu_as_on_the_cpu(adapter):
@@ -137,11 +137,11 @@ def test_exports_and_the_batch_bake_on_the_chosen_backend(addon, adapter, tmp_pa
     mesh = tmp_path / "tri.obj"
     mesh.write_text("v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n")
     argv = ["bake", str(file), "--out", str(tmp_path / "out"), "--backend", "gpu", "--preview", str(mesh)]
-    assert addon.batch.execute(argv) == 0
+    assert addon.cli.batch.execute(argv) == 0
     line = capsys.readouterr().out.splitlines()[0]
     assert f", gpu: {adapter['name']}" in line and (tmp_path / "out" / "clay.exr").is_file(), line
     assert (tmp_path / "out" / "clay_preview.png").is_file()
-    assert addon.batch.execute(["bake", str(file), "--out", str(tmp_path / "o2"), "--backend", "cpu"]) == 0
+    assert addon.cli.batch.execute(["bake", str(file), "--out", str(tmp_path / "o2"), "--backend", "cpu"]) == 0
     assert capsys.readouterr().out.splitlines()[0].endswith(" ms, cpu)")
 
 
@@ -155,7 +155,7 @@ def test_the_preview_issues_scenes_draw_on_the_gpu_as_on_the_cpu(scene, addon, a
     import bpy
     import test_preview_mesh as scenes
 
-    mesh_arrays = importlib.import_module(f"{addon.__name__}.mesh_arrays")
+    mesh_arrays = importlib.import_module(f"{addon.__name__}.blender.mesh_arrays")
     matcap = scenes._bundled("metal_carpaint.exr")
     for name, add in sorted(scenes.MESHES.items()):
         bpy.ops.wm.read_homefile(use_empty=True)

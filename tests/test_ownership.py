@@ -79,28 +79,28 @@ def test_save_as_and_a_saved_startup_file_start_a_new_owner(scene, user_matcaps,
     owner = scene.matcap_creator.owner.id
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "a.blend"))
     assert scene.matcap_creator.owner.file == str(tmp_path / "a.blend"), "the first save keeps the unsaved owner"
-    assert addon.studio.owner_of(scene) == owner
+    assert addon.blender.studio.owner_of(scene) == owner
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "copy.blend"))
     copy = bpy.context.scene
-    assert addon.studio.owner_of(copy) is None, "a copy owns nothing of the original's"
+    assert addon.blender.studio.owner_of(copy) is None, "a copy owns nothing of the original's"
     assert not bpy.ops.matcap.remove.poll(), "nor may it remove the original's matcap"
     second = bake(copy, shininess=7.0)
     assert copy.matcap_creator.owner.id != owner
     assert (user_matcaps / first).is_file(), "the copy's bake left the original's matcap"
-    assert addon.naming.parse(second).owner == copy.matcap_creator.owner.id
+    assert addon.core.naming.parse(second).owner == copy.matcap_creator.owner.id
 
     # A startup file saved with an owner id: a later session's new file must not share it.
     bpy.ops.wm.read_homefile(use_empty=True)
     startup = bake(bpy.context.scene)
     bpy.ops.wm.save_homefile()
     try:
-        session, addon.studio.SESSION = addon.studio.SESSION, "later1"
+        session, addon.blender.studio.SESSION = addon.blender.studio.SESSION, "later1"
         bpy.ops.wm.read_homefile()
-        assert addon.studio.owner_of(bpy.context.scene) is None
+        assert addon.blender.studio.owner_of(bpy.context.scene) is None
         bake(bpy.context.scene, shininess=2.0)
         assert (user_matcaps / startup).is_file()
     finally:
-        addon.studio.SESSION = session
+        addon.blender.studio.SESSION = session
         os.remove(os.path.join(bpy.utils.user_resource("CONFIG"), "startup.blend"))
         bpy.ops.wm.read_homefile(use_empty=True)
 
@@ -125,7 +125,7 @@ def test_renaming_keeps_ownership_of_earlier_versions(scene, user_matcaps, addon
     first = bake(scene)
     scene.matcap_creator.name = "After"
     second = bake(scene, shininess=3.0)
-    assert second.startswith("mcc_after_") and addon.naming.parse(second).version == 2
+    assert second.startswith("mcc_after_") and addon.core.naming.parse(second).version == 2
     assert not (user_matcaps / first).exists(), "the bake's clean-up found the renamed matcap's old version"
     # One left behind (as by a crash) is found by Remove Old Versions too.
     stale = user_matcaps / first
@@ -150,7 +150,7 @@ def test_undo_after_bake_and_apply_keeps_the_newer_matcap_everywhere(scene, user
     assert undone.display.shading.studio_light == second
     views = [s.shading for sc in bpy.data.screens for a in sc.areas for s in a.spaces if s.type == "VIEW_3D"]
     assert all(v.studio_light == second for v in views if (v.type, v.light) == ("SOLID", "MATCAP"))
-    assert settings.owner.id == addon.naming.parse(second).owner, "undo did not orphan the owner id"
+    assert settings.owner.id == addon.core.naming.parse(second).owner, "undo did not orphan the owner id"
     # Remove Old Versions now has nothing to take away from the views.
     assert not bpy.ops.matcap.remove_old_versions.poll()
     assert (user_matcaps / second).is_file()
@@ -158,18 +158,18 @@ def test_undo_after_bake_and_apply_keeps_the_newer_matcap_everywhere(scene, user
 
 def test_the_installed_label_notices_a_missing_file(scene, user_matcaps, addon):
     name = bake(scene)
-    assert addon.studio.is_installed(name)
+    assert addon.blender.studio.is_installed(name)
     (user_matcaps / name).unlink()
-    assert not addon.studio.is_installed(name)
+    assert not addon.blender.studio.is_installed(name)
     labels = []
     layout = _RecordingLayout(labels)
-    addon.ui.MATCAP_PT_main.draw(type("Panel", (), {"layout": layout})(), bpy.context)
+    addon.ui.panels.MATCAP_PT_main.draw(type("Panel", (), {"layout": layout})(), bpy.context)
     assert any("missing" in text and "Bake & Apply" in text for text in labels), labels
 
 
 def panel_labels(addon) -> list[str]:
     labels = []
-    addon.ui.MATCAP_PT_main.draw(type("Panel", (), {"layout": _RecordingLayout(labels)})(), bpy.context)
+    addon.ui.panels.MATCAP_PT_main.draw(type("Panel", (), {"layout": _RecordingLayout(labels)})(), bpy.context)
     return labels
 
 
@@ -177,12 +177,12 @@ def assert_missing_and_made_again(addon, user_matcaps, removed: str) -> None:
     """The scene records `removed`, gone with all its versions: the panel says so, nothing
     shows it, and Bake & Apply installs it again."""
     scene = bpy.context.scene
-    assert scene.matcap_creator.installed_name == removed and not addon.studio.is_installed(removed)
+    assert scene.matcap_creator.installed_name == removed and not addon.blender.studio.is_installed(removed)
     assert f"{removed} is missing: Bake & Apply again" in panel_labels(addon)
     assert scene.display.shading.studio_light != removed
     assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
     again = scene.matcap_creator.installed_name
-    assert addon.studio.is_installed(again) and (user_matcaps / again).is_file()
+    assert addon.blender.studio.is_installed(again) and (user_matcaps / again).is_file()
     assert scene.display.shading.studio_light == again
 
 
@@ -198,7 +198,7 @@ def test_undo_after_remove_leaves_the_matcap_missing_not_a_traceback(scene, user
     # The handler ran to its end: the preview refresh after the reconcile was scheduled.
     assert scheduled(preview), "the undo handler ran to the preview refresh"
     preview_driver.unschedule(preview)
-    addon.studio.reconcile(after_undo=True)
+    addon.blender.studio.reconcile(after_undo=True)
     assert_missing_and_made_again(addon, user_matcaps, removed)
 
 
@@ -251,8 +251,8 @@ def test_the_default_lights_are_listed_from_the_start(scene):
 def preview(addon):
     import preview_driver
 
-    preview_driver.unschedule(addon.preview)
-    return addon.preview
+    preview_driver.unschedule(addon.blender.preview)
+    return addon.blender.preview
 
 
 def scheduled(preview):
@@ -284,10 +284,10 @@ def test_the_preview_refreshes_on_load_undo_and_scene_switch(scene, preview, tmp
     # handler for it, so the test calls the add-on's as the window's switch would.
     other = bpy.data.scenes.new("other")
     bpy.context.window.scene = other
-    addon.session._after_depsgraph_update(other, types.SimpleNamespace(updates=[]))
+    addon.blender.session._after_depsgraph_update(other, types.SimpleNamespace(updates=[]))
     assert scheduled(preview), "a scene switch"
     preview_driver.unschedule(preview)
-    addon.session._after_depsgraph_update(other, types.SimpleNamespace(updates=[]))
+    addon.blender.session._after_depsgraph_update(other, types.SimpleNamespace(updates=[]))
     assert not scheduled(preview), "the same scene again: nothing to do"
 
 
@@ -300,12 +300,12 @@ def test_the_preview_follows_painting_into_its_image_and_refused_colour_spaces(s
     settings.texture_source, settings.image = "IMAGE", image
     image.pixels.foreach_set(np.zeros(16 * 8 * 4, dtype=np.float32))
     preview_driver.run(preview)
-    addon.changes.watch_image()
+    addon.blender.changes.watch_image()
     dark = preview.pixels().copy()
     # Painting: pixels change without any property of ours changing.
     image.pixels.foreach_set(np.ones(16 * 8 * 4, dtype=np.float32))
     preview_driver.unschedule(preview)
-    addon.changes.watch_image()
+    addon.blender.changes.watch_image()
     assert scheduled(preview), "the timer saw the painted pixels"
     preview_driver.run(preview)
     assert preview.pixels().sum() > dark.sum() * 1.5, "the painted Image shows"
@@ -326,7 +326,7 @@ def test_a_full_copy_of_a_scene_parts_from_the_original_at_its_first_bake(scene,
     copy = bpy.context.scene
     assert copy != scene and copy.matcap_creator.owner.id == scene.matcap_creator.owner.id
     second = bake(copy, shininess=5.0)
-    assert addon.naming.parse(second).owner != addon.naming.parse(first).owner, "the copy baked under its own id"
+    assert addon.core.naming.parse(second).owner != addon.core.naming.parse(first).owner, "the copy baked under its own id"
     assert (user_matcaps / first).is_file(), "the original still shows it"
     # Remove in the copy takes its own matcap only, never what the original points at.
     assert bpy.ops.matcap.remove() == {"FINISHED"}
@@ -350,7 +350,7 @@ def test_undo_past_the_first_bake_keeps_it_recorded(scene, user_matcaps, addon):
     bpy.ops.ed.undo_push(message="baked")
     bpy.ops.ed.undo()
     settings = bpy.context.scene.matcap_creator
-    assert settings.installed_name == first and settings.owner.id == addon.naming.parse(first).owner
+    assert settings.installed_name == first and settings.owner.id == addon.core.naming.parse(first).owner
     assert bpy.ops.matcap.remove.poll(), "Remove sees the matcap the views show"
 
 
@@ -381,7 +381,7 @@ def test_save_copy_of_an_unsaved_file_keeps_the_open_files_owner(scene, tmp_path
     bake(scene)
     owner = scene.matcap_creator.owner.id
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "backup.blend"), copy=True)
-    assert bpy.data.filepath == "" and addon.studio.owner_of(scene) == owner
+    assert bpy.data.filepath == "" and addon.blender.studio.owner_of(scene) == owner
     assert bpy.ops.matcap.remove.poll()
 
 
@@ -389,7 +389,7 @@ def test_after_a_preset_the_earlier_matcap_stays_the_scenes_own(scene, user_matc
     first = bake(scene)
     stale = user_matcaps / first.replace("_v001", "_v000")
     stale.write_bytes((user_matcaps / first).read_bytes())
-    clay = addon.presets.os.path.join(addon.presets.SHIPPED, "clay.py")
+    clay = addon.core.presets.os.path.join(addon.core.presets.SHIPPED, "clay.py")
     assert bpy.ops.matcap.apply_preset(filepath=clay) == {"FINISHED"}
     assert bpy.ops.matcap.remove.poll(), "the installed matcap is still this scene's"
     bake(scene)
@@ -401,20 +401,20 @@ def test_after_a_preset_the_earlier_matcap_stays_the_scenes_own(scene, user_matc
 def test_owner_ids_are_long_and_never_one_already_installed(addon, user_matcaps, monkeypatch):
     draws = iter(["deadbeef", "deadbeef", "0badf00d"])
     (user_matcaps / "mcc_x_deadbeef_v001.exr").write_bytes(b"")
-    monkeypatch.setattr(addon.naming, "new_owner", lambda: next(draws))
+    monkeypatch.setattr(addon.core.naming, "new_owner", lambda: next(draws))
     try:
-        assert addon.studio._new_owner() == "0badf00d"
+        assert addon.blender.studio._new_owner() == "0badf00d"
     finally:
         (user_matcaps / "mcc_x_deadbeef_v001.exr").unlink()
     monkeypatch.undo()
-    assert len(addon.naming.new_owner()) == 8
+    assert len(addon.core.naming.new_owner()) == 8
 
 
 def test_settings_saved_in_degrees_are_migrated_to_radians(scene, addon, tmp_path):
     import math
 
     settings = scene.matcap_creator
-    addon.recipe_convert.add_shape(settings.painting, {"type": "sphere_circle", "longitude": 30.0, "latitude": 45.0,
+    addon.core.recipe_convert.add_shape(settings.painting, {"type": "sphere_circle", "longitude": 30.0, "latitude": 45.0,
                                                        "angular_radius": 10.0, "color": [1, 1, 1], "softness": 0,
                                                        "opacity": 1})
     shape = settings.painting.shapes[0]
@@ -425,12 +425,12 @@ def test_settings_saved_in_degrees_are_migrated_to_radians(scene, addon, tmp_pat
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "old.blend"))
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "old.blend"))
     migrated = bpy.context.scene.matcap_creator
-    assert migrated.version == addon.recipe_convert.SETTINGS_VERSION
+    assert migrated.version == addon.core.recipe_convert.SETTINGS_VERSION
     assert migrated.sampling == "FIXED", "a scene from before Sampling bakes its fixed count, as it did"
     shape = migrated.painting.shapes[0]
     assert (shape.longitude, shape.latitude, shape.angular_radius) == pytest.approx(
         (math.radians(30), math.radians(45), math.radians(10)))
-    circle = addon.recipe_convert.painting(migrated.painting)["shapes"][0]
+    circle = addon.core.recipe_convert.painting(migrated.painting)["shapes"][0]
     assert (circle["longitude"], circle["latitude"], circle["angular_radius"]) == (30.0, 45.0, 10.0)
 
 
@@ -444,14 +444,14 @@ def test_the_preview_sees_the_first_stroke_into_a_clean_image(scene, preview, tm
     assert not image.is_dirty
     scene.matcap_creator.texture_source, scene.matcap_creator.image = "IMAGE", image
     preview_driver.run(preview)
-    addon.changes.watch_image()
+    addon.blender.changes.watch_image()
     preview_driver.unschedule(preview)
     image.pixels.foreach_set(np.ones(16 * 8 * 4, dtype=np.float32))
-    addon.changes.watch_image()
+    addon.blender.changes.watch_image()
     assert scheduled(preview), "the first stroke"
     preview_driver.run(preview)
-    addon.changes.watch_image()
+    addon.blender.changes.watch_image()
     assert not scheduled(preview), "nothing changed since"
     image.pixels.foreach_set(np.full(16 * 8 * 4, 0.5, dtype=np.float32))
-    addon.changes.watch_image()
+    addon.blender.changes.watch_image()
     assert scheduled(preview), "a later stroke"

@@ -8,7 +8,7 @@ import pytest
 
 
 def test_view_coordinates_map_to_canvas_pixels(addon):
-    to_canvas = addon.canvas_tool.view_to_canvas
+    to_canvas = addon.core.paint_tool.view_to_canvas
     assert to_canvas(0.0, 1.0, 1024, 512) == (0.0, 0.0), "the image's top-left is the canvas origin"
     assert to_canvas(1.0, 0.0, 1024, 512) == (1024.0, 512.0)
     assert to_canvas(0.5, 0.5, 1024, 512) == (512.0, 256.0)
@@ -16,7 +16,7 @@ def test_view_coordinates_map_to_canvas_pixels(addon):
 
 
 def builder(addon, mode):
-    return addon.canvas_tool.ShapeBuilder(mode, (1, 0, 0), (0, 0, 1), 6.0, 0.25)
+    return addon.core.paint_tool.ShapeBuilder(mode, (1, 0, 0), (0, 0, 1), 6.0, 0.25)
 
 
 def test_clicks_make_points_and_drags_make_circles(addon):
@@ -41,10 +41,10 @@ def test_three_clicks_make_a_triangle_and_cancel_drops_the_rest(addon):
 
 
 def test_tool_shapes_join_the_painting(scene, addon):
-    painting = addon.bake_service.settings_of(scene).painting
+    painting = addon.blender.bake_service.settings_of(scene).painting
     shape = builder(addon, "POINT").gesture((5.0, 5.0), (5.0, 5.0), 0.0)
-    addon.recipe_convert.add_shape(painting, shape)
-    assert addon.recipe_convert.painting(painting)["shapes"] == [shape]
+    addon.core.recipe_convert.add_shape(painting, shape)
+    assert addon.core.recipe_convert.painting(painting)["shapes"] == [shape]
 
 
 def test_the_tool_runs_only_in_an_image_editor(scene):
@@ -61,7 +61,7 @@ def test_the_tool_runs_only_when_the_texture_is_painted(scene, addon):
     assert not bpy.ops.matcap.paint_tool.poll()
     with pytest.raises(RuntimeError, match="The texture source is not Painted: set Texture to Painted in the MatCap sidebar"):
         bpy.ops.matcap.paint_tool()
-    poll = addon.paint_tool.MATCAP_OT_paint_tool.poll
+    poll = addon.operators.paint_tool.MATCAP_OT_paint_tool.poll
     in_image_editor = types.SimpleNamespace(scene=scene, area=types.SimpleNamespace(type="IMAGE_EDITOR"))
     for source in ("NONE", "IMAGE", "FILE"):
         settings.texture_source = source
@@ -71,7 +71,7 @@ def test_the_tool_runs_only_when_the_texture_is_painted(scene, addon):
 
 
 def session(addon, mode="POINT"):
-    return addon.canvas_tool.PaintSession(builder(addon, mode))
+    return addon.core.paint_tool.PaintSession(builder(addon, mode))
 
 
 def click(s, x, y, inside=True):
@@ -140,8 +140,8 @@ def fake_event(kind, value, x, y, ctrl=False):
 def test_the_modal_operator_applies_the_sessions_actions_to_the_scene(scene, addon):
     # The operator's own invoke and modal, driven with Blender-shaped events (background
     # Blender has no event loop to run a modal operator).
-    tool = addon.paint_tool.MATCAP_OT_paint_tool
-    settings = addon.bake_service.settings_of(scene)
+    tool = addon.operators.paint_tool.MATCAP_OT_paint_tool
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.painting.tool_color = (0.0, 1.0, 0.0)
     status = []
     context = fake_context(scene, status)

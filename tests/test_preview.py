@@ -19,7 +19,7 @@ def test_the_baker_skips_to_the_newest_recipe(addon):
             release.wait(5)
         return recipe["n"]
 
-    baker = addon.bake_worker.LatestOnlyBaker(slow_bake)
+    baker = addon.core.bake_worker.LatestOnlyBaker(slow_bake)
     baker.submit({"n": 0})
     assert started.wait(5)
     for n in range(1, 6):  # arrive while the first bake runs, as a dragged slider does
@@ -35,7 +35,7 @@ def test_errors_come_back_as_values_not_exceptions(addon):
     def failing(recipe):
         raise ValueError("material.shininess: must be between 0 and 1000000 (got -1)")
 
-    baker = addon.bake_worker.LatestOnlyBaker(failing)
+    baker = addon.core.bake_worker.LatestOnlyBaker(failing)
     baker.submit({})
     baker.wait()
     _, outcome = baker.take()
@@ -43,7 +43,7 @@ def test_errors_come_back_as_values_not_exceptions(addon):
 
 
 def test_a_property_change_schedules_the_preview_and_the_timer_shows_the_bake(scene, addon):
-    preview = addon.preview
+    preview = addon.blender.preview
     preview_driver.unschedule(preview)
     scene.matcap_creator.material.shininess = 90.0
     assert bpy.app.timers.is_registered(preview.tick), "the change scheduled a refresh"
@@ -56,26 +56,26 @@ def test_a_property_change_schedules_the_preview_and_the_timer_shows_the_bake(sc
 
 
 def test_a_bad_value_shows_an_error_instead_of_a_preview(scene, addon):
-    preview = addon.preview
-    addon.bake_service.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
+    preview = addon.blender.preview
+    addon.blender.bake_service.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
     preview_driver.run(preview)
     assert preview.error.startswith("lights[0].direction: must be non-zero")
 
 
 def test_the_preview_gets_its_bake_from_the_bake_service_not_the_operators(addon):
-    assert not hasattr(addon.preview, "operators") and addon.preview.bake_service is addon.bake_service
-    assert not hasattr(addon.bake_service, "operators") and not hasattr(addon.bake_service, "preview")
+    assert not hasattr(addon.blender.preview, "operators") and addon.blender.preview.bake_service is addon.blender.bake_service
+    assert not hasattr(addon.blender.bake_service, "operators") and not hasattr(addon.blender.bake_service, "preview")
 
 
 def test_the_preview_decodes_its_image_once_while_the_recipe_changes(scene, addon, monkeypatch):
     import preview_driver
 
-    preview = addon.preview
+    preview = addon.blender.preview
     settings = scene.matcap_creator
     settings.texture_source, settings.image = "IMAGE", bpy.data.images.new("tex", 32, 16)
     reads = []
-    real = addon.bake_service.texture_of
-    monkeypatch.setattr(addon.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
+    real = addon.blender.bake_service.texture_of
+    monkeypatch.setattr(addon.blender.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
     for shininess in (10.0, 20.0, 30.0):
         settings.material.shininess = shininess
         preview_driver.run(preview)
@@ -89,15 +89,15 @@ def test_an_edited_image_too_large_to_hash_is_read_again_with_each_recipe(scene,
     import numpy as np
     import preview_driver
 
-    preview = addon.preview
-    monkeypatch.setattr(addon.changes, "HASHED_PIXELS", 16 * 8 - 1)
+    preview = addon.blender.preview
+    monkeypatch.setattr(addon.blender.changes, "HASHED_PIXELS", 16 * 8 - 1)
     settings = scene.matcap_creator
     image = bpy.data.images.new("big", 16, 8)
     settings.texture_source, settings.image = "IMAGE", image
     image.pixels.foreach_set(np.zeros(16 * 8 * 4, dtype=np.float32))
     reads = []
-    real = addon.bake_service.texture_of
-    monkeypatch.setattr(addon.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
+    real = addon.blender.bake_service.texture_of
+    monkeypatch.setattr(addon.blender.bake_service, "texture_of", lambda s: reads.append(1) or real(s))
     for shininess in (10.0, 20.0):
         settings.material.shininess = shininess
         preview_driver.run(preview)
@@ -106,8 +106,8 @@ def test_an_edited_image_too_large_to_hash_is_read_again_with_each_recipe(scene,
 
 def test_the_preview_shows_the_matcap_on_suzanne_or_the_active_object(scene, addon):
     scene.view_settings.view_transform = "Standard"  # the values below are sRGB-encoded
-    preview = addon.preview
-    settings = addon.bake_service.settings_of(scene)
+    preview = addon.blender.preview
+    settings = addon.blender.bake_service.settings_of(scene)
     preview_driver.run(preview)
     sphere = preview.pixels().reshape(preview.SIZE, preview.SIZE, 4).copy()
     settings.preview_shape = "SUZANNE"
@@ -129,7 +129,7 @@ def test_the_preview_shows_the_matcap_on_suzanne_or_the_active_object(scene, add
 
 
 def test_the_panel_says_when_preview_on_active_object_shows_the_bare_matcap(scene, addon):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.preview_shape = "ACTIVE"
     labels = lambda: [kw.get("text") for method, _, kw, _ in drawn(addon)]  # noqa: E731
     assert "No active object: showing the bare matcap" in labels()
@@ -148,4 +148,4 @@ def drawn(addon) -> list:
     """The calls the main panel's draw makes (method, args, kwargs, result)."""
     from test_ui_expectations import drawn as calls_of
 
-    return calls_of(addon.ui.MATCAP_PT_main.draw, scene=bpy.context.scene, active_object=bpy.context.active_object)
+    return calls_of(addon.ui.panels.MATCAP_PT_main.draw, scene=bpy.context.scene, active_object=bpy.context.active_object)

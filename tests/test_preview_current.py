@@ -56,7 +56,7 @@ def sphere_scene(scene, addon):
     scene.render.dither_intensity = 0.0
     scene.display.render_aa = "OFF"
     scene.view_settings.view_transform = "Standard"
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.name = "current"
     settings.size = 64
     return scene

@@ -85,7 +85,7 @@ def _camera(scene, orthographic: bool):
 
 @pytest.fixture
 def mesh_arrays(addon):
-    return importlib.import_module(f"{addon.__name__}.mesh_arrays")
+    return importlib.import_module(f"{addon.__name__}.blender.mesh_arrays")
 
 
 def _native(mesh_arrays, scene, camera, matcap, flip=False, workbench=None):

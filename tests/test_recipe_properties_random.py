@@ -134,6 +134,6 @@ def differences(sent, back, at="recipe"):
 def test_a_random_recipe_round_trips_through_the_properties(scene, addon, seed):
     sent = json.loads(matcap_native.normalize_recipe(Draw(seed).recipe()))
     settings = scene.matcap_creator
-    addon.recipe_convert.from_recipe(settings, sent)
-    back = json.loads(matcap_native.normalize_recipe(addon.recipe_convert.to_recipe(settings)))
+    addon.core.recipe_convert.from_recipe(settings, sent)
+    back = json.loads(matcap_native.normalize_recipe(addon.core.recipe_convert.to_recipe(settings)))
     assert differences(sent, back) == []

@@ -52,23 +52,23 @@ def assert_same_recipe(a: dict, b: dict):
 
 
 def test_an_untouched_scene_bakes_the_default_recipe(scene, addon):
-    recipe = addon.bake_service.recipe_of(scene)
+    recipe = addon.blender.bake_service.recipe_for_file(scene)
     assert_same_recipe(recipe, json.loads(matcap_native.default_recipe()))
     # The default lights are added once, not on every use.
-    addon.bake_service.recipe_of(scene)
+    addon.blender.bake_service.recipe_for_file(scene)
     assert len(scene.matcap_creator.lights) == 2
 
 
 def test_a_recipe_survives_the_properties_both_ways(scene, addon):
     settings = scene.matcap_creator
-    addon.recipe_convert.from_recipe(settings, normalized(FULL))
+    addon.core.recipe_convert.from_recipe(settings, normalized(FULL))
     assert settings.texture_source == "PAINT" and len(settings.painting.shapes) == 4
-    assert_same_recipe(addon.recipe_convert.to_recipe(settings), FULL)
+    assert_same_recipe(addon.core.recipe_convert.to_recipe(settings), FULL)
 
 
 def test_recipe_files_save_and_load(scene, addon, tmp_path):
     settings = scene.matcap_creator
-    addon.recipe_convert.from_recipe(settings, normalized(FULL))
+    addon.core.recipe_convert.from_recipe(settings, normalized(FULL))
     path = tmp_path / "look.json"
     assert bpy.ops.matcap.save_recipe(filepath=str(path)) == {"FINISHED"}
     assert_same_recipe(json.loads(path.read_text()), FULL)
@@ -76,12 +76,12 @@ def test_recipe_files_save_and_load(scene, addon, tmp_path):
     settings.material.shininess = 3.0
     settings.lights.clear()
     assert bpy.ops.matcap.load_recipe(filepath=str(path)) == {"FINISHED"}
-    assert_same_recipe(addon.recipe_convert.to_recipe(settings), FULL)
+    assert_same_recipe(addon.core.recipe_convert.to_recipe(settings), FULL)
 
 
 def test_a_saved_recipe_holds_the_decimals_typed_not_float32_noise(scene, addon, tmp_path):
     settings = scene.matcap_creator
-    addon.recipe_convert.from_recipe(settings, normalized(FULL))
+    addon.core.recipe_convert.from_recipe(settings, normalized(FULL))
     path = tmp_path / "look.json"
     assert bpy.ops.matcap.save_recipe(filepath=str(path)) == {"FINISHED"}
     text = path.read_text()
@@ -90,15 +90,15 @@ def test_a_saved_recipe_holds_the_decimals_typed_not_float32_noise(scene, addon,
     assert saved["ambient_light"] == [0.02, 0.03, 0.04] and saved["lights"][0]["color"] == [1.0, 0.5, 0.25]
     assert "0.8999999761581421" not in text and "0.699999988079071" not in text and "0.0299999" not in text
     # The decimals are the same float32s: reading the file back changes no property.
-    before = addon.recipe_convert.to_recipe(settings)
+    before = addon.core.recipe_convert.to_recipe(settings)
     assert bpy.ops.matcap.load_recipe(filepath=str(path)) == {"FINISHED"}
-    assert addon.recipe_convert.to_recipe(settings) == before
+    assert addon.core.recipe_convert.to_recipe(settings) == before
     assert [settings.material.kd, *settings.material.diffuse] == [pytest.approx(v, abs=0) for v in
                                                                  (0.8999999761581421, 0.699999988079071, 0.5, 0.30000001192092896)]
 
 
 def test_a_bad_recipe_file_is_reported_and_changes_nothing(scene, addon, tmp_path):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.material.shininess = 77.0
     bad = tmp_path / "bad.json"
     bad.write_text('{"material": {"shininess": -4}}')
@@ -108,19 +108,19 @@ def test_a_bad_recipe_file_is_reported_and_changes_nothing(scene, addon, tmp_pat
 
 
 def test_the_recipe_is_saved_with_the_blend_file(scene, addon, tmp_path):
-    addon.recipe_convert.from_recipe(scene.matcap_creator, normalized(FULL))
+    addon.core.recipe_convert.from_recipe(scene.matcap_creator, normalized(FULL))
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     bpy.ops.wm.read_homefile(use_empty=True)
     assert len(bpy.context.scene.matcap_creator.lights) == 2, "a new file's scene has the default lights"
     bpy.ops.wm.open_mainfile(filepath=str(blend))
-    assert_same_recipe(addon.bake_service.recipe_of(bpy.context.scene), FULL)
+    assert_same_recipe(addon.blender.bake_service.recipe_for_file(bpy.context.scene), FULL)
 
 
 def test_angles_are_stored_in_radians_and_shown_in_degrees(addon):
-    shape = addon.properties.MATCAP_PG_shape.bl_rna.properties
-    light = addon.properties.MATCAP_PG_light.bl_rna.properties
-    settings = addon.properties.MATCAP_PG_settings.bl_rna.properties
+    shape = addon.blender.properties.MATCAP_PG_shape.bl_rna.properties
+    light = addon.blender.properties.MATCAP_PG_light.bl_rna.properties
+    settings = addon.blender.properties.MATCAP_PG_settings.bl_rna.properties
     limits = {"longitude": math.radians(1e6), "latitude": math.pi / 2, "angular_radius": math.pi}
     for name, limit in limits.items():
         assert shape[name].subtype == "ANGLE", name
@@ -137,17 +137,17 @@ def test_sphere_circle_angles_round_trip_in_degrees(scene, addon, degrees):
     names = ("longitude", "latitude", "angular_radius")
     painting = scene.matcap_creator.painting
     cap = {"type": "sphere_circle", **dict(zip(names, degrees)), "color": [1.0, 1.0, 1.0], "softness": 0.0, "opacity": 1.0}
-    addon.recipe_convert.add_shape(painting, cap)
+    addon.core.recipe_convert.add_shape(painting, cap)
     shape = painting.shapes[0]
     assert [getattr(shape, n) for n in names] == pytest.approx([math.radians(d) for d in degrees], rel=1e-6)
-    back = addon.recipe_convert.painting(painting)["shapes"][0]
+    back = addon.core.recipe_convert.painting(painting)["shapes"][0]
     assert [back[n] for n in names] == pytest.approx(list(degrees), rel=1e-6)
     # At the limits too: 90° in a float32 of radians reads back a hair above 90°.
-    matcap_native.normalize_recipe({"texture": {"paint": addon.recipe_convert.painting(painting)}})
+    matcap_native.normalize_recipe({"texture": {"paint": addon.core.recipe_convert.painting(painting)}})
 
 
 def test_path_fields_declare_that_they_take_blend_relative_paths_where_blender_can(addon):
-    classes = (*addon.properties.classes, *addon.preferences.classes)
+    classes = (*addon.blender.properties.classes, *addon.blender.preferences.classes)
     paths = {f"{cls.__name__}.{prop.identifier}": prop for cls in classes for prop in cls.bl_rna.properties
              if prop.type == "STRING" and prop.subtype in {"FILE_PATH", "DIR_PATH"}}
     assert paths.keys() == {"MATCAP_PG_painting.image_path", "MATCAP_PG_settings.image_path",
@@ -168,24 +168,24 @@ def test_blend_relative_texture_paths_resolve_next_to_the_blend_file(scene, addo
     image.save()
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "scene.blend"))
     scene = bpy.context.scene
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.texture_source, settings.image_path = 16, "FILE", "//tex.png"
-    assert addon.bake_service.recipe_of(scene)["texture"] == {"image": str(tmp_path / "tex.png")}
-    addon.bake_service.bake_scene(scene)
+    assert addon.blender.bake_service.recipe_for_file(scene)["texture"] == {"image": str(tmp_path / "tex.png")}
+    addon.blender.bake_service.bake_scene(scene)
     settings.texture_source = "PAINT"
     settings.painting.use_image, settings.painting.image_path = True, "//tex.png"
-    assert addon.bake_service.recipe_of(scene)["texture"]["paint"]["image"] == str(tmp_path / "tex.png")
+    assert addon.blender.bake_service.recipe_for_file(scene)["texture"]["paint"]["image"] == str(tmp_path / "tex.png")
     assert bpy.ops.matcap.paint_to_image() == {"FINISHED"}
 
 
 def test_sampling_is_adaptive_unless_fixed(scene, addon):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     assert settings.sampling == "ADAPTIVE"
-    assert addon.bake_service.recipe_of(scene)["samples"] == "adaptive"
+    assert addon.blender.bake_service.recipe_for_file(scene)["samples"] == "adaptive"
     assert json.loads(matcap_native.normalize_recipe({}))["samples"] == "adaptive", "the native default"
     settings.sampling, settings.samples = "FIXED", 6
-    assert addon.bake_service.recipe_of(scene)["samples"] == 6
-    addon.recipe_convert.from_recipe(settings, json.loads(matcap_native.normalize_recipe({"samples": "adaptive"})))
+    assert addon.blender.bake_service.recipe_for_file(scene)["samples"] == 6
+    addon.core.recipe_convert.from_recipe(settings, json.loads(matcap_native.normalize_recipe({"samples": "adaptive"})))
     assert settings.sampling == "ADAPTIVE"
-    addon.recipe_convert.from_recipe(settings, json.loads(matcap_native.normalize_recipe({"samples": 4})))
+    addon.core.recipe_convert.from_recipe(settings, json.loads(matcap_native.normalize_recipe({"samples": 4})))
     assert (settings.sampling, settings.samples) == ("FIXED", 4), "an old file's 4 keeps meaning 4×4"

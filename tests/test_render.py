@@ -12,7 +12,7 @@ SIZE = 128
 
 def install(addon, scene, recipe, name):
     result = matcap_native.bake(recipe)
-    return result, addon.studio.install(result, name, addon.studio.owner_of(scene, create=True), scene)
+    return result, addon.blender.studio.install(result, name, addon.blender.studio.owner_of(scene, create=True), scene)
 
 
 @pytest.fixture

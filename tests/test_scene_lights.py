@@ -72,7 +72,7 @@ def matcap_at(matcap: np.ndarray, normals: np.ndarray) -> np.ndarray:
 
 
 def baked_with_scene_lights(addon, scene) -> tuple[np.ndarray, str]:
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     material = settings.material
     material.ka, material.kd, material.ks = 0.0, 1.0, 0.0
     material.diffuse = (1.0, 1.0, 1.0)
@@ -81,7 +81,7 @@ def baked_with_scene_lights(addon, scene) -> tuple[np.ndarray, str]:
     bpy.context.view_layer.objects.active = scene.objects["sphere"]
     bpy.context.view_layer.update()
     assert bpy.ops.matcap.use_scene_lights() == {"FINISHED"}
-    return addon.bake_service.bake_scene(scene).combined[..., :3]
+    return addon.blender.bake_service.bake_scene(scene).combined[..., :3]
 
 
 def compare(addon, scene) -> float:
@@ -137,7 +137,7 @@ def report_of(addon, context) -> tuple[set, list]:
     its reports."""
     reports = []
     operator = type("Operator", (), {"report": lambda self, kind, text: reports.append((kind.pop(), text))})()
-    result = addon.scene_tools.MATCAP_OT_use_scene_lights.execute(operator, context)
+    result = addon.operators.scene_lights.MATCAP_OT_use_scene_lights.execute(operator, context)
     return result, reports
 
 
@@ -159,18 +159,18 @@ def test_use_scene_lights_and_from_world_see_the_scene_from_the_sidebars_3d_view
     view = Matrix.Rotation(math.radians(90.0), 4, "X")  # the view looks along world +Y: world +Z is view −Y
     result, reports = report_of(addon, sidebar_context(scene, view))
     assert result == {"FINISHED"}, reports
-    (light,) = addon.bake_service.recipe_of(scene)["lights"]
+    (light,) = addon.blender.bake_service.recipe_for_file(scene)["lights"]
     np.testing.assert_allclose(light["direction"], [0.0, -1.0, 0.0], atol=1e-6)
     # From World turns the HDRI by the same view: its rotation is the view's, inverted.
     operator = type("Operator", (), {"report": lambda self, kind, text: None, "source": "forest.exr"})()
-    assert addon.scene_tools.MATCAP_OT_from_world.execute(operator, sidebar_context(scene, view)) == {"FINISHED"}
-    expected = addon.scene_tools.environment_rotation(Matrix.Identity(3), view.to_3x3().transposed())
+    assert addon.operators.worlds.MATCAP_OT_from_world.execute(operator, sidebar_context(scene, view)) == {"FINISHED"}
+    expected = addon.blender.worlds.environment_rotation(Matrix.Identity(3), view.to_3x3().transposed())
     assert tuple(scene.matcap_creator.environment_rotation) == pytest.approx(tuple(expected), abs=1e-6)
     # Without a 3D view, both take the active camera (looking down world −Z: the sun is view +Z).
     no_view = sidebar_context(scene, None)
     no_view.space_data = None
     result, reports = report_of(addon, no_view)
-    (light,) = addon.bake_service.recipe_of(scene)["lights"]
+    (light,) = addon.blender.bake_service.recipe_for_file(scene)["lights"]
     np.testing.assert_allclose(light["direction"], [0.0, 0.0, 1.0], atol=1e-6)
 
 
@@ -203,7 +203,7 @@ def test_the_lights_that_count_are_those_the_scene_renders_and_the_rest_are_name
                  "Point 'Rim'", "skipped ", "Point 'NoRender' (not rendered)", "Sun 'InHidden' (not rendered)",
                  "Sun 'InExcluded' (not rendered)"):
         assert part in text, text
-    recipe = addon.bake_service.recipe_of(scene)
+    recipe = addon.blender.bake_service.recipe_for_file(scene)
     assert [light["type"] for light in recipe["lights"]] == ["point"] * 6
     assert all(light["falloff"] == "inverse_square" for light in recipe["lights"])
 
@@ -230,12 +230,12 @@ def test_a_light_inside_the_sphere_or_away_from_it_is_skipped_by_name(addon, sce
 
 def light(addon, kind, **fields):
     matrix = fields.pop("matrix", np.eye(4))
-    return addon.scene_lights.SceneLight(name="L", kind=kind, matrix=matrix, color=fields.pop("color", (1.0, 1.0, 1.0)),
+    return addon.core.scene_lights.SceneLight(name="L", kind=kind, matrix=matrix, color=fields.pop("color", (1.0, 1.0, 1.0)),
                                          energy=fields.pop("energy", 1.0), **fields)
 
 
 def test_light_units_follow_cycles_for_a_lambertian_sphere(addon):
-    convert = addon.scene_lights.view_lights
+    convert = addon.core.scene_lights.view_lights
     # A sun of strength S gives irradiance S: radiance S/π off a white diffuse surface.
     (sun,) = convert([light(addon, "SUN", energy=3.0)], np.eye(3), np.zeros(3), 1.0).lights
     assert sun["intensity"] == pytest.approx(3.0 / math.pi) and sun["direction"] == pytest.approx([0.0, 0.0, 1.0])
@@ -259,7 +259,7 @@ def test_light_units_follow_cycles_for_a_lambertian_sphere(addon):
 
 
 def test_spot_cones_area_spreads_and_colour_temperature(addon):
-    scene_lights = addon.scene_lights
+    scene_lights = addon.core.scene_lights
     spot = light(addon, "SPOT", spot_size=math.radians(60.0), spot_blend=0.5)
     down = np.array([0.0, 0.0, -1.0])
     assert scene_lights.spot_cone(spot, down) == 1.0
@@ -290,9 +290,9 @@ def test_blenders_startup_scene_gives_a_matcap_that_does_not_clip(addon):
     scene = bpy.context.scene
     bpy.context.view_layer.objects.active = scene.objects["Cube"]
     assert bpy.ops.matcap.use_scene_lights() == {"FINISHED"}
-    (light,) = addon.bake_service.recipe_of(scene)["lights"]
+    (light,) = addon.blender.bake_service.recipe_for_file(scene)["lights"]
     assert light["falloff"] == "inverse_square"
-    combined = addon.bake_service.bake_scene(scene).combined
+    combined = addon.blender.bake_service.bake_scene(scene).combined
     centres = (np.arange(combined.shape[0]) + 0.5) / combined.shape[0] - 0.5
     x, y = np.meshgrid(centres, centres)
     disk = combined[np.hypot(x, y) < 0.496 * 0.99]

@@ -10,7 +10,7 @@ import workbench
 
 
 def test_paint_to_image_makes_a_float_image_the_right_way_up(scene, addon):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.name = "painted"
     settings.texture_source = "PAINT"
     painting = settings.painting
@@ -95,7 +95,7 @@ def test_use_scene_lights_converts_sun_and_point_lights_to_view_space(scene, add
         scene.collection.objects.link(obj)
     bpy.context.view_layer.update()
     assert bpy.ops.matcap.use_scene_lights() == {"FINISHED"}
-    recipe = addon.bake_service.recipe_of(scene)
+    recipe = addon.blender.bake_service.recipe_for_file(scene)
     directional, positional = recipe["lights"]
     # In Cycles' units over π (docs/conventions.md#scene-lights; tests/test_scene_lights.py
     # renders them): a sun's strength, a point's irradiance at the sphere's radius.

@@ -57,19 +57,19 @@ def test_rebake_makes_a_new_version_and_removes_the_old(scene, user_matcaps, add
     scene.matcap_creator.material.shininess = 5
     bpy.ops.matcap.bake_and_apply()
     second = scene.matcap_creator.installed_name
-    assert addon.naming.parse(second).version == addon.naming.parse(first).version + 1
+    assert addon.core.naming.parse(second).version == addon.core.naming.parse(first).version + 1
     assert first not in matcap_names() and not (user_matcaps / first).exists()
     assert matcap_names().count(second) == 1
     assert scene.display.shading.studio_light == second
     bpy.context.preferences.studio_lights.refresh()
-    assert addon.naming.versions_of(scene.matcap_creator.owner.id, matcap_names()) == [second]
+    assert addon.core.naming.versions_of(scene.matcap_creator.owner.id, matcap_names()) == [second]
 
 
 def test_a_removed_version_number_is_not_reused_in_the_session(scene, addon):
     scene.matcap_creator.name = "reuse"
     bpy.ops.matcap.bake_and_apply()
     first = scene.matcap_creator.installed_name
-    addon.studio.remove_names([first])
+    addon.blender.studio.remove_names([first])
     assert "reuse" not in " ".join(matcap_names())
     bpy.ops.matcap.bake_and_apply()
     assert scene.matcap_creator.installed_name != first
@@ -88,7 +88,7 @@ def test_other_scenes_showing_an_old_version_follow_the_new_one(scene):
 def test_bad_recipe_is_reported_and_registers_nothing(scene, user_matcaps, tmp_path, addon):
     before_files = sorted(p.name for p in user_matcaps.iterdir())
     before_lights = matcap_names()
-    addon.bake_service.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
+    addon.blender.bake_service.settings_of(scene).lights[0].direction = (0.0, 0.0, 0.0)
     # In background mode an operator's error report is raised as RuntimeError.
     with pytest.raises(RuntimeError, match=r"lights\[0\]\.direction: must be non-zero"):
         bpy.ops.matcap.bake_and_apply()
@@ -120,7 +120,7 @@ def test_export_writes_each_format_and_never_overwrites_unasked(scene, tmp_path,
     for fmt, name in (("exr2", "m.exr"), ("exr", "single.exr"), ("png", "m.png"), ("png16", "m16.png")):
         assert bpy.ops.matcap.export(filepath=str(tmp_path / name), format=fmt) == {"FINISHED"}
         # Baked straight into the file, band by band: the file a whole bake saves.
-        addon.bake_service.bake_scene(scene).save(tmp_path / "whole", fmt, overwrite=True)
+        addon.blender.bake_service.bake_scene(scene).save(tmp_path / "whole", fmt, overwrite=True)
         assert (tmp_path / name).read_bytes() == (tmp_path / "whole").read_bytes(), fmt
     (tmp_path / "whole").unlink()
     (tmp_path / "mine.png").write_bytes(b"mine")
@@ -151,7 +151,7 @@ def test_export_names_the_file_for_its_format_and_a_folder_as_a_folder(scene, tm
 
 
 def test_the_export_dialogs_extension_and_format_follow_each_other(addon):
-    check = addon.operators.MATCAP_OT_export.check
+    check = addon.operators.bake.MATCAP_OT_export.check
     op = types.SimpleNamespace(format="png", shown_format="exr2", filepath="/x/look.exr", filename_ext=".exr")
     # (ExportHelper.check then puts filename_ext on the path; the stand-in has no super.)
     with pytest.raises((TypeError, AttributeError, RuntimeError)):
@@ -161,7 +161,7 @@ def test_the_export_dialogs_extension_and_format_follow_each_other(addon):
     with pytest.raises((TypeError, AttributeError, RuntimeError)):
         check(op, None)
     assert (op.format, op.filename_ext) == ("png", ".png"), "a typed extension: its format"
-    files = addon.files
+    files = addon.core.files
     assert files.with_extension("/x/look.exr", "png") == "/x/look.png"
     assert files.with_extension("/x/look", "png16") == "/x/look.png"
     assert files.with_extension("/x/look.v2", "exr") == "/x/look.v2.exr"
@@ -197,7 +197,7 @@ def test_destructive_operators_ask_first(scene, user_matcaps, addon):
     asked = []
     manager = types.SimpleNamespace(invoke_confirm=lambda op, event, **kw: asked.append(kw) or {"RUNNING_MODAL"})
     context = types.SimpleNamespace(scene=scene, window_manager=manager)
-    for operator in (addon.operators.MATCAP_OT_remove, addon.operators.MATCAP_OT_remove_old_versions):
+    for operator in (addon.operators.removal.MATCAP_OT_remove, addon.operators.removal.MATCAP_OT_remove_old_versions):
         assert operator.invoke(types.SimpleNamespace(), context, None) == {"RUNNING_MODAL"}
     assert [kw["message"].split()[0] for kw in asked] == ["Remove", "Remove"]
     assert "1 old version" in asked[1]["message"]
@@ -209,19 +209,19 @@ def test_preferences_defaults_and_output_folder(scene, addon, tmp_path):
 
     prefs = bpy.context.preferences.addons[ADDON_MODULE].preferences
     assert (prefs.default_size, prefs.default_sampling, prefs.default_samples, prefs.backend) == (512, "ADAPTIVE", 4, "AUTO")
-    assert addon.preferences.output_folder() == os.path.expanduser("~"), "an unsaved file: the home folder"
+    assert addon.blender.preferences.output_folder() == os.path.expanduser("~"), "an unsaved file: the home folder"
     blend = tmp_path / "project" / "look.blend"
     blend.parent.mkdir()
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    assert addon.preferences.output_folder() == str(blend.parent), "next to the .blend"
+    assert addon.blender.preferences.output_folder() == str(blend.parent), "next to the .blend"
     prefs.output_folder = str(tmp_path / "exports")
     try:
-        assert addon.preferences.output_folder() == str(tmp_path / "exports") and (tmp_path / "exports").is_dir()
+        assert addon.blender.preferences.output_folder() == str(tmp_path / "exports") and (tmp_path / "exports").is_dir()
     finally:
         prefs.output_folder = ""
     prefs.default_size, prefs.default_sampling, prefs.default_samples = 256, "FIXED", 2
     try:
-        settings = addon.bake_service.settings_of(bpy.data.scenes.new("fresh"))
+        settings = addon.blender.bake_service.settings_of(bpy.data.scenes.new("fresh"))
         assert (settings.size, settings.sampling, settings.samples) == (256, "FIXED", 2), "a new scene starts so"
     finally:
         prefs.default_size, prefs.default_sampling, prefs.default_samples = 512, "ADAPTIVE", 4
@@ -230,18 +230,18 @@ def test_preferences_defaults_and_output_folder(scene, addon, tmp_path):
 def test_the_export_dialog_starts_at_the_panels_format(scene, addon):
     # The operator's own invoke with a stand-in window manager: background Blender opens no
     # file browser.
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.name, settings.format = "Look Dev", "png16"
     opened = []
     context = types.SimpleNamespace(scene=scene, window_manager=types.SimpleNamespace(fileselect_add=opened.append))
     op = types.SimpleNamespace()
-    assert addon.operators.MATCAP_OT_export.invoke(op, context, None) == {"RUNNING_MODAL"}
+    assert addon.operators.bake.MATCAP_OT_export.invoke(op, context, None) == {"RUNNING_MODAL"}
     assert opened == [op] and op.format == "png16"
     assert op.overwrite is True, "the file browser's own warning is the only confirmation"
-    assert op.filepath == os.path.join(addon.preferences.output_folder(), "look_dev.png")
-    before = addon.bake_service.recipe_of(scene)
+    assert op.filepath == os.path.join(addon.blender.preferences.output_folder(), "look_dev.png")
+    before = addon.blender.bake_service.recipe_for_file(scene)
     settings.format = "exr"
-    assert addon.bake_service.recipe_of(scene) == before, "the format is not part of the recipe"
+    assert addon.blender.bake_service.recipe_for_file(scene) == before, "the format is not part of the recipe"
 
 
 def test_file_faults_are_reported_without_temporary_names_and_leave_nothing(scene, read_only_dir, full_disk_dir):

@@ -34,7 +34,7 @@ def drawn(draw, owner=None, **context):
 
 def test_every_setting_has_a_description(addon):
     # Blender's own properties (rna_type, PropertyGroup's name) are not runtime ones.
-    missing = [f"{cls.__name__}.{prop.identifier}" for cls in addon.properties.classes for prop in cls.bl_rna.properties
+    missing = [f"{cls.__name__}.{prop.identifier}" for cls in addon.blender.properties.classes for prop in cls.bl_rna.properties
                if prop.is_runtime and not prop.is_hidden and not prop.description.strip()]
     assert missing == []
 
@@ -44,7 +44,7 @@ def test_the_image_editor_panel_says_when_the_texture_is_not_painted(scene, addo
     draw = bpy.types.MATCAP_PT_image_paint.draw
     calls = drawn(draw, scene=scene)
     labels = [(kw["text"], kw.get("icon")) for method, _, kw, _ in calls if method == "label"]
-    assert labels == [(addon.paint_tool.NOT_PAINTED, "INFO")]
+    assert labels == [(addon.core.paint_tool.NOT_PAINTED, "INFO")]
     assert [args for method, args, _, _ in calls if method == "prop_enum"] == [(settings, "texture_source", "PAINT")]
     assert "matcap.paint_tool" not in [args[0] for method, args, _, _ in calls if method == "operator"]
     settings.texture_source = "PAINT"
@@ -54,19 +54,19 @@ def test_the_image_editor_panel_says_when_the_texture_is_not_painted(scene, addo
 
 
 def test_the_presets_menu_tells_a_user_preset_from_a_shipped_one_of_the_same_name(addon, scene):
-    folder = bpy.utils.user_resource("SCRIPTS", path=os.path.join("presets", addon.presets.SUBDIR), create=True)
+    folder = bpy.utils.user_resource("SCRIPTS", path=os.path.join("presets", addon.core.presets.SUBDIR), create=True)
     mine = os.path.join(folder, "clay.py")
     with open(mine, "w", encoding="utf-8") as f:
-        f.write(addon.presets.preset_text("{}"))
+        f.write(addon.core.presets.preset_text("{}"))
     try:
         menu = types.SimpleNamespace(preset_operator=bpy.types.MATCAP_MT_presets.preset_operator)
         calls = drawn(bpy.types.MATCAP_MT_presets.draw, menu, scene=scene)
-        paths = addon.presets.preset_files()
-        shown = addon.presets.thumbnails(paths, scene.matcap_creator.preview_shape)
+        paths = addon.blender.presets.preset_files()
+        shown = addon.blender.presets.thumbnails(paths, scene.matcap_creator.preview_shape)
     finally:
         os.remove(mine)
     items = {kw["text"]: result.filepath for method, args, kw, result in calls if method == "operator"}
-    assert items["Clay"] == os.path.join(addon.presets.SHIPPED, "clay.py")
+    assert items["Clay"] == os.path.join(addon.core.presets.SHIPPED, "clay.py")
     assert items["Clay (user)"] == mine
     assert {args[0] for method, args, _, _ in calls if method == "operator"} == {"matcap.apply_preset"}
     # Every preset in the menu's order, each under its own thumbnail.
@@ -76,7 +76,7 @@ def test_the_presets_menu_tells_a_user_preset_from_a_shipped_one_of_the_same_nam
 
 
 def test_the_two_rotations_say_which_space_they_turn_in(addon):
-    settings = addon.properties.MATCAP_PG_settings.bl_rna.properties
+    settings = addon.blender.properties.MATCAP_PG_settings.bl_rna.properties
     sphere, world = settings["rotation"].description, settings["environment_rotation"].description
     assert "in view space" in sphere and "Z rolls the picture" in sphere
     assert "in world space" in world and "Z turns the HDRI about the vertical" in world

@@ -26,7 +26,7 @@ TEXEL_FRAME = 1.0 / 0.496
 
 @pytest.fixture
 def view_transform(addon):
-    return addon.view_transform
+    return addon.blender.view_transform
 
 
 @pytest.fixture
@@ -136,7 +136,7 @@ def while_drawing(function):
 
 @pytest.mark.parametrize("view", TRANSFORMS)
 def test_the_sidebar_preview_shows_the_matcap_as_workbench_renders_it(scene, addon, view, tmp_path, loaded):
-    preview = addon.preview
+    preview = addon.blender.preview
     texel_sphere(scene)
     colour_settings(scene, view)
     preview.refresh()
@@ -150,13 +150,13 @@ def test_the_sidebar_preview_shows_the_matcap_as_workbench_renders_it(scene, add
 
 @pytest.mark.parametrize("view", TRANSFORMS)
 def test_preset_thumbnails_show_their_matcap_as_workbench_renders_it(scene, addon, view, tmp_path, loaded):
-    presets, size = addon.presets, addon.presets.THUMBNAIL_SIZE
+    presets, size = addon.blender.presets, addon.blender.presets.THUMBNAIL_SIZE
     texel_sphere(scene)
     colour_settings(scene, view)
     clay = os.path.join(presets.SHIPPED, "clay.py")
     (icon,) = presets.thumbnails([clay], "SPHERE").values()
     recipe = matcap_native.normalize_recipe(presets.read_preset(clay))
-    result = matcap_native.bake({**json.loads(recipe), "size": size, "samples": addon.preview.SAMPLES})
+    result = matcap_native.bake({**json.loads(recipe), "size": size, "samples": addon.blender.preview.SAMPLES})
     reference = workbench_display(scene, load_matcap(result, tmp_path, f"clay_{view}.exr", loaded), (size, size), tmp_path)
     assert mean_difference(icon_rgb(icon, size), reference, inside_the_rim(size)) <= MEAN
 
@@ -166,7 +166,7 @@ def test_native_preview_render_shows_in_the_image_editor_as_workbench_renders(sc
     side, base = 64, (0.8, 0.8, 0.8)
     size = (side, side)
     workbench.add_sphere(scene)
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     settings.name, settings.size = "native", 128
     colour_settings(scene, view)
     scene.render.resolution_x, scene.render.resolution_y = size
@@ -181,7 +181,7 @@ def test_native_preview_render_shows_in_the_image_editor_as_workbench_renders(sc
     scene.render.dither_intensity = 0.0
     image.save_render(str(tmp_path / "seen.png"), scene=scene)
     seen = read_png16(str(tmp_path / "seen.png"))
-    matcap = load_matcap(addon.bake_service.bake_scene(scene), tmp_path, f"native_{view}.exr", loaded)
+    matcap = load_matcap(addon.blender.bake_service.bake_scene(scene), tmp_path, f"native_{view}.exr", loaded)
     reference = workbench_display(scene, matcap, size, tmp_path, base)
     # The sphere, its silhouette's pixels left out (a pixel centre there may fall on either side).
     normals = workbench.sphere_normals(side)[0]
@@ -190,7 +190,7 @@ def test_native_preview_render_shows_in_the_image_editor_as_workbench_renders(sc
 
 
 def test_the_sidebar_preview_follows_a_change_of_the_colour_settings(scene, addon, view_transform, tmp_path, loaded):
-    preview = addon.preview
+    preview = addon.blender.preview
     texel_sphere(scene)
     colour_settings(scene, "Standard")
     preview.refresh()
@@ -220,7 +220,7 @@ def test_the_sidebar_preview_follows_a_change_of_the_colour_settings(scene, addo
 
 
 def test_thumbnails_are_drawn_again_when_the_colour_settings_change(scene, addon, view_transform, monkeypatch):
-    presets = addon.presets
+    presets = addon.blender.presets
     clay = os.path.join(presets.SHIPPED, "clay.py")
     colour_settings(scene, "Standard")
     standard = icon_rgb(presets.thumbnails([clay], "SPHERE")[clay], presets.THUMBNAIL_SIZE).copy()
@@ -255,7 +255,7 @@ class Layout:
 
 def test_the_presets_menu_drawn_by_blender_shows_thumbnails_once_the_panel_made_the_table(scene, addon,
                                                                                           monkeypatch):
-    presets = addon.presets
+    presets = addon.blender.presets
     # Settings no table has been made for.
     colour_settings(scene, "Filmic", exposure=0.25)
     calls = []
@@ -274,9 +274,9 @@ def test_the_presets_menu_drawn_by_blender_shows_thumbnails_once_the_panel_made_
     paths = presets.preset_files()
     assert draw_menu() == len(paths) and bakes == [], "every preset, no thumbnail yet, and no error"
     # The sidebar's panel, drawn too, has a timer make the table; the menu then draws with it.
-    while_drawing(addon.preview.icon_id)
-    bpy.app.timers.unregister(addon.preview.redisplay)
-    addon.preview.redisplay()
+    while_drawing(addon.blender.preview.icon_id)
+    bpy.app.timers.unregister(addon.blender.preview.redisplay)
+    addon.blender.preview.redisplay()
     assert draw_menu() == len(paths) and len(bakes) == len(paths)
     clay = os.path.join(presets.SHIPPED, "clay.py")
     drawn = icon_rgb(presets.thumbnails([clay], "SPHERE")[clay], presets.THUMBNAIL_SIZE)

@@ -32,7 +32,7 @@ def flaky_bake(error: BaseException):
                          ids=lambda e: type(e).__name__)
 def test_the_latest_only_worker_reports_any_exception_and_bakes_the_next_recipe(addon, error):
     bake, baked = flaky_bake(error)
-    baker = addon.bake_worker.LatestOnlyBaker(bake, "test-bake")
+    baker = addon.core.bake_worker.LatestOnlyBaker(bake, "test-bake")
     baker.submit({"size": 1})
     baker.wait(10)
     recipe, outcome = baker.take()
@@ -54,7 +54,7 @@ def test_a_recipe_submitted_while_a_bake_fails_is_baked_next(addon):
             raise Panic("thread panicked")
         return recipe["size"]
 
-    baker = addon.bake_worker.LatestOnlyBaker(bake, "test-bake")
+    baker = addon.core.bake_worker.LatestOnlyBaker(bake, "test-bake")
     baker.submit({"size": 1})
     assert started.wait(10)
     baker.submit({"size": 2})  # pending while the first bake runs
@@ -73,7 +73,7 @@ def test_long_work_that_panics_raises_the_panic_not_a_type_error(addon):
     def panics(job):
         raise Panic("thread panicked")
 
-    work = addon.long_work.Work(panics)
+    work = addon.core.long_work.Work(panics)
     work.wait(10)
     assert work.done()
     with pytest.raises(Panic, match="thread panicked"):
@@ -83,7 +83,7 @@ def test_long_work_that_panics_raises_the_panic_not_a_type_error(addon):
 def test_the_live_preview_shows_a_panic_and_bakes_the_next_change(addon, scene, monkeypatch):
     import preview_driver
 
-    preview = addon.preview
+    preview = addon.blender.preview
     real_bake = matcap_native.bake
     calls = []
 

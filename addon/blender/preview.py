@@ -1,7 +1,7 @@
 """The live preview: a 256² matcap in the sidebar that follows every property change (while
 Live is on, it shows the live viewport's bakes instead of baking its own).
 
-Changes (addon/changes.py) only schedule a timer (debounce); the timer builds the recipe on
+Changes (addon/blender/changes.py) only schedule a timer (debounce); the timer builds the recipe on
 the main thread and hands it to a background thread that bakes with the GIL released, always
 the latest recipe only (older pending ones are dropped: bake_service.BackgroundBake);
 finished bakes are copied into the preview icon on the main thread. So dragging a slider
@@ -15,11 +15,14 @@ import bpy.utils.previews
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, mesh_arrays, native_errors, preferences, studio, view_transform
-from .native_errors import NATIVE_ERRORS
+from ..core import native_errors
+from ..core.native_errors import NATIVE_ERRORS
+from . import bake_service, changes, mesh_arrays, preferences, studio, view_transform
 
 SIZE = 256
-SAMPLES = 2  # 256² × 2×2: 3 ms plain, 6 ms textured (2 cores), on the speed/error front (docs/conventions.md)
+# 2×2 sub-samples: on the speed/error front (docs/conventions.md) and quick enough to follow a
+# dragged slider.
+SAMPLES = 2
 DEBOUNCE_S = 0.05
 POLL_S = 0.02
 
@@ -27,8 +30,8 @@ _bakes = bake_service.BackgroundBake("matcap-preview")
 _previews = None
 error = ""
 # While Live is on the preview shows the live viewport's bakes and bakes none of its own: one
-# bake per change serves both, and the live bakes get the machine (the preview's own, 3 to 4
-# of them to each live one while a slider is dragged, took 40 % of the live rate).
+# bake per change serves both, and the live bakes get the machine (the preview's own, several
+# to each live one while a slider is dragged, slowed Live down markedly).
 _shows_live = False
 # The bake shown, as scene-linear RGBA, and the colour settings it was last shown under (or
 # was to be: a table that could not be made is not tried again until they change).
@@ -37,7 +40,7 @@ _shown_settings = None
 
 
 def preview_recipe(scene) -> dict:
-    return {**bake_service.bake_recipe(scene), "size": SIZE, "samples": SAMPLES}
+    return {**bake_service.recipe_for_bake(scene), "size": SIZE, "samples": SAMPLES}
 
 
 def icon_id() -> int:
@@ -64,7 +67,7 @@ def _at_size(linear: np.ndarray, size: int) -> np.ndarray:
     factor = linear.shape[0] // size
     if factor < 2 or linear.shape[0] != factor * size:
         return linear
-    # A sum of strided views: ten times faster here than a mean over two axes of a reshape.
+    # A sum of strided views: much faster than a mean over two axes of a reshape.
     total = np.zeros((size, size, 3), dtype=np.float32)
     for row in range(factor):
         for column in range(factor):
@@ -102,8 +105,8 @@ def show_in_icon(icon, rgba: np.ndarray, table) -> None:
     shown[..., :3] = table.apply(rgba[::-1, :, :3])
     shown[..., 3] = rgba[::-1, :, 3]
     icon.image_size = (rgba.shape[1], rgba.shape[0])
-    # foreach_set copies the buffer at once; assigning the array converts it value by value
-    # (25 ms for 256², on the main thread).
+    # foreach_set copies the buffer at once; assigning the array converts it value by value,
+    # too slow for the main thread.
     icon.image_pixels_float.foreach_set(shown.ravel())
 
 
@@ -115,7 +118,7 @@ def draw_icon(icon, result, mesh, size: int, table) -> None:
 def _show(result) -> None:
     global _shown_rgba, _shown_settings
     scene = bpy.context.scene
-    rgba = icon_rgba(result, preview_mesh(scene.matcap_creator.preview_shape), SIZE)
+    rgba = icon_rgba(result, mesh_shown_on(scene.matcap_creator.preview_shape), SIZE)
     _shown_rgba, _shown_settings = rgba, view_transform.settings(scene)
     show_in_icon(_previews["matcap"], rgba, view_transform.table(scene))
 
@@ -141,7 +144,7 @@ def redisplay():
 _suzanne = None
 
 
-def preview_mesh(shape: str):
+def mesh_shown_on(shape: str):
     """The mesh a preview shows the matcap on (`shape`, the Preview On setting), None for the
     bare matcap: Suzanne (built once, smooth) or the active mesh object as evaluated, in its
     own space."""
@@ -242,7 +245,8 @@ def register() -> None:
     global _previews
     _previews = bpy.utils.previews.new()
     _previews.new("matcap")
-    changes.follow(schedule, refresh)
+    # Preview On changes what the icon shows: its bake is drawn again.
+    changes.follow(schedule, refresh, shown_on=refresh)
 
 
 def unregister() -> None:

@@ -2,17 +2,20 @@
 highlight follows the cursor; Shift past the rim places a rim light. Esc or right-click ends;
 Ctrl+Z takes back the last placement. The tool shows the matcap it edits in the editor and
 bakes it again as the light moves (the live preview and live viewport follow through
-`changes`). The logic lives in `light_tool` (no bpy)."""
+`changes`). The logic lives in `core.place_light` (no bpy)."""
 
 import bpy
 import matcap_native
 import numpy as np
 
-from . import bake_service, changes, light_tool, operators, preview, scene_tools
-from .native_errors import NATIVE_ERRORS, message
+from ..blender import bake_service, changes, preview
+from ..blender.images import float_image
+from ..core.native_errors import NATIVE_ERRORS, message
+from ..core.place_light import PlaceSession, view_to_disk
+from .base import SceneOperator
 
 
-class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
+class MATCAP_OT_place_light(SceneOperator, bpy.types.Operator):
     """Place the active light by clicking or dragging where its highlight should be on the matcap (Shift past the rim: a rim light)"""
 
     bl_idname = "matcap.place_light"
@@ -38,7 +41,7 @@ class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
     def invoke(self, context, event):
         settings = bake_service.settings_of(context.scene)
         light = settings.lights[settings.active_light]
-        self.session = light_tool.PlaceSession(light.direction)
+        self.session = PlaceSession(light.direction)
         try:
             context.space_data.image = show(context.scene)
         except NATIVE_ERRORS as e:
@@ -54,7 +57,7 @@ class MATCAP_OT_place_light(operators._SceneOperator, bpy.types.Operator):
         region_xy = (event.mouse_region_x, event.mouse_region_y)
         inside = 0 <= region_xy[0] < context.region.width and 0 <= region_xy[1] < context.region.height
         u, v = context.region.view2d.region_to_view(*region_xy)
-        disk = light_tool.view_to_disk(u, v, settings.flip)
+        disk = view_to_disk(u, v, settings.flip)
         action, direction = self.session.event(event.type, event.value, event.ctrl, event.shift, disk, inside)
         if action in {"set", "undo"}:
             settings.lights[settings.active_light].direction = direction
@@ -74,7 +77,7 @@ def show(scene):
     bakes it (`preview.preview_recipe`)."""
     combined = matcap_native.bake(preview.preview_recipe(scene), **bake_service.texture_of(scene)).combined
     rgba = np.concatenate([combined, np.ones(combined.shape[:2] + (1,), np.float32)], axis=2)
-    return scene_tools.float_image(f"{scene.matcap_creator.name} matcap", rgba)
+    return float_image(f"{scene.matcap_creator.name} matcap", rgba)
 
 
 classes = (MATCAP_OT_place_light,)

@@ -1,4 +1,4 @@
-"""The scene as the native preview renderer takes it: evaluated meshes as numpy arrays (with
+"""The scene as the native renderer takes it: evaluated meshes as numpy arrays (with
 Blender's corner normals, so flat faces and sharp edges look as in the viewport), object
 matrices and a camera's view and projection. No per-vertex Python loop: everything moves
 through ``foreach_get``."""

@@ -2,7 +2,8 @@
 
 import bpy
 
-from . import bake_service, changes, operators
+from ..blender import bake_service, changes
+from .base import SceneOperator
 
 # Which list an operator acts on: (the owner's path from the scene settings, the owner's
 # collection property, the owner's active-index property).
@@ -21,7 +22,7 @@ def _copy(source, target) -> None:
             setattr(target, prop.identifier, getattr(source, prop.identifier))
 
 
-class MATCAP_OT_list_edit(operators._SceneOperator, bpy.types.Operator):
+class MATCAP_OT_list_edit(SceneOperator, bpy.types.Operator):
     """Edit a list of the matcap recipe"""
 
     bl_idname = "matcap.list_edit"

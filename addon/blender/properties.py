@@ -18,7 +18,9 @@ from bpy.props import (
     StringProperty,
 )
 
-from . import changes, files, worlds
+from ..core import files, worlds
+from . import changes
+from . import worlds as blender_worlds
 
 DEFAULT = json.loads(matcap_native.default_recipe())
 _M = DEFAULT["material"]
@@ -40,15 +42,9 @@ _NOT_RECIPE = {
 }
 
 
-def _redraw_preview(self, context) -> None:
-    from . import preview
-
-    preview.refresh()
-
-
 def notifies_changes(cls):
     """Class decorator: every recipe property of `cls` tells the followers of changes (the
-    live preview, the live viewport; addon/changes.py) when it changes (nested groups have
+    live preview, the live viewport; addon/blender/changes.py) when it changes (nested groups have
     their own; the operators that edit collections tell them)."""
     for name, prop in list(cls.__annotations__.items()):
         nested = prop.function is CollectionProperty or (
@@ -175,7 +171,7 @@ class MATCAP_PG_painting(bpy.types.PropertyGroup):
 
 
 class MATCAP_PG_owner(bpy.types.PropertyGroup):
-    """Which installed matcaps are this scene's to replace and remove (addon/naming.py)."""
+    """Which installed matcaps are this scene's to replace and remove (addon/core/naming.py)."""
 
     id: StringProperty(name="Owner", description="The owner id in this scene's matcap file names", options={"HIDDEN"})
     file: StringProperty(name="Owner File", description="The .blend the id was issued for ('' before the first save)",
@@ -191,7 +187,7 @@ class MATCAP_PG_owner(bpy.types.PropertyGroup):
 
 def _bundled_worlds(_self, _context, _edit_text) -> list[str]:
     """The World HDRI field's menu: Blender's bundled world HDRIs (the field takes no other)."""
-    return worlds.names(worlds.folder())
+    return worlds.names(blender_worlds.folder())
 
 
 @notifies_changes
@@ -244,7 +240,7 @@ class MATCAP_PG_settings(bpy.types.PropertyGroup):
         ("SPHERE", "Sphere", "The matcap itself"),
         ("SUZANNE", "Suzanne", "Suzanne drawn with the matcap, natively as Workbench would"),
         ("ACTIVE", "Active Object", "The active mesh object (its own front view) drawn with the matcap"),
-    ], default="SPHERE", update=_redraw_preview)
+    ], default="SPHERE", update=changes.on_shown_on_update)
 
 
 classes = (MATCAP_PG_light, MATCAP_PG_material, MATCAP_PG_shape, MATCAP_PG_painting, MATCAP_PG_owner, MATCAP_PG_settings)

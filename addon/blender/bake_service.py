@@ -1,12 +1,14 @@
 """From a scene to a bake: the scene's recipe and texture, the bake, the install. The one
-place the operators, the scene tools, the live preview and the live viewport get them from,
+place the operators, the live preview and the live viewport get them from,
 so that none of them imports another (data flows properties → recipe → bake → install)."""
 
 import bpy
 import matcap_native
 
-from . import bake_worker, changes, image_pixels, preferences, properties, recipe_convert, studio, worlds
-from .native_errors import NATIVE_ERRORS
+from ..core import bake_worker, image_pixels, recipe_convert, worlds
+from ..core.native_errors import NATIVE_ERRORS
+from . import changes, preferences, properties, studio
+from . import worlds as blender_worlds
 
 
 def settings_of(scene):
@@ -26,23 +28,23 @@ def settings_of(scene):
     return settings
 
 
-def recipe_of(scene) -> dict:
+def recipe_for_file(scene) -> dict:
     """The scene's recipe as a recipe file holds it (an Image texture as its file's path)."""
     return recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath)
 
 
-def bake_recipe(scene) -> dict:
-    """The recipe to bake: as `recipe_of`, but an Image texture is left to `texture_of`, and
+def recipe_for_bake(scene) -> dict:
+    """The recipe to bake: as `recipe_for_file`, but an Image texture is left to `texture_of`, and
     a bundled world HDRI is given as its file."""
     recipe = recipe_convert.to_recipe(settings_of(scene), bpy.path.abspath, image_as_file=False)
-    return worlds.resolve(recipe, worlds.folder())
+    return worlds.resolve(recipe, blender_worlds.folder())
 
 
 def environment_notes(scene) -> list[str]:
     """What to tell the user of the scene's environment image (one that is not 2:1 is read as
     equirectangular all the same: `matcap_native.environment_warnings`); none where it has no
     image, or one the bake itself refuses, naming it."""
-    image = (bake_recipe(scene).get("environment") or {}).get("image")
+    image = (recipe_for_bake(scene).get("environment") or {}).get("image")
     try:
         return matcap_native.environment_warnings(image) if image else []
     except NATIVE_ERRORS:
@@ -62,37 +64,37 @@ def texture_of(scene) -> dict:
 
 def backend() -> str:
     """The preferences' backend, as `matcap_native` names it, for callers that draw as well as
-    bake. (scene_tools takes it from here: importing preferences there made Blender 4.2's bpy
+    bake. (Preview Render's operator takes it from here: importing preferences there made Blender 4.2's bpy
     module crash at exit, in a Python class's free after Python had finalised; caught by
     tests/test_ownership.py's second process.)"""
     return preferences.backend()
 
 
-def scene_bake(scene):
+def prepare_bake(scene):
     """The bake of the scene's recipe at its output settings, read from bpy now and run later
     on any thread: `run(job=None)` returns the BakeResult (as `matcap_native.bake`, with its
     job) and raises what `native_errors.NATIVE_ERRORS` lists."""
-    recipe, keywords = bake_recipe(scene), {"backend": preferences.backend(), **texture_of(scene)}
+    recipe, keywords = recipe_for_bake(scene), {"backend": preferences.backend(), **texture_of(scene)}
     return lambda job=None: matcap_native.bake(recipe, job=job, **keywords)
 
 
 def bake_scene(scene):
-    """Bake the scene's recipe at its output settings now (`scene_bake`, run here). Raises what
+    """Bake the scene's recipe at its output settings now (`prepare_bake`, run here). Raises what
     `native_errors.NATIVE_ERRORS` lists."""
-    return scene_bake(scene)()
+    return prepare_bake(scene)()
 
 
-def scene_export(scene, path: str, format: str, overwrite: bool):
+def prepare_export(scene, path: str, format: str, overwrite: bool):
     """The export of the scene's recipe straight into the file `path` as `format` on the
     preferences' backend (from the CPU a band of rows at a time: the whole float passes are
     never in memory), read from bpy now and run later on any thread: `run(job=None)` raises
     `native_errors.NATIVE_ERRORS` (FileExistsError for an existing file unless `overwrite`;
     cancelled, it leaves no file and an earlier one as it was)."""
-    recipe, keywords = bake_recipe(scene), {"backend": preferences.backend(), **texture_of(scene)}
+    recipe, keywords = recipe_for_bake(scene), {"backend": preferences.backend(), **texture_of(scene)}
     return lambda job=None: matcap_native.bake_to_file(recipe, path, format, overwrite=overwrite, job=job, **keywords)
 
 
-def install_bake(scene, result) -> str:
+def install_result(scene, result) -> str:
     """Install a bake of the scene's recipe as a studio light of the scene's own (shown in
     `scene` and the 3D views that show a matcap); records and returns its name. Raises
     `native_errors.NATIVE_OR_FILE_ERRORS` (the studio-light folder is the add-on's to write)."""
@@ -100,9 +102,9 @@ def install_bake(scene, result) -> str:
 
 
 def bake_and_install(scene) -> str:
-    """Bake the scene's recipe and install it (`install_bake`). Raises
+    """Bake the scene's recipe and install it (`install_result`). Raises
     `native_errors.NATIVE_OR_FILE_ERRORS`."""
-    return install_bake(scene, bake_scene(scene))
+    return install_result(scene, bake_scene(scene))
 
 
 class BackgroundBake:

@@ -1,19 +1,13 @@
 """Blender's bundled studio-light world HDRIs, which a recipe's environment may name
 (``"world": "forest.exr"``) so that a recipe or preset works on any install, and the step
-that gives the native layer the file instead. No bpy at import: only `folder()` asks Blender."""
+that gives the native layer the file instead. Blender's folder of them is asked of Blender
+(`blender.worlds.folder`) and given to these as `world_folder`."""
 
 import os
 
 import matcap_native
 
 EXTENSIONS = (".exr", ".hdr")
-
-
-def folder() -> str:
-    """Blender's folder of studio-light world HDRIs."""
-    import bpy
-
-    return bpy.utils.system_resource("DATAFILES", path=os.path.join("studiolights", "world")) or ""
 
 
 def names(world_folder: str) -> list[str]:

@@ -24,7 +24,7 @@ def highlight_peak(addon, direction, flip=False, size=256):
 @pytest.mark.parametrize("u, v, flip", [(0.5, 0.5, False), (0.3, 0.72, False), (0.81, 0.42, False), (0.62, 0.2, True),
                                         (0.12, 0.55, False), (0.5, 0.93, True)])
 def test_the_highlight_peaks_within_a_pixel_of_the_click(addon, u, v, flip):
-    tool = addon.light_tool
+    tool = addon.core.place_light
     direction = tool.highlight_direction(*tool.view_to_disk(u, v, flip))
     column, row = highlight_peak(addon, direction, flip)
     # The click's pixel: view (u, v) has v up, the image's rows run down.
@@ -32,7 +32,7 @@ def test_the_highlight_peaks_within_a_pixel_of_the_click(addon, u, v, flip):
 
 
 def test_clicks_past_the_rim_hold_the_highlight_at_the_rim_and_shift_makes_a_rim_light(addon):
-    tool = addon.light_tool
+    tool = addon.core.place_light
     held = tool.highlight_direction(1.3, 0.0)
     assert held[2] < 0 and held == pytest.approx(tool.highlight_direction(tool.EDGE, 0.0))
     rim = tool.highlight_direction(0.0, 1.1, rim=True)
@@ -46,16 +46,16 @@ def test_clicks_past_the_rim_hold_the_highlight_at_the_rim_and_shift_makes_a_rim
 
 
 def test_drags_follow_the_cursor_and_ctrl_z_takes_back_each_placement(addon):
-    session = addon.light_tool.PlaceSession([0.0, 0.0, 1.0])
+    session = addon.core.place_light.PlaceSession([0.0, 0.0, 1.0])
     assert session.event("MOUSEMOVE", "NOTHING", False, False, (0.3, 0.3)) == ("pass", None), "no button held"
     action, first = session.event("LEFTMOUSE", "PRESS", False, False, (0.2, 0.1))
-    assert action == "set" and first == addon.light_tool.highlight_direction(0.2, 0.1)
+    assert action == "set" and first == addon.core.place_light.highlight_direction(0.2, 0.1)
     action, moved = session.event("MOUSEMOVE", "NOTHING", False, False, (0.5, 0.1))
-    assert action == "set" and moved == addon.light_tool.highlight_direction(0.5, 0.1), "live while dragging"
+    assert action == "set" and moved == addon.core.place_light.highlight_direction(0.5, 0.1), "live while dragging"
     assert session.event("LEFTMOUSE", "RELEASE", False, False, (0.6, 0.1))[0] == "set"
     session.event("LEFTMOUSE", "PRESS", False, True, (0.0, 1.2))
     session.event("LEFTMOUSE", "RELEASE", False, True, (0.0, 1.2))
-    assert session.event("Z", "PRESS", True, False, (0, 0)) == ("undo", addon.light_tool.highlight_direction(0.6, 0.1))
+    assert session.event("Z", "PRESS", True, False, (0, 0)) == ("undo", addon.core.place_light.highlight_direction(0.6, 0.1))
     assert session.event("Z", "PRESS", True, False, (0, 0)) == ("undo", [0.0, 0.0, 1.0])
     assert session.event("Z", "PRESS", True, False, (0, 0)) == ("running", None), "nothing left to take back"
     assert session.event("ESC", "PRESS", False, False, (0, 0)) == ("cancel", None), "all taken back: nothing placed"
@@ -66,14 +66,14 @@ def test_drags_follow_the_cursor_and_ctrl_z_takes_back_each_placement(addon):
 
 
 def test_a_click_outside_the_editor_is_blenders_and_esc_without_a_placement_cancels(addon):
-    session = addon.light_tool.PlaceSession([0.0, 0.0, 1.0])
+    session = addon.core.place_light.PlaceSession([0.0, 0.0, 1.0])
     assert session.event("LEFTMOUSE", "PRESS", False, False, (0.0, 0.0), inside=False) == ("pass", None)
     assert session.event("WHEELUPMOUSE", "PRESS", False, False, (0.0, 0.0)) == ("pass", None), "zoom is Blender's"
     assert session.event("RIGHTMOUSE", "PRESS", False, False, (0.0, 0.0)) == ("cancel", None)
 
 
 def test_the_tool_aims_a_directional_light_in_an_image_editor(addon, scene):
-    settings = addon.bake_service.settings_of(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
     with pytest.raises(RuntimeError, match="Run it in an Image Editor"):
         bpy.ops.matcap.place_light()
     settings.lights[settings.active_light].type = "POINT"
@@ -85,9 +85,9 @@ def test_the_tool_aims_a_directional_light_in_an_image_editor(addon, scene):
 
 
 def test_the_tool_shows_the_scenes_matcap(addon, scene):
-    settings = addon.bake_service.settings_of(scene)
-    image = addon.place_light.show(scene)
+    settings = addon.blender.bake_service.settings_of(scene)
+    image = addon.operators.place_light.show(scene)
     assert tuple(image.size) == (256, 256) and image.is_float
     pixels = np.array(image.pixels[:]).reshape(256, 256, 4)[::-1]
-    expected = matcap_native.bake({**addon.bake_service.bake_recipe(scene), "size": 256, "samples": 2}).combined
+    expected = matcap_native.bake({**addon.blender.bake_service.recipe_for_bake(scene), "size": 256, "samples": 2}).combined
     assert np.abs(pixels[..., :3] - expected).max() < 1e-6 and image.name == f"{settings.name} matcap"

@@ -1,18 +1,21 @@
 """The interactive painting tool in the Image Editor: click adds a point (or, in triangle
 mode, a vertex: three make a triangle), click-drag a circle with the drag as its radius.
 Colours come from the panel's brush. Esc or right-click ends; Ctrl+Z removes the last shape
-this tool added. The logic lives in `canvas_tool` (no bpy)."""
+this tool added. The logic lives in `core.paint_tool` (no bpy). Paint to Image makes the
+Image of the painted texture that the tool paints on."""
 
 import bpy
+import matcap_native
 
-from . import bake_service, canvas_tool, changes, operators, recipe_convert
+from ..blender import bake_service, changes
+from ..blender.images import float_image, show_in_image_editors
+from ..core import recipe_convert
+from ..core.native_errors import NATIVE_ERRORS, message
+from ..core.paint_tool import NOT_PAINTED, PaintSession, ShapeBuilder, view_to_canvas
+from .base import SceneOperator
 
-# Shapes added while the texture comes from elsewhere would never show: the tool's poll
-# message and the Image Editor panel say so.
-NOT_PAINTED = "The texture source is not Painted"
 
-
-class MATCAP_OT_paint_tool(operators._SceneOperator, bpy.types.Operator):
+class MATCAP_OT_paint_tool(SceneOperator, bpy.types.Operator):
     """Paint shapes onto the matcap texture by clicking and dragging in the Image Editor"""
 
     bl_idname = "matcap.paint_tool"
@@ -33,7 +36,7 @@ class MATCAP_OT_paint_tool(operators._SceneOperator, bpy.types.Operator):
 
     def invoke(self, context, event):
         painting = bake_service.settings_of(context.scene).painting
-        self.session = canvas_tool.PaintSession(canvas_tool.ShapeBuilder(
+        self.session = PaintSession(ShapeBuilder(
             painting.tool_mode, painting.tool_color, painting.tool_edge_color, painting.tool_point_size, painting.tool_softness))
         context.window_manager.modal_handler_add(self)
         context.workspace.status_text_set("Click: point/vertex · Drag: circle · Ctrl+Z: undo shape · Esc: done")
@@ -61,7 +64,7 @@ class MATCAP_OT_paint_tool(operators._SceneOperator, bpy.types.Operator):
 def _canvas(context, region_xy):
     u, v = context.region.view2d.region_to_view(*region_xy)
     painting = context.scene.matcap_creator.painting
-    return canvas_tool.view_to_canvas(u, v, painting.width, painting.height)
+    return view_to_canvas(u, v, painting.width, painting.height)
 
 
 def _refresh():
@@ -70,4 +73,29 @@ def _refresh():
     changes.notify()
 
 
-classes = (MATCAP_OT_paint_tool,)
+class MATCAP_OT_paint_to_image(SceneOperator, bpy.types.Operator):
+    """Create or update an Image with the painted texture, to view or paint further in the Image Editor"""
+
+    bl_idname = "matcap.paint_to_image"
+    bl_label = "Paint to Image"
+    bl_options = {"REGISTER", "UNDO"}
+
+    pack: bpy.props.BoolProperty(name="Pack", description="Pack the image into the .blend file", default=False)
+
+    def execute(self, context):
+        settings = bake_service.settings_of(context.scene)
+        try:
+            rgba = matcap_native.paint(recipe_convert.painting(settings.painting, bpy.path.abspath))
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, message(error))
+            return {"CANCELLED"}
+        image = float_image(f"{settings.name} texture", rgba)
+        image.update()
+        if self.pack:
+            image.pack()
+        show_in_image_editors(context, image)
+        self.report({"INFO"}, f"Painted {image.name}")
+        return {"FINISHED"}
+
+
+classes = (MATCAP_OT_paint_tool, MATCAP_OT_paint_to_image)

@@ -8,6 +8,9 @@ import matcap_native
 
 from . import changes, properties
 
+# The add-on's package (this module's package is its `blender`): the name Blender keeps its
+# preferences under.
+ADDON_PACKAGE = __package__.rpartition(".")[0]
 # The backend choices as `matcap_native.bake` names them.
 BACKENDS = {"AUTO": "auto", "GPU": "gpu", "CPU": "cpu"}
 
@@ -29,7 +32,7 @@ def describe(entry: dict) -> str:
 
 
 class MATCAP_AP_preferences(bpy.types.AddonPreferences):
-    bl_idname = __package__
+    bl_idname = ADDON_PACKAGE
 
     output_folder: properties.file_path(
         "Output Folder",
@@ -85,7 +88,7 @@ class MATCAP_AP_preferences(bpy.types.AddonPreferences):
 
 
 def get():
-    return bpy.context.preferences.addons[__package__].preferences
+    return bpy.context.preferences.addons[ADDON_PACKAGE].preferences
 
 
 def backend() -> str:
@@ -98,7 +101,7 @@ def warm_up() -> None:
     interactive session (a batch run opens it when it first bakes). Called at registration,
     when the preferences exist. (Not from a timer: Blender 4.2 crashes at exit in background
     mode over a timer that never ran.)"""
-    addon = bpy.context.preferences.addons.get(__package__)
+    addon = bpy.context.preferences.addons.get(ADDON_PACKAGE)
     if addon is not None and not bpy.app.background:
         matcap_native.warm_up(BACKENDS[addon.preferences.backend])
 

@@ -7,6 +7,9 @@ the top-left and pixel centres at +0.5."""
 
 import math
 
+# Shapes added while the texture comes from elsewhere would never show: the tool's poll
+# message and the Image Editor panel say so.
+NOT_PAINTED = "The texture source is not Painted"
 # A press and release farther apart than this (region pixels) is a drag: it makes a circle.
 DRAG_THRESHOLD_PX = 4.0
 

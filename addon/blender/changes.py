@@ -1,13 +1,17 @@
 """Changes to what the scene bakes, told to whoever follows them (the live preview, the live
 viewport): a recipe property's update, an operator's edit of the recipe, a switch of scene,
-painting in the texture Image. Each follower debounces them with a timer of its own."""
+painting in the texture Image; and changes to what a bake is shown on (Preview On). Each
+follower debounces them with a timer of its own. The properties tell these here rather than
+calling their followers, which import the properties."""
 
 import bpy
 
-from . import image_pixels
+from ..core import image_pixels
 
-# (schedule, refresh) of each follower: `schedule()` bakes again soon if the inputs changed,
-# `refresh()` bakes again soon even if they look unchanged.
+# (schedule, refresh, shown_on) of each follower: `schedule()` bakes again soon if the inputs
+# changed, `refresh()` bakes again soon even if they look unchanged, `shown_on()` (None for a
+# follower that shows bakes on nothing but the sphere) shows them anew on what Preview On
+# names.
 _followers: list[tuple] = []
 # Edits of the scene's texture Image seen so far (depsgraph updates, the timer's checks), the
 # Image's state the timer last saw, and the last scene.
@@ -15,14 +19,14 @@ _image_edits = 0
 _watched = None
 _scene = None
 WATCH_S = 1.0
-# The largest texture Image whose pixels the timer reads and hashes each second: 1024² takes
-# about 7 ms here (2048² takes 83 ms, too long for the main thread). Larger ones are followed
-# by their first stroke and by depsgraph updates.
+# The largest texture Image whose pixels the timer reads and hashes each second: one quick
+# enough for the main thread (the next size up, 2048², is too slow there). Larger ones are
+# followed by their first stroke and by depsgraph updates.
 HASHED_PIXELS = 1024 * 1024
 
 
-def follow(schedule, refresh) -> None:
-    _followers.append((schedule, refresh))
+def follow(schedule, refresh, shown_on=None) -> None:
+    _followers.append((schedule, refresh, shown_on))
 
 
 def unfollow(schedule) -> None:
@@ -31,7 +35,7 @@ def unfollow(schedule) -> None:
 
 def notify() -> None:
     """The scene's recipe or texture may have changed: every follower bakes again soon."""
-    for schedule, _ in list(_followers):
+    for schedule, _, _ in list(_followers):
         schedule()
 
 
@@ -40,10 +44,17 @@ def on_update(_settings, _context) -> None:
     notify()
 
 
+def on_shown_on_update(_settings, _context) -> None:
+    """The update callback of Preview On: what the bakes are shown on changed."""
+    for _, _, shown_on in list(_followers):
+        if shown_on is not None:
+            shown_on()
+
+
 def refresh() -> None:
     """Bake again soon even if the inputs look unchanged: after loading a file, undo or redo,
     and in a fresh session."""
-    for _, refresh_follower in list(_followers):
+    for _, refresh_follower, _ in list(_followers):
         refresh_follower()
 
 
@@ -90,7 +101,7 @@ def on_depsgraph_update(scene, depsgraph) -> None:
 def watch_image():
     """Timer: painting in the Image Editor need not tell the depsgraph, so once a second the
     texture Image's state is compared: becoming dirty (the first stroke), and, for images
-    small enough to hash in a few milliseconds, the pixels of a dirty one (later strokes)."""
+    small enough to hash quickly (HASHED_PIXELS), the pixels of a dirty one (later strokes)."""
     global _watched
     scene = bpy.context.scene
     image = _image_of(scene) if scene is not None else None

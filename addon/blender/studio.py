@@ -7,7 +7,7 @@ and by ``refresh()``); ``StudioLight`` objects dangle after ``remove()``/``refre
 lights are looked up by name every time; reading a shading's ``studio_light`` while that light
 is missing gives (and writes back) Blender's fallback.
 
-Ownership (naming.py): each scene's matcaps carry its owner id, issued at its first bake and
+Ownership (core/naming.py): each scene's matcaps carry its owner id, issued at its first bake and
 stored in the scene with the file it was issued for. Clean-up touches only the owner's
 versions, and never one that an open scene, a 3D view or this file at its last save points
 at. After undo, redo or loading a file, a scene whose matcap is gone points at the newest of
@@ -20,7 +20,7 @@ import os
 
 import bpy
 
-from . import naming
+from ..core import naming
 
 # This process: an unsaved file's owner id is valid only in the session that issued it.
 SESSION = naming.new_owner()

@@ -6,7 +6,8 @@ here."""
 import bpy
 from bpy.app.handlers import persistent
 
-from . import bake_service, changes, live, recipe_convert, studio
+from ..core import recipe_convert
+from . import bake_service, changes, live, studio
 
 
 def initialize_scenes() -> None:

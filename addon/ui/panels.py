@@ -1,24 +1,12 @@
 """The 3D Viewport sidebar's "MatCap" tab: collapsible sections for the texture, material,
-lights, sphere and output, and the Bake & Apply and Live buttons."""
+lights, sphere and output, and the Bake & Apply and Live buttons; and the Image Editor's
+panels of the Paint Shapes and Place Light tools."""
 
 import bpy
 
-from . import live, paint_tool, presets, preview, recipe_convert, studio
-
-
-class MATCAP_UL_lights(bpy.types.UIList):
-    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0):
-        row = layout.row(align=True)
-        row.label(text=f"{item.type.title()} {index + 1}", icon="LIGHT_SUN" if item.type == "DIRECTIONAL" else "LIGHT_POINT")
-        row.prop(item, "color", text="")
-        row.prop(item, "intensity", text="")
-
-
-class MATCAP_UL_shapes(bpy.types.UIList):
-    def draw_item(self, context, layout, data, item, icon, active_data, active_property, index=0):
-        row = layout.row(align=True)
-        row.label(text=f"{index + 1}. {item.type.replace('_', ' ').title()}")
-        row.prop(item, "color", text="")
+from ..blender import live, presets, preview, studio
+from ..core import recipe_convert
+from ..core.paint_tool import NOT_PAINTED
 
 
 def _list_buttons(layout, which):
@@ -231,7 +219,7 @@ class MATCAP_PT_image_paint(_ImageEditorPanel, bpy.types.Panel):
         painting = settings.painting
         layout = self.layout
         if settings.texture_source != "PAINT":
-            layout.label(text=paint_tool.NOT_PAINTED, icon="INFO")
+            layout.label(text=NOT_PAINTED, icon="INFO")
             layout.prop_enum(settings, "texture_source", "PAINT", text="Set Texture to Painted")
             return
         layout.operator("matcap.paint_to_image", icon="IMAGE_DATA")
@@ -255,8 +243,6 @@ class MATCAP_PT_image_lights(_ImageEditorPanel, bpy.types.Panel):
 
 
 classes = (
-    MATCAP_UL_lights,
-    MATCAP_UL_shapes,
     MATCAP_PT_main,
     MATCAP_PT_texture,
     MATCAP_PT_material,

@@ -1,7 +1,7 @@
 """The live viewport: with Live on, the 3D views show the scene's current recipe while it is
 edited, not only after Bake & Apply.
 
-Each change (addon/changes.py) schedules a timer, debounced as the preview's is; the timer
+Each change (addon/blender/changes.py) schedules a timer, debounced as the preview's is; the timer
 hands the recipe, at the preferences' Live Size with the recipe's own sampling, to a worker
 thread (bake_service.BackgroundBake) that bakes it and writes it as a two-pass EXR into a
 temporary folder of its own (never the user's studio-light folder). Back on the main thread
@@ -21,7 +21,8 @@ import tempfile
 import bpy
 import matcap_native
 
-from . import bake_service, changes, naming, native_errors, operators, preferences, preview, studio
+from ..core import naming, native_errors
+from . import bake_service, changes, preferences, preview, studio
 
 DEBOUNCE_S = 0.05
 POLL_S = 0.02
@@ -80,7 +81,7 @@ def folder() -> str:
 
 def live_recipe(scene) -> dict:
     """The scene's bake recipe at the live size (its sampling as the recipe says)."""
-    return {**bake_service.bake_recipe(scene), "size": preferences.get().live_size}
+    return {**bake_service.recipe_for_bake(scene), "size": preferences.get().live_size}
 
 
 def _show(session: _Session, path: str) -> None:
@@ -220,38 +221,6 @@ def after_save() -> None:
             if shading.as_pointer() in _session.saving:
                 studio.show(shading, _session.light)
         _session.saving = []
-
-
-class MATCAP_OT_live_toggle(operators._SceneOperator, bpy.types.Operator):
-    """Show the recipe in the 3D views while you edit it, as a temporary matcap at the preferences' Live Size (Bake & Apply installs it for good)"""
-
-    bl_idname = "matcap.live_toggle"
-    bl_label = "Live"
-    # Not an undo step: it changes what the views show, no data.
-    bl_options = {"REGISTER"}
-
-    @classmethod
-    def poll(cls, context):
-        if not super().poll(context):
-            return False
-        if not is_on() and not studio.matcap_views():
-            cls.poll_message_set("No 3D view in Solid mode to show a live matcap in")
-            return False
-        return True
-
-    def execute(self, context):
-        if is_on():
-            stop()
-            return {"FINISHED"}
-        try:
-            start(context.scene)
-        except OSError as problem:  # no temporary folder to be had
-            self.report({"ERROR"}, str(problem))
-            return {"CANCELLED"}
-        return {"FINISHED"}
-
-
-classes = (MATCAP_OT_live_toggle,)
 
 
 def _at_exit() -> None:

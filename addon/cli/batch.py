@@ -36,9 +36,12 @@ import unicodedata
 
 import matcap_native
 
-from . import mesh_arrays, naming, worlds
-from .files import EXTENSIONS
-from .native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
+from ..blender import mesh_arrays
+from ..blender import worlds as blender_worlds
+from ..core import naming, worlds
+from ..core.files import EXTENSIONS
+from ..core.native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
+from ..core.presets import read_preset
 
 # Characters a terminal acts on rather than shows (controls: ESC sequences, carriage return,
 # newline), that reorder or hide text (format characters: bidirectional overrides), that break
@@ -133,17 +136,17 @@ def parser() -> argparse.ArgumentParser:
 # The matcap files a folder given to contact-sheet contributes, by extension.
 MATCAP_EXTENSIONS = (".exr", ".png", ".jpg", ".jpeg", ".hdr", ".tif", ".tiff")
 # The end of the name `--preview` gives each matcap's preview picture.
-_PREVIEW_SUFFIX = "_preview.png"
-PREVIEW_SIZE = 512
+_PICTURE_SUFFIX = "_preview.png"
+PICTURE_SIZE = 512
 
 
-class _Preview:
+class _MeshPicture:
     """A mesh to draw beside each baked matcap, framed from the front once, on `backend`."""
 
     def __init__(self, path: str, backend: str):
         self.backend = backend
         self.mesh = matcap_native.load_mesh(path)
-        self.view, self.projection = matcap_native.frame(self.mesh, (PREVIEW_SIZE, PREVIEW_SIZE))
+        self.view, self.projection = matcap_native.frame(self.mesh, (PICTURE_SIZE, PICTURE_SIZE))
 
     @staticmethod
     def target(matcap_path: str) -> str:
@@ -154,7 +157,7 @@ class _Preview:
         """Draw the mesh with the matcap file into its `target` (replaced: it belongs to the
         matcap just written)."""
         image = matcap_native.render_preview(
-            self.mesh, matcap_path, self.view, self.projection, size=(PREVIEW_SIZE, PREVIEW_SIZE), samples=2,
+            self.mesh, matcap_path, self.view, self.projection, size=(PICTURE_SIZE, PICTURE_SIZE), samples=2,
             backend=self.backend, workbench=mesh_arrays.WORKBENCH,
         )
         target = self.target(matcap_path)
@@ -190,7 +193,7 @@ def _matcap_files(folder: str) -> list[str]:
         for entry in entries:
             stem, extension = os.path.splitext(entry.name)
             extension = extension.lower()
-            if extension not in MATCAP_EXTENSIONS or entry.name.lower().endswith(_PREVIEW_SUFFIX) or not entry.is_file():
+            if extension not in MATCAP_EXTENSIONS or entry.name.lower().endswith(_PICTURE_SUFFIX) or not entry.is_file():
                 continue
             by_stem.setdefault(stem, []).append((MATCAP_EXTENSIONS.index(extension), entry.path))
     chosen = (min(found)[1] for found in by_stem.values())
@@ -335,10 +338,8 @@ def _read_recipe_file(path: str) -> dict:
 
 
 def _read_preset(path: str) -> dict:
-    from . import presets
-
     try:
-        text = presets.read_preset(path)
+        text = read_preset(path)
     except SyntaxError as error:
         # A user's preset file that is not Python: that preset fails, the others bake.
         raise matcap_native.RecipeError(f"{path}: not a MatCap Creator preset ({error.msg})") from None
@@ -357,7 +358,7 @@ def _target(args, path, name_of) -> tuple[str, str]:
 
 def _outputs(args, target: str) -> list[str]:
     """The files the run writes in --out for the recipe whose matcap is `target`."""
-    return [target, _Preview.target(target)] if args.preview else [target]
+    return [target, _MeshPicture.target(target)] if args.preview else [target]
 
 
 def _collisions(args, paths, name_of) -> list[str]:
@@ -466,14 +467,14 @@ def _progress_lines(label: str, out):
     return report
 
 
-def _recipe_of(args, path, read):
+def _recipe_to_bake(args, path, read):
     """The recipe of the file `path` as the batch bakes it, or the error that reading it
     raised (that recipe fails alone, in its turn)."""
     problem = _not_regular(path, "recipe")
     if problem:
         return OSError(f"{path}: {problem}")
     try:
-        recipe = worlds.resolve(read(path), worlds.folder())
+        recipe = worlds.resolve(read(path), blender_worlds.folder())
     except NATIVE_OR_FILE_ERRORS as error:
         return error
     if args.size is not None:
@@ -497,7 +498,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
         return 1
     # Every recipe is read before any is baked: an output must replace none of the files the
     # run reads, a later recipe's texture included.
-    recipes = [(path, *_target(args, path, name_of), _recipe_of(args, path, read)) for path in paths]
+    recipes = [(path, *_target(args, path, name_of), _recipe_to_bake(args, path, read)) for path in paths]
     outputs = [o for _, _, target, recipe in recipes if isinstance(recipe, dict) for o in _outputs(args, target)]
     inputs = [(path, kind) for path in paths]
     inputs += [image for path, _, _, recipe in recipes if isinstance(recipe, dict) for image in _images_read(recipe, path)]
@@ -517,7 +518,7 @@ def bake_files(args, paths, read, install=None, name_of=file_stem, kind="the rec
         try:
             if problem:
                 raise OSError(f"{args.preview}: {problem}")
-            preview = _Preview(args.preview, args.backend)
+            preview = _MeshPicture(args.preview, args.backend)
         except NATIVE_OR_FILE_ERRORS as error:
             print(f"matcap_creator: --preview: {shown(message(error))}", file=err)
             return 1
@@ -582,13 +583,13 @@ def execute(argv) -> int:
         return contact_sheet(args)
     install = None
     if args.install:
-        from . import studio
+        from ..blender import studio
 
         # Each recipe file owns its installs: a re-run replaces its last one, and leaves the
         # other recipes' and every project's own alone.
         install = lambda bake, name, path: studio.install(bake, name, naming.owner_of_file(path))  # noqa: E731
     if args.command == "presets":
-        from . import presets
+        from ..blender import presets
 
         # Named as the menu names them: a user preset named like a shipped one is "… (user)".
         return bake_files(args, presets.preset_files(), _read_preset, install,
