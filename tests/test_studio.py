@@ -262,7 +262,7 @@ def test_the_preview_bakes_in_a_fresh_session_before_any_change(scene, addon):
     for _ in range(2):
         addon_utils.disable(ADDON_MODULE, default_set=True, handle_error=raise_error)
         addon_utils.enable(ADDON_MODULE, default_set=True, handle_error=raise_error)
-    preview = __import__(ADDON_MODULE + ".preview", fromlist=["tick"])
+    preview = __import__(ADDON_MODULE + ".blender.preview", fromlist=["tick"])
     assert bpy.app.timers.is_registered(preview.tick), "enabling the add-on schedules the first preview"
     import preview_driver
 
