@@ -62,12 +62,20 @@ def texture_of(scene) -> dict:
     return {"texture": matcap_native.Texture(pixels["texture"], srgb=pixels["texture_srgb"])}
 
 
+# The operators take what they need of the preferences from here: importing preferences in an
+# operator module made Blender 4.2's bpy module crash at exit, in a Python class's free after
+# Python had finalised (caught by tests/test_ownership.py's second process).
+
+
 def backend() -> str:
     """The preferences' backend, as `matcap_native` names it, for callers that draw as well as
-    bake. (Preview Render's operator takes it from here: importing preferences there made Blender 4.2's bpy
-    module crash at exit, in a Python class's free after Python had finalised; caught by
-    tests/test_ownership.py's second process.)"""
+    bake."""
     return preferences.backend()
+
+
+def export_folder() -> str:
+    """The folder an export is offered in (`preferences.output_folder`)."""
+    return preferences.output_folder()
 
 
 def prepare_bake(scene):

@@ -6,7 +6,7 @@ import os
 import bpy
 from bpy_extras.io_utils import ExportHelper
 
-from ..blender import bake_service, preferences
+from ..blender import bake_service
 from ..core import files, naming
 from ..core.native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
 from .base import ModalWork, SceneBake, SceneOperator, in_a_window
@@ -50,7 +50,7 @@ class MATCAP_OT_export(ModalWork, SceneOperator, bpy.types.Operator, ExportHelpe
     def invoke(self, context, event):
         settings = bake_service.settings_of(context.scene)
         self.format = self.shown_format = settings.format
-        self.filepath = os.path.join(preferences.output_folder(), naming.slug(settings.name) + files.EXTENSIONS[self.format])
+        self.filepath = os.path.join(bake_service.export_folder(), naming.slug(settings.name) + files.EXTENSIONS[self.format])
         # The file browser's own red warning is the confirmation for replacing a file.
         self.overwrite = True
         context.window_manager.fileselect_add(self)
