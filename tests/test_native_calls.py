@@ -40,7 +40,7 @@ def world_recipes(tmp_path):
 
 
 def test_a_batch_reads_and_bakes_each_recipe_once_straight_into_its_file(addon, world_recipes, tmp_path, native_calls):
-    assert addon.batch.execute(["bake", *world_recipes, "--out", str(tmp_path / "out")]) == 0
+    assert addon.cli.batch.execute(["bake", *world_recipes, "--out", str(tmp_path / "out")]) == 0
     assert native_calls == {"read_recipe": 2, "bake_to_file": 2}
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["city.exr", "forest.exr"]
 
@@ -50,7 +50,7 @@ def test_install_and_preview_use_the_one_bake_in_memory(addon, world_recipes, tm
     mesh.write_text(OBJ_QUAD)
     out = tmp_path / "out"
     argv = ["bake", *world_recipes, "--out", str(out), "--install", "--preview", str(mesh)]
-    assert addon.batch.execute(argv) == 0
+    assert addon.cli.batch.execute(argv) == 0
     assert native_calls == {"load_mesh": 1, "frame": 1, "read_recipe": 2, "bake": 2, "render_preview": 2, "save_image": 2}
     assert sorted(p.name for p in out.iterdir()) == ["city.exr", "city_preview.png", "forest.exr", "forest_preview.png"]
     installed = sorted(p for p in user_matcaps.iterdir() if p.name.startswith(("mcc_forest_", "mcc_city_")))
