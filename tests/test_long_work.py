@@ -286,6 +286,12 @@ def _modal(addon, operator_class, **members):
     return run, context, events, reports
 
 
+def _bake_and_apply(addon):
+    """`_modal` for Bake & Apply, which bakes into the file that its finish installs."""
+    operator = addon.operators.bake.MATCAP_OT_bake_and_apply
+    return _modal(addon, operator, prepare=operator.prepare)
+
+
 def _drive(run, context, presses_esc_at=None):
     """Send timer events (and Esc once progress passes `presses_esc_at`) until the loop ends."""
     deadline = time.monotonic() + 120
@@ -302,8 +308,8 @@ def _drive(run, context, presses_esc_at=None):
 def test_bake_and_apply_from_the_ui_bakes_off_the_main_thread_and_installs_at_the_end(addon, scene, user_matcaps):
     settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.name = 1024, "Modal"
-    run, context, events, reports = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
-    assert run.start(context, addon.blender.bake_service.prepare_bake(scene)) == {"RUNNING_MODAL"}
+    run, context, events, reports = _bake_and_apply(addon)
+    assert run.start(context, run.prepare(context)) == {"RUNNING_MODAL"}
     assert _drive(run, context) == {"FINISHED"}
     assert reports[-1][0] == "INFO" and reports[-1][1].startswith("Installed matcap mcc_")
     assert settings.installed_name in addon.blender.studio.matcap_names()
@@ -316,8 +322,8 @@ def test_esc_cancels_bake_and_apply_and_changes_nothing(addon, scene, user_matca
     settings.size, settings.sampling, settings.samples = 2048, "FIXED", 16
     before = sorted(os.listdir(user_matcaps)) if user_matcaps.exists() else []
     lights = set(addon.blender.studio.matcap_names())
-    run, context, events, reports = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
-    run.start(context, addon.blender.bake_service.prepare_bake(scene))
+    run, context, events, reports = _bake_and_apply(addon)
+    run.start(context, run.prepare(context))
     start = time.perf_counter()
     assert _drive(run, context, presses_esc_at=0.0) == {"CANCELLED"}
     print(f"Esc to the end of Bake & Apply: {(time.perf_counter() - start) * 1000:.0f} ms")
@@ -364,8 +370,8 @@ def test_the_preview_render_bakes_off_the_main_thread_and_esc_cancels_it(addon, 
 def test_blender_ending_the_loop_stops_the_work_before_it_returns(addon, scene):
     settings = addon.blender.bake_service.settings_of(scene)
     settings.size, settings.sampling, settings.samples = 2048, "FIXED", 16
-    run, context, events, _ = _modal(addon, addon.operators.bake.MATCAP_OT_bake_and_apply)
-    run.start(context, addon.blender.bake_service.prepare_bake(scene))
+    run, context, events, _ = _bake_and_apply(addon)
+    run.start(context, run.prepare(context))
     while run._work.progress == 0.0:
         time.sleep(0.01)
     run.cancel(context)  # as Blender calls it when a file is loaded mid-bake

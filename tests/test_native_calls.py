@@ -6,6 +6,7 @@ import collections
 import json
 import types
 
+import bpy
 import matcap_native
 import pytest
 from test_batch import OBJ_QUAD
@@ -58,3 +59,11 @@ def test_install_and_preview_use_the_one_bake_in_memory(addon, world_recipes, tm
     by_stem = {p.name.split("_")[1]: p for p in installed}
     for stem in ("forest", "city"):
         assert by_stem[stem].read_bytes() == (out / f"{stem}.exr").read_bytes(), "the install is the bake written"
+
+
+def test_bake_and_apply_bakes_straight_into_the_studio_light_file(addon, scene, user_matcaps, native_calls):
+    addon.blender.bake_service.settings_of(scene).size = 32
+    assert bpy.ops.matcap.bake_and_apply() == {"FINISHED"}
+    assert native_calls == {"bake_to_file": 1}, "the passes never travel through Python"
+    name = scene.matcap_creator.installed_name
+    assert (user_matcaps / name).is_file() and scene.display.shading.studio_light == name

@@ -99,17 +99,23 @@ def prepare_export(scene, path: str, format: str, overwrite: bool):
     return lambda job=None: matcap_native.bake_to_file(recipe, path, format, overwrite=overwrite, job=job, **keywords)
 
 
-def install_result(scene, result) -> str:
-    """Install a bake of the scene's recipe as a studio light of the scene's own (shown in
-    `scene` and the 3D views that show a matcap); records and returns its name. Raises
-    `native_errors.NATIVE_OR_FILE_ERRORS` (the studio-light folder is the add-on's to write)."""
-    return studio.install(result, settings_of(scene).name, studio.owner_of(scene, create=True), scene)
+def prepare_install(scene):
+    """The bake of the scene's recipe at its output settings straight into the file of the
+    next version of the scene's own studio light (a two-pass EXR in the user folder, a band
+    of rows at a time: the float passes never reach Python), read from bpy now and run later
+    on any thread. Returns `(path, run)`: `run(job=None)` writes the file (cancelled, it
+    leaves none) and raises what `native_errors.NATIVE_ERRORS` lists; then
+    `install_file(scene, path)` shows it."""
+    recipe, keywords = recipe_for_bake(scene), {"backend": preferences.backend(), **texture_of(scene)}
+    path = studio.new_file(settings_of(scene).name, studio.owner_of(scene, create=True))
+    return path, lambda job=None: matcap_native.bake_to_file(recipe, path, "exr2", job=job, **keywords)
 
 
-def bake_and_install(scene) -> str:
-    """Bake the scene's recipe and install it (`install_result`). Raises
+def install_file(scene, path: str) -> str:
+    """Install the file `prepare_install` wrote as the scene's studio light (shown in `scene`
+    and the 3D views that show a matcap); records and returns its name. Raises
     `native_errors.NATIVE_OR_FILE_ERRORS`."""
-    return install_result(scene, bake_scene(scene))
+    return studio.install_file(path, studio.owner_of(scene, create=True), scene)
 
 
 class BackgroundBake:

@@ -9,19 +9,39 @@ from bpy_extras.io_utils import ExportHelper
 from ..blender import bake_service
 from ..core import files, naming
 from ..core.native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
-from .base import ModalWork, SceneBake, SceneOperator, in_a_window
+from .base import ModalWork, SceneOperator, in_a_window
 
 
-class MATCAP_OT_bake_and_apply(SceneBake, SceneOperator, bpy.types.Operator):
+class MATCAP_OT_bake_and_apply(ModalWork, SceneOperator, bpy.types.Operator):
     """Bake the scene's matcap recipe, install it as a studio light and show it in every 3D view (Esc cancels the bake)"""
 
     bl_idname = "matcap.bake_and_apply"
     bl_label = "Bake & Apply"
     bl_options = {"REGISTER", "UNDO"}
 
-    def finish(self, context, result):
+    def invoke(self, context, event):
+        return self.execute(context)
+
+    def execute(self, context):
         try:
-            name = bake_service.install_result(context.scene, result)
+            run = self.prepare(context)
+            if in_a_window(context):
+                return self.start(context, run)
+            run()
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, message(error))
+            return {"CANCELLED"}
+        return self.finish(context, None)
+
+    def prepare(self, context):
+        """The bake straight into the studio light's file (`bake_service.prepare_install`),
+        whose path `finish` installs."""
+        self._path, run = bake_service.prepare_install(context.scene)
+        return run
+
+    def finish(self, context, _made_by):
+        try:
+            name = bake_service.install_file(context.scene, self._path)
         except NATIVE_OR_FILE_ERRORS as error:
             self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
