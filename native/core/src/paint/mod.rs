@@ -199,8 +199,8 @@ impl Plan {
 /// picked at run time, as the bake's fast path is: the shapes' f64 loops vectorise four wide
 /// with AVX2, where with the baseline's SSE2 the compiler leaves the heaviest (caps) scalar.
 /// The operations are the same IEEE ones on every target (Rust never fuses a multiply and an
-/// add), so the output is too. (An AVX-512 build measured slower here: 6.3 against 6.1 ms for
-/// 1,000 shapes, 56 against 48 ms for 10,000.)
+/// add), so the output is too. (No AVX-512 build: it measured slower here than AVX2, for a
+/// few shapes and for many.)
 /// Once `job` is cancelled the shapes left are skipped.
 #[multiversion(targets("x86_64+avx2+fma", "aarch64+neon"))]
 fn paint_shapes(plan: &Plan, band: &mut Band, b: usize, job: &Job) {
@@ -369,7 +369,7 @@ mod tests {
         assert!(e.starts_with("shapes: cover 3602.4 billion canvas pixels in all"), "{e}");
         assert!(e.contains("at most 8.6 billion can be painted"), "{e}");
         // Soft sphere circles cost four times a hard shape's pixel: 128 hemispheres (4.3 billion
-        // box pixels) took 20–40 s counted as hard shapes.
+        // box pixels) took far longer than the bound means to allow when counted as hard shapes.
         let caps = (0..128)
             .map(|_| Shape::SphereCircle {
                 longitude: 0.0,
