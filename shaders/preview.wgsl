@@ -1,7 +1,7 @@
 // The mesh preview (docs/preview.md#what-it-draws), drawn as Blender's Workbench draws a matcap: one draw
 // per object into a supersampled RGBA32F target with a depth test (nearer wins, the first
 // drawn on a tie), averaged down afterwards on the host. Its CPU twin is the preview renderer
-// (native/core/src/preview/render.rs), whose stages each part repeats: `transform` (the
+// (native/core/src/preview/render/), whose stages each part repeats: `transform` (the
 // vertex stage: model-view, the 10-bit normals Blender hands the GPU, the normal matrix, the
 // projection), `Scene::chunk`, `through_normal_buffer` and `matcap_uv` (the fragment stage), `Pass::sample_lanes` (our own
 // bilinear lookup, clamped to the edge, one level).

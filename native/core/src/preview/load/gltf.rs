@@ -18,9 +18,8 @@ use gltf::mesh::Mode;
 use gltf::scene::Transform;
 use gltf::{Accessor, Document, Semantic};
 
-use super::{
-    check_triangles, in_bounds, to_blender, Content, Parts, MAX_FILE_BYTES, PARSER_MESSAGE_CHARS, QUOTE_CHARS,
-};
+use super::parts::{check_triangles, in_bounds, to_blender, Parts};
+use super::{Content, MAX_FILE_BYTES, PARSER_MESSAGE_CHARS, QUOTE_CHARS};
 use crate::error::{shortened, Error, Result};
 use crate::files::open_input;
 use crate::preview::mesh::{area_weighted_normals, MAX_COORDINATE, MAX_ELEMENTS};
@@ -36,7 +35,7 @@ const BUFFER_SOURCES: &str = "only data: URIs and files in the glTF file's folde
 /// A GLB chunk: its type and its data.
 type Chunk<'a> = ([u8; 4], &'a [u8]);
 
-/// The JSON and BIN chunks of a binary glTF file (glTF 2.0 §4.4), every length checked
+/// The JSON and BIN chunks of a binary glTF file (the glTF 2.0 specification, #glb-file-format-specification), every length checked
 /// against the bytes present. The gltf crate's own reader subtracts the header's length
 /// unchecked, so the container is taken apart here.
 pub(super) fn split_glb(bytes: &[u8]) -> Content<(&[u8], Option<&[u8]>)> {
@@ -167,7 +166,7 @@ fn check_positions_exist(root: &gltf::json::Root) -> Content<()> {
 }
 
 /// The buffers' data, and what is left to read of what it does not hold. An accessor without
-/// a buffer view stands for zeros (glTF 2.0 §3.6.2.3: all zeros, or a sparse accessor's
+/// a buffer view stands for zeros (the glTF 2.0 specification, #sparse-accessors: all zeros, or a sparse accessor's
 /// base), so a file of a few hundred bytes could declare gigabytes of them. The zeros all
 /// such accessors make us allocate, summed over every read, may be no more bytes than the
 /// file and its external buffers hold: a real file's view-less accessors are small sparse
@@ -398,7 +397,7 @@ fn draws_triangles(mode: Mode) -> bool {
     matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan)
 }
 
-/// The triangles of `corners` in `mode` (glTF 2.0 §3.7.2.1): a list's threes; a strip's every
+/// The triangles of `corners` in `mode` (the glTF 2.0 specification, #meshes-overview): a list's threes; a strip's every
 /// three in a row, every second one turned so that all face the way the first does; a fan's
 /// first corner with each two in a row after it. Triangles that repeat a corner are kept, as
 /// in lists: they draw nothing.
@@ -463,7 +462,7 @@ fn add_primitive(parts: &mut Parts, primitive: &gltf::Primitive, instance: &Inst
     let normals = normals.unwrap_or_else(|| area_weighted_normals(&positions, &triangles));
     let world = instance.world;
     // A mirroring transform turns the winding: glTF then has the faces' fronts clockwise
-    // (glTF 2.0 §3.7.4), the renderer wants them counter-clockwise.
+    // (the glTF 2.0 specification, #instantiation), the renderer wants them counter-clockwise.
     if Mat3::from_mat4(world).determinant() < 0.0 {
         triangles.iter_mut().for_each(|t| t.swap(1, 2));
     }
@@ -481,7 +480,7 @@ fn add_primitive(parts: &mut Parts, primitive: &gltf::Primitive, instance: &Inst
 }
 
 /// Adds each morph target's displacements, times its default weight, to the positions and
-/// (where the file gives them) the normals (glTF 2.0 §3.7.2.2), as Blender shows the mesh.
+/// (where the file gives them) the normals (the glTF 2.0 specification, #morph-targets), as Blender shows the mesh.
 /// A target whose weight is 0 changes nothing and is not read.
 fn apply_morph_targets(
     positions: &mut [[f32; 3]],
@@ -605,7 +604,7 @@ fn read_accessor<const N: usize, T: Copy + Default>(
     Ok(values)
 }
 
-/// A sparse accessor's substitutions (glTF 2.0 §3.6.2.3): each element's index, checked to
+/// A sparse accessor's substitutions (the glTF 2.0 specification, #sparse-accessors): each element's index, checked to
 /// lie within the accessor's `length` and to increase as the spec requires, and its new
 /// value's N bytes.
 fn sparse_entries<const N: usize>(

@@ -7,7 +7,8 @@ use std::str::SplitWhitespace;
 
 use glam::Vec3;
 
-use super::{check_triangles, in_bounds, to_blender, Content, Parts, QUOTE_CHARS};
+use super::parts::{check_triangles, in_bounds, to_blender, Parts};
+use super::{Content, QUOTE_CHARS};
 use crate::error::shortened;
 use crate::preview::mesh::{area_weighted_normals, MAX_COORDINATE};
 
