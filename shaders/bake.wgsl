@@ -1,8 +1,8 @@
 // The GPU bake (docs/conventions.md#matcap-pixel-and-normal, docs/conventions.md#texture-on-the-sphere, docs/conventions.md#lighting, docs/conventions.md#colour): one invocation per matcap pixel of a band of rows, the
 // mean of k×k stratified sub-samples at the strata's centres, (i + ½)/k. Its CPU twin is the
-// fixed k×k bake's fast path, `Setup::pixels` (native/core/src/bake/lanes.rs), whose
+// fixed k×k bake's fast path, `Setup::pixels` (native/core/src/bake/vectorised.rs), whose
 // formulas each function below repeats: `matcap_normal` and `equirect_uv`
-// (geometry.rs), `acos_approx` and `atan2_approx` (real.rs), `sample` (texture.rs's
+// (geometry.rs), `acos_approx` and `atan2_approx` (real.rs), `sample` (texture/taps.rs's
 // `taps_lanes`), `shade` (shading.rs). The texture is a buffer of linear RGB texels read
 // with our own bilinear filter: no sampler, so no derivative-based mip choice at the seam.
 

@@ -5,19 +5,12 @@ use std::borrow::Cow;
 use std::ops::Range;
 use std::path::Path;
 
-use crate::bake::{bake_rows, load_texture, Band, Matcap};
+use crate::bake::{bake_rows, load_texture, Band};
 use crate::error::Result;
-use crate::files::{matcap_band_rows, write_matcap, Format, MatcapRows, Passes};
+use crate::files::{matcap_band_rows, write_matcap, Format, MatcapRows};
 use crate::job::Job;
 use crate::recipe::Recipe;
 use crate::texture::Texture;
-
-impl Matcap {
-    /// Its passes, borrowed, as a file's writer takes them (`files::save`).
-    pub fn passes(&self) -> Passes<'_> {
-        Passes { size: self.size, diffuse: &self.diffuse, specular: &self.specular, combined: &self.combined }
-    }
-}
 
 /// A validated recipe's rows, each band baked when the file needs it (`bake_rows`), as
 /// `job`'s work.

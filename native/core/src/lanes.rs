@@ -1,7 +1,7 @@
 //! Lanes: the fast path's unit of work, a fixed-width array of f32 sub-samples. Every loop over
 //! one is branch-free (selects, not jumps), so the compiler turns it into vector instructions
 //! of the width of the target that the bake's run-time dispatch picked: one AVX-512 register,
-//! two AVX2, four NEON or SSE2 ones (`bake::lanes`).
+//! two AVX2, four NEON or SSE2 ones (`bake::vectorised`).
 
 /// Sub-samples a chunk holds: a multiple of every target's vector width.
 pub const LANES: usize = 16;

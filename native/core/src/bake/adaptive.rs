@@ -22,7 +22,7 @@ use std::ops::Range;
 
 use multiversion::multiversion;
 
-use super::lanes::{Keep, RowScratch, SubSampleRow};
+use super::vectorised::{Keep, RowScratch, SubSampleRow};
 use super::{par_rows, Setup};
 use crate::colour::SrgbEncoder;
 use crate::geometry::{equirect_uv, Rotation, BLENDER_MATCAP_SCALE};
