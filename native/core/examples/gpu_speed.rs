@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use matcap_core::backend::{bake_on, gpu_samples_per_axis, render_on, Backend, MadeBy, AUTO_MIN_SUB_SAMPLES};
 use matcap_core::preview::{Camera, MatcapImage, Object, Settings};
-use matcap_core::recipe::{Recipe, Samples};
+use matcap_core::recipe::{Recipe, Samples, ValidRecipe};
 use matcap_core::reference::recipes;
 use matcap_core::texture::Texture;
 use matcap_core::{bake_with_texture, Job};
@@ -43,8 +43,9 @@ fn median_ms(mut job: impl FnMut() -> MadeBy) -> (f64, MadeBy) {
 
 /// `median_ms` of baking `recipe` on `backend`.
 fn bake_ms(recipe: &Recipe, texture: &Texture, backend: Backend) -> (f64, MadeBy) {
+    let recipe = ValidRecipe::new(recipe.clone()).expect("a valid recipe");
     median_ms(|| {
-        let (matcap, made_by) = bake_on(recipe, Some(texture), backend, &Job::default()).expect("a bake");
+        let (matcap, made_by) = bake_on(&recipe, Some(texture), backend, &Job::default()).expect("a bake");
         std::hint::black_box(matcap);
         made_by
     })
@@ -66,7 +67,13 @@ fn main() {
     let texture = recipes::checker_texture();
     // The first GPU bake opens the device and builds the kernel: its cost, once per process.
     let t = Instant::now();
-    let (_, made_by) = bake_on(&recipe(16, 1), Some(&texture), Backend::Gpu, &Job::default()).expect("a GPU adapter");
+    let (_, made_by) = bake_on(
+        &ValidRecipe::new(recipe(16, 1)).expect("a valid recipe"),
+        Some(&texture),
+        Backend::Gpu,
+        &Job::default(),
+    )
+    .expect("a GPU adapter");
     let first = t.elapsed().as_secs_f64() * 1e3;
     let steady = bake_ms(&recipe(16, 1), &texture, Backend::Gpu).0;
     println!("GPU: {made_by}; CPU: {} threads", rayon::current_num_threads());

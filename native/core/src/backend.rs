@@ -6,13 +6,13 @@ use std::path::Path;
 use std::str::FromStr;
 
 use crate::adapter::{Adapter, AdapterChoice};
-use crate::bake::{bake_cancellable, Matcap};
+use crate::bake::{bake_cancellable, chosen_texture, Matcap};
 use crate::error::{Error, Result};
 use crate::export;
 use crate::files::{self, Format};
 use crate::job::Job;
 use crate::preview::{self, Camera, Image, MatcapImage, Object, Settings};
-use crate::recipe::{Recipe, Samples};
+use crate::recipe::{Recipe, Samples, ValidRecipe};
 use crate::texture::Texture;
 
 #[cfg(feature = "gpu")]
@@ -153,11 +153,18 @@ fn bake_on_gpu(recipe: &Recipe, texture: Option<&Texture>, backend: Backend, job
     backend.gpu_for(sub_samples).map_or(Ok(None), |choice| gpu::bake(recipe, texture, k, choice, job))
 }
 
-/// Bake a validated recipe (with `texture` in place of its own, where given) on `backend`,
-/// and say who made it. `Auto` falls back to the CPU where the GPU fails or cannot take the
-/// job, and says why; `Gpu` reports that as an error instead. As `job`'s work
+/// Bake a valid recipe with `texture`, else its own (`chosen_texture`), on `backend`, and
+/// say who made it. `Auto` falls back to the CPU where the GPU fails or cannot take the job,
+/// and says why; `Gpu` reports that as an error instead. As `job`'s work
 /// (`bake_cancellable`).
-pub fn bake_on(recipe: &Recipe, texture: Option<&Texture>, backend: Backend, job: &Job) -> Result<(Matcap, MadeBy)> {
+pub fn bake_on(
+    recipe: &ValidRecipe,
+    texture: Option<&Texture>,
+    backend: Backend,
+    job: &Job,
+) -> Result<(Matcap, MadeBy)> {
+    let mut own = None;
+    let texture = chosen_texture(recipe, texture, &mut own, job)?;
     on_backend(backend, job, || bake_on_gpu(recipe, texture, backend, job), || bake_cancellable(recipe, texture, job))
 }
 
@@ -171,7 +178,7 @@ pub const GPU_EXPORT_MAX_SIZE: u32 = 4096;
 /// anything is baked. `Gpu` fails as for `bake_on` when the GPU fails. As `job`'s work: a
 /// cancelled export leaves no file.
 pub fn bake_to_file_on(
-    recipe: &Recipe,
+    recipe: &ValidRecipe,
     texture: Option<&Texture>,
     path: &Path,
     format: Format,
@@ -179,7 +186,6 @@ pub fn bake_to_file_on(
     backend: Backend,
     job: &Job,
 ) -> Result<MadeBy> {
-    recipe.validate()?;
     let stream = |texture: Option<&Texture>| export::bake_to_file(recipe, texture, path, format, overwrite, job);
     if backend == Backend::Cpu {
         stream(texture)?;
@@ -192,8 +198,8 @@ pub fn bake_to_file_on(
     // The GPU bakes the whole file before it is written: an existing file is refused, and the
     // recipe's own texture loaded, first.
     files::check_target(path, overwrite)?;
-    let own = if texture.is_none() { crate::bake::load_texture(recipe, job)? } else { None };
-    let texture = texture.or(own.as_deref());
+    let mut own = None;
+    let texture = chosen_texture(recipe, texture, &mut own, job)?;
     let whole_on_gpu =
         || bake_on_gpu(recipe, texture, backend, job).map(|done| done.map(|(matcap, adapter)| (Some(matcap), adapter)));
     let (baked, made_by) = on_backend(backend, job, whole_on_gpu, || stream(texture).map(|()| None))?;
@@ -271,10 +277,31 @@ mod tests {
 
     #[test]
     fn the_cpu_backend_is_the_cpu_bake() {
-        let recipe = Recipe { size: 16, ..Recipe::default() };
+        let recipe = ValidRecipe::new(Recipe { size: 16, ..Recipe::default() }).unwrap();
         let (matcap, made_by) = bake_on(&recipe, None, Backend::Cpu, &Job::default()).unwrap();
         assert_eq!(made_by, MadeBy::Cpu { reason: None });
         assert_eq!(made_by.to_string(), "cpu");
         assert_eq!(matcap, crate::bake_with_texture(&recipe, None));
+    }
+
+    /// A recipe is validated where it enters, when it is read (or by `bake`), and never again
+    /// on its way down: the bakes and exports take it as a `ValidRecipe`.
+    #[test]
+    fn a_recipe_is_validated_once_per_call() {
+        use crate::recipe::validations;
+        let dir = tempfile::tempdir().unwrap();
+        let before = validations();
+        let recipe = Recipe::from_json(r#"{"size": 8, "samples": 1}"#).unwrap();
+        assert_eq!(validations() - before, 1, "reading the recipe validates it");
+        let job = Job::default();
+        bake_on(&recipe, None, Backend::Cpu, &job).unwrap();
+        for (name, backend) in [("cpu.png", Backend::Cpu), ("auto.png", Backend::Auto)] {
+            bake_to_file_on(&recipe, None, &dir.path().join(name), Format::Png8, false, backend, &job).unwrap();
+        }
+        export::bake_to_file(&recipe, None, &dir.path().join("streamed.exr"), Format::Exr, false, &job).unwrap();
+        assert_eq!(validations() - before, 1, "baking and exporting it do not validate it again");
+        let before = validations();
+        crate::bake(&Recipe { size: 8, ..Recipe::default() }).unwrap();
+        assert_eq!(validations() - before, 1, "bake validates the recipe it is given, once");
     }
 }

@@ -118,6 +118,20 @@ pub fn load_texture(recipe: &Recipe, job: &Job) -> Result<Option<Arc<Texture>>> 
     }
 }
 
+/// The texture a bake of `recipe` uses: `given`, else the recipe's own (`load_texture`),
+/// which `own` keeps while the bake borrows it.
+pub fn chosen_texture<'a>(
+    recipe: &Recipe,
+    given: Option<&'a Texture>,
+    own: &'a mut Option<Arc<Texture>>,
+    job: &Job,
+) -> Result<Option<&'a Texture>> {
+    if given.is_none() {
+        *own = load_texture(recipe, job)?;
+    }
+    Ok(given.or(own.as_deref()))
+}
+
 /// Bake a validated recipe with an already decoded texture (which replaces the recipe's own),
 /// for callers that know its environment image, if it has one, loads (tests, benchmarks);
 /// `bake_cancellable` returns that error instead.

@@ -5,11 +5,11 @@ use std::borrow::Cow;
 use std::ops::Range;
 use std::path::Path;
 
-use crate::bake::{bake_rows, load_texture, Band};
+use crate::bake::{bake_rows, chosen_texture, Band};
 use crate::error::Result;
 use crate::files::{matcap_band_rows, write_matcap, Format, MatcapRows};
 use crate::job::Job;
-use crate::recipe::Recipe;
+use crate::recipe::{Recipe, ValidRecipe};
 use crate::texture::Texture;
 
 /// A validated recipe's rows, each band baked when the file needs it (`bake_rows`), as
@@ -31,23 +31,23 @@ impl MatcapRows for BakedRows<'_> {
     }
 }
 
-/// Validate `recipe` and bake it straight into `path` as `format`, a band of rows at a time,
+/// Bake a valid recipe straight into `path` as `format`, a band of rows at a time,
 /// atomically (as `files::save`): only a band of its passes is ever in memory. `texture`, when
-/// given, replaces the recipe's own. An existing file is refused before anything is baked. As
+/// given, replaces the recipe's own (`chosen_texture`). An existing file is refused before anything is baked. As
 /// `job`'s work, a unit a row: cancelled, it stops within a band and leaves no file (and an
 /// earlier one of that name as it was).
 pub fn bake_to_file(
-    recipe: &Recipe,
+    recipe: &ValidRecipe,
     texture: Option<&Texture>,
     path: &Path,
     format: Format,
     overwrite: bool,
     job: &Job,
 ) -> Result<()> {
-    recipe.validate()?;
-    let own = if texture.is_none() { load_texture(recipe, job)? } else { None };
+    let mut own = None;
+    let texture = chosen_texture(recipe, texture, &mut own, job)?;
     job.expect(recipe.size as u64);
-    let rows = BakedRows { recipe, texture: texture.or(own.as_deref()), job };
+    let rows = BakedRows { recipe, texture, job };
     write_matcap(&rows, path, format, overwrite, matcap_band_rows(recipe.size as usize))
 }
 
@@ -89,7 +89,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         // Two bands of rows at least in every format; the job is cancelled once the first is
         // baked, so the file stops in the middle.
-        let recipe = Recipe { size: 2048, samples: Samples::Fixed(4), ..Recipe::default() };
+        let recipe = ValidRecipe::new(Recipe { size: 2048, samples: Samples::Fixed(4), ..Recipe::default() }).unwrap();
         for format in FORMATS {
             let path = dir.path().join(format!("kept-{format:?}"));
             std::fs::write(&path, b"precious").unwrap();
@@ -113,7 +113,7 @@ mod tests {
     #[test]
     fn bake_to_file_writes_what_save_does_and_refuses_before_baking() {
         let dir = tempfile::tempdir().unwrap();
-        let recipe = Recipe { size: 24, ..Recipe::default() };
+        let recipe = ValidRecipe::new(Recipe { size: 24, ..Recipe::default() }).unwrap();
         for format in FORMATS {
             let (saved, baked) = (dir.path().join("saved"), dir.path().join("baked"));
             save(bake(&recipe).unwrap().passes(), &saved, format, true).unwrap();
@@ -127,9 +127,8 @@ mod tests {
         let err = bake_to_file(&recipe, None, &kept, Format::Png8, false, &Job::default()).unwrap_err();
         assert!(matches!(err, Error::Exists { .. }), "{err}");
         assert_eq!(std::fs::read(&kept).unwrap(), b"precious");
-        let bad = Recipe { size: 0, ..Recipe::default() };
-        let err =
-            bake_to_file(&bad, None, &dir.path().join("bad.png"), Format::Png8, false, &Job::default()).unwrap_err();
+        // Refused before the bake: a recipe that is not valid never reaches it.
+        let err = ValidRecipe::new(Recipe { size: 0, ..Recipe::default() }).unwrap_err();
         assert!(err.to_string().starts_with("size: "), "{err}");
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert!(!names.iter().any(|n| n.to_string_lossy().ends_with(".part")), "{names:?}");

@@ -10,7 +10,7 @@ use crate::environment::EnvironmentImage;
 use crate::paint::{paint, PaintSpec};
 use crate::preview::load_mesh;
 use crate::preview::matcap::MatcapImage;
-use crate::recipe::{Samples, TextureSource};
+use crate::recipe::{Samples, TextureSource, ValidRecipe};
 use crate::texture::Texture;
 use crate::{bake, Recipe};
 
@@ -22,7 +22,7 @@ const CANVAS: u32 = 64;
 /// JSON text as a recipe: parsed, written and read back unchanged, then baked small.
 pub fn recipe_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
-    let Ok(mut recipe) = Recipe::from_json(text) else { return };
+    let Ok(mut recipe) = Recipe::from_json(text).map(ValidRecipe::into_recipe) else { return };
     let written = recipe.to_json().expect("a recipe read from JSON text has UTF-8 paths");
     assert_eq!(Recipe::from_json(&written).expect("a written recipe reads"), recipe, "{written}");
     recipe.size = recipe.size.min(SIDE);

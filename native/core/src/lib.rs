@@ -34,5 +34,5 @@ pub use backend::{bake_on, bake_to_file_on, render_on, Backend, MadeBy};
 pub use bake::{bake, bake_rows, bake_with_texture, Band, Matcap};
 pub use error::{Error, Result};
 pub use job::Job;
-pub use recipe::Recipe;
+pub use recipe::{Recipe, ValidRecipe};
 pub use validate::At;

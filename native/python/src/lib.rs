@@ -7,7 +7,7 @@ use std::sync::Arc;
 use matcap_core::files::{self, Format, ImageRef, Passes};
 use matcap_core::paint::PaintSpec;
 use matcap_core::texture::{Encoding, Texture};
-use matcap_core::{bake_on, At, Backend, Error, Recipe};
+use matcap_core::{bake_on, At, Backend, Error, Recipe, ValidRecipe};
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -263,7 +263,7 @@ fn json_text<'a>(text: &'a Bound<'_, PyString>, root: &str) -> PyResult<&'a str>
 }
 
 /// A recipe from a dict (or any Mapping) or a JSON string, validated.
-fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<Recipe> {
+fn recipe_of(recipe: &Bound<'_, PyAny>) -> PyResult<ValidRecipe> {
     if let Ok(text) = recipe.cast::<PyString>() {
         return Recipe::from_json(json_text(text, "recipe")?).map_err(to_py);
     }
@@ -444,13 +444,7 @@ fn bake(
     let recipe = recipe_of(recipe)?;
     let backend: Backend = backend.parse().map_err(to_py)?;
     let texture = texture_argument(texture, texture_srgb)?;
-    let (m, made_by) = job::run(py, job, progress, |job| {
-        let texture = match texture {
-            Some(texture) => Some(texture),
-            None => matcap_core::bake::load_texture(&recipe, job)?,
-        };
-        bake_on(&recipe, texture.as_deref(), backend, job)
-    })?;
+    let (m, made_by) = job::run(py, job, progress, |job| bake_on(&recipe, texture.as_deref(), backend, job))?;
     Ok(BakeResult {
         size: m.size,
         diffuse: read_only_array(py, m.size, m.diffuse)?,

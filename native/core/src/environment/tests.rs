@@ -255,7 +255,7 @@ fn a_relative_environment_path_follows_the_recipe_file() {
     let path = dir.path().join("r.json");
     std::fs::write(&path, r#"{"environment": {"image": "hdri/sky.exr"}}"#).unwrap();
     let r = Recipe::from_file(&path).unwrap();
-    assert_eq!(r.environment.unwrap().image, Some(dir.path().join("hdri/sky.exr")));
+    assert_eq!(r.into_recipe().environment.unwrap().image, Some(dir.path().join("hdri/sky.exr")));
 }
 
 #[test]

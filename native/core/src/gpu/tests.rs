@@ -9,9 +9,14 @@ use super::shared::{device, device_in, Gpu};
 use super::*;
 use crate::backend::{bake_on, gpu_samples_per_axis, Backend, MadeBy};
 use crate::bake::bake_with_texture;
-use crate::recipe::Samples;
+use crate::recipe::{Samples, ValidRecipe};
 use crate::reference::{bake_reference, recipes, srgb8_error};
 use crate::{Job, Recipe};
+
+/// `recipe`, validated, as the backends take it.
+fn valid(recipe: &Recipe) -> ValidRecipe {
+    ValidRecipe::new(recipe.clone()).unwrap()
+}
 
 /// The device the tests run on (any adapter), logged; None (with a message) only where no
 /// adapter is found and MATCAP_REQUIRE_GPU is unset.
@@ -149,13 +154,13 @@ fn one_pixel_and_no_lights_are_baked() {
 fn the_choice_of_backend_is_honoured_and_reported() {
     let Some(gpu) = gpu() else { return };
     let recipe = Recipe { size: 64, samples: Samples::Fixed(2), ..recipes::three_lights() };
-    let (_, made_by) = bake_on(&recipe, None, Backend::Gpu, &Job::default()).unwrap();
+    let (_, made_by) = bake_on(&valid(&recipe), None, Backend::Gpu, &Job::default()).unwrap();
     assert_eq!(made_by, MadeBy::Gpu(gpu.adapter.clone()));
     assert!(made_by.to_string().starts_with("gpu: "), "{made_by}");
-    let (_, small) = bake_on(&recipe, None, Backend::Auto, &Job::default()).unwrap();
+    let (_, small) = bake_on(&valid(&recipe), None, Backend::Auto, &Job::default()).unwrap();
     assert_eq!(small, MadeBy::Cpu { reason: None }, "a 64² 2×2 bake is left to the CPU");
     let large = Recipe { size: 512, samples: Samples::Fixed(4), ..recipe };
-    let (_, made_by) = bake_on(&large, None, Backend::Auto, &Job::default()).unwrap();
+    let (_, made_by) = bake_on(&valid(&large), None, Backend::Auto, &Job::default()).unwrap();
     let hardware = adapters().into_iter().find(|a| a.is_hardware());
     match hardware {
         None => assert_eq!(made_by, MadeBy::Cpu { reason: None }, "no hardware GPU here"),
@@ -345,18 +350,20 @@ fn exports_bake_on_the_gpu_up_to_their_size_limit() {
     let recipe = Recipe { size: 48, samples: Samples::Fixed(3), ..recipes::three_lights() };
     let exported = dir.path().join("gpu.exr");
     let made_by =
-        bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu, &Job::default()).unwrap();
+        bake_to_file_on(&valid(&recipe), None, &exported, Format::BlenderExr, false, Backend::Gpu, &Job::default())
+            .unwrap();
     assert_eq!(made_by, MadeBy::Gpu(gpu.adapter.clone()));
-    let (matcap, _) = bake_on(&recipe, None, Backend::Gpu, &Job::default()).unwrap();
+    let (matcap, _) = bake_on(&valid(&recipe), None, Backend::Gpu, &Job::default()).unwrap();
     let saved = dir.path().join("saved.exr");
     save(matcap.passes(), &saved, Format::BlenderExr, false).unwrap();
     assert_eq!(std::fs::read(&exported).unwrap(), std::fs::read(&saved).unwrap());
-    let again = bake_to_file_on(&recipe, None, &exported, Format::BlenderExr, false, Backend::Gpu, &Job::default());
+    let again =
+        bake_to_file_on(&valid(&recipe), None, &exported, Format::BlenderExr, false, Backend::Gpu, &Job::default());
     assert!(matches!(again, Err(crate::Error::Exists { .. })), "{again:?}");
     let large =
         Recipe { size: GPU_EXPORT_MAX_SIZE + 1, samples: Samples::Fixed(1), lights: vec![], ..Recipe::default() };
     let made_by = bake_to_file_on(
-        &large,
+        &valid(&large),
         None,
         &dir.path().join("large.png"),
         Format::Png8,
@@ -381,14 +388,14 @@ fn an_environment_is_baked_on_the_cpu() {
     recipes::write_exr(&image, 8, 4, &[[1.0; 3]; 32]);
     let recipe = Recipe { size: 16, environment: Some(crate::recipe::Environment::image(&image)), ..Recipe::default() };
     let job = Job::default();
-    let e = bake_on(&recipe, None, crate::Backend::Gpu, &job).unwrap_err().to_string();
+    let e = bake_on(&valid(&recipe), None, crate::Backend::Gpu, &job).unwrap_err().to_string();
     // "backend: <the adapter>: ...".
     assert!(
         e.starts_with("backend: ")
             && e.ends_with(": an environment is baked on the CPU: the GPU kernel has no lobe maps"),
         "{e}"
     );
-    let (matcap, made_by) = bake_on(&recipe, None, crate::Backend::Auto, &job).unwrap();
+    let (matcap, made_by) = bake_on(&valid(&recipe), None, crate::Backend::Auto, &job).unwrap();
     assert!(matches!(made_by, MadeBy::Cpu { .. }), "{made_by}");
     assert_eq!(matcap, crate::bake(&recipe).unwrap());
 }
@@ -429,7 +436,8 @@ fn a_gpu_bake_reports_progress_and_stops_when_cancelled() {
     let Some(gpu) = gpu() else { return };
     let recipe = Recipe { size: 2048, samples: Samples::Fixed(16), ..recipes::three_lights() };
     let job = Job::default();
-    let Some((done, waited)) = cancelled_midway(&gpu, &job, || bake_on(&recipe, None, Backend::Gpu, &job)) else {
+    let Some((done, waited)) = cancelled_midway(&gpu, &job, || bake_on(&valid(&recipe), None, Backend::Gpu, &job))
+    else {
         return;
     };
     eprintln!("the cancel took {waited:?}");
