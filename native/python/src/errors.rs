@@ -2,7 +2,8 @@
 //! Each error the user's input or machine causes is a `MatcapError` and also the builtin it
 //! replaced (a `RecipeError` is a ValueError, a `MatcapFileNotFoundError` a FileNotFoundError),
 //! so that a caller may catch the module's errors alone and older `except ValueError` still
-//! holds. `InternalError` (a bug of ours) and `Cancelled` (no error) are outside it.
+//! holds. `InternalError` (a bug of ours, a panic caught at the boundary: `detached`) and
+//! `Cancelled` (no error) are outside it.
 
 use matcap_core::Error;
 use pyo3::prelude::*;
@@ -14,6 +15,13 @@ pyo3::create_exception!(
     InternalError,
     pyo3::exceptions::PyRuntimeError,
     "A fault inside matcap_native (a bug, never the input's): the call stopped, nothing was returned or written, and the module goes on working."
+);
+
+pyo3::create_exception!(
+    matcap_native,
+    Cancelled,
+    pyo3::exceptions::PyException,
+    "The work's Job was cancelled (Job.cancel()) before it finished: nothing was returned or written."
 );
 
 /// The classes of `MatcapError`'s hierarchy, as the module exports them.
@@ -154,6 +162,30 @@ pub fn to_py(e: Error) -> PyErr {
             raised(class(py, "FileContentError"), (py.None(), message, path.into_os_string()))
         }
         Error::Unavailable { .. } => raised(class(py, "BackendError"), (e.to_string(),)),
-        Error::Cancelled => crate::job::Cancelled::new_err(e.to_string()),
+        Error::Cancelled => Cancelled::new_err(e.to_string()),
     })
+}
+
+/// A panic's message, as the core's `expect`s and `assert`s word it.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
+    payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("(no message)")
+}
+
+/// A panic caught at the boundary, as an ordinary exception: PyO3's own PanicException is a
+/// BaseException, which `except Exception` lets through, so one fault would stop a batch or
+/// a background worker for good.
+pub fn internal_error(payload: Box<dyn std::any::Any + Send>) -> PyErr {
+    InternalError::new_err(format!(
+        "internal error, please report it with the input that caused it: {}",
+        panic_message(&*payload)
+    ))
+}
+
+/// Run core work `f` with the GIL released, a panic in it an `InternalError`.
+pub fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> matcap_core::Result<T> + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))).map_err(internal_error)?.map_err(to_py)
 }

@@ -9,14 +9,7 @@ use std::time::Duration;
 use matcap_core::Job;
 use pyo3::prelude::*;
 
-use crate::{internal_error, to_py};
-
-pyo3::create_exception!(
-    matcap_native,
-    Cancelled,
-    pyo3::exceptions::PyException,
-    "The work's Job was cancelled (Job.cancel()) before it finished: nothing was returned or written."
-);
+use crate::errors::{detached, internal_error, to_py, InternalError};
 
 /// How often the calling thread looks for Ctrl+C and reports progress while work runs.
 const POLL: Duration = Duration::from_millis(50);
@@ -114,6 +107,19 @@ pub fn run<T: Send>(
     match outcome {
         Some(Ok(outcome)) => outcome.map_err(to_py),
         Some(Err(panic)) => Err(internal_error(panic)),
-        None => Err(crate::InternalError::new_err("internal error: the work's thread ended without an outcome")),
+        None => Err(InternalError::new_err("internal error: the work's thread ended without an outcome")),
+    }
+}
+
+/// Panics inside the module, with the GIL released (`in_job`: on a long call's worker thread),
+/// so that the tests can hold the boundary to turning every panic into an `InternalError`.
+#[pyfunction]
+#[pyo3(name = "_panic_for_tests")]
+pub fn panic_for_tests(py: Python<'_>, in_job: bool) -> PyResult<()> {
+    let fault = || -> matcap_core::Result<()> { panic!("a fault the tests asked for") };
+    if in_job {
+        run(py, None, None, |_| fault())
+    } else {
+        detached(py, fault)
     }
 }

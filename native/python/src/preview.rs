@@ -16,7 +16,9 @@ use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArray
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList, PySequence, PyTuple};
 
-use crate::{detached, to_py, BakeResult, PyJob};
+use crate::bake_result::BakeResult;
+use crate::errors::{detached, to_py};
+use crate::job::PyJob;
 
 /// A triangle mesh in world space (Blender's +Z up): `positions` and `normals` float32 (N, 3),
 /// `indices` uint32 (M, 3). From `load_mesh`, or built from arrays.

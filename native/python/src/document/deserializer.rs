@@ -13,7 +13,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde::de::{self, DeserializeSeed, IntoDeserializer, MapAccess, SeqAccess, Visitor};
 use serde::forward_to_deserialize_any;
 
-use crate::MAX_DEPTH;
+use super::MAX_DEPTH;
 
 /// The fast path gave up; never shown (the slow path says why).
 #[derive(Debug)]
