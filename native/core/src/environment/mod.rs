@@ -89,10 +89,9 @@ impl EnvironmentImage {
 pub fn load(environment: &Environment) -> Result<Arc<EnvironmentImage>> {
     match (&environment.image, &environment.world) {
         (Some(image), _) => EnvironmentImage::cached(image),
-        (None, world) => EnvironmentImage::cached(&worlds::path(
-            worlds::folder().as_deref(),
-            world.as_deref().unwrap_or_default(),
-        )?),
+        (None, world) => {
+            EnvironmentImage::cached(&worlds::path(worlds::folder().as_deref(), world.as_deref().unwrap_or_default())?)
+        }
     }
 }
 
