@@ -14,8 +14,8 @@ import matcap_native
 import numpy as np
 import pytest
 
-# 2³⁰ sub-samples: a second or more of work (1.2 s on a 2-core AVX-512 machine) if nothing
-# stopped it; the tests that stop it do so in milliseconds.
+# 2³⁰ sub-samples: a second or more of work on any machine this runs on if nothing stopped
+# it; the tests that stop it do so in milliseconds.
 LONG = {"size": 2048, "samples": 16}
 
 
@@ -228,8 +228,8 @@ def test_sigint_during_the_batch_stops_it_with_no_partial_file(addon, tmp_path, 
 def test_the_batch_prints_a_large_bake_s_progress(addon, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(addon.cli.batch, "PROGRESS_EVERY_S", 0.0)
     recipe = tmp_path / "big.json"
-    # (Progress is looked at every 50 ms: LONG takes a second or more, where 1024² at 4×4 took 45 ms
-    # on an AVX-512 machine and printed none.)
+    # (Progress is looked at every 50 ms: LONG takes a second or more, where a 1024² bake at
+    # 4×4 can end before the first look and print none.)
     recipe.write_text(json.dumps(LONG))
     assert addon.cli.batch.execute(["bake", str(recipe), "--out", str(tmp_path / "out"), "--format", "png"]) == 0
     lines = capsys.readouterr().out.splitlines()

@@ -102,8 +102,8 @@ def test_read_recipe_resolves_textures_next_to_the_file(tmp_path):
     assert recipe["texture"]["image"] == str(tmp_path / "tex.png")
 
 
-# (2²⁸ sub-samples: hundreds of 1 ms ticks on any machine this runs on; 1024² at 4×4 took 45 ms
-# on an AVX-512 machine, too close to the 20 ticks asked for.)
+# (2²⁸ sub-samples: hundreds of 1 ms ticks on any machine this runs on; a 1024² bake at 4×4
+# can end within the 20 ticks asked for.)
 @pytest.mark.parametrize(
     "bake_1024",
     [

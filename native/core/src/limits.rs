@@ -24,22 +24,22 @@ pub const ON_THE_SURFACE: f64 = 1.0e-6;
 pub const MAX_CANVAS_SIDE: u32 = 8192;
 pub const MAX_SHAPES: usize = 100_000;
 /// The canvas pixels a painting's shapes may cover in all (each shape's box on the canvas,
-/// summed): about 10 s of painting on two cores. 100,000 soft circles of radius 3000 on an
-/// 8192² canvas would be 3.6·10¹² (hours); 100 of them, 3.6·10⁹, paint in 3.7 s
-/// (docs/reliability.md, "Scale").
+/// summed): seconds of painting, where 100,000 soft circles of radius 3000 on an 8192² canvas
+/// would be 3.6·10¹² (hours); 100 of them are 3.6·10⁹ (docs/reliability.md#scale has the
+/// times).
 pub const MAX_PAINTED_PIXELS: u64 = 1 << 33;
 /// Largest recipe file read: a painting of `MAX_SHAPES` triangles, every field written out,
 /// fits with room.
 pub const MAX_RECIPE_FILE_BYTES: u64 = 64 << 20;
 /// The samples a mesh preview's triangles may cover in all (each triangle's box on the
-/// supersampled screen, summed): what the rasteriser steps through, 7 to 14 s on two cores
-/// (8,192 full-screen faces at 1024²). 200,000 such faces at 512² would be 5.2·10¹⁰ (a minute
-/// or more); the largest documented previews cover far less: a framed sphere at 4096² and 8×8
-/// samples 1.3·10⁹ (docs/reliability.md, "Scale").
+/// supersampled screen, summed): what the rasteriser steps through in seconds (8,192
+/// full-screen faces at 1024²). 200,000 such faces at 512² would be 5.2·10¹⁰, six times as
+/// many; the largest documented previews cover far less: a framed sphere at 4096² and 8×8
+/// samples 1.3·10⁹ (docs/reliability.md#scale has the times).
 pub const MAX_DRAWN_SAMPLES: u64 = 1 << 33;
 /// The entries of a mesh preview's band lists (each triangle once for each band of rows its
 /// box meets), 4 bytes each: 1 GiB, room for a mesh of the most triangles (`MAX_ELEMENTS`)
-/// twice over, and 6 s of rasterising the triangles' set-ups. A million full-height slivers
+/// twice over, and seconds of rasterising the triangles' set-ups. A million full-height slivers
 /// at 8192² would be 10⁹ (4 GiB).
 pub const MAX_BINNED_TRIANGLES: u64 = 1 << 28;
 /// Cells of a contact sheet: 64×64 of them, each a decoded matcap.

@@ -430,7 +430,7 @@ fn cancelled_midway<T: Send>(
 }
 
 /// A GPU bake reports its progress a band at a time and stops within a band once cancelled:
-/// 2048² at 16×16 takes 17–22 s on a software adapter, its first band milliseconds.
+/// 2048² at 16×16 takes many seconds on a software adapter, its first band milliseconds.
 #[test]
 fn a_gpu_bake_reports_progress_and_stops_when_cancelled() {
     let Some(gpu) = gpu() else { return };

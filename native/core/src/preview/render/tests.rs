@@ -254,8 +254,8 @@ fn coincident_full_screen_triangles(count: usize) -> Mesh {
 
 #[test]
 fn triangles_covering_more_than_the_drawing_bound_are_refused_before_any_drawing() {
-    // 40,000 full-screen faces at 512²: 10.5 billion samples, 10 to 20 s of rasterising
-    // here, where counting them takes a millisecond.
+    // 40,000 full-screen faces at 512²: 10.5 billion samples, many seconds of rasterising,
+    // where counting them takes a millisecond.
     let mesh = coincident_full_screen_triangles(40_000);
     let job = Job::default();
     let e = render_cancellable(&[object(&mesh)], &uv_matcap(4), &orthographic(1.0), &settings(512), &job)
@@ -317,7 +317,7 @@ fn a_cancel_is_honoured_within_a_band_of_many_overlapping_triangles() {
         assert!(matches!(rendering.join().unwrap(), Err(Error::Cancelled)));
         cancelled_at
     });
-    // A generous safety net: the whole band takes seconds longer (14 s here).
+    // A generous safety net: the whole band takes many seconds longer.
     let waited = cancelled_at.elapsed();
     assert!(waited < std::time::Duration::from_secs(2), "the cancel took {waited:?}");
 }

@@ -54,7 +54,7 @@ fn cells_are_laid_out_in_a_grid_each_with_its_matcap_and_a_label() {
 #[test]
 fn a_label_of_any_length_is_cut_to_its_cell_at_the_cost_of_what_is_shown() {
     // Laid out in a time that grew with the square of its length (a 100,000-character
-    // label: 70 s), a label now costs what fits its strip: these are drawn as the
+    // label took over a minute), a label now costs what fits its strip: these are drawn as the
     // 40-character one is, each cut to the same start and "…".
     let mesh = square();
     let object = Object { mesh: &mesh, matrix: Mat4::IDENTITY, base_color: [1.0; 3] };
