@@ -105,7 +105,7 @@ def cpuinfo_field(cpuinfo: str, name: str) -> str | None:
 
 def vector_code(cpuinfo: str) -> str:
     """The widest of the bake's vector targets (its `multiversion` lists, e.g.
-    native/core/src/bake/lanes.rs) that this processor runs: two machines sold under one model
+    native/core/src/bake/vectorised.rs) that this processor runs: two machines sold under one model
     name may run different code, at different speeds."""
     flags = set((cpuinfo_field(cpuinfo, "flags|Features") or "").split())
     if {"avx512f", "avx512vl", "avx2", "fma"} <= flags:

@@ -6,8 +6,10 @@
 //! asked.
 //!
 //! The row sources and their bands are `rows`'s, the writes of a matcap or an image as a
-//! format `write`'s, the atomic write through a temporary file `atomic`'s, and the marker
-//! that tells a preview from a matcap `preview_marker`'s.
+//! format `write`'s (which hands the rows to the encoders, `png_writer` and `exr_writer`),
+//! the atomic write through a temporary file `atomic`'s, the marker that tells a preview
+//! from a matcap `preview_marker`'s; reading a file the user names (no pipe or device,
+//! within a size) is `input`'s.
 
 mod atomic;
 mod exr_writer;

@@ -2,7 +2,8 @@
 //! releases the GIL, runs the core and converts results and errors back; no logic lives here.
 //! Python documents are read in `document`, the result and texture classes live in
 //! `bake_result` and `texture`, and the functions are grouped by family: `bake`, `paint`,
-//! `images`, `recipes` and `preview`.
+//! `images`, `recipes`, `worlds` and `preview`; `job` holds `Job` (progress and cancel) and
+//! `errors` the exceptions and the panic boundary.
 
 mod bake;
 mod bake_result;

@@ -205,14 +205,14 @@ fn assert_same_bits(got: &[f32], want: &[f32], what: &str) {
 }
 
 #[test]
-fn paint_matches_the_plain_evaluation_bit_for_bit() {
+fn paint_matches_the_reference_painter_bit_for_bit() {
     for (i, spec) in specs().iter().enumerate() {
         assert_same_bits(&super::paint(spec).unwrap().rgba, &paint(spec), &format!("spec {i}"));
     }
 }
 
 #[test]
-fn paint_over_an_hdr_image_matches_the_plain_evaluation() {
+fn paint_over_an_hdr_image_matches_the_reference_painter() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("hdr.exr");
     exr::prelude::write_rgb_file(&path, 50, 20, |x, y| (x as f32 / 10.0, 0.2, if y < 10 { 3.0f32 } else { 0.01 }))

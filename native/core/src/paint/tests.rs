@@ -1,4 +1,4 @@
-//! The painter against its plain twin and the formulas: shapes, backgrounds, bounds and
+//! The painter against its twin (`reference_painter`) and the formulas: shapes, backgrounds, bounds and
 //! cancelling.
 
 use super::*;

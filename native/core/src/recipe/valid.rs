@@ -13,8 +13,9 @@ use crate::validate::{check_colour, check_each, check_finite, check_int, check_r
 /// A recipe that `Recipe::validate` has passed: what reading a recipe gives
 /// (`Recipe::from_value`, `from_json`, `from_file`) and what `bake_on`, `bake_to_file_on`
 /// and `export::bake_to_file` take. Only `new` and the readers make one, and it is never
-/// changed but by `set_path`, so holding one is the proof that its recipe is valid and
-/// nothing on a call's way down validates it again.
+/// changed but by `set_path` and by the readers' marking of a falloff not given (which no
+/// check reads), so holding one is the proof that its recipe is valid and nothing on a
+/// call's way down validates it again.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ValidRecipe(pub(super) Recipe);
 
