@@ -9,7 +9,7 @@ from bpy_extras.io_utils import ExportHelper
 from ..blender import bake_service
 from ..core import files, naming
 from ..core.native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
-from .base import ModalWork, SceneOperator, in_a_window
+from .base import ModalWork, SceneOperator
 
 
 class MATCAP_OT_bake_and_apply(ModalWork, SceneOperator, bpy.types.Operator):
@@ -19,19 +19,12 @@ class MATCAP_OT_bake_and_apply(ModalWork, SceneOperator, bpy.types.Operator):
     bl_label = "Bake & Apply"
     bl_options = {"REGISTER", "UNDO"}
 
-    def invoke(self, context, event):
-        return self.execute(context)
-
     def execute(self, context):
         try:
-            run = self.prepare(context)
-            if in_a_window(context):
-                return self.start(context, run)
-            run()
+            return self.run_or_start(context, self.prepare(context))
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
-        return self.finish(context, None)
 
     def prepare(self, context):
         """The bake straight into the studio light's file (`bake_service.prepare_install`),
@@ -94,9 +87,7 @@ class MATCAP_OT_export(ModalWork, SceneOperator, bpy.types.Operator, ExportHelpe
             return {"CANCELLED"}
         try:
             run = bake_service.prepare_export(context.scene, path, self.format, self.overwrite)
-            if in_a_window(context):
-                return self.start(context, run)
-            run()
+            return self.run_or_start(context, run)
         except FileExistsError:
             # The file browser's confirmation is what replaces a file (a script: overwrite=True).
             self.report({"ERROR"}, f"{path}: already exists (choose it again in the file browser to replace it)")
@@ -104,9 +95,8 @@ class MATCAP_OT_export(ModalWork, SceneOperator, bpy.types.Operator, ExportHelpe
         except NATIVE_ERRORS as error:
             self.report({"ERROR"}, message(error))
             return {"CANCELLED"}
-        return self.finish(context, None)
 
-    def finish(self, context, _):
+    def finish(self, context, _made_by):
         self.report({"INFO"}, f"Wrote {files.with_extension(self.filepath, self.format)}")
         return {"FINISHED"}
 

@@ -8,7 +8,6 @@ import traceback
 import bpy
 import matcap_native
 
-from ..blender import bake_service
 from ..core import long_work
 from ..core.native_errors import NATIVE_ERRORS, message
 
@@ -34,6 +33,14 @@ class ModalWork:
     through: the user keeps working while it bakes."""
 
     POLL_S = 0.1
+
+    def run_or_start(self, context, run) -> set:
+        """Do the work `run`: started modally where there is a window to run the loop in, else
+        run now (from scripts and `--background`, to its end before the operator returns) and
+        then `finish`ed. Raises what `run` raises when it runs now."""
+        if in_a_window(context):
+            return self.start(context, run)
+        return self.finish(context, run())
 
     def start(self, context, run) -> set:
         self._work = long_work.Work(run)
@@ -82,29 +89,3 @@ class ModalWork:
         context.window_manager.progress_end()
         if context.workspace is not None:
             context.workspace.status_text_set(None)
-
-
-class SceneBake(ModalWork):
-    """ModalWork whose work is the bake of the scene's recipe: off the main thread from the UI,
-    to its end before the operator returns from scripts and `--background`; then
-    `finish(context, result)` uses it."""
-
-    def invoke(self, context, event):
-        return self.start_bake(context) if in_a_window(context) else self.execute(context)
-
-    def execute(self, context):
-        try:
-            result = bake_service.bake_scene(context.scene)
-        except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, message(error))
-            return {"CANCELLED"}
-        return self.finish(context, result)
-
-    def start_bake(self, context) -> set:
-        """`start` the bake of the scene's recipe (`bake_service.prepare_bake`), or say why not."""
-        try:
-            run = bake_service.prepare_bake(context.scene)
-        except NATIVE_ERRORS as error:
-            self.report({"ERROR"}, message(error))
-            return {"CANCELLED"}
-        return self.start(context, run)

@@ -6,10 +6,10 @@ import bpy
 from ..blender import bake_service, mesh_arrays, render
 from ..blender.images import float_image, show_in_image_editors
 from ..core.native_errors import NATIVE_ERRORS, NATIVE_OR_FILE_ERRORS, message
-from .base import SceneBake, SceneOperator
+from .base import ModalWork, SceneOperator
 
 
-class MATCAP_OT_preview_render(SceneBake, SceneOperator, bpy.types.Operator):
+class MATCAP_OT_preview_render(ModalWork, SceneOperator, bpy.types.Operator):
     """Render the scene's visible meshes through Workbench with the recipe as it is now into an Image, through a temporary matcap: the installed one stays as it is (the bake runs off the main thread first; Esc cancels it)"""
 
     bl_idname = "matcap.preview_render"
@@ -29,6 +29,13 @@ class MATCAP_OT_preview_render(SceneBake, SceneOperator, bpy.types.Operator):
             cls.poll_message_set("The scene needs a camera")
             return False
         return True
+
+    def execute(self, context):
+        try:
+            return self.run_or_start(context, bake_service.prepare_bake(context.scene))
+        except NATIVE_ERRORS as error:
+            self.report({"ERROR"}, message(error))
+            return {"CANCELLED"}
 
     def finish(self, context, result):
         """Draw the scene with `result`, the bake of its recipe as it is now."""
